@@ -1,0 +1,2 @@
+//! vfguide automaton (under construction).
+#![warn(missing_docs)]

@@ -1,0 +1,2 @@
+//! vfguide dp (under construction).
+#![warn(missing_docs)]

@@ -1,0 +1,438 @@
+//! One grid axis: strictly increasing breakpoints, optionally periodic.
+
+use serde::{Deserialize, Serialize};
+
+use crate::GridError;
+
+/// How an axis is described in a grid spec file (TOML / JSON).
+///
+/// Every variant resolves to explicit breakpoints with [`AxisSpec::build`].
+/// Units are those of the state component the axis spans (ft, ft/s, deg...).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum AxisSpec {
+    /// `n` equally spaced points from `min` to `max` inclusive.
+    Uniform {
+        /// Name shown in errors and figures, e.g. `"x1 [ft]"`.
+        #[serde(default)]
+        name: String,
+        /// First breakpoint.
+        min: f64,
+        /// Last breakpoint.
+        max: f64,
+        /// Number of breakpoints (>= 2).
+        n: usize,
+    },
+    /// `n` points geometrically spaced from `min > 0` to `max`.
+    Logarithmic {
+        /// Axis name.
+        #[serde(default)]
+        name: String,
+        /// First breakpoint, > 0.
+        min: f64,
+        /// Last breakpoint, > min.
+        max: f64,
+        /// Number of breakpoints (>= 2).
+        n: usize,
+    },
+    /// Points symmetric about `center`: the first step is `inner_step`, each
+    /// following step grows by `ratio` (>= 1) until `half_width` is covered;
+    /// the last point is clipped to `center +- half_width`.
+    Geometric {
+        /// Axis name.
+        #[serde(default)]
+        name: String,
+        /// Centre of refinement (usually the goal).
+        center: f64,
+        /// Smallest spacing, next to the centre, > 0.
+        inner_step: f64,
+        /// Growth factor of the spacing, >= 1.
+        ratio: f64,
+        /// Distance from the centre to either end, > 0.
+        half_width: f64,
+    },
+    /// Explicit breakpoints, strictly increasing.
+    Explicit {
+        /// Axis name.
+        #[serde(default)]
+        name: String,
+        /// The breakpoints.
+        points: Vec<f64>,
+    },
+    /// `n` points `min + k * period / n`, `k = 0..n`, wrapping at `min + period`
+    /// (headings: `min = 0, period = 360` deg).
+    Periodic {
+        /// Axis name.
+        #[serde(default)]
+        name: String,
+        /// First breakpoint.
+        min: f64,
+        /// Period, > 0.
+        period: f64,
+        /// Number of breakpoints per period (>= 2).
+        n: usize,
+    },
+}
+
+impl AxisSpec {
+    /// Build the axis this spec describes.
+    ///
+    /// # Errors
+    /// [`GridError`] naming the axis and the parameter that is out of range.
+    pub fn build(&self) -> Result<Axis, GridError> {
+        match self {
+            AxisSpec::Uniform { name, min, max, n } => Axis::uniform(*min, *max, *n).map(|a| a.named(name)),
+            AxisSpec::Logarithmic { name, min, max, n } => {
+                Axis::logarithmic(*min, *max, *n).map(|a| a.named(name))
+            }
+            AxisSpec::Geometric { name, center, inner_step, ratio, half_width } => {
+                Axis::geometric(*center, *inner_step, *ratio, *half_width).map(|a| a.named(name))
+            }
+            AxisSpec::Explicit { name, points } => Axis::explicit(points.clone()).map(|a| a.named(name)),
+            AxisSpec::Periodic { name, min, period, n } => {
+                Axis::periodic(*min, *period, *n).map(|a| a.named(name))
+            }
+        }
+        .map_err(|e| rename_error(e, self.name()))
+    }
+
+    /// The axis name given in the spec (may be empty).
+    pub fn name(&self) -> &str {
+        match self {
+            AxisSpec::Uniform { name, .. }
+            | AxisSpec::Logarithmic { name, .. }
+            | AxisSpec::Geometric { name, .. }
+            | AxisSpec::Explicit { name, .. }
+            | AxisSpec::Periodic { name, .. } => name,
+        }
+    }
+}
+
+fn rename_error(e: GridError, name: &str) -> GridError {
+    if name.is_empty() {
+        return e;
+    }
+    match e {
+        GridError::TooFewPoints { got, .. } => GridError::TooFewPoints { axis: name.into(), got },
+        GridError::NotIncreasing { index, value, .. } => GridError::NotIncreasing { axis: name.into(), index, value },
+        GridError::BadParameter { what, .. } => GridError::BadParameter { axis: name.into(), what },
+        other => other,
+    }
+}
+
+/// A grid axis: strictly increasing, finite breakpoints.
+///
+/// A periodic axis with breakpoints `p_0 < ... < p_{n-1}` and period `P`
+/// also interpolates across the cell `[p_{n-1}, p_0 + P)`; queries are
+/// wrapped into `[p_0, p_0 + P)` first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Axis {
+    name: String,
+    points: Vec<f64>,
+    period: Option<f64>,
+    /// `Some((min, 1/step))` when the breakpoints are uniform: O(1) lookup.
+    uniform: Option<(f64, f64)>,
+}
+
+impl Axis {
+    /// `n >= 2` equally spaced breakpoints from `min` to `max`.
+    ///
+    /// # Errors
+    /// Fewer than two points, `max <= min` or a non-finite bound.
+    pub fn uniform(min: f64, max: f64, n: usize) -> Result<Self, GridError> {
+        if n < 2 {
+            return Err(GridError::TooFewPoints { axis: String::new(), got: n });
+        }
+        if !(min.is_finite() && max.is_finite() && max > min) {
+            return Err(bad(format!("uniform axis needs finite min < max, got min = {min}, max = {max}")));
+        }
+        let step = (max - min) / (n - 1) as f64;
+        let points: Vec<f64> = (0..n).map(|k| if k == n - 1 { max } else { min + step * k as f64 }).collect();
+        Ok(Self { name: String::new(), points, period: None, uniform: Some((min, 1.0 / step)) })
+    }
+
+    /// `n >= 2` geometrically spaced breakpoints from `min > 0` to `max`.
+    ///
+    /// # Errors
+    /// `min <= 0`, `max <= min` or fewer than two points.
+    pub fn logarithmic(min: f64, max: f64, n: usize) -> Result<Self, GridError> {
+        if n < 2 {
+            return Err(GridError::TooFewPoints { axis: String::new(), got: n });
+        }
+        if !(min > 0.0 && max.is_finite() && max > min) {
+            return Err(bad(format!("logarithmic axis needs 0 < min < max, got min = {min}, max = {max}")));
+        }
+        let r = (max / min).ln() / (n - 1) as f64;
+        let points = (0..n).map(|k| if k == n - 1 { max } else { min * (r * k as f64).exp() }).collect();
+        Self::explicit(points)
+    }
+
+    /// Breakpoints symmetric about `center`, spacing `inner_step` next to the
+    /// centre and growing by `ratio` per cell out to `center +- half_width`.
+    ///
+    /// # Errors
+    /// Non-positive `inner_step` or `half_width`, `ratio < 1`, or more than
+    /// ten million points.
+    pub fn geometric(center: f64, inner_step: f64, ratio: f64, half_width: f64) -> Result<Self, GridError> {
+        if !(inner_step > 0.0 && half_width > 0.0 && ratio >= 1.0 && center.is_finite() && ratio.is_finite()) {
+            return Err(bad(format!(
+                "geometric axis needs inner_step > 0, ratio >= 1, half_width > 0; got {inner_step}, {ratio}, {half_width}"
+            )));
+        }
+        let mut offsets = vec![0.0];
+        let mut step = inner_step;
+        let mut at = 0.0;
+        while at < half_width {
+            at = (at + step).min(half_width);
+            // avoid a sliver cell at the end
+            if half_width - at < 0.25 * step {
+                at = half_width;
+            }
+            offsets.push(at);
+            step *= ratio;
+            if offsets.len() > 5_000_000 {
+                return Err(bad("geometric axis would have more than ten million points".into()));
+            }
+        }
+        let mut points: Vec<f64> = offsets.iter().rev().map(|o| center - o).collect();
+        points.extend(offsets.iter().skip(1).map(|o| center + o));
+        Self::explicit(points)
+    }
+
+    /// Explicit, strictly increasing, finite breakpoints.
+    ///
+    /// # Errors
+    /// Fewer than two points, a non-finite point, or a point not greater than
+    /// its predecessor (the error gives its index).
+    pub fn explicit(points: Vec<f64>) -> Result<Self, GridError> {
+        if points.len() < 2 {
+            return Err(GridError::TooFewPoints { axis: String::new(), got: points.len() });
+        }
+        for (i, w) in points.windows(2).enumerate() {
+            if !w[0].is_finite() {
+                return Err(GridError::NotIncreasing { axis: String::new(), index: i, value: w[0] });
+            }
+            if !(w[1] > w[0]) || !w[1].is_finite() {
+                return Err(GridError::NotIncreasing { axis: String::new(), index: i + 1, value: w[1] });
+            }
+        }
+        Ok(Self { name: String::new(), points, period: None, uniform: None })
+    }
+
+    /// `n >= 2` breakpoints `min + k * period / n` of a periodic axis.
+    ///
+    /// # Errors
+    /// Fewer than two points or a non-positive period.
+    pub fn periodic(min: f64, period: f64, n: usize) -> Result<Self, GridError> {
+        if n < 2 {
+            return Err(GridError::TooFewPoints { axis: String::new(), got: n });
+        }
+        if !(period > 0.0 && period.is_finite() && min.is_finite()) {
+            return Err(bad(format!("periodic axis needs a finite period > 0, got {period}")));
+        }
+        let step = period / n as f64;
+        let points = (0..n).map(|k| min + step * k as f64).collect();
+        Ok(Self { name: String::new(), points, period: Some(period), uniform: Some((min, 1.0 / step)) })
+    }
+
+    /// Give the axis a name (shown in errors, headers and figures).
+    pub fn named(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
+    /// The axis name (may be empty).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The breakpoints.
+    pub fn points(&self) -> &[f64] {
+        &self.points
+    }
+
+    /// Number of breakpoints.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Always false: an axis has at least two points.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The period of a periodic axis.
+    pub fn period(&self) -> Option<f64> {
+        self.period
+    }
+
+    /// Smallest breakpoint.
+    pub fn min(&self) -> f64 {
+        self.points[0]
+    }
+
+    /// Largest breakpoint (for a periodic axis the domain extends to `min + period`).
+    pub fn max(&self) -> f64 {
+        self.points[self.points.len() - 1]
+    }
+
+    /// Wrap `x` into `[min, min + period)` on a periodic axis; identity otherwise.
+    #[inline]
+    pub fn wrap(&self, x: f64) -> f64 {
+        match self.period {
+            Some(p) => {
+                let m = self.points[0];
+                let r = (x - m).rem_euclid(p);
+                // rem_euclid can return p for tiny negative inputs
+                if r >= p {
+                    m
+                } else {
+                    m + r
+                }
+            }
+            None => x,
+        }
+    }
+
+    /// Find the cell holding `x`: `(lower, upper, t)` with the point between
+    /// breakpoints `lower` and `upper` at fraction `t` in `[0, 1]`.
+    ///
+    /// Returns `None` outside the domain (never for a periodic axis unless
+    /// `x` is not finite). Points within `1e-9` of the span beyond either end
+    /// count as on the end.
+    #[inline]
+    pub fn locate(&self, x: f64) -> Option<(usize, usize, f64)> {
+        let n = self.points.len();
+        if let Some(p) = self.period {
+            if !x.is_finite() {
+                return None;
+            }
+            let xw = self.wrap(x);
+            let (m, inv) = self.uniform.expect("periodic axes are uniform");
+            let s = (xw - m) * inv;
+            let mut i = s.floor() as usize;
+            if i >= n {
+                i = n - 1;
+            }
+            let t = (s - i as f64).clamp(0.0, 1.0);
+            let _ = p;
+            return Some((i, if i + 1 == n { 0 } else { i + 1 }, t));
+        }
+        let lo = self.points[0];
+        let hi = self.points[n - 1];
+        let slack = 1e-9 * (hi - lo);
+        if !(x >= lo - slack && x <= hi + slack) {
+            return None;
+        }
+        let x = x.clamp(lo, hi);
+        let i = match self.uniform {
+            Some((m, inv)) => (((x - m) * inv).floor() as usize).min(n - 2),
+            None => self.points.partition_point(|&p| p <= x).saturating_sub(1).min(n - 2),
+        };
+        let (a, b) = (self.points[i], self.points[i + 1]);
+        let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
+        Some((i, i + 1, t))
+    }
+
+    /// Width of the cell `[lower, upper]` found by [`Axis::locate`].
+    #[inline]
+    pub fn cell_width(&self, lower: usize) -> f64 {
+        let n = self.points.len();
+        if lower + 1 < n {
+            self.points[lower + 1] - self.points[lower]
+        } else {
+            // periodic wrap cell
+            self.points[0] + self.period.unwrap_or(0.0) - self.points[n - 1]
+        }
+    }
+
+    /// Index of the breakpoint nearest to `x`, if `x` is in the domain.
+    pub fn nearest(&self, x: f64) -> Option<usize> {
+        self.locate(x).map(|(i, j, t)| if t < 0.5 { i } else { j })
+    }
+}
+
+fn bad(what: String) -> GridError {
+    GridError::BadParameter { axis: String::new(), what }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_locate() {
+        let a = Axis::uniform(-1.0, 1.0, 5).unwrap();
+        assert_eq!(a.points(), &[-1.0, -0.5, 0.0, 0.5, 1.0]);
+        assert_eq!(a.locate(0.25), Some((2, 3, 0.5)));
+        assert_eq!(a.locate(1.0), Some((3, 4, 1.0)));
+        assert_eq!(a.locate(-1.0), Some((0, 1, 0.0)));
+        assert_eq!(a.locate(1.1), None);
+        assert_eq!(a.locate(f64::NAN), None);
+    }
+
+    #[test]
+    fn explicit_rejects_non_increasing() {
+        assert_eq!(
+            Axis::explicit(vec![0.0, 1.0, 1.0]),
+            Err(GridError::NotIncreasing { axis: String::new(), index: 2, value: 1.0 })
+        );
+        assert!(matches!(Axis::explicit(vec![0.0]), Err(GridError::TooFewPoints { got: 1, .. })));
+        assert!(Axis::explicit(vec![0.0, f64::NAN]).is_err());
+        assert!(Axis::explicit(vec![f64::NEG_INFINITY, 0.0]).is_err());
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected() {
+        assert!(Axis::uniform(1.0, 1.0, 3).is_err());
+        assert!(Axis::uniform(0.0, 1.0, 1).is_err());
+        assert!(Axis::logarithmic(0.0, 1.0, 3).is_err());
+        assert!(Axis::geometric(0.0, 0.0, 1.1, 1.0).is_err());
+        assert!(Axis::geometric(0.0, 0.1, 0.9, 1.0).is_err());
+        assert!(Axis::periodic(0.0, 0.0, 8).is_err());
+    }
+
+    #[test]
+    fn explicit_locate_matches_binary_search() {
+        let a = Axis::explicit(vec![0.0, 0.1, 0.5, 2.0]).unwrap();
+        assert_eq!(a.locate(0.3).map(|l| l.0), Some(1));
+        let (i, j, t) = a.locate(1.25).unwrap();
+        assert_eq!((i, j), (2, 3));
+        assert!((t - 0.5).abs() < 1e-12);
+        assert_eq!(a.locate(2.0).map(|l| (l.0, l.1)), Some((2, 3)));
+    }
+
+    #[test]
+    fn periodic_wraps() {
+        let a = Axis::periodic(0.0, 360.0, 4).unwrap();
+        assert_eq!(a.points(), &[0.0, 90.0, 180.0, 270.0]);
+        let (i, j, t) = a.locate(315.0).unwrap();
+        assert_eq!((i, j), (3, 0));
+        assert!((t - 0.5).abs() < 1e-12);
+        let (i, j, t) = a.locate(-45.0).unwrap();
+        assert_eq!((i, j), (3, 0));
+        assert!((t - 0.5).abs() < 1e-12);
+        assert_eq!(a.locate(720.0).map(|l| l.0), Some(0));
+        assert_eq!(a.cell_width(3), 90.0);
+    }
+
+    #[test]
+    fn geometric_is_symmetric_and_refined_at_centre() {
+        let a = Axis::geometric(0.0, 0.01, 1.2, 10.0).unwrap();
+        let p = a.points();
+        assert_eq!(p[0], -10.0);
+        assert_eq!(*p.last().unwrap(), 10.0);
+        let mid = p.len() / 2;
+        assert_eq!(p[mid], 0.0);
+        assert!((p[mid + 1] - 0.01).abs() < 1e-15);
+        for k in 0..p.len() {
+            assert!((p[k] + p[p.len() - 1 - k]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn spec_names_axis_in_errors() {
+        let s = AxisSpec::Uniform { name: "x1".into(), min: 0.0, max: 1.0, n: 1 };
+        assert_eq!(s.build(), Err(GridError::TooFewPoints { axis: "x1".into(), got: 1 }));
+    }
+}

@@ -1,0 +1,415 @@
+//! Rectilinear N-D grids and multilinear interpolation.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Axis, GridError};
+
+/// Largest number of axes a grid may have (2^6 = 64 interpolation corners).
+pub const MAX_DIMS: usize = 6;
+const MAX_CORNERS: usize = 1 << MAX_DIMS;
+
+/// A rectilinear grid: the tensor product of its axes.
+///
+/// Nodes are numbered row-major: the last axis varies fastest, so node
+/// `(i_0, ..., i_{d-1})` has flat index `sum_k i_k * stride_k`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "GridRepr", into = "GridRepr")]
+pub struct Grid {
+    axes: Vec<Axis>,
+    strides: Vec<usize>,
+    len: usize,
+}
+
+#[derive(Serialize, Deserialize)]
+struct GridRepr {
+    axes: Vec<Axis>,
+}
+
+impl TryFrom<GridRepr> for Grid {
+    type Error = GridError;
+    fn try_from(r: GridRepr) -> Result<Self, GridError> {
+        Grid::new(r.axes)
+    }
+}
+
+impl From<Grid> for GridRepr {
+    fn from(g: Grid) -> Self {
+        GridRepr { axes: g.axes }
+    }
+}
+
+/// The interpolation stencil of one query point: the grid nodes with
+/// non-zero multilinear weight and their weights (which sum to one).
+#[derive(Debug, Clone)]
+pub struct Stencil {
+    len: usize,
+    nodes: [usize; MAX_CORNERS],
+    weights: [f64; MAX_CORNERS],
+}
+
+impl Default for Stencil {
+    fn default() -> Self {
+        Self { len: 0, nodes: [0; MAX_CORNERS], weights: [0.0; MAX_CORNERS] }
+    }
+}
+
+impl Stencil {
+    /// Flat indices of the contributing nodes.
+    pub fn nodes(&self) -> &[usize] {
+        &self.nodes[..self.len]
+    }
+
+    /// Weights of the contributing nodes, in the order of [`Stencil::nodes`].
+    pub fn weights(&self) -> &[f64] {
+        &self.weights[..self.len]
+    }
+
+    /// Number of contributing nodes.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when the query was outside the domain (no node contributes).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Apply the stencil to one mode's values: `sum_k w_k v[n_k]`, or
+    /// infinity if any contributing value is infinite or the stencil is empty.
+    #[inline]
+    pub fn apply(&self, values: &[f64]) -> f64 {
+        if self.len == 0 {
+            return f64::INFINITY;
+        }
+        let mut acc = 0.0;
+        for k in 0..self.len {
+            let v = values[self.nodes[k]];
+            if v == f64::INFINITY {
+                return f64::INFINITY;
+            }
+            acc += self.weights[k] * v;
+        }
+        acc
+    }
+}
+
+impl Grid {
+    /// A grid over the given axes.
+    ///
+    /// # Errors
+    /// No axes, more than [`MAX_DIMS`], or more than `usize::MAX` nodes.
+    pub fn new(axes: Vec<Axis>) -> Result<Self, GridError> {
+        if axes.is_empty() || axes.len() > MAX_DIMS {
+            return Err(GridError::BadDimension { got: axes.len(), max: MAX_DIMS });
+        }
+        let mut strides = vec![0; axes.len()];
+        let mut len: usize = 1;
+        for k in (0..axes.len()).rev() {
+            strides[k] = len;
+            len = len.checked_mul(axes[k].len()).ok_or(GridError::BadDimension { got: axes.len(), max: MAX_DIMS })?;
+        }
+        Ok(Self { axes, strides, len })
+    }
+
+    /// The axes.
+    pub fn axes(&self) -> &[Axis] {
+        &self.axes
+    }
+
+    /// Number of axes.
+    pub fn dim(&self) -> usize {
+        self.axes.len()
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always false: every axis has at least two points.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Row-major strides.
+    pub fn strides(&self) -> &[usize] {
+        &self.strides
+    }
+
+    /// Multi-index of a flat node index.
+    pub fn multi_index(&self, mut node: usize, out: &mut [usize]) {
+        for k in 0..self.axes.len() {
+            out[k] = node / self.strides[k];
+            node %= self.strides[k];
+        }
+    }
+
+    /// Coordinates of a node, written into `out` (length `dim()`).
+    pub fn node_coords(&self, node: usize, out: &mut [f64]) {
+        let mut rem = node;
+        for k in 0..self.axes.len() {
+            let i = rem / self.strides[k];
+            rem %= self.strides[k];
+            out[k] = self.axes[k].points()[i];
+        }
+    }
+
+    /// Coordinates of a node as a new vector.
+    pub fn coords(&self, node: usize) -> Vec<f64> {
+        let mut v = vec![0.0; self.dim()];
+        self.node_coords(node, &mut v);
+        v
+    }
+
+    /// Flat index of a multi-index.
+    pub fn flat_index(&self, idx: &[usize]) -> usize {
+        idx.iter().zip(&self.strides).map(|(i, s)| i * s).sum()
+    }
+
+    /// True when `x` lies in the domain (periodic axes always contain it).
+    pub fn contains(&self, x: &[f64]) -> bool {
+        x.len() == self.dim() && self.axes.iter().zip(x).all(|(a, &v)| a.locate(v).is_some())
+    }
+
+    /// The interpolation stencil of `x`; empty when `x` is outside the domain.
+    ///
+    /// # Panics
+    /// If `x.len() != self.dim()`.
+    pub fn stencil(&self, x: &[f64], out: &mut Stencil) {
+        assert_eq!(x.len(), self.dim(), "query has {} coordinates, grid has {} axes", x.len(), self.dim());
+        out.len = 0;
+        let d = self.axes.len();
+        let mut lo = [0usize; MAX_DIMS];
+        let mut hi = [0usize; MAX_DIMS];
+        let mut t = [0f64; MAX_DIMS];
+        for k in 0..d {
+            match self.axes[k].locate(x[k]) {
+                Some((i, j, f)) => {
+                    lo[k] = i * self.strides[k];
+                    hi[k] = j * self.strides[k];
+                    t[k] = f;
+                }
+                None => return,
+            }
+        }
+        for mask in 0..(1usize << d) {
+            let mut w = 1.0;
+            let mut node = 0;
+            for k in 0..d {
+                if mask >> k & 1 == 1 {
+                    w *= t[k];
+                    node += hi[k];
+                } else {
+                    w *= 1.0 - t[k];
+                    node += lo[k];
+                }
+            }
+            if w > 0.0 {
+                out.nodes[out.len] = node;
+                out.weights[out.len] = w;
+                out.len += 1;
+            }
+        }
+    }
+
+    /// Multilinear interpolation of one mode's node values at `x`.
+    ///
+    /// Returns `f64::INFINITY` outside the domain or when a node with
+    /// non-zero weight is infinite; never `NaN` for non-NaN inputs.
+    ///
+    /// # Panics
+    /// If `values.len() != self.len()` or `x.len() != self.dim()`.
+    ///
+    /// ```
+    /// use vfguide_grid::{Axis, Grid};
+    /// let g = Grid::new(vec![Axis::uniform(0.0, 1.0, 2).unwrap(), Axis::uniform(0.0, 1.0, 2).unwrap()]).unwrap();
+    /// // f(x, y) = x + 2y sampled at the four corners
+    /// let v = [0.0, 2.0, 1.0, 3.0];
+    /// assert!((g.interpolate(&v, &[0.25, 0.5]) - 1.25).abs() < 1e-12);
+    /// assert_eq!(g.interpolate(&v, &[1.5, 0.5]), f64::INFINITY);
+    /// ```
+    #[inline]
+    pub fn interpolate(&self, values: &[f64], x: &[f64]) -> f64 {
+        assert_eq!(values.len(), self.len, "value slice does not match the grid");
+        if self.axes.len() == 1 {
+            return match self.axes[0].locate(x[0]) {
+                Some((i, j, t)) => lerp(values[i], values[j], t),
+                None => f64::INFINITY,
+            };
+        }
+        let mut s = Stencil::default();
+        self.stencil(x, &mut s);
+        s.apply(values)
+    }
+
+    /// Interpolated value and gradient at `x` (gradient per unit of each
+    /// axis; inside a cell it is the derivative of the multilinear
+    /// interpolant, on a breakpoint the one of the cell above it).
+    ///
+    /// Returns `(INFINITY, [0; d])` where the value is infinite.
+    ///
+    /// # Panics
+    /// If `values.len() != self.len()` or `x.len() != self.dim()`.
+    pub fn interpolate_with_gradient(&self, values: &[f64], x: &[f64]) -> (f64, Vec<f64>) {
+        assert_eq!(values.len(), self.len, "value slice does not match the grid");
+        assert_eq!(x.len(), self.dim());
+        let d = self.axes.len();
+        let mut grad = vec![0.0; d];
+        let mut lo = [0usize; MAX_DIMS];
+        let mut hi = [0usize; MAX_DIMS];
+        let mut t = [0f64; MAX_DIMS];
+        let mut width = [0f64; MAX_DIMS];
+        for k in 0..d {
+            match self.axes[k].locate(x[k]) {
+                Some((i, j, f)) => {
+                    lo[k] = i * self.strides[k];
+                    hi[k] = j * self.strides[k];
+                    t[k] = f;
+                    width[k] = self.axes[k].cell_width(i);
+                }
+                None => return (f64::INFINITY, grad),
+            }
+        }
+        let mut value = 0.0;
+        for mask in 0..(1usize << d) {
+            let mut node = 0;
+            let mut w = 1.0;
+            for k in 0..d {
+                if mask >> k & 1 == 1 {
+                    node += hi[k];
+                    w *= t[k];
+                } else {
+                    node += lo[k];
+                    w *= 1.0 - t[k];
+                }
+            }
+            let v = values[node];
+            // a corner matters for the value if w > 0, and for the gradient
+            // along k if the product of the other weights is > 0
+            let mut matters = w > 0.0;
+            let mut partial = [0f64; MAX_DIMS];
+            for k in 0..d {
+                let mut wk = 1.0;
+                for j in 0..d {
+                    if j != k {
+                        wk *= if mask >> j & 1 == 1 { t[j] } else { 1.0 - t[j] };
+                    }
+                }
+                if wk > 0.0 {
+                    matters = true;
+                    let sign = if mask >> k & 1 == 1 { 1.0 } else { -1.0 };
+                    partial[k] = sign * wk / width[k];
+                }
+            }
+            if !matters {
+                continue;
+            }
+            if v == f64::INFINITY {
+                return (f64::INFINITY, vec![0.0; d]);
+            }
+            if w > 0.0 {
+                value += w * v;
+            }
+            for k in 0..d {
+                grad[k] += partial[k] * v;
+            }
+        }
+        (value, grad)
+    }
+}
+
+#[inline]
+fn lerp(a: f64, b: f64, t: f64) -> f64 {
+    if t == 0.0 {
+        a
+    } else if t == 1.0 {
+        b
+    } else if a == f64::INFINITY || b == f64::INFINITY {
+        f64::INFINITY
+    } else {
+        a + (b - a) * t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid2() -> Grid {
+        Grid::new(vec![Axis::uniform(-1.0, 1.0, 5).unwrap(), Axis::explicit(vec![0.0, 0.5, 2.0]).unwrap()]).unwrap()
+    }
+
+    fn sample(g: &Grid, f: impl Fn(&[f64]) -> f64) -> Vec<f64> {
+        (0..g.len()).map(|n| f(&g.coords(n))).collect()
+    }
+
+    #[test]
+    fn multilinear_functions_are_reproduced_exactly() {
+        let g = grid2();
+        let f = |x: &[f64]| 1.0 + 2.0 * x[0] - 3.0 * x[1] + 0.5 * x[0] * x[1];
+        let v = sample(&g, f);
+        for &(a, b) in &[(0.1, 0.2), (-0.9, 1.9), (1.0, 2.0), (-1.0, 0.0), (0.33, 0.77)] {
+            let (val, grad) = g.interpolate_with_gradient(&v, &[a, b]);
+            assert!((g.interpolate(&v, &[a, b]) - f(&[a, b])).abs() < 1e-12);
+            assert!((val - f(&[a, b])).abs() < 1e-12);
+            assert!((grad[0] - (2.0 + 0.5 * b)).abs() < 1e-9, "{grad:?}");
+            assert!((grad[1] - (-3.0 + 0.5 * a)).abs() < 1e-9, "{grad:?}");
+        }
+    }
+
+    #[test]
+    fn outside_is_infinite() {
+        let g = grid2();
+        let v = vec![0.0; g.len()];
+        assert_eq!(g.interpolate(&v, &[0.0, 2.5]), f64::INFINITY);
+        assert_eq!(g.interpolate(&v, &[f64::NAN, 0.0]), f64::INFINITY);
+    }
+
+    #[test]
+    fn infinity_propagates_only_with_weight() {
+        let g = Grid::new(vec![Axis::uniform(0.0, 1.0, 2).unwrap(), Axis::uniform(0.0, 1.0, 2).unwrap()]).unwrap();
+        let v = [0.0, 1.0, 2.0, f64::INFINITY];
+        assert_eq!(g.interpolate(&v, &[0.5, 0.5]), f64::INFINITY);
+        // on the edge x = 0 the infinite corner (1, 1) has zero weight
+        let r = g.interpolate(&v, &[0.0, 0.5]);
+        assert!((r - 0.5).abs() < 1e-12);
+        let (val, grad) = g.interpolate_with_gradient(&v, &[0.0, 0.5]);
+        // the gradient along x needs the infinite corner
+        assert_eq!(val, f64::INFINITY);
+        assert_eq!(grad, vec![0.0, 0.0]);
+        let g1 = Grid::new(vec![Axis::uniform(0.0, 1.0, 2).unwrap()]).unwrap();
+        assert_eq!(g1.interpolate(&[0.0, f64::INFINITY], &[0.0]), 0.0);
+        assert_eq!(g1.interpolate(&[0.0, f64::INFINITY], &[0.5]), f64::INFINITY);
+    }
+
+    #[test]
+    fn periodic_axis_interpolates_across_the_seam() {
+        let g = Grid::new(vec![Axis::periodic(0.0, 360.0, 4).unwrap()]).unwrap();
+        let v = [0.0, 1.0, 2.0, 3.0];
+        assert!((g.interpolate(&v, &[315.0]) - 1.5).abs() < 1e-12);
+        assert!((g.interpolate(&v, &[-45.0]) - 1.5).abs() < 1e-12);
+        assert!((g.interpolate(&v, &[405.0]) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn stencil_weights_sum_to_one_and_index_row_major() {
+        let g = grid2();
+        let mut s = Stencil::default();
+        g.stencil(&[0.25, 1.0], &mut s);
+        let sum: f64 = s.weights().iter().sum();
+        assert!((sum - 1.0).abs() < 1e-12);
+        assert_eq!(g.strides(), &[3, 1]);
+        let mut idx = [0; 2];
+        g.multi_index(7, &mut idx);
+        assert_eq!(idx, [2, 1]);
+        assert_eq!(g.flat_index(&idx), 7);
+    }
+
+    #[test]
+    fn dimension_limits() {
+        assert!(Grid::new(vec![]).is_err());
+        let a = Axis::uniform(0.0, 1.0, 2).unwrap();
+        assert!(Grid::new(vec![a.clone(); MAX_DIMS + 1]).is_err());
+        assert_eq!(Grid::new(vec![a; MAX_DIMS]).unwrap().len(), 64);
+    }
+}

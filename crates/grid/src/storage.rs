@@ -1,0 +1,1 @@
+//! The `.vf` container (to be written).

@@ -1,0 +1,95 @@
+//! Value tables: one value per (mode, grid node).
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Grid, GridError};
+
+/// Values of a hybrid-state function on a grid: `modes` blocks of
+/// `grid.len()` values, mode-major (`values[mode * grid.len() + node]`).
+///
+/// Infinite entries mean "goal not reachable from here"; `NaN` is rejected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ValueTable {
+    grid: Grid,
+    modes: usize,
+    values: Vec<f64>,
+}
+
+impl ValueTable {
+    /// A table filled with `fill`.
+    pub fn filled(grid: Grid, modes: usize, fill: f64) -> Self {
+        let values = vec![fill; grid.len() * modes];
+        Self { grid, modes, values }
+    }
+
+    /// A table from values laid out mode-major.
+    ///
+    /// # Errors
+    /// [`GridError::SizeMismatch`] when `values.len() != modes * grid.len()`,
+    /// [`GridError::BadParameter`] when a value is `NaN` or `-inf`.
+    pub fn new(grid: Grid, modes: usize, values: Vec<f64>) -> Result<Self, GridError> {
+        if values.len() != modes * grid.len() || modes == 0 {
+            return Err(GridError::SizeMismatch { got: values.len(), expected: grid.len(), modes });
+        }
+        if let Some(i) = values.iter().position(|v| v.is_nan() || *v == f64::NEG_INFINITY) {
+            return Err(GridError::BadParameter {
+                axis: "values".into(),
+                what: format!("entry {i} is {}, values must be finite or +inf", values[i]),
+            });
+        }
+        Ok(Self { grid, modes, values })
+    }
+
+    /// The grid shared by all modes.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// Number of modes.
+    pub fn modes(&self) -> usize {
+        self.modes
+    }
+
+    /// All values, mode-major.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// All values, mode-major, mutable.
+    pub fn values_mut(&mut self) -> &mut [f64] {
+        &mut self.values
+    }
+
+    /// Consume into the grid and values.
+    pub fn into_parts(self) -> (Grid, usize, Vec<f64>) {
+        (self.grid, self.modes, self.values)
+    }
+
+    /// The values of one mode.
+    ///
+    /// # Panics
+    /// If `mode >= self.modes()`.
+    #[inline]
+    pub fn mode(&self, mode: usize) -> &[f64] {
+        let n = self.grid.len();
+        &self.values[mode * n..(mode + 1) * n]
+    }
+
+    /// Value at a node.
+    #[inline]
+    pub fn at(&self, mode: usize, node: usize) -> f64 {
+        self.values[mode * self.grid.len() + node]
+    }
+
+    /// Interpolated value of `mode` at continuous state `x`
+    /// (infinite outside the domain).
+    #[inline]
+    pub fn interpolate(&self, mode: usize, x: &[f64]) -> f64 {
+        self.grid.interpolate(self.mode(mode), x)
+    }
+
+    /// Number of finite entries.
+    pub fn finite_count(&self) -> usize {
+        self.values.iter().filter(|v| v.is_finite()).count()
+    }
+}

@@ -1,0 +1,2 @@
+//! vfguide guidance (under construction).
+#![warn(missing_docs)]

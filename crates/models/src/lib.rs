@@ -1,0 +1,2 @@
+//! vfguide models (under construction).
+#![warn(missing_docs)]

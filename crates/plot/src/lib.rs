@@ -1,0 +1,2 @@
+//! vfguide plot (under construction).
+#![warn(missing_docs)]
