@@ -82,16 +82,12 @@ impl AxisSpec {
     pub fn build(&self) -> Result<Axis, GridError> {
         match self {
             AxisSpec::Uniform { name, min, max, n } => Axis::uniform(*min, *max, *n).map(|a| a.named(name)),
-            AxisSpec::Logarithmic { name, min, max, n } => {
-                Axis::logarithmic(*min, *max, *n).map(|a| a.named(name))
-            }
+            AxisSpec::Logarithmic { name, min, max, n } => Axis::logarithmic(*min, *max, *n).map(|a| a.named(name)),
             AxisSpec::Geometric { name, center, inner_step, ratio, half_width } => {
                 Axis::geometric(*center, *inner_step, *ratio, *half_width).map(|a| a.named(name))
             }
             AxisSpec::Explicit { name, points } => Axis::explicit(points.clone()).map(|a| a.named(name)),
-            AxisSpec::Periodic { name, min, period, n } => {
-                Axis::periodic(*min, *period, *n).map(|a| a.named(name))
-            }
+            AxisSpec::Periodic { name, min, period, n } => Axis::periodic(*min, *period, *n).map(|a| a.named(name)),
         }
         .map_err(|e| rename_error(e, self.name()))
     }

@@ -19,8 +19,8 @@
 
 mod axis;
 mod grid;
-mod table;
 pub mod storage;
+mod table;
 
 pub use axis::{Axis, AxisSpec};
 pub use grid::{Grid, Stencil, MAX_DIMS};
