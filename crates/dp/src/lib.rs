@@ -1,2 +1,613 @@
-//! vfguide dp (under construction).
+//! Generic value iteration over a hybrid state space `mode x grid`
+//! (thesis Eq. 2.1), solved semi-Lagrangian: the value after an action is
+//! read from the grid by multilinear interpolation.
+//!
+//! A problem says what it offers through [`HybridProblem`]: the modes, the
+//! grid, the goal (terminal cost), which nodes are admissible, and the actions
+//! from a state (cost, next mode, next continuous state). [`Solver`] owns the
+//! loop: it starts from `J = inf` off the goal, sweeps until the largest
+//! change falls below a tolerance (or an iteration cap, or an observer asks it
+//! to stop) and returns a [`Solution`] with the value table, the policy and a
+//! [`Termination`] reason. `J = inf` marks states from which the goal cannot
+//! be reached inside the domain; the solver never produces `NaN`.
+//!
+//! Sweeps are block-Jacobi across modes (modes in parallel with rayon) and
+//! Gauss-Seidel inside a mode, in an order the problem may suggest
+//! ([`HybridProblem::sweep_key`]): ordering nodes downstream-first along the
+//! coasting flow lets one sweep carry the value along a whole trim line.
+//!
+//! The crate knows nothing of automata, aircraft or files; progress goes to an
+//! [`Observer`], never to the terminal.
 #![warn(missing_docs)]
+
+use std::ops::ControlFlow;
+use std::time::{Duration, Instant};
+
+use grid::{Grid, Stencil, ValueTable};
+use rayon::prelude::*;
+
+pub mod usage;
+
+/// Label of "no action": the node is a goal node or unreachable.
+pub const NO_ACTION: u32 = u32::MAX;
+
+/// One action available from a hybrid state, as emitted by
+/// [`HybridProblem::actions`].
+#[derive(Debug, Clone, Copy)]
+pub struct Action<'a> {
+    /// Problem-defined label (e.g. a primitive index), stored in the policy.
+    pub label: u32,
+    /// Cost of taking the action (finite, >= 0).
+    pub cost: f64,
+    /// Mode after the action.
+    pub to_mode: usize,
+    /// Continuous state after the action.
+    pub to_state: &'a [f64],
+}
+
+/// A deterministic optimal-control problem over `mode x grid`.
+pub trait HybridProblem: Sync {
+    /// Number of discrete modes (trims).
+    fn n_modes(&self) -> usize;
+
+    /// The grid every mode's values live on.
+    fn grid(&self) -> &Grid;
+
+    /// Terminal cost if `(mode, state)` is in the goal set, `None` otherwise.
+    /// It is applied both to grid nodes and to the states actions lead to,
+    /// so a goal region smaller than a cell is still hit exactly.
+    fn terminal(&self, mode: usize, state: &[f64]) -> Option<f64>;
+
+    /// Whether the state is admissible (inside the state constraints);
+    /// inadmissible states have `J = inf`. Defaults to true.
+    fn admissible(&self, _mode: usize, _state: &[f64]) -> bool {
+        true
+    }
+
+    /// Call `emit` once for every action available from `(mode, state)`.
+    fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, state: &[f64], emit: F);
+
+    /// Optional ordering hint for the Gauss-Seidel sweep of `mode`: nodes with
+    /// larger keys are updated first. Return the coordinate along the
+    /// coasting direction (downstream first). `None` means natural order,
+    /// alternating direction every iteration.
+    fn sweep_key(&self, _mode: usize, _state: &[f64]) -> Option<f64> {
+        None
+    }
+}
+
+/// Solver settings, validated by [`SolverSettings::check`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverSettings {
+    /// Stop when the largest change of a finite value in one sweep is below
+    /// this (units of cost) and no value changed finiteness.
+    pub tolerance: f64,
+    /// Iteration cap.
+    pub max_iterations: usize,
+    /// Sweep modes in parallel (rayon).
+    pub parallel: bool,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self { tolerance: 1e-9, max_iterations: 10_000, parallel: true }
+    }
+}
+
+/// Invalid solver settings or problem.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DpError {
+    /// Tolerance must be finite and > 0.
+    #[error("tolerance must be a finite number > 0, got {0}")]
+    BadTolerance(f64),
+    /// The iteration cap must be >= 1.
+    #[error("max_iterations must be at least 1")]
+    NoIterations,
+    /// The problem has no modes.
+    #[error("the problem has no modes")]
+    NoModes,
+    /// A warm-start table does not fit the problem.
+    #[error("initial table has {got_modes} modes x {got_nodes} nodes, the problem has {modes} x {nodes}")]
+    InitialMismatch {
+        /// Modes in the table.
+        got_modes: usize,
+        /// Nodes in the table.
+        got_nodes: usize,
+        /// Modes in the problem.
+        modes: usize,
+        /// Nodes in the problem.
+        nodes: usize,
+    },
+    /// An action reported a negative or non-finite cost.
+    #[error("mode {mode}, node {node}: action {label} has cost {cost}; costs must be finite and >= 0")]
+    BadCost {
+        /// Mode.
+        mode: usize,
+        /// Node.
+        node: usize,
+        /// Action label.
+        label: u32,
+        /// Cost reported.
+        cost: f64,
+    },
+}
+
+impl SolverSettings {
+    /// Check the settings.
+    ///
+    /// # Errors
+    /// [`DpError::BadTolerance`] or [`DpError::NoIterations`].
+    pub fn check(self) -> Result<Self, DpError> {
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return Err(DpError::BadTolerance(self.tolerance));
+        }
+        if self.max_iterations == 0 {
+            return Err(DpError::NoIterations);
+        }
+        Ok(self)
+    }
+}
+
+/// Why the solver stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Termination {
+    /// The residual fell below the tolerance.
+    Converged,
+    /// The iteration cap was reached first.
+    MaxIterations,
+    /// The observer asked to stop; the table holds the last full sweep
+    /// (an upper bound of the fixed point, usable to warm-start).
+    Cancelled,
+}
+
+/// Progress of one sweep, handed to the [`Observer`].
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    /// Sweeps done.
+    pub iteration: usize,
+    /// Largest change of a finite value in this sweep (`inf` if some value
+    /// became finite).
+    pub residual: f64,
+    /// Number of finite values.
+    pub finite: usize,
+    /// Total number of values.
+    pub total: usize,
+    /// Time since the solve started.
+    pub elapsed: Duration,
+}
+
+/// Receives progress after every sweep; return `ControlFlow::Break(())` to stop.
+pub trait Observer {
+    /// Called after each sweep.
+    fn on_sweep(&mut self, progress: &Progress) -> ControlFlow<()>;
+}
+
+/// An observer that does nothing.
+pub struct Silent;
+
+impl Observer for Silent {
+    fn on_sweep(&mut self, _: &Progress) -> ControlFlow<()> {
+        ControlFlow::Continue(())
+    }
+}
+
+impl<F: FnMut(&Progress) -> ControlFlow<()>> Observer for F {
+    fn on_sweep(&mut self, p: &Progress) -> ControlFlow<()> {
+        self(p)
+    }
+}
+
+/// Result of a solve.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// The value function `J(mode, node)`.
+    pub values: ValueTable,
+    /// Label of the minimising action per `(mode, node)`, mode-major;
+    /// [`NO_ACTION`] on goal and unreachable nodes.
+    pub policy: Vec<u32>,
+    /// Sweeps done.
+    pub iterations: usize,
+    /// Residual of the last sweep.
+    pub residual: f64,
+    /// Why it stopped.
+    pub termination: Termination,
+    /// Wall-clock time of the solve.
+    pub wall: Duration,
+}
+
+/// Value-iteration solver.
+#[derive(Debug, Clone)]
+pub struct Solver {
+    settings: SolverSettings,
+}
+
+impl Solver {
+    /// A solver with checked settings.
+    ///
+    /// # Errors
+    /// See [`SolverSettings::check`].
+    pub fn new(settings: SolverSettings) -> Result<Self, DpError> {
+        Ok(Self { settings: settings.check()? })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SolverSettings {
+        &self.settings
+    }
+
+    /// Solve from `J = inf` (terminal costs on goal nodes).
+    ///
+    /// # Errors
+    /// [`DpError`] if the problem has no modes or reports a bad cost.
+    pub fn solve<P: HybridProblem>(&self, problem: &P, observer: &mut dyn Observer) -> Result<Solution, DpError> {
+        self.solve_from(problem, None, observer)
+    }
+
+    /// Solve, warm-starting from `initial` (for example a cancelled run).
+    /// Any table that is pointwise >= the fixed point converges to it.
+    ///
+    /// # Errors
+    /// [`DpError`] if the table does not fit or a cost is bad.
+    pub fn solve_from<P: HybridProblem>(
+        &self,
+        problem: &P,
+        initial: Option<&ValueTable>,
+        observer: &mut dyn Observer,
+    ) -> Result<Solution, DpError> {
+        let start = Instant::now();
+        let m = problem.n_modes();
+        if m == 0 {
+            return Err(DpError::NoModes);
+        }
+        let grid = problem.grid();
+        let n = grid.len();
+        let d = grid.dim();
+        if let Some(t) = initial {
+            if t.modes() != m || t.grid().len() != n {
+                return Err(DpError::InitialMismatch {
+                    got_modes: t.modes(),
+                    got_nodes: t.grid().len(),
+                    modes: m,
+                    nodes: n,
+                });
+            }
+        }
+
+        // node classification and sweep orders
+        let mut fixed: Vec<Option<f64>> = vec![None; m * n]; // terminal or inadmissible value
+        let mut orders: Vec<Option<Vec<u32>>> = Vec::with_capacity(m);
+        let mut coords = vec![0.0; d];
+        for mode in 0..m {
+            let mut keys: Vec<(f64, u32)> = Vec::new();
+            let mut keyed = true;
+            for node in 0..n {
+                grid.node_coords(node, &mut coords);
+                if let Some(c) = problem.terminal(mode, &coords) {
+                    fixed[mode * n + node] = Some(c);
+                } else if !problem.admissible(mode, &coords) {
+                    fixed[mode * n + node] = Some(f64::INFINITY);
+                }
+                if keyed {
+                    match problem.sweep_key(mode, &coords) {
+                        Some(k) => keys.push((k, node as u32)),
+                        None => keyed = false,
+                    }
+                }
+            }
+            orders.push(if keyed {
+                keys.sort_by(|a, b| b.0.total_cmp(&a.0));
+                Some(keys.into_iter().map(|(_, i)| i).collect())
+            } else {
+                None
+            });
+        }
+
+        let mut values: Vec<f64> = match initial {
+            Some(t) => t.values().to_vec(),
+            None => vec![f64::INFINITY; m * n],
+        };
+        for (v, f) in values.iter_mut().zip(&fixed) {
+            if let Some(c) = f {
+                *v = *c;
+            }
+        }
+        let mut policy = vec![NO_ACTION; m * n];
+        let mut next = values.clone();
+        let mut iterations = 0;
+        let mut residual = f64::INFINITY;
+        let mut termination = Termination::MaxIterations;
+
+        while iterations < self.settings.max_iterations {
+            let reverse = iterations % 2 == 1;
+            let old = &values;
+            let sweep = |(mode, (block, pol)): (usize, (&mut [f64], &mut [u32]))| -> Result<(f64, usize), DpError> {
+                sweep_mode(
+                    problem,
+                    mode,
+                    old,
+                    block,
+                    pol,
+                    &fixed[mode * n..(mode + 1) * n],
+                    orders[mode].as_deref(),
+                    reverse,
+                )
+            };
+            let results: Vec<Result<(f64, usize), DpError>> = if self.settings.parallel {
+                next.par_chunks_mut(n).zip(policy.par_chunks_mut(n)).enumerate().map(sweep).collect()
+            } else {
+                next.chunks_mut(n).zip(policy.chunks_mut(n)).enumerate().map(sweep).collect()
+            };
+            let mut finite = 0;
+            residual = 0.0;
+            for r in results {
+                let (res, fin) = r?;
+                residual = residual.max(res);
+                finite += fin;
+            }
+            std::mem::swap(&mut values, &mut next);
+            next.copy_from_slice(&values);
+            iterations += 1;
+            let progress = Progress { iteration: iterations, residual, finite, total: m * n, elapsed: start.elapsed() };
+            if residual < self.settings.tolerance {
+                termination = Termination::Converged;
+                let _ = observer.on_sweep(&progress);
+                break;
+            }
+            if observer.on_sweep(&progress).is_break() {
+                termination = Termination::Cancelled;
+                break;
+            }
+        }
+        let values = ValueTable::new(grid.clone(), m, values).expect("solver keeps values finite or +inf");
+        Ok(Solution { values, policy, iterations, residual, termination, wall: start.elapsed() })
+    }
+}
+
+/// One Gauss-Seidel sweep of one mode; returns (residual, finite count).
+#[allow(clippy::too_many_arguments)]
+fn sweep_mode<P: HybridProblem>(
+    problem: &P,
+    mode: usize,
+    old: &[f64],
+    block: &mut [f64],
+    pol: &mut [u32],
+    fixed: &[Option<f64>],
+    order: Option<&[u32]>,
+    reverse: bool,
+) -> Result<(f64, usize), DpError> {
+    let grid = problem.grid();
+    let n = grid.len();
+    let mut coords = vec![0.0; grid.dim()];
+    let mut stencil = Stencil::default();
+    let mut residual: f64 = 0.0;
+    let mut finite = 0;
+    let mut visit = |node: usize, block: &mut [f64]| -> Result<(), DpError> {
+        if let Some(c) = fixed[node] {
+            if c.is_finite() {
+                finite += 1;
+            }
+            return Ok(());
+        }
+        grid.node_coords(node, &mut coords);
+        let mut best = f64::INFINITY;
+        let mut best_label = NO_ACTION;
+        let mut bad = None;
+        problem.actions(mode, &coords, |a: Action<'_>| {
+            if !(a.cost >= 0.0 && a.cost.is_finite()) {
+                bad = Some((a.label, a.cost));
+                return;
+            }
+            if a.cost >= best {
+                return;
+            }
+            let v = if let Some(t) = problem.terminal(a.to_mode, a.to_state) {
+                t
+            } else {
+                grid.stencil(a.to_state, &mut stencil);
+                let src: &[f64] = if a.to_mode == mode { block } else { &old[a.to_mode * n..(a.to_mode + 1) * n] };
+                stencil.apply(src)
+            };
+            let total = a.cost + v;
+            if total < best {
+                best = total;
+                best_label = a.label;
+            }
+        });
+        if let Some((label, cost)) = bad {
+            return Err(DpError::BadCost { mode, node, label, cost });
+        }
+        let prev = block[node];
+        // values only decrease from an upper bound; keep the monotone iterate
+        if best < prev {
+            block[node] = best;
+            pol[node] = best_label;
+            if prev.is_finite() {
+                residual = residual.max(prev - best);
+            } else {
+                residual = f64::INFINITY;
+            }
+        } else if pol[node] == NO_ACTION && prev.is_finite() {
+            // warm start: record the action that attains the stored value
+            pol[node] = best_label;
+        }
+        if block[node].is_finite() {
+            finite += 1;
+        }
+        Ok(())
+    };
+    match (order, reverse) {
+        (Some(o), _) => {
+            for &node in o {
+                visit(node as usize, block)?;
+            }
+        }
+        (None, false) => {
+            for node in 0..n {
+                visit(node, block)?;
+            }
+        }
+        (None, true) => {
+            for node in (0..n).rev() {
+                visit(node, block)?;
+            }
+        }
+    }
+    Ok((residual, finite))
+}
+
+/// Evaluate the Bellman right-hand side at an arbitrary state with a given
+/// value table: `min_a cost(a) + J(next(a))`, returning the best label too.
+/// This is the one-step look-up of the guidance law (thesis Eq. 2.2) when
+/// `problem` describes the *current* primitives and `values` any table.
+pub fn bellman_min<P: HybridProblem>(problem: &P, values: &ValueTable, mode: usize, state: &[f64]) -> (f64, u32) {
+    let mut best = f64::INFINITY;
+    let mut label = NO_ACTION;
+    problem.actions(mode, state, |a: Action<'_>| {
+        let v = problem.terminal(a.to_mode, a.to_state).unwrap_or_else(|| values.interpolate(a.to_mode, a.to_state));
+        let t = a.cost + v;
+        if t < best {
+            best = t;
+            label = a.label;
+        }
+    });
+    (best, label)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grid::Axis;
+
+    /// 1-D shortest time to x = 0 moving at unit speed either way: J = |x|.
+    struct Walk {
+        grid: Grid,
+        step: f64,
+    }
+
+    impl HybridProblem for Walk {
+        fn n_modes(&self) -> usize {
+            1
+        }
+        fn grid(&self) -> &Grid {
+            &self.grid
+        }
+        fn terminal(&self, _: usize, s: &[f64]) -> Option<f64> {
+            (s[0].abs() < 1e-12).then_some(0.0)
+        }
+        fn actions<F: FnMut(Action<'_>)>(&self, _: usize, s: &[f64], mut emit: F) {
+            for (label, dir) in [(0, -1.0), (1, 1.0)] {
+                let to = [s[0] + dir * self.step];
+                emit(Action { label, cost: self.step, to_mode: 0, to_state: &to });
+            }
+        }
+    }
+
+    #[test]
+    fn walk_converges_to_distance() {
+        let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 21).unwrap()]).unwrap();
+        let p = Walk { grid, step: 0.1 };
+        let s = Solver::new(SolverSettings { parallel: false, ..Default::default() })
+            .unwrap()
+            .solve(&p, &mut Silent)
+            .unwrap();
+        assert_eq!(s.termination, Termination::Converged);
+        for node in 0..21 {
+            let x = p.grid.coords(node)[0];
+            assert!(
+                (s.values.at(0, node) - x.abs()).abs() < 1e-9,
+                "x = {x} J = {} it {} {:?}",
+                s.values.at(0, node),
+                s.iterations,
+                s.termination
+            );
+        }
+        // left half walks right (label 1), right half walks left (label 0)
+        assert_eq!(s.policy[0], 1);
+        assert_eq!(s.policy[20], 0);
+        assert_eq!(s.policy[10], NO_ACTION);
+        // alternating sweeps converge in a handful of iterations
+        assert!(s.iterations <= 4, "{} iterations", s.iterations);
+    }
+
+    #[test]
+    fn unreachable_stays_infinite_and_never_nan() {
+        struct OneWay(Grid);
+        impl HybridProblem for OneWay {
+            fn n_modes(&self) -> usize {
+                1
+            }
+            fn grid(&self) -> &Grid {
+                &self.0
+            }
+            fn terminal(&self, _: usize, s: &[f64]) -> Option<f64> {
+                (s[0].abs() < 1e-12).then_some(0.0)
+            }
+            fn actions<F: FnMut(Action<'_>)>(&self, _: usize, s: &[f64], mut emit: F) {
+                emit(Action { label: 0, cost: 0.1, to_mode: 0, to_state: &[s[0] + 0.1] });
+            }
+        }
+        let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 21).unwrap()]).unwrap();
+        let p = OneWay(grid);
+        let s = Solver::new(SolverSettings::default()).unwrap().solve(&p, &mut Silent).unwrap();
+        for node in 0..21 {
+            let v = s.values.at(0, node);
+            assert!(!v.is_nan());
+            if node > 10 {
+                assert_eq!(v, f64::INFINITY);
+            } else {
+                assert!(v.is_finite());
+            }
+        }
+    }
+
+    #[test]
+    fn settings_are_checked() {
+        assert_eq!(
+            Solver::new(SolverSettings { tolerance: 0.0, ..Default::default() }).unwrap_err(),
+            DpError::BadTolerance(0.0)
+        );
+        assert_eq!(
+            Solver::new(SolverSettings { max_iterations: 0, ..Default::default() }).unwrap_err(),
+            DpError::NoIterations
+        );
+    }
+
+    #[test]
+    fn observer_can_cancel_and_warm_start_resumes() {
+        let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 201).unwrap()]).unwrap();
+        let p = Walk { grid, step: 0.01 };
+        let solver = Solver::new(SolverSettings { parallel: false, ..Default::default() }).unwrap();
+        let mut stop_after_one = |_: &Progress| ControlFlow::Break(());
+        let partial = solver.solve(&p, &mut stop_after_one).unwrap();
+        assert_eq!(partial.termination, Termination::Cancelled);
+        assert_eq!(partial.iterations, 1);
+        let full = solver.solve_from(&p, Some(&partial.values), &mut Silent).unwrap();
+        assert_eq!(full.termination, Termination::Converged);
+        let direct = solver.solve(&p, &mut Silent).unwrap();
+        for (a, b) in full.values.values().iter().zip(direct.values.values()) {
+            assert!((a - b).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn bad_cost_is_reported() {
+        struct Neg(Grid);
+        impl HybridProblem for Neg {
+            fn n_modes(&self) -> usize {
+                1
+            }
+            fn grid(&self) -> &Grid {
+                &self.0
+            }
+            fn terminal(&self, _: usize, _: &[f64]) -> Option<f64> {
+                None
+            }
+            fn actions<F: FnMut(Action<'_>)>(&self, _: usize, s: &[f64], mut emit: F) {
+                emit(Action { label: 7, cost: -1.0, to_mode: 0, to_state: s });
+            }
+        }
+        let p = Neg(Grid::new(vec![Axis::uniform(0.0, 1.0, 2).unwrap()]).unwrap());
+        let e = Solver::new(SolverSettings::default()).unwrap().solve(&p, &mut Silent).unwrap_err();
+        assert!(matches!(e, DpError::BadCost { label: 7, .. }));
+    }
+}

@@ -310,7 +310,7 @@ impl Axis {
             if i >= n {
                 i = n - 1;
             }
-            let t = (s - i as f64).clamp(0.0, 1.0);
+            let t = snap(s - i as f64);
             let _ = p;
             return Some((i, if i + 1 == n { 0 } else { i + 1 }, t));
         }
@@ -326,8 +326,7 @@ impl Axis {
             None => self.points.partition_point(|&p| p <= x).saturating_sub(1).min(n - 2),
         };
         let (a, b) = (self.points[i], self.points[i + 1]);
-        let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
-        Some((i, i + 1, t))
+        Some((i, i + 1, snap((x - a) / (b - a))))
     }
 
     /// Width of the cell `[lower, upper]` found by [`Axis::locate`].
@@ -345,6 +344,22 @@ impl Axis {
     /// Index of the breakpoint nearest to `x`, if `x` is in the domain.
     pub fn nearest(&self, x: f64) -> Option<usize> {
         self.locate(x).map(|(i, j, t)| if t < 0.5 { i } else { j })
+    }
+}
+
+/// Fractions within `SNAP` of a breakpoint are moved onto it, so that a
+/// query that lands on a node up to rounding error reads that node alone
+/// (an infinite neighbour with weight 1e-16 must not make the value infinite).
+pub const SNAP: f64 = 1e-9;
+
+#[inline]
+fn snap(t: f64) -> f64 {
+    if t < SNAP {
+        0.0
+    } else if t > 1.0 - SNAP {
+        1.0
+    } else {
+        t
     }
 }
 

@@ -22,7 +22,7 @@ mod grid;
 pub mod storage;
 mod table;
 
-pub use axis::{Axis, AxisSpec};
+pub use axis::{Axis, AxisSpec, SNAP};
 pub use grid::{Grid, Stencil, MAX_DIMS};
 pub use table::ValueTable;
 
