@@ -16,6 +16,9 @@
 //!
 //! It deliberately knows nothing about automata, solvers or aircraft.
 #![warn(missing_docs)]
+// Numeric kernels index several parallel arrays by axis (`lo[k]`, `t[k]`,
+// `strides[k]`), and `!(a > b)` is the deliberate NaN-rejecting comparison.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 mod axis;
 mod grid;
