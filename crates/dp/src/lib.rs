@@ -23,7 +23,7 @@
 use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
-use grid::{Grid, Stencil, ValueTable};
+use grid::{Grid, ValueTable};
 use rayon::prelude::*;
 
 pub mod usage;
@@ -39,6 +39,8 @@ pub struct Action<'a> {
     pub label: u32,
     /// Cost of taking the action (finite, >= 0).
     pub cost: f64,
+    /// Time the action takes, s (the solver ignores it; simulation uses it).
+    pub duration: f64,
     /// Mode after the action.
     pub to_mode: usize,
     /// Continuous state after the action.
@@ -84,7 +86,9 @@ pub struct SolverSettings {
     pub tolerance: f64,
     /// Iteration cap.
     pub max_iterations: usize,
-    /// Sweep modes in parallel (rayon).
+    /// `true`: block-Jacobi across modes, modes swept in parallel (rayon);
+    /// `false`: Gauss-Seidel across modes, sequential and in place (fewer
+    /// sweeps, one core).
     pub parallel: bool,
 }
 
@@ -319,23 +323,26 @@ impl Solver {
 
         while iterations < self.settings.max_iterations {
             let reverse = iterations % 2 == 1;
-            let old = &values;
-            let sweep = |(mode, (block, pol)): (usize, (&mut [f64], &mut [u32]))| -> Result<(f64, usize), DpError> {
-                sweep_mode(
-                    problem,
-                    mode,
-                    old,
-                    block,
-                    pol,
-                    &fixed[mode * n..(mode + 1) * n],
-                    orders[mode].as_deref(),
-                    reverse,
-                )
-            };
             let results: Vec<Result<(f64, usize), DpError>> = if self.settings.parallel {
-                next.par_chunks_mut(n).zip(policy.par_chunks_mut(n)).enumerate().map(sweep).collect()
+                let old = &values;
+                next.par_chunks_mut(n)
+                    .zip(policy.par_chunks_mut(n))
+                    .enumerate()
+                    .map(|(mode, (block, pol))| {
+                        let mut store = Jacobi { old, block, mode, n };
+                        let fx = &fixed[mode * n..(mode + 1) * n];
+                        sweep_mode(problem, mode, &mut store, pol, fx, orders[mode].as_deref(), reverse)
+                    })
+                    .collect()
             } else {
-                next.chunks_mut(n).zip(policy.chunks_mut(n)).enumerate().map(sweep).collect()
+                (0..m)
+                    .map(|mode| {
+                        let mut store = InPlace { all: &mut next, mode, n };
+                        let fx = &fixed[mode * n..(mode + 1) * n];
+                        let pol = &mut policy[mode * n..(mode + 1) * n];
+                        sweep_mode(problem, mode, &mut store, pol, fx, orders[mode].as_deref(), reverse)
+                    })
+                    .collect()
             };
             let mut finite = 0;
             residual = 0.0;
@@ -363,13 +370,71 @@ impl Solver {
     }
 }
 
+/// Where a sweep reads and writes values.
+trait Store {
+    /// Interpolated value of `to_mode` at `x`.
+    fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64;
+    /// Current value of a node of the mode being swept.
+    fn get(&self, node: usize) -> f64;
+    /// Set a node of the mode being swept.
+    fn set(&mut self, node: usize, v: f64);
+}
+
+/// Block-Jacobi across modes: other modes read from the last sweep, the
+/// swept mode in place.
+struct Jacobi<'a> {
+    old: &'a [f64],
+    block: &'a mut [f64],
+    mode: usize,
+    n: usize,
+}
+
+impl Store for Jacobi<'_> {
+    #[inline]
+    fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64 {
+        if to_mode == self.mode {
+            grid.interpolate(self.block, x)
+        } else {
+            grid.interpolate(&self.old[to_mode * self.n..(to_mode + 1) * self.n], x)
+        }
+    }
+    #[inline]
+    fn get(&self, node: usize) -> f64 {
+        self.block[node]
+    }
+    #[inline]
+    fn set(&mut self, node: usize, v: f64) {
+        self.block[node] = v;
+    }
+}
+
+/// Gauss-Seidel across all modes: everything in place.
+struct InPlace<'a> {
+    all: &'a mut [f64],
+    mode: usize,
+    n: usize,
+}
+
+impl Store for InPlace<'_> {
+    #[inline]
+    fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64 {
+        grid.interpolate(&self.all[to_mode * self.n..(to_mode + 1) * self.n], x)
+    }
+    #[inline]
+    fn get(&self, node: usize) -> f64 {
+        self.all[self.mode * self.n + node]
+    }
+    #[inline]
+    fn set(&mut self, node: usize, v: f64) {
+        self.all[self.mode * self.n + node] = v;
+    }
+}
+
 /// One Gauss-Seidel sweep of one mode; returns (residual, finite count).
-#[allow(clippy::too_many_arguments)]
-fn sweep_mode<P: HybridProblem>(
+fn sweep_mode<P: HybridProblem, S: Store>(
     problem: &P,
     mode: usize,
-    old: &[f64],
-    block: &mut [f64],
+    store: &mut S,
     pol: &mut [u32],
     fixed: &[Option<f64>],
     order: Option<&[u32]>,
@@ -378,10 +443,9 @@ fn sweep_mode<P: HybridProblem>(
     let grid = problem.grid();
     let n = grid.len();
     let mut coords = vec![0.0; grid.dim()];
-    let mut stencil = Stencil::default();
     let mut residual: f64 = 0.0;
     let mut finite = 0;
-    let mut visit = |node: usize, block: &mut [f64]| -> Result<(), DpError> {
+    let mut visit = |node: usize, store: &mut S| -> Result<(), DpError> {
         if let Some(c) = fixed[node] {
             if c.is_finite() {
                 finite += 1;
@@ -392,34 +456,35 @@ fn sweep_mode<P: HybridProblem>(
         let mut best = f64::INFINITY;
         let mut best_label = NO_ACTION;
         let mut bad = None;
-        problem.actions(mode, &coords, |a: Action<'_>| {
-            if !(a.cost >= 0.0 && a.cost.is_finite()) {
-                bad = Some((a.label, a.cost));
-                return;
-            }
-            if a.cost >= best {
-                return;
-            }
-            let v = if let Some(t) = problem.terminal(a.to_mode, a.to_state) {
-                t
-            } else {
-                grid.stencil(a.to_state, &mut stencil);
-                let src: &[f64] = if a.to_mode == mode { block } else { &old[a.to_mode * n..(a.to_mode + 1) * n] };
-                stencil.apply(src)
-            };
-            let total = a.cost + v;
-            if total < best {
-                best = total;
-                best_label = a.label;
-            }
-        });
+        {
+            let reader: &S = store;
+            problem.actions(mode, &coords, |a: Action<'_>| {
+                if !(a.cost >= 0.0 && a.cost.is_finite()) {
+                    bad = Some((a.label, a.cost));
+                    return;
+                }
+                if a.cost >= best {
+                    return;
+                }
+                let v = if let Some(t) = problem.terminal(a.to_mode, a.to_state) {
+                    t
+                } else {
+                    reader.read(grid, a.to_mode, a.to_state)
+                };
+                let total = a.cost + v;
+                if total < best {
+                    best = total;
+                    best_label = a.label;
+                }
+            });
+        }
         if let Some((label, cost)) = bad {
             return Err(DpError::BadCost { mode, node, label, cost });
         }
-        let prev = block[node];
+        let prev = store.get(node);
         // values only decrease from an upper bound; keep the monotone iterate
         if best < prev {
-            block[node] = best;
+            store.set(node, best);
             pol[node] = best_label;
             if prev.is_finite() {
                 residual = residual.max(prev - best);
@@ -430,7 +495,7 @@ fn sweep_mode<P: HybridProblem>(
             // warm start: record the action that attains the stored value
             pol[node] = best_label;
         }
-        if block[node].is_finite() {
+        if store.get(node).is_finite() {
             finite += 1;
         }
         Ok(())
@@ -438,17 +503,17 @@ fn sweep_mode<P: HybridProblem>(
     match (order, reverse) {
         (Some(o), _) => {
             for &node in o {
-                visit(node as usize, block)?;
+                visit(node as usize, store)?;
             }
         }
         (None, false) => {
             for node in 0..n {
-                visit(node, block)?;
+                visit(node, store)?;
             }
         }
         (None, true) => {
             for node in (0..n).rev() {
-                visit(node, block)?;
+                visit(node, store)?;
             }
         }
     }
@@ -497,7 +562,7 @@ mod tests {
         fn actions<F: FnMut(Action<'_>)>(&self, _: usize, s: &[f64], mut emit: F) {
             for (label, dir) in [(0, -1.0), (1, 1.0)] {
                 let to = [s[0] + dir * self.step];
-                emit(Action { label, cost: self.step, to_mode: 0, to_state: &to });
+                emit(Action { label, cost: self.step, duration: self.step, to_mode: 0, to_state: &to });
             }
         }
     }
@@ -543,7 +608,7 @@ mod tests {
                 (s[0].abs() < 1e-12).then_some(0.0)
             }
             fn actions<F: FnMut(Action<'_>)>(&self, _: usize, s: &[f64], mut emit: F) {
-                emit(Action { label: 0, cost: 0.1, to_mode: 0, to_state: &[s[0] + 0.1] });
+                emit(Action { label: 0, cost: 0.1, duration: 0.1, to_mode: 0, to_state: &[s[0] + 0.1] });
             }
         }
         let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 21).unwrap()]).unwrap();
@@ -603,7 +668,7 @@ mod tests {
                 None
             }
             fn actions<F: FnMut(Action<'_>)>(&self, _: usize, s: &[f64], mut emit: F) {
-                emit(Action { label: 7, cost: -1.0, to_mode: 0, to_state: s });
+                emit(Action { label: 7, cost: -1.0, duration: 0.0, to_mode: 0, to_state: s });
             }
         }
         let p = Neg(Grid::new(vec![Axis::uniform(0.0, 1.0, 2).unwrap()]).unwrap());

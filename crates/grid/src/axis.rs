@@ -296,23 +296,28 @@ impl Axis {
     /// Returns `None` outside the domain (never for a periodic axis unless
     /// `x` is not finite). Points within `1e-9` of the span beyond either end
     /// count as on the end.
-    #[inline]
+    #[inline(always)]
     pub fn locate(&self, x: f64) -> Option<(usize, usize, f64)> {
         let n = self.points.len();
-        if let Some(p) = self.period {
-            if !x.is_finite() {
+        if let Some((m, inv)) = self.uniform {
+            if self.period.is_some() {
+                if !x.is_finite() {
+                    return None;
+                }
+                let s = (self.wrap(x) - m) * inv;
+                // s in [0, n): truncation is floor
+                let i = (s as usize).min(n - 1);
+                let t = snap(s - i as f64);
+                return Some((i, if i + 1 == n { 0 } else { i + 1 }, t));
+            }
+            let last = (n - 1) as f64;
+            let s = (x - m) * inv;
+            if !(s >= -1e-9 * last && s <= last * (1.0 + 1e-9)) {
                 return None;
             }
-            let xw = self.wrap(x);
-            let (m, inv) = self.uniform.expect("periodic axes are uniform");
-            let s = (xw - m) * inv;
-            let mut i = s.floor() as usize;
-            if i >= n {
-                i = n - 1;
-            }
-            let t = snap(s - i as f64);
-            let _ = p;
-            return Some((i, if i + 1 == n { 0 } else { i + 1 }, t));
+            let s = s.clamp(0.0, last);
+            let i = (s as usize).min(n - 2);
+            return Some((i, i + 1, snap(s - i as f64)));
         }
         let lo = self.points[0];
         let hi = self.points[n - 1];
@@ -321,10 +326,7 @@ impl Axis {
             return None;
         }
         let x = x.clamp(lo, hi);
-        let i = match self.uniform {
-            Some((m, inv)) => (((x - m) * inv).floor() as usize).min(n - 2),
-            None => self.points.partition_point(|&p| p <= x).saturating_sub(1).min(n - 2),
-        };
+        let i = self.points.partition_point(|&p| p <= x).saturating_sub(1).min(n - 2);
         let (a, b) = (self.points[i], self.points[i + 1]);
         Some((i, i + 1, snap((x - a) / (b - a))))
     }

@@ -237,9 +237,42 @@ impl Grid {
                 None => f64::INFINITY,
             };
         }
-        let mut s = Stencil::default();
-        self.stencil(x, &mut s);
-        s.apply(values)
+        let d = self.axes.len();
+        let mut lo = [0usize; MAX_DIMS];
+        let mut hi = [0usize; MAX_DIMS];
+        let mut t = [0f64; MAX_DIMS];
+        for k in 0..d {
+            match self.axes[k].locate(x[k]) {
+                Some((i, j, f)) => {
+                    lo[k] = i * self.strides[k];
+                    hi[k] = j * self.strides[k];
+                    t[k] = f;
+                }
+                None => return f64::INFINITY,
+            }
+        }
+        let mut acc = 0.0;
+        for mask in 0..(1usize << d) {
+            let mut w = 1.0;
+            let mut node = 0;
+            for k in 0..d {
+                if mask >> k & 1 == 1 {
+                    w *= t[k];
+                    node += hi[k];
+                } else {
+                    w *= 1.0 - t[k];
+                    node += lo[k];
+                }
+            }
+            if w > 0.0 {
+                let v = values[node];
+                if v == f64::INFINITY {
+                    return f64::INFINITY;
+                }
+                acc += w * v;
+            }
+        }
+        acc
     }
 
     /// Interpolated value and gradient at `x` (gradient per unit of each

@@ -1,2 +1,29 @@
-//! vfguide guidance (under construction).
+//! Value-function guidance over maneuver automata (thesis chapter 2-4).
+//!
+//! * [`ma::MaProblem`]: an automaton, a grid and a goal as a DP problem
+//!   (thesis Eq. 2.1) and as the action set of the guidance law;
+//! * [`law::decide`]: the guidance law of Eq. 2.2, `argmin_u g(x, u) + J(f(x, u))`
+//!   over the primitives the *current* automaton offers, with any value function;
+//! * [`law::simulate`]: closed-loop runs that always end: goal reached, no
+//!   solution (no finite option, or a cycle), or a time limit;
+//! * [`view`]: reading a value function computed for another automaton
+//!   (reconfiguration: trims matched by their parameters);
+//! * [`strategy`]: the nominal, reconfigured, recalculated and look-ahead
+//!   strategies of thesis 3.1 and 3.2.5;
+//! * [`partition`]: which trims the nominal policy relies on from each grid
+//!   point (the partition function, thesis 4.2.2).
+//!
+//! No file IO and no printing here.
 #![warn(missing_docs)]
+
+pub mod law;
+pub mod lookahead;
+pub mod ma;
+pub mod partition;
+pub mod strategy;
+pub mod view;
+
+pub use law::{decide, simulate, Decision, Outcome, Run, Sample, SimSettings, ValueSource};
+pub use ma::{CoastRule, Goal, MaProblem, COAST};
+pub use strategy::{Scenario, Strategy};
+pub use view::{ModeMap, ValueView};

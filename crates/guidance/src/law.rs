@@ -1,0 +1,256 @@
+//! The guidance law (thesis Eq. 2.2) and closed-loop simulation.
+
+use std::collections::HashSet;
+
+use dp::{Action, HybridProblem, NO_ACTION};
+use grid::ValueTable;
+use serde::Serialize;
+
+use crate::view::ValueView;
+
+/// Anything that gives a cost-to-go `J(mode, s)` for the modes of the
+/// problem being flown.
+pub trait ValueSource {
+    /// Cost-to-go; `inf` where the goal is not reachable or off the grid.
+    fn value(&self, mode: usize, s: &[f64]) -> f64;
+}
+
+impl ValueSource for ValueTable {
+    #[inline]
+    fn value(&self, mode: usize, s: &[f64]) -> f64 {
+        self.interpolate(mode, s)
+    }
+}
+
+impl ValueSource for ValueView<'_> {
+    #[inline]
+    fn value(&self, mode: usize, s: &[f64]) -> f64 {
+        ValueView::value(self, mode, s)
+    }
+}
+
+/// Largest continuous-state dimension the guidance code handles inline.
+pub const MAX_STATE: usize = 6;
+
+/// One decision of the guidance law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    /// Label of the chosen action.
+    pub label: u32,
+    /// Its cost.
+    pub cost: f64,
+    /// Its duration, s.
+    pub duration: f64,
+    /// Mode after it.
+    pub to_mode: usize,
+    /// State after it (first `dim` entries).
+    pub to_state: [f64; MAX_STATE],
+    /// Dimension of the state.
+    pub dim: usize,
+    /// `cost + J(next)`, the quantity minimised.
+    pub score: f64,
+}
+
+impl Decision {
+    /// The state after the decision.
+    pub fn next_state(&self) -> &[f64] {
+        &self.to_state[..self.dim]
+    }
+}
+
+/// Thesis Eq. 2.2: `argmin_u g(x, u) + J(f(x, u))` over the actions the
+/// problem offers from `(mode, s)`, with whatever value function is given.
+/// Goal states score their terminal cost. `None` when no option is finite.
+#[inline]
+pub fn decide<P: HybridProblem, V: ValueSource + ?Sized>(
+    problem: &P,
+    values: &V,
+    mode: usize,
+    s: &[f64],
+) -> Option<Decision> {
+    let dim = s.len();
+    let mut best: Option<Decision> = None;
+    let mut best_score = f64::INFINITY;
+    problem.actions(mode, s, |a: Action<'_>| {
+        if a.cost >= best_score {
+            return;
+        }
+        let j = match problem.terminal(a.to_mode, a.to_state) {
+            Some(t) => t,
+            None => values.value(a.to_mode, a.to_state),
+        };
+        let score = a.cost + j;
+        if score < best_score {
+            best_score = score;
+            let mut to_state = [0.0; MAX_STATE];
+            to_state[..dim].copy_from_slice(a.to_state);
+            best = Some(Decision {
+                label: a.label,
+                cost: a.cost,
+                duration: a.duration,
+                to_mode: a.to_mode,
+                to_state,
+                dim,
+                score,
+            });
+        }
+    });
+    best
+}
+
+/// How a guided run ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "outcome", rename_all = "kebab-case")]
+pub enum Outcome {
+    /// The goal set was reached.
+    Reached,
+    /// No finite option was left, or the policy cycled without progress.
+    NoSolution {
+        /// Why.
+        reason: String,
+    },
+    /// The simulated time or decision budget ran out first.
+    TimeLimit,
+}
+
+/// One recorded point of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Mode (trim index of the flown automaton).
+    pub mode: usize,
+    /// Continuous state.
+    pub state: Vec<f64>,
+    /// Label of the action taken from here ([`NO_ACTION`] at the end).
+    pub label: u32,
+}
+
+/// A finished guided run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Run {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Time at the end, s.
+    pub time: f64,
+    /// Accumulated cost.
+    pub cost: f64,
+    /// Decisions taken.
+    pub decisions: usize,
+    /// Recorded points: every decision, plus the final state.
+    pub samples: Vec<Sample>,
+}
+
+impl Run {
+    /// True when the goal was reached.
+    pub fn reached(&self) -> bool {
+        self.outcome == Outcome::Reached
+    }
+
+    /// Time to the goal, `None` unless it was reached.
+    pub fn time_to_goal(&self) -> Option<f64> {
+        self.reached().then_some(self.time)
+    }
+
+    /// Labels of the non-coasting actions taken, in order, with their start times.
+    pub fn primitive_sequence(&self, coast_label: u32) -> Vec<(f64, u32)> {
+        self.samples.iter().filter(|s| s.label != coast_label && s.label != NO_ACTION).map(|s| (s.t, s.label)).collect()
+    }
+}
+
+/// Budgets of a simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimSettings {
+    /// Stop with [`Outcome::TimeLimit`] past this simulated time, s.
+    pub max_time: f64,
+    /// Stop with [`Outcome::TimeLimit`] after this many decisions.
+    pub max_decisions: usize,
+    /// Record every decision (false: only maneuvers and the end).
+    pub record_all: bool,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        Self { max_time: 600.0, max_decisions: 5_000_000, record_all: true }
+    }
+}
+
+/// Fly a closed loop: at each step ask `choose` for a decision, apply it,
+/// stop at the goal, when no option is finite, when a decision repeats at
+/// the same hybrid state (a cycle without progress), or at the budget.
+///
+/// `choose(mode, s, t)` returns the decision to apply (usually [`decide`]);
+/// `goal(mode, s)` says whether the run has arrived; `coast_label` marks
+/// actions after which repeated states are expected and not checked.
+pub fn simulate<C, G>(mut choose: C, goal: G, mode0: usize, s0: &[f64], coast_label: u32, settings: &SimSettings) -> Run
+where
+    C: FnMut(usize, &[f64], f64) -> Option<Decision>,
+    G: Fn(usize, &[f64]) -> bool,
+{
+    let mut mode = mode0;
+    let mut s = s0.to_vec();
+    let mut t = 0.0;
+    let mut cost = 0.0;
+    let mut samples = Vec::new();
+    let mut decisions = 0;
+    let mut seen: HashSet<(usize, Vec<i64>)> = HashSet::new();
+    let finish =
+        |outcome: Outcome, t: f64, cost: f64, decisions: usize, mode: usize, s: &[f64], mut samples: Vec<Sample>| {
+            samples.push(Sample { t, mode, state: s.to_vec(), label: NO_ACTION });
+            Run { outcome, time: t, cost, decisions, samples }
+        };
+    loop {
+        if goal(mode, &s) {
+            return finish(Outcome::Reached, t, cost, decisions, mode, &s, samples);
+        }
+        if t > settings.max_time || decisions >= settings.max_decisions {
+            return finish(Outcome::TimeLimit, t, cost, decisions, mode, &s, samples);
+        }
+        let Some(d) = choose(mode, &s, t) else {
+            return finish(
+                Outcome::NoSolution { reason: "no primitive leads to a state with finite cost-to-go".into() },
+                t,
+                cost,
+                decisions,
+                mode,
+                &s,
+                samples,
+            );
+        };
+        if !d.score.is_finite() {
+            return finish(
+                Outcome::NoSolution { reason: "every option has infinite cost-to-go".into() },
+                t,
+                cost,
+                decisions,
+                mode,
+                &s,
+                samples,
+            );
+        }
+        if d.label != coast_label {
+            let key = (mode, s.iter().map(|v| (v * 1e9).round() as i64).collect::<Vec<_>>());
+            if !seen.insert(key) {
+                return finish(
+                    Outcome::NoSolution {
+                        reason: format!("cycle: the same maneuver decision repeated at t = {t:.4} s"),
+                    },
+                    t,
+                    cost,
+                    decisions,
+                    mode,
+                    &s,
+                    samples,
+                );
+            }
+        }
+        if settings.record_all || d.label != coast_label {
+            samples.push(Sample { t, mode, state: s.clone(), label: d.label });
+        }
+        decisions += 1;
+        t += d.duration;
+        cost += d.cost;
+        mode = d.to_mode;
+        s.copy_from_slice(d.next_state());
+    }
+}

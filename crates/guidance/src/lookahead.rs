@@ -1,0 +1,284 @@
+//! The look-ahead strategy (thesis 3.2.5 "Proposed Improvement", Table 3.6,
+//! and 3.5): plan over two or more hybrid decisions with the nominal value
+//! function, keeping only first moves that lower the nominal cost-to-go and
+//! from which the reconfigured automaton can still reach the goal.
+//!
+//! A hybrid decision is a pair `(tau, p)`: coast `tau` seconds in the current
+//! trim, then fly maneuver `p` (thesis 2.3). The planner scores a sequence of
+//! `depth` decisions by the true cost of the decisions plus the nominal
+//! `J` at the end (zero at the goal), flies the first decision and plans
+//! again. Candidate coasting times are those at which the landing point
+//! crosses a grid breakpoint (on a line, where the interpolated `J` is
+//! piecewise linear in `tau` and so takes its minimum) or, for other
+//! kinematics, multiples of the sampling period, up to a horizon.
+
+use automaton::{Automaton, Kinematics};
+use dp::HybridProblem;
+
+use crate::law::{Decision, ValueSource, MAX_STATE};
+use crate::ma::{apply_maneuver, coast, maneuver_label, MaProblem, COAST};
+
+/// Settings of the look-ahead planner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LookaheadSettings {
+    /// Decisions scored per plan (>= 1; the thesis uses two).
+    pub depth: usize,
+    /// Longest coasting time considered in one decision, s.
+    pub horizon_s: f64,
+    /// Coasting-time sampling period for non-line kinematics, s.
+    pub sample_period_s: f64,
+    /// First-level candidates expanded to the next level.
+    pub keep: usize,
+}
+
+impl Default for LookaheadSettings {
+    fn default() -> Self {
+        Self { depth: 2, horizon_s: 60.0, sample_period_s: 0.1, keep: 12 }
+    }
+}
+
+/// One planned hybrid decision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    /// Coasting time before the maneuver, s.
+    pub coast_s: f64,
+    /// Maneuver label ([`COAST`] for a coast-only plan).
+    pub label: u32,
+    /// Score of the best sequence that starts with this decision.
+    pub score: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Cand {
+    tau: f64,
+    label: u32,
+    cost: f64,
+    mode: usize,
+    state: [f64; MAX_STATE],
+    leaf: f64,
+    goal: bool,
+}
+
+/// Trims of `a` from which the goal trims can be reached in the graph.
+pub fn goal_reachable(a: &Automaton, goal_trims: &[usize]) -> Vec<bool> {
+    let n = a.n_trims();
+    let mut ok = vec![false; n];
+    for &g in goal_trims {
+        ok[g] = true;
+    }
+    loop {
+        let mut changed = false;
+        for q in 0..n {
+            if !ok[q] && a.maneuvers_from(q).iter().any(|&m| ok[a.target_index(m)]) {
+                ok[q] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            return ok;
+        }
+    }
+}
+
+fn coast_times(problem: &MaProblem<'_>, mode: usize, s: &[f64], offset: f64, settings: &LookaheadSettings) -> Vec<f64> {
+    let a = problem.automaton();
+    let trim = &a.trims()[mode];
+    let mut out = vec![0.0];
+    match a.kinematics() {
+        Kinematics::Line => {
+            let v = trim.velocity;
+            if v != 0.0 {
+                for &b in problem.grid().axes()[0].points() {
+                    let tau = (b - s[0] - offset) / v;
+                    if tau > 0.0 && tau <= settings.horizon_s {
+                        out.push(tau);
+                    }
+                }
+            }
+        }
+        _ => {
+            let n = (settings.horizon_s / settings.sample_period_s).floor() as usize;
+            out.extend((1..=n).map(|k| k as f64 * settings.sample_period_s));
+        }
+    }
+    out
+}
+
+fn candidates<V: ValueSource + ?Sized>(
+    problem: &MaProblem<'_>,
+    values: &V,
+    mode: usize,
+    s: &[f64],
+    settings: &LookaheadSettings,
+) -> Vec<Cand> {
+    let a = problem.automaton();
+    let k = a.kinematics();
+    let d = k.state_dim();
+    let trim = &a.trims()[mode];
+    let mut out = Vec::new();
+    let mut c = [0.0; MAX_STATE];
+    let mut l = [0.0; MAX_STATE];
+    // coast only (the trim itself may carry the vehicle into the goal)
+    if trim.velocity != 0.0 {
+        for tau in coast_times(problem, mode, s, 0.0, settings) {
+            if tau == 0.0 {
+                continue;
+            }
+            coast(k, trim, s, tau, &mut c[..d]);
+            let goal = problem.terminal(mode, &c[..d]).is_some();
+            let leaf = if goal { 0.0 } else { values.value(mode, &c[..d]) };
+            if leaf.is_finite() {
+                out.push(Cand { tau, label: COAST, cost: trim.coast_cost_rate * tau, mode, state: c, leaf, goal });
+            }
+        }
+    }
+    for &mi in a.maneuvers_from(mode) {
+        let m = &a.maneuvers()[mi];
+        let to = a.target_index(mi);
+        let offset = if k == Kinematics::Line { m.displacement[0] } else { 0.0 };
+        for tau in coast_times(problem, mode, s, offset, settings) {
+            coast(k, trim, s, tau, &mut c[..d]);
+            apply_maneuver(k, m, &c[..d], &mut l[..d]);
+            let goal = problem.terminal(to, &l[..d]).is_some();
+            let leaf = if goal { 0.0 } else { values.value(to, &l[..d]) };
+            if leaf.is_finite() {
+                out.push(Cand {
+                    tau,
+                    label: maneuver_label(mi),
+                    cost: trim.coast_cost_rate * tau + m.cost,
+                    mode: to,
+                    state: l,
+                    leaf,
+                    goal,
+                });
+            }
+        }
+    }
+    out
+}
+
+fn best_score<V: ValueSource + ?Sized>(
+    problem: &MaProblem<'_>,
+    values: &V,
+    reach: &[bool],
+    mode: usize,
+    s: &[f64],
+    depth: usize,
+    settings: &LookaheadSettings,
+) -> f64 {
+    let mut cands: Vec<Cand> =
+        candidates(problem, values, mode, s, settings).into_iter().filter(|c| reach[c.mode]).collect();
+    if depth <= 1 {
+        return cands.iter().map(|c| c.cost + c.leaf).fold(f64::INFINITY, f64::min);
+    }
+    cands.sort_by(|a, b| (a.cost + a.leaf).total_cmp(&(b.cost + b.leaf)));
+    let d = s.len();
+    let mut best = f64::INFINITY;
+    for c in cands.iter().take(settings.keep) {
+        let total = if c.goal {
+            c.cost
+        } else {
+            c.cost + best_score(problem, values, reach, c.mode, &c.state[..d], depth - 1, settings)
+        };
+        best = best.min(total);
+    }
+    best
+}
+
+/// Plan one hybrid decision from `(mode, s)`; `None` when no first move both
+/// lowers the nominal cost-to-go and keeps the goal reachable.
+pub fn plan<V: ValueSource + ?Sized>(
+    problem: &MaProblem<'_>,
+    values: &V,
+    reach: &[bool],
+    mode: usize,
+    s: &[f64],
+    settings: &LookaheadSettings,
+) -> Option<Plan> {
+    let here = values.value(mode, s);
+    let d = s.len();
+    let mut cands: Vec<Cand> = candidates(problem, values, mode, s, settings)
+        .into_iter()
+        .filter(|c| reach[c.mode] && (c.goal || c.leaf < here))
+        .collect();
+    cands.sort_by(|a, b| (a.cost + a.leaf).total_cmp(&(b.cost + b.leaf)));
+    let mut best: Option<Plan> = None;
+    for c in cands.iter().take(settings.keep.max(1)) {
+        let score = if c.goal || settings.depth <= 1 {
+            c.cost + c.leaf
+        } else {
+            c.cost + best_score(problem, values, reach, c.mode, &c.state[..d], settings.depth - 1, settings)
+        };
+        if score.is_finite() && best.is_none_or(|b| score < b.score) {
+            best = Some(Plan { coast_s: c.tau, label: c.label, score });
+        }
+    }
+    best
+}
+
+/// A look-ahead pilot: plans, then feeds [`crate::law::simulate`] the
+/// coasting steps (at most `period` s each) and the maneuver of the plan.
+pub struct LookaheadPilot<'p, 'a, V: ?Sized> {
+    problem: &'p MaProblem<'a>,
+    values: &'p V,
+    reach: Vec<bool>,
+    settings: LookaheadSettings,
+    period: f64,
+    pending: Option<(f64, u32)>,
+    /// Decisions for which no look-ahead plan passed the filters and the
+    /// one-step law of Eq. 2.2 was used instead.
+    pub fallbacks: usize,
+}
+
+impl<'p, 'a, V: ValueSource + ?Sized> LookaheadPilot<'p, 'a, V> {
+    /// A pilot flying `problem` (the reconfigured automaton, coasting at the
+    /// decision `period`) with `values` (the nominal value function).
+    pub fn new(problem: &'p MaProblem<'a>, values: &'p V, settings: LookaheadSettings, period: f64) -> Self {
+        let reach = goal_reachable(problem.automaton(), &problem.goal().trims);
+        Self { problem, values, reach, settings, period, pending: None, fallbacks: 0 }
+    }
+
+    /// The next decision (the `choose` argument of [`crate::law::simulate`]).
+    pub fn choose(&mut self, mode: usize, s: &[f64], _t: f64) -> Option<Decision> {
+        if self.pending.is_none() {
+            match plan(self.problem, self.values, &self.reach, mode, s, &self.settings) {
+                Some(p) => self.pending = Some((p.coast_s, p.label)),
+                None => {
+                    self.fallbacks += 1;
+                    return crate::law::decide(self.problem, self.values, mode, s);
+                }
+            }
+        }
+        let (remaining, label) = self.pending.expect("set above");
+        let a = self.problem.automaton();
+        let k = a.kinematics();
+        let d = s.len();
+        let mut to_state = [0.0; MAX_STATE];
+        if remaining > 1e-12 {
+            let tau = remaining.min(self.period);
+            let trim = &a.trims()[mode];
+            coast(k, trim, s, tau, &mut to_state[..d]);
+            self.pending =
+                if label == COAST && remaining - tau <= 1e-12 { None } else { Some((remaining - tau, label)) };
+            let cost = trim.coast_cost_rate * tau;
+            let j =
+                self.problem.terminal(mode, &to_state[..d]).unwrap_or_else(|| self.values.value(mode, &to_state[..d]));
+            return Some(Decision {
+                label: COAST,
+                cost,
+                duration: tau,
+                to_mode: mode,
+                to_state,
+                dim: d,
+                score: cost + j,
+            });
+        }
+        self.pending = None;
+        let mi = crate::ma::label_maneuver(label)?;
+        let m = &a.maneuvers()[mi];
+        apply_maneuver(k, m, s, &mut to_state[..d]);
+        let to = a.target_index(mi);
+        let j = self.problem.terminal(to, &to_state[..d]).unwrap_or_else(|| self.values.value(to, &to_state[..d]));
+        Some(Decision { label, cost: m.cost, duration: m.duration_s, to_mode: to, to_state, dim: d, score: m.cost + j })
+    }
+}

@@ -1,0 +1,253 @@
+//! A maneuver automaton as a [`HybridProblem`]: modes are trims, actions are
+//! "coast in the trim" and "fly a maneuver" (thesis 2.3, Eq. 2.1).
+
+use automaton::{Automaton, Kinematics};
+use dp::{Action, HybridProblem};
+use grid::Grid;
+
+/// Action label of coasting; maneuver `k` has label `k + 1`.
+pub const COAST: u32 = 0;
+
+/// Label of maneuver index `k`.
+pub fn maneuver_label(k: usize) -> u32 {
+    k as u32 + 1
+}
+
+/// Maneuver index of a label, `None` for [`COAST`] (and `NO_ACTION`).
+pub fn label_maneuver(label: u32) -> Option<usize> {
+    if label == COAST || label == dp::NO_ACTION {
+        None
+    } else {
+        Some(label as usize - 1)
+    }
+}
+
+/// How long one coasting action lasts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CoastRule {
+    /// Line kinematics: coast exactly to the next breakpoint in the direction
+    /// of motion (`tau = cell width / |v|`). Coasting is then exact (no
+    /// interpolation), which is what makes the MA double integrator's value
+    /// function match its closed form (thesis 4.1.2 on coasting step versus
+    /// grid spacing). Other kinematics fall back to `Fixed(0.1)`.
+    ToNextNode,
+    /// Coast for a fixed time, s (the guidance decision period).
+    Fixed(f64),
+}
+
+/// The goal: a set of trims and a continuous state with tolerances.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Goal {
+    /// Trim indices (in the automaton the problem is built on) that end a run.
+    pub trims: Vec<usize>,
+    /// Position tolerance, ft (Euclidean over the position components).
+    pub position_tolerance: f64,
+    /// Heading tolerance, deg (horizontal plane only).
+    pub heading_tolerance_deg: f64,
+}
+
+impl Goal {
+    /// Whether `(trim, state)` is in the goal set (goal at the origin).
+    pub fn contains(&self, kinematics: Kinematics, trim: usize, s: &[f64]) -> bool {
+        if !self.trims.contains(&trim) {
+            return false;
+        }
+        let pos = match kinematics {
+            Kinematics::Line => s[0].abs(),
+            Kinematics::VerticalPlane | Kinematics::HorizontalPlane => s[0].hypot(s[1]),
+        };
+        if pos > self.position_tolerance {
+            return false;
+        }
+        if kinematics == Kinematics::HorizontalPlane {
+            let e = (s[2] + 180.0).rem_euclid(360.0) - 180.0;
+            return e.abs() <= self.heading_tolerance_deg;
+        }
+        true
+    }
+}
+
+/// Continuous motion of the relative state while coasting in a trim.
+///
+/// `s` is the vehicle state minus the goal, in the goal frame.
+pub fn coast(kinematics: Kinematics, trim: &automaton::Trim, s: &[f64], tau: f64, out: &mut [f64]) {
+    match kinematics {
+        Kinematics::Line => out[0] = s[0] + trim.velocity * tau,
+        Kinematics::VerticalPlane => {
+            let g = trim.flight_path_deg.to_radians();
+            out[0] = s[0] + trim.velocity * g.cos() * tau;
+            out[1] = s[1] + trim.velocity * g.sin() * tau;
+        }
+        Kinematics::HorizontalPlane => {
+            let psi = s[2].to_radians();
+            let r = trim.turn_rate_deg_s.to_radians();
+            if r.abs() < 1e-12 {
+                out[0] = s[0] + trim.velocity * psi.cos() * tau;
+                out[1] = s[1] + trim.velocity * psi.sin() * tau;
+            } else {
+                let radius = trim.velocity / r;
+                let psi2 = psi + r * tau;
+                out[0] = s[0] + radius * (psi2.sin() - psi.sin());
+                out[1] = s[1] - radius * (psi2.cos() - psi.cos());
+            }
+            out[2] = s[2] + trim.turn_rate_deg_s * tau;
+        }
+    }
+}
+
+/// Relative state after a maneuver (body-frame displacement rotated by the
+/// current heading in the horizontal plane).
+pub fn apply_maneuver(kinematics: Kinematics, m: &automaton::Maneuver, s: &[f64], out: &mut [f64]) {
+    match kinematics {
+        Kinematics::Line => out[0] = s[0] + m.displacement[0],
+        Kinematics::VerticalPlane => {
+            out[0] = s[0] + m.displacement[0];
+            out[1] = s[1] + m.displacement[1];
+        }
+        Kinematics::HorizontalPlane => {
+            let (sn, cs) = s[2].to_radians().sin_cos();
+            let (f, l) = (m.displacement[0], m.displacement[1]);
+            out[0] = s[0] + f * cs - l * sn;
+            out[1] = s[1] + f * sn + l * cs;
+            out[2] = s[2] + m.heading_change_deg;
+        }
+    }
+}
+
+/// A maneuver automaton with a grid, a goal and a coasting rule: the DP
+/// problem of thesis Eq. 2.1, and the action set of the guidance law
+/// (Eq. 2.2) when built with [`CoastRule::Fixed`] at the decision period.
+#[derive(Debug, Clone)]
+pub struct MaProblem<'a> {
+    automaton: &'a Automaton,
+    grid: &'a Grid,
+    goal: Goal,
+    coast: CoastRule,
+    dp_goal: Goal,
+    is_goal_trim: Vec<bool>,
+}
+
+impl<'a> MaProblem<'a> {
+    /// Build the problem. In the DP the goal set is `goal.trims` with the
+    /// position inside `dp_goal_tolerance` (0 means the grid node at the
+    /// origin only, the exact terminal condition).
+    pub fn new(automaton: &'a Automaton, grid: &'a Grid, goal: Goal, coast: CoastRule, dp_goal_tolerance: f64) -> Self {
+        let dp_goal = Goal { position_tolerance: dp_goal_tolerance.max(1e-9), ..goal.clone() };
+        let mut is_goal_trim = vec![false; automaton.n_trims()];
+        for &g in &goal.trims {
+            if let Some(v) = is_goal_trim.get_mut(g) {
+                *v = true;
+            }
+        }
+        Self { automaton, grid, goal, coast, dp_goal, is_goal_trim }
+    }
+
+    /// The automaton.
+    pub fn automaton(&self) -> &'a Automaton {
+        self.automaton
+    }
+
+    /// The goal.
+    pub fn goal(&self) -> &Goal {
+        &self.goal
+    }
+
+    /// The same problem with another coasting rule.
+    pub fn with_coast(&self, coast: CoastRule) -> Self {
+        Self { coast, ..self.clone() }
+    }
+
+    fn coast_time(&self, trim: &automaton::Trim, s: &[f64]) -> Option<f64> {
+        match self.coast {
+            CoastRule::Fixed(t) => Some(t),
+            CoastRule::ToNextNode => {
+                if self.automaton.kinematics() != Kinematics::Line {
+                    return Some(0.1);
+                }
+                let v = trim.velocity;
+                if v == 0.0 {
+                    return None;
+                }
+                let axis = &self.grid.axes()[0];
+                let (i, j, t) = axis.locate(s[0])?;
+                let p = axis.points();
+                let target = if v > 0.0 {
+                    if t == 1.0 {
+                        *p.get(j + 1)?
+                    } else {
+                        p[j]
+                    }
+                } else if t == 0.0 {
+                    if i == 0 {
+                        return None;
+                    }
+                    p[i - 1]
+                } else {
+                    p[i]
+                };
+                Some((target - s[0]) / v)
+            }
+        }
+    }
+}
+
+impl HybridProblem for MaProblem<'_> {
+    fn n_modes(&self) -> usize {
+        self.automaton.n_trims()
+    }
+
+    fn grid(&self) -> &Grid {
+        self.grid
+    }
+
+    #[inline]
+    fn terminal(&self, mode: usize, state: &[f64]) -> Option<f64> {
+        if !self.is_goal_trim[mode] {
+            return None;
+        }
+        self.dp_goal.contains(self.automaton.kinematics(), mode, state).then_some(0.0)
+    }
+
+    fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, state: &[f64], mut emit: F) {
+        let k = self.automaton.kinematics();
+        let trim = &self.automaton.trims()[mode];
+        let mut to = [0.0; 3];
+        let d = k.state_dim();
+        if let Some(tau) = self.coast_time(trim, state) {
+            let moving = trim.velocity != 0.0 || trim.turn_rate_deg_s != 0.0;
+            if tau > 0.0 && moving {
+                coast(k, trim, state, tau, &mut to[..d]);
+                emit(Action {
+                    label: COAST,
+                    cost: trim.coast_cost_rate * tau,
+                    duration: tau,
+                    to_mode: mode,
+                    to_state: &to[..d],
+                });
+            }
+        }
+        for &mi in self.automaton.maneuvers_from(mode) {
+            let m = &self.automaton.maneuvers()[mi];
+            apply_maneuver(k, m, state, &mut to[..d]);
+            emit(Action {
+                label: maneuver_label(mi),
+                cost: m.cost,
+                duration: m.duration_s,
+                to_mode: self.automaton.target_index(mi),
+                to_state: &to[..d],
+            });
+        }
+    }
+
+    fn sweep_key(&self, mode: usize, state: &[f64]) -> Option<f64> {
+        let trim = &self.automaton.trims()[mode];
+        match self.automaton.kinematics() {
+            Kinematics::Line => Some(state[0] * trim.velocity.signum()),
+            Kinematics::VerticalPlane => {
+                let g = trim.flight_path_deg.to_radians();
+                Some(state[0] * g.cos() + state[1] * g.sin())
+            }
+            Kinematics::HorizontalPlane => None,
+        }
+    }
+}

@@ -1,0 +1,121 @@
+//! Reading a value function computed for one automaton while flying another.
+
+use automaton::{Automaton, Kinematics, Trim};
+use grid::ValueTable;
+
+/// How each trim of the automaton being flown reads the stored value
+/// function: a weighted sum of stored modes (empty = no value, `J = inf`).
+///
+/// Trims are matched by their physical parameters (speed, flight-path angle,
+/// turn rate), not by id: reconfigured automata renumber trims (thesis Table
+/// A.3). On a line, a trim with no match reads the two stored trims whose
+/// velocities bracket it, interpolated linearly in velocity (what the thesis
+/// does with `interp2` for Test 2 of section 3.2.5); elsewhere it has no value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeMap {
+    entries: Vec<Vec<(usize, f64)>>,
+}
+
+fn same(a: &Trim, b: &Trim) -> bool {
+    (a.velocity - b.velocity).abs() < 1e-9
+        && (a.flight_path_deg - b.flight_path_deg).abs() < 1e-9
+        && (a.turn_rate_deg_s - b.turn_rate_deg_s).abs() < 1e-9
+}
+
+impl ModeMap {
+    /// Identity map (flying the automaton the table was computed for).
+    pub fn identity(modes: usize) -> Self {
+        Self { entries: (0..modes).map(|m| vec![(m, 1.0)]).collect() }
+    }
+
+    /// Map the trims of `flown` onto the modes of a table computed for `stored`.
+    pub fn between(stored: &Automaton, flown: &Automaton) -> Self {
+        let entries = flown
+            .trims()
+            .iter()
+            .map(|t| {
+                if let Some(i) = stored.trims().iter().position(|s| same(s, t)) {
+                    return vec![(i, 1.0)];
+                }
+                if stored.kinematics() != Kinematics::Line {
+                    return Vec::new();
+                }
+                let below = stored
+                    .trims()
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, s)| s.velocity < t.velocity)
+                    .max_by(|a, b| a.1.velocity.total_cmp(&b.1.velocity));
+                let above = stored
+                    .trims()
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, s)| s.velocity > t.velocity)
+                    .min_by(|a, b| a.1.velocity.total_cmp(&b.1.velocity));
+                match (below, above) {
+                    (Some((i, a)), Some((j, b))) => {
+                        let w = (t.velocity - a.velocity) / (b.velocity - a.velocity);
+                        vec![(i, 1.0 - w), (j, w)]
+                    }
+                    _ => Vec::new(),
+                }
+            })
+            .collect();
+        Self { entries }
+    }
+
+    /// The stored modes and weights read for flown trim `trim`.
+    pub fn entry(&self, trim: usize) -> &[(usize, f64)] {
+        &self.entries[trim]
+    }
+
+    /// Flown trims that have no value at all.
+    pub fn unmapped(&self) -> Vec<usize> {
+        self.entries.iter().enumerate().filter(|(_, e)| e.is_empty()).map(|(i, _)| i).collect()
+    }
+
+    /// Flown trims read by interpolation between stored trims.
+    pub fn interpolated(&self) -> Vec<usize> {
+        self.entries.iter().enumerate().filter(|(_, e)| e.len() > 1).map(|(i, _)| i).collect()
+    }
+}
+
+/// A value table seen through a [`ModeMap`].
+#[derive(Debug, Clone, Copy)]
+pub struct ValueView<'a> {
+    table: &'a ValueTable,
+    map: &'a ModeMap,
+}
+
+impl<'a> ValueView<'a> {
+    /// A view of `table` for the trims described by `map`.
+    pub fn new(table: &'a ValueTable, map: &'a ModeMap) -> Self {
+        Self { table, map }
+    }
+
+    /// The table.
+    pub fn table(&self) -> &'a ValueTable {
+        self.table
+    }
+
+    /// `J(trim, s)` for a trim of the flown automaton.
+    #[inline]
+    pub fn value(&self, trim: usize, s: &[f64]) -> f64 {
+        let e = self.map.entry(trim);
+        match e.len() {
+            0 => f64::INFINITY,
+            1 => self.table.interpolate(e[0].0, s),
+            _ => {
+                let mut acc = 0.0;
+                for &(m, w) in e {
+                    let v = self.table.interpolate(m, s);
+                    if v == f64::INFINITY {
+                        return v;
+                    }
+                    acc += w * v;
+                }
+                acc
+            }
+        }
+    }
+}
