@@ -15,6 +15,7 @@ use crate::{AutomatonError, Kinematics, Maneuver, ManeuverModel, Trim, TrimId};
 #[serde(try_from = "AutomatonRepr", into = "AutomatonRepr")]
 pub struct Automaton {
     name: String,
+    description: String,
     kinematics: Kinematics,
     maneuver_model: Option<ManeuverModel>,
     trims: Vec<Trim>,
@@ -29,6 +30,9 @@ pub struct Automaton {
 pub struct AutomatonRepr {
     /// Name.
     pub name: String,
+    /// Free-text description (for example the thesis table it reproduces).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
     /// Kinematics.
     pub kinematics: Kinematics,
     /// Maneuver model used for derived maneuvers.
@@ -42,7 +46,8 @@ pub struct AutomatonRepr {
 impl TryFrom<AutomatonRepr> for Automaton {
     type Error = AutomatonError;
     fn try_from(r: AutomatonRepr) -> Result<Self, AutomatonError> {
-        Automaton::new(r.name, r.kinematics, r.maneuver_model, r.trims, r.maneuvers)
+        Ok(Automaton::new(r.name, r.kinematics, r.maneuver_model, r.trims, r.maneuvers)?
+            .with_description(r.description))
     }
 }
 
@@ -50,6 +55,7 @@ impl From<Automaton> for AutomatonRepr {
     fn from(a: Automaton) -> Self {
         AutomatonRepr {
             name: a.name,
+            description: a.description,
             kinematics: a.kinematics,
             maneuver_model: a.maneuver_model,
             trims: a.trims,
@@ -78,12 +84,40 @@ impl Automaton {
             out[index[&m.from]].push(k);
             target.push(index[&m.to]);
         }
-        Ok(Self { name: name.into(), kinematics, maneuver_model, trims, maneuvers, index, out, target })
+        Ok(Self {
+            name: name.into(),
+            description: String::new(),
+            kinematics,
+            maneuver_model,
+            trims,
+            maneuvers,
+            index,
+            out,
+            target,
+        })
     }
 
     /// Name of the automaton.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// Free-text description (empty unless set with
+    /// [`Automaton::with_description`] or by the spec file).
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+
+    /// The same automaton with this description.
+    pub fn with_description(mut self, description: impl Into<String>) -> Self {
+        self.description = description.into();
+        self
+    }
+
+    /// The same automaton under another name.
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
     }
 
     /// Kinematics of the continuous state.

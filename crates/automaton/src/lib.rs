@@ -7,11 +7,17 @@
 #![warn(missing_docs)]
 
 mod automaton;
+mod edit;
+mod graph;
 mod model;
+mod spec;
 mod validate;
 
 pub use automaton::{Automaton, AutomatonRepr};
+pub use edit::{apply_edits, diff, AutomatonDiff, Edit, ManeuverChange, TrimChange};
+pub use graph::{ControllabilityReport, CoreReason, Primitive, ReachCone, Unreachable};
 pub use model::{Kinematics, Maneuver, ManeuverModel, Trim, TrimId};
+pub use spec::{parse_spec, to_spec_toml, SpecError, SPEC_FORMAT};
 
 /// Errors in an automaton: each names the item and what would be valid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

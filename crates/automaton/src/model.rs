@@ -24,6 +24,18 @@ pub enum Kinematics {
 }
 
 impl Kinematics {
+    /// All kinematics, in declaration order.
+    pub const ALL: [Kinematics; 3] = [Kinematics::Line, Kinematics::VerticalPlane, Kinematics::HorizontalPlane];
+
+    /// The name used in spec files (`line`, `vertical-plane`, `horizontal-plane`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kinematics::Line => "line",
+            Kinematics::VerticalPlane => "vertical-plane",
+            Kinematics::HorizontalPlane => "horizontal-plane",
+        }
+    }
+
     /// Dimension of the continuous state `s`.
     pub fn state_dim(self) -> usize {
         match self {
@@ -51,6 +63,12 @@ impl Kinematics {
     }
 }
 
+impl std::fmt::Display for Kinematics {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// A trim trajectory (relative equilibrium), thesis 2.1.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trim {
@@ -70,6 +88,33 @@ pub struct Trim {
     /// Cost per second of coasting in this trim (1 = minimum time).
     #[serde(default = "one")]
     pub coast_cost_rate: f64,
+}
+
+impl Trim {
+    /// A trim with this id and velocity, no name, level, not turning, and a
+    /// coasting cost of 1 per second (minimum time).
+    pub fn new(id: TrimId, velocity: f64) -> Self {
+        Trim { id, name: String::new(), velocity, flight_path_deg: 0.0, turn_rate_deg_s: 0.0, coast_cost_rate: 1.0 }
+    }
+
+    /// Short human-readable description: `trim 9 (300 ft/s, gamma +10 deg)`.
+    pub fn describe(&self) -> String {
+        let mut s = format!("trim {} ({} ft/s", self.id, self.velocity);
+        if self.flight_path_deg != 0.0 {
+            s.push_str(&format!(", gamma {:+} deg", self.flight_path_deg));
+        }
+        if self.turn_rate_deg_s != 0.0 {
+            s.push_str(&format!(", turn {:+} deg/s", self.turn_rate_deg_s));
+        }
+        if self.coast_cost_rate != 1.0 {
+            s.push_str(&format!(", coast cost {}/s", self.coast_cost_rate));
+        }
+        if !self.name.is_empty() {
+            s.push_str(&format!(", \"{}\"", self.name));
+        }
+        s.push(')');
+        s
+    }
 }
 
 fn one() -> f64 {

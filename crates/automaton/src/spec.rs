@@ -1,0 +1,1187 @@
+//! The TOML spec file format `vfguide-automaton/1`: [`parse_spec`] and
+//! [`to_spec_toml`].
+//!
+//! The format is documented on [`parse_spec`] and, in full with an example,
+//! in `docs/FORMATS-automaton.md`.
+
+use std::collections::{HashMap, HashSet};
+use std::fmt::Write as _;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::{Automaton, AutomatonError, Kinematics, Maneuver, ManeuverModel, Trim, TrimId};
+
+/// The value of the `format` key this version reads and writes.
+pub const SPEC_FORMAT: &str = "vfguide-automaton/1";
+
+/// An error in a spec file. Every variant names the file (`origin`), the
+/// 1-based line, the item concerned, and what would be valid.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpecError {
+    /// The text is not valid TOML, or a value has the wrong type, or a
+    /// required field is missing.
+    #[error("{origin}:{line}:{column}: {table}: {message}")]
+    Toml {
+        /// File name.
+        origin: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Column, 1-based (in characters).
+        column: usize,
+        /// Enclosing table, e.g. `[[trim]] #3 (line 20)` or `top level`.
+        table: String,
+        /// The TOML reader's message.
+        message: String,
+    },
+    /// A key that the format does not know (often a typo).
+    #[error("{origin}:{line}: {table}: unknown field `{field}`; {expected}")]
+    UnknownField {
+        /// File name.
+        origin: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Enclosing table, e.g. `[[trim]] #3 (line 20)` or `top level`.
+        table: String,
+        /// The unknown key.
+        field: String,
+        /// The keys that are valid there.
+        expected: String,
+    },
+    /// The `format` key is missing or names another version.
+    #[error("{origin}:{line}: top level: `format` is {found}; this reader understands format = \"{expected}\"")]
+    Format {
+        /// File name.
+        origin: String,
+        /// Line, 1-based.
+        line: usize,
+        /// What was found (`missing` or the quoted value).
+        found: String,
+        /// The supported value, [`SPEC_FORMAT`].
+        expected: String,
+    },
+    /// No `[[trim]]` table.
+    #[error("{origin}:{line}: top level: the automaton has no trims; give at least one [[trim]] table with an `id` and a `velocity`")]
+    Empty {
+        /// File name.
+        origin: String,
+        /// Line, 1-based (the `kinematics` key).
+        line: usize,
+    },
+    /// Two trims share an id.
+    #[error("{origin}:{line}: trim {id}: id {id} is already used by the [[trim]] at line {first_line}; trim ids must be unique")]
+    DuplicateTrim {
+        /// File name.
+        origin: String,
+        /// Line of the second use, 1-based.
+        line: usize,
+        /// The id.
+        id: TrimId,
+        /// Line of the first use.
+        first_line: usize,
+    },
+    /// A `to` list or a `[[maneuver]]` names a trim that does not exist.
+    #[error("{origin}:{line}: {item}: unknown trim {missing}; known trims: {known}")]
+    UnknownTrim {
+        /// File name.
+        origin: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Item, e.g. `trim 3, to` or `maneuver 1 -> 42`.
+        item: String,
+        /// The id that does not exist.
+        missing: TrimId,
+        /// The valid ids, e.g. `1-4, 6`.
+        known: String,
+    },
+    /// The same start/end pair is given twice.
+    #[error("{origin}:{line}: {item}: listed twice (first at line {first_line}); give each from/to pair once")]
+    DuplicateManeuver {
+        /// File name.
+        origin: String,
+        /// Line of the second listing, 1-based.
+        line: usize,
+        /// Item, e.g. `maneuver 1 -> 2`.
+        item: String,
+        /// Line of the first listing.
+        first_line: usize,
+    },
+    /// A maneuver from a trim to itself.
+    #[error("{origin}:{line}: {item}: a maneuver must connect two different trims (coasting in a trim needs no maneuver); remove it")]
+    SelfLoop {
+        /// File name.
+        origin: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Item, e.g. `maneuver 2 -> 2` or `trim 2, to`.
+        item: String,
+    },
+    /// A number out of range: NaN, infinite, negative duration, ...
+    #[error("{origin}:{line}: {item}: `{field}` = {value} is invalid; expected {valid}")]
+    BadValue {
+        /// File name.
+        origin: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Item, e.g. `trim 3` or `maneuver 1 -> 2`.
+        item: String,
+        /// Field name.
+        field: String,
+        /// The value given.
+        value: f64,
+        /// What would be valid.
+        valid: String,
+    },
+    /// A displacement with the wrong number of components.
+    #[error("{origin}:{line}: {item}: `displacement` has {found} components; kinematics \"{kinematics}\" needs {expected} ({labels})")]
+    DisplacementLength {
+        /// File name.
+        origin: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Item, e.g. `maneuver 1 -> 2`.
+        item: String,
+        /// Number of components given.
+        found: usize,
+        /// Number needed.
+        expected: usize,
+        /// The automaton's kinematics.
+        kinematics: Kinematics,
+        /// What the components are.
+        labels: String,
+    },
+    /// A `to` list but no `[maneuver_model]` to derive the maneuvers with.
+    #[error("{origin}:{line}: {item}: `to` asks for derived maneuvers but the spec has no [maneuver_model]; add one (kind = \"instantaneous\" or \"constant-acceleration\") or list the maneuvers as [[maneuver]] tables")]
+    ToWithoutModel {
+        /// File name.
+        origin: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Item, e.g. `trim 3`.
+        item: String,
+    },
+    /// Anything else that is inconsistent (bad `to` value, unknown model
+    /// kind, model that cannot serve the kinematics, ...).
+    #[error("{origin}:{line}: {item}: {what}")]
+    Invalid {
+        /// File name.
+        origin: String,
+        /// Line, 1-based.
+        line: usize,
+        /// Item concerned.
+        item: String,
+        /// What is wrong and what would be valid.
+        what: String,
+    },
+    /// The assembled automaton failed validation (should not happen once
+    /// the checks above pass; kept so that no error is lost).
+    #[error("{origin}: {source}")]
+    Automaton {
+        /// File name.
+        origin: String,
+        /// The validation error.
+        source: AutomatonError,
+    },
+}
+
+impl SpecError {
+    /// The file name the error refers to.
+    pub fn origin(&self) -> &str {
+        match self {
+            SpecError::Toml { origin, .. }
+            | SpecError::UnknownField { origin, .. }
+            | SpecError::Format { origin, .. }
+            | SpecError::Empty { origin, .. }
+            | SpecError::DuplicateTrim { origin, .. }
+            | SpecError::UnknownTrim { origin, .. }
+            | SpecError::DuplicateManeuver { origin, .. }
+            | SpecError::SelfLoop { origin, .. }
+            | SpecError::BadValue { origin, .. }
+            | SpecError::DisplacementLength { origin, .. }
+            | SpecError::ToWithoutModel { origin, .. }
+            | SpecError::Invalid { origin, .. }
+            | SpecError::Automaton { origin, .. } => origin,
+        }
+    }
+
+    /// The 1-based line the error refers to, when there is one.
+    pub fn line(&self) -> Option<usize> {
+        match self {
+            SpecError::Toml { line, .. }
+            | SpecError::UnknownField { line, .. }
+            | SpecError::Format { line, .. }
+            | SpecError::Empty { line, .. }
+            | SpecError::DuplicateTrim { line, .. }
+            | SpecError::UnknownTrim { line, .. }
+            | SpecError::DuplicateManeuver { line, .. }
+            | SpecError::SelfLoop { line, .. }
+            | SpecError::BadValue { line, .. }
+            | SpecError::DisplacementLength { line, .. }
+            | SpecError::ToWithoutModel { line, .. }
+            | SpecError::Invalid { line, .. } => Some(*line),
+            SpecError::Automaton { .. } => None,
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Raw (span-carrying) form of the file.
+
+#[derive(Deserialize)]
+struct RawHead {
+    format: Option<Spanned<toml::Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpec {
+    #[allow(dead_code)] // checked by RawHead first
+    format: toml::Value,
+    name: String,
+    #[serde(default)]
+    description: String,
+    kinematics: Spanned<Kinematics>,
+    #[serde(default)]
+    maneuver_model: Option<Spanned<RawModel>>,
+    #[serde(default)]
+    trim: Vec<RawTrim>,
+    #[serde(default)]
+    maneuver: Vec<RawManeuver>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawModel {
+    kind: Spanned<String>,
+    #[serde(default)]
+    accel_min: Option<Spanned<f64>>,
+    #[serde(default)]
+    accel_max: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTrim {
+    id: Spanned<TrimId>,
+    #[serde(default)]
+    name: String,
+    velocity: Spanned<f64>,
+    #[serde(default)]
+    flight_path_deg: Option<Spanned<f64>>,
+    #[serde(default)]
+    turn_rate_deg_s: Option<Spanned<f64>>,
+    #[serde(default)]
+    coast_cost_rate: Option<Spanned<f64>>,
+    #[serde(default)]
+    to: Option<Spanned<toml::Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawManeuver {
+    from: Spanned<TrimId>,
+    to: Spanned<TrimId>,
+    duration_s: Spanned<f64>,
+    #[serde(default)]
+    cost: Option<Spanned<f64>>,
+    #[serde(default)]
+    displacement: Option<Spanned<Vec<f64>>>,
+    #[serde(default)]
+    heading_change_deg: Option<Spanned<f64>>,
+}
+
+/// Maps byte offsets of the text to lines and columns, and finds the table
+/// an offset lies in.
+struct Source<'a> {
+    text: &'a str,
+    origin: &'a str,
+}
+
+impl Source<'_> {
+    fn line(&self, offset: usize) -> usize {
+        let end = offset.min(self.text.len());
+        self.text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
+    }
+
+    fn column(&self, offset: usize) -> usize {
+        let end = offset.min(self.text.len());
+        let start = self.text.as_bytes()[..end].iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1);
+        self.text.get(start..end).map_or(1, |s| s.chars().count() + 1)
+    }
+
+    /// `[[trim]] #3 (line 20)`, `[maneuver_model] (line 5)` or `top level`.
+    fn table_at(&self, offset: usize) -> String {
+        let target = self.line(offset);
+        let mut current = String::from("top level");
+        let mut counts: HashMap<String, usize> = HashMap::new();
+        for (i, raw) in self.text.lines().enumerate() {
+            let lineno = i + 1;
+            if lineno > target {
+                break;
+            }
+            let l = raw.trim_start();
+            if let Some(rest) = l.strip_prefix("[[") {
+                if let Some(end) = rest.find("]]") {
+                    let name = rest[..end].trim().to_string();
+                    let n = counts.entry(name.clone()).or_insert(0);
+                    *n += 1;
+                    current = format!("[[{name}]] #{n} (line {lineno})");
+                }
+            } else if let Some(rest) = l.strip_prefix('[') {
+                if let Some(end) = rest.find(']') {
+                    current = format!("[{}] (line {lineno})", rest[..end].trim());
+                }
+            }
+        }
+        current
+    }
+
+    fn toml_error(&self, e: &toml::de::Error) -> SpecError {
+        let offset = e.span().map_or(0, |s| s.start);
+        let line = self.line(offset);
+        let table = self.table_at(offset);
+        let message = e.message().trim().lines().map(str::trim).collect::<Vec<_>>().join("; ");
+        if let Some(rest) = message.strip_prefix("unknown field `") {
+            if let Some(end) = rest.find('`') {
+                let field = rest[..end].to_string();
+                let expected = rest[end + 1..].trim_start_matches(',').trim().to_string();
+                let expected = if expected.is_empty() { "no fields are valid here".to_string() } else { expected };
+                return SpecError::UnknownField { origin: self.origin.into(), line, table, field, expected };
+            }
+        }
+        SpecError::Toml { origin: self.origin.into(), line, column: self.column(offset), table, message }
+    }
+}
+
+/// Compact list of ids: `1-4, 6, 9-12`.
+pub(crate) fn id_list(ids: impl IntoIterator<Item = TrimId>) -> String {
+    let mut v: Vec<TrimId> = ids.into_iter().collect();
+    v.sort_unstable();
+    v.dedup();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < v.len() {
+        let mut j = i;
+        while j + 1 < v.len() && v[j + 1] == v[j] + 1 {
+            j += 1;
+        }
+        out.push(match j - i {
+            0 => v[i].to_string(),
+            1 => format!("{}, {}", v[i], v[j]),
+            _ => format!("{}-{}", v[i], v[j]),
+        });
+        i = j + 1;
+    }
+    if out.is_empty() {
+        "(none)".into()
+    } else {
+        out.join(", ")
+    }
+}
+
+/// Parse and validate a spec file of format `vfguide-automaton/1`.
+/// `origin` (usually the file name) is used in error messages only.
+///
+/// The full description, with an example, is in `docs/FORMATS-automaton.md`.
+/// In short (every key shown; units ft, s, deg):
+///
+/// ```toml
+/// format = "vfguide-automaton/1"       # required, exactly this
+/// name = "double-integrator-nominal"   # required
+/// description = "Thesis Table A.1"     # optional
+/// kinematics = "line"                  # line | vertical-plane | horizontal-plane
+///
+/// [maneuver_model]                     # optional; needed by `to` lists
+/// kind = "constant-acceleration"       # or "instantaneous"
+/// accel_min = -1.0                     # ft/s^2, < 0 (constant-acceleration only)
+/// accel_max = 1.0                      # ft/s^2, > 0 (constant-acceleration only)
+///
+/// [[trim]]
+/// id = 1                               # unique, >= 0
+/// name = "reverse fast"                # optional
+/// velocity = -10.0                     # ft/s
+/// flight_path_deg = 0.0                # optional, deg, positive up
+/// turn_rate_deg_s = 0.0                # optional, deg/s, positive counter-clockwise
+/// coast_cost_rate = 1.0                # optional, cost per second of coasting
+/// to = "all"                           # optional: "all" | "none" | [2, 3]
+///
+/// [[maneuver]]                         # explicit maneuvers
+/// from = 1
+/// to = 2
+/// duration_s = 5.3
+/// cost = 5.3                           # optional, default duration_s
+/// displacement = [12.0]                # optional, default zeros
+/// heading_change_deg = 0.0             # optional
+/// ```
+///
+/// Order of the maneuvers in the resulting [`Automaton`]: grouped by start
+/// trim, in trim order; inside a group first the trims of the `to` list in
+/// list order (an explicit `[[maneuver]]` with the same start and end takes
+/// the place of the derived one), then the other explicit maneuvers of that
+/// start trim in file order.
+///
+/// ```
+/// let text = r#"
+/// format = "vfguide-automaton/1"
+/// name = "two speeds"
+/// kinematics = "line"
+/// maneuver_model = { kind = "constant-acceleration", accel_min = -1.0, accel_max = 1.0 }
+/// trim = [{ id = 1, velocity = -1.0, to = "all" }, { id = 2, velocity = 1.0, to = [1] }]
+/// "#;
+/// let a = vfguide_automaton::parse_spec(text, "two.toml").unwrap();
+/// assert_eq!(a.maneuvers().len(), 2);
+/// assert_eq!(a.maneuvers()[0].duration_s, 2.0);
+///
+/// let err = vfguide_automaton::parse_spec(&text.replace("to = [1]", "to = [3]"), "two.toml").unwrap_err();
+/// assert_eq!(err.to_string(), "two.toml:6: trim 2, to: unknown trim 3; known trims: 1, 2");
+/// ```
+///
+/// # Errors
+/// [`SpecError`] naming the file, the line, the item and what would be valid.
+pub fn parse_spec(text: &str, origin: &str) -> Result<Automaton, SpecError> {
+    let src = Source { text, origin };
+    let err_origin = || origin.to_string();
+
+    // 1. The format version first, so that a file of another version is
+    //    reported as such rather than as a list of unknown fields.
+    let head: RawHead = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
+    match &head.format {
+        None => {
+            return Err(SpecError::Format {
+                origin: err_origin(),
+                line: 1,
+                found: "missing".into(),
+                expected: SPEC_FORMAT.into(),
+            })
+        }
+        Some(f) if f.get_ref().as_str() != Some(SPEC_FORMAT) => {
+            return Err(SpecError::Format {
+                origin: err_origin(),
+                line: src.line(f.span().start),
+                found: f.get_ref().to_string(),
+                expected: SPEC_FORMAT.into(),
+            })
+        }
+        Some(_) => {}
+    }
+
+    // 2. The whole file, with unknown fields denied.
+    let raw: RawSpec = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
+    let kinematics = *raw.kinematics.get_ref();
+    let line_of = |s: std::ops::Range<usize>| src.line(s.start);
+
+    let bad = |line: usize, item: &str, field: &str, value: f64, valid: &str| SpecError::BadValue {
+        origin: err_origin(),
+        line,
+        item: item.to_string(),
+        field: field.to_string(),
+        value,
+        valid: valid.to_string(),
+    };
+    let finite = |x: &Spanned<f64>, item: &str, field: &str| {
+        if x.get_ref().is_finite() {
+            Ok(*x.get_ref())
+        } else {
+            Err(bad(line_of(x.span()), item, field, *x.get_ref(), "a finite number"))
+        }
+    };
+    let opt_finite = |x: &Option<Spanned<f64>>, item: &str, field: &str, default: f64| match x {
+        Some(x) => finite(x, item, field),
+        None => Ok(default),
+    };
+
+    // 3. Trims.
+    if raw.trim.is_empty() {
+        return Err(SpecError::Empty { origin: err_origin(), line: line_of(raw.kinematics.span()) });
+    }
+    let mut trims = Vec::with_capacity(raw.trim.len());
+    let mut trim_line: HashMap<TrimId, usize> = HashMap::new();
+    for t in &raw.trim {
+        let id = *t.id.get_ref();
+        let line = line_of(t.id.span());
+        if let Some(&first_line) = trim_line.get(&id) {
+            return Err(SpecError::DuplicateTrim { origin: err_origin(), line, id, first_line });
+        }
+        trim_line.insert(id, line);
+        let item = format!("trim {id}");
+        let coast = opt_finite(&t.coast_cost_rate, &item, "coast_cost_rate", 1.0)?;
+        if coast < 0.0 {
+            let l = t.coast_cost_rate.as_ref().map_or(line, |c| line_of(c.span()));
+            return Err(bad(l, &item, "coast_cost_rate", coast, "a finite number >= 0"));
+        }
+        trims.push(Trim {
+            id,
+            name: t.name.clone(),
+            velocity: finite(&t.velocity, &item, "velocity")?,
+            flight_path_deg: opt_finite(&t.flight_path_deg, &item, "flight_path_deg", 0.0)?,
+            turn_rate_deg_s: opt_finite(&t.turn_rate_deg_s, &item, "turn_rate_deg_s", 0.0)?,
+            coast_cost_rate: coast,
+        });
+    }
+    let known = || id_list(trims.iter().map(|t| t.id));
+    let by_id: HashMap<TrimId, usize> = trims.iter().enumerate().map(|(i, t)| (t.id, i)).collect();
+
+    // 4. The maneuver model.
+    let model = match &raw.maneuver_model {
+        None => None,
+        Some(m) => Some(parse_model(&src, m, kinematics)?),
+    };
+
+    // 5. Explicit maneuvers.
+    let mut explicit: Vec<(Maneuver, usize)> = Vec::with_capacity(raw.maneuver.len());
+    let mut explicit_line: HashMap<(TrimId, TrimId), usize> = HashMap::new();
+    for m in &raw.maneuver {
+        let (from, to) = (*m.from.get_ref(), *m.to.get_ref());
+        let line = line_of(m.from.span());
+        let item = format!("maneuver {from} -> {to}");
+        for (id, span) in [(from, m.from.span()), (to, m.to.span())] {
+            if !by_id.contains_key(&id) {
+                return Err(SpecError::UnknownTrim {
+                    origin: err_origin(),
+                    line: line_of(span),
+                    item,
+                    missing: id,
+                    known: known(),
+                });
+            }
+        }
+        if from == to {
+            return Err(SpecError::SelfLoop { origin: err_origin(), line, item });
+        }
+        if let Some(&first_line) = explicit_line.get(&(from, to)) {
+            return Err(SpecError::DuplicateManeuver { origin: err_origin(), line, item, first_line });
+        }
+        explicit_line.insert((from, to), line);
+        let nonneg = |x: &Spanned<f64>, field: &str, valid: &str| {
+            let v = *x.get_ref();
+            if v.is_finite() && v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(bad(line_of(x.span()), &item, field, v, valid))
+            }
+        };
+        let duration_s = nonneg(&m.duration_s, "duration_s", "a finite number of seconds >= 0")?;
+        let cost = match &m.cost {
+            Some(c) => nonneg(c, "cost", "a finite number >= 0")?,
+            None => duration_s,
+        };
+        let dim = kinematics.displacement_dim();
+        let displacement = match &m.displacement {
+            None => vec![0.0; dim],
+            Some(d) => {
+                let dl = line_of(d.span());
+                if d.get_ref().len() != dim {
+                    return Err(SpecError::DisplacementLength {
+                        origin: err_origin(),
+                        line: dl,
+                        item,
+                        found: d.get_ref().len(),
+                        expected: dim,
+                        kinematics,
+                        labels: displacement_labels(kinematics).into(),
+                    });
+                }
+                if let Some(&x) = d.get_ref().iter().find(|x| !x.is_finite()) {
+                    return Err(bad(dl, &item, "displacement", x, "finite numbers of feet"));
+                }
+                d.get_ref().clone()
+            }
+        };
+        let heading_change_deg = opt_finite(&m.heading_change_deg, &item, "heading_change_deg", 0.0)?;
+        explicit
+            .push((Maneuver { from, to, duration_s, cost, displacement, heading_change_deg, derived: false }, line));
+    }
+
+    // 6. `to` lists, assembled group by group with the explicit maneuvers.
+    let mut maneuvers = Vec::new();
+    for (t, trim) in raw.trim.iter().zip(&trims) {
+        let item = format!("trim {}", trim.id);
+        let mut group: Vec<Maneuver> = Vec::new();
+        if let Some(to) = &t.to {
+            let line = line_of(to.span());
+            let targets = parse_to_list(&src, to, trim.id, &trims, &item)?;
+            let asks = !matches!(to.get_ref(), toml::Value::String(s) if s == "none");
+            if asks && model.is_none() {
+                return Err(SpecError::ToWithoutModel { origin: err_origin(), line, item });
+            }
+            for target in targets {
+                if explicit_line.contains_key(&(trim.id, target)) {
+                    // Placeholder, replaced below by the explicit maneuver.
+                    group.push(Maneuver {
+                        from: trim.id,
+                        to: target,
+                        duration_s: 0.0,
+                        cost: 0.0,
+                        displacement: Vec::new(),
+                        heading_change_deg: 0.0,
+                        derived: false,
+                    });
+                    continue;
+                }
+                let derived = model.as_ref().and_then(|m| m.derive(kinematics, trim, &trims[by_id[&target]]));
+                match derived {
+                    Some(m) => group.push(m),
+                    None => {
+                        return Err(SpecError::Invalid {
+                            origin: err_origin(),
+                            line,
+                            item,
+                            what: format!(
+                                "the maneuver model cannot derive maneuver {} -> {target} for kinematics \"{kinematics}\"; \
+                                 list it as a [[maneuver]] table instead",
+                                trim.id
+                            ),
+                        })
+                    }
+                }
+            }
+        }
+        for (m, _) in explicit.iter().filter(|(m, _)| m.from == trim.id) {
+            match group.iter_mut().find(|g| g.to == m.to) {
+                Some(slot) => *slot = m.clone(),
+                None => group.push(m.clone()),
+            }
+        }
+        maneuvers.extend(group);
+    }
+
+    let automaton = Automaton::new(raw.name, kinematics, model, trims, maneuvers)
+        .map_err(|source| SpecError::Automaton { origin: err_origin(), source })?;
+    Ok(automaton.with_description(raw.description))
+}
+
+fn displacement_labels(k: Kinematics) -> &'static str {
+    match k {
+        Kinematics::Line => "[dx] in ft",
+        Kinematics::VerticalPlane => "[dx, dz] in ft, forward and up",
+        Kinematics::HorizontalPlane => "[forward, left] in ft, body frame of the start heading",
+    }
+}
+
+fn parse_model(src: &Source<'_>, m: &Spanned<RawModel>, kinematics: Kinematics) -> Result<ManeuverModel, SpecError> {
+    let raw = m.get_ref();
+    let line = src.line(m.span().start);
+    let item = "[maneuver_model]".to_string();
+    let invalid =
+        |line: usize, what: String| SpecError::Invalid { origin: src.origin.into(), line, item: item.clone(), what };
+    let kind_line = src.line(raw.kind.span().start);
+    match raw.kind.get_ref().as_str() {
+        "instantaneous" => {
+            if let Some(a) = raw.accel_min.as_ref().or(raw.accel_max.as_ref()) {
+                return Err(invalid(
+                    src.line(a.span().start),
+                    "accel_min / accel_max belong to kind = \"constant-acceleration\"; remove them or change the kind"
+                        .into(),
+                ));
+            }
+            Ok(ManeuverModel::Instantaneous)
+        }
+        "constant-acceleration" => {
+            if kinematics != Kinematics::Line {
+                return Err(invalid(
+                    kind_line,
+                    format!(
+                        "kind = \"constant-acceleration\" needs kinematics = \"line\" (this spec has \"{kinematics}\"); \
+                         use kind = \"instantaneous\" or list the maneuvers as [[maneuver]] tables"
+                    ),
+                ));
+            }
+            let get = |x: &Option<Spanned<f64>>, field: &str, negative: bool| -> Result<f64, SpecError> {
+                let Some(x) = x else {
+                    return Err(invalid(line, format!("kind = \"constant-acceleration\" needs `{field}` (ft/s^2)")));
+                };
+                let v = *x.get_ref();
+                let ok = v.is_finite() && if negative { v < 0.0 } else { v > 0.0 };
+                if ok {
+                    Ok(v)
+                } else {
+                    Err(SpecError::BadValue {
+                        origin: src.origin.into(),
+                        line: src.line(x.span().start),
+                        item: item.clone(),
+                        field: field.into(),
+                        value: v,
+                        valid: if negative {
+                            "a finite deceleration < 0 ft/s^2"
+                        } else {
+                            "a finite acceleration > 0 ft/s^2"
+                        }
+                        .into(),
+                    })
+                }
+            };
+            Ok(ManeuverModel::ConstantAcceleration {
+                accel_min: get(&raw.accel_min, "accel_min", true)?,
+                accel_max: get(&raw.accel_max, "accel_max", false)?,
+            })
+        }
+        other => Err(invalid(
+            kind_line,
+            format!("unknown kind \"{other}\"; valid kinds are \"constant-acceleration\" and \"instantaneous\""),
+        )),
+    }
+}
+
+fn parse_to_list(
+    src: &Source<'_>,
+    to: &Spanned<toml::Value>,
+    from: TrimId,
+    trims: &[Trim],
+    item: &str,
+) -> Result<Vec<TrimId>, SpecError> {
+    let line = src.line(to.span().start);
+    let invalid = |what: String| SpecError::Invalid { origin: src.origin.into(), line, item: item.into(), what };
+    const VALID: &str = "`to` must be \"all\", \"none\" or a list of trim ids such as [2, 3]";
+    match to.get_ref() {
+        toml::Value::String(s) if s == "all" => Ok(trims.iter().map(|t| t.id).filter(|&id| id != from).collect()),
+        toml::Value::String(s) if s == "none" => Ok(Vec::new()),
+        toml::Value::Array(list) => {
+            let mut out = Vec::with_capacity(list.len());
+            let mut seen = HashSet::new();
+            for v in list {
+                let id = match v {
+                    toml::Value::Integer(i) => {
+                        TrimId::try_from(*i).map_err(|_| invalid(format!("{i} is not a trim id; {VALID}")))?
+                    }
+                    other => return Err(invalid(format!("{other} is not a trim id; {VALID}"))),
+                };
+                if !trims.iter().any(|t| t.id == id) {
+                    return Err(SpecError::UnknownTrim {
+                        origin: src.origin.into(),
+                        line,
+                        item: format!("{item}, to"),
+                        missing: id,
+                        known: id_list(trims.iter().map(|t| t.id)),
+                    });
+                }
+                if id == from {
+                    return Err(SpecError::SelfLoop {
+                        origin: src.origin.into(),
+                        line,
+                        item: format!("{item}, to = [... {id} ...]"),
+                    });
+                }
+                if !seen.insert(id) {
+                    return Err(SpecError::DuplicateManeuver {
+                        origin: src.origin.into(),
+                        line,
+                        item: format!("{item}, to = [... {id} ...] (maneuver {from} -> {id})"),
+                        first_line: line,
+                    });
+                }
+                out.push(id);
+            }
+            Ok(out)
+        }
+        other => Err(invalid(format!("{other} is not valid; {VALID}"))),
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Writing.
+
+/// A TOML float literal that reads back as exactly `x` (shortest
+/// round-trip representation; `nan` / `inf` for the non-finite values,
+/// which a valid automaton never holds).
+fn float(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.into()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+fn string(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+/// Write a spec that [`parse_spec`] reads back as the same automaton.
+///
+/// Compact: a maneuver that the automaton's model reproduces exactly and that
+/// is flagged [`Maneuver::derived`] goes into its start trim's `to` list
+/// (`"all"` when it covers every other trim in trim order); every other
+/// maneuver becomes a `[[maneuver]]` table.
+///
+/// Round trip: `parse_spec(&to_spec_toml(&a), _) == Ok(a)` whenever the
+/// maneuvers of `a` are grouped by start trim in trim order, which holds for
+/// every automaton made by [`parse_spec`] or [`crate::apply_edits`]. For other
+/// automata the result holds the same maneuvers, regrouped in that order.
+pub fn to_spec_toml(a: &Automaton) -> String {
+    let kin = a.kinematics();
+    let model = a.maneuver_model().copied();
+    let mut s = String::new();
+    let _ = writeln!(s, "format = {}", string(SPEC_FORMAT));
+    let _ = writeln!(s, "name = {}", string(a.name()));
+    if !a.description().is_empty() {
+        let _ = writeln!(s, "description = {}", string(a.description()));
+    }
+    let _ = writeln!(s, "kinematics = {}", string(kin.as_str()));
+    match model {
+        None => {}
+        Some(ManeuverModel::Instantaneous) => {
+            let _ = write!(s, "\n[maneuver_model]\nkind = \"instantaneous\"\n");
+        }
+        Some(ManeuverModel::ConstantAcceleration { accel_min, accel_max }) => {
+            let _ = write!(
+                s,
+                "\n[maneuver_model]\nkind = \"constant-acceleration\"\naccel_min = {}\naccel_max = {}\n",
+                float(accel_min),
+                float(accel_max)
+            );
+        }
+    }
+
+    let mut explicit: Vec<&Maneuver> = Vec::new();
+    for (i, t) in a.trims().iter().enumerate() {
+        let _ = write!(s, "\n[[trim]]\nid = {}\n", t.id);
+        if !t.name.is_empty() {
+            let _ = writeln!(s, "name = {}", string(&t.name));
+        }
+        let _ = writeln!(s, "velocity = {}", float(t.velocity));
+        if t.flight_path_deg != 0.0 {
+            let _ = writeln!(s, "flight_path_deg = {}", float(t.flight_path_deg));
+        }
+        if t.turn_rate_deg_s != 0.0 {
+            let _ = writeln!(s, "turn_rate_deg_s = {}", float(t.turn_rate_deg_s));
+        }
+        if t.coast_cost_rate != 1.0 {
+            let _ = writeln!(s, "coast_cost_rate = {}", float(t.coast_cost_rate));
+        }
+        let group: Vec<&Maneuver> = a.maneuvers_from(i).iter().map(|&k| &a.maneuvers()[k]).collect();
+        let reproducible = |m: &Maneuver| {
+            m.derived
+                && model
+                    .and_then(|md| md.derive(kin, t, &a.trims()[a.trim_index(m.to).unwrap_or(i)]))
+                    .is_some_and(|d| d == *m)
+        };
+        let lead = group.iter().take_while(|m| reproducible(m)).count();
+        let targets: Vec<TrimId>;
+        if !group.iter().any(|m| reproducible(m)) {
+            // Nothing derivable: every maneuver explicit, order kept.
+            targets = Vec::new();
+            explicit.extend(group.iter().copied());
+        } else if group[lead..].iter().all(|m| !reproducible(m)) {
+            // Derived first, then explicit ones: the natural layout.
+            targets = group[..lead].iter().map(|m| m.to).collect();
+            explicit.extend(group[lead..].iter().copied());
+        } else {
+            // Interleaved: list every target so that the explicit tables
+            // replace their placeholders in place.
+            targets = group.iter().map(|m| m.to).collect();
+            explicit.extend(group.iter().copied().filter(|m| !reproducible(m)));
+        }
+        if !targets.is_empty() {
+            let all: Vec<TrimId> = a.trims().iter().map(|x| x.id).filter(|&id| id != t.id).collect();
+            if targets == all {
+                let _ = writeln!(s, "to = \"all\"");
+            } else {
+                let list: Vec<String> = targets.iter().map(|x| x.to_string()).collect();
+                let _ = writeln!(s, "to = [{}]", list.join(", "));
+            }
+        }
+    }
+    for m in explicit {
+        let _ = write!(
+            s,
+            "\n[[maneuver]]\nfrom = {}\nto = {}\nduration_s = {}\ncost = {}\ndisplacement = [{}]\n",
+            m.from,
+            m.to,
+            float(m.duration_s),
+            float(m.cost),
+            m.displacement.iter().map(|&x| float(x)).collect::<Vec<_>>().join(", ")
+        );
+        if m.heading_change_deg != 0.0 {
+            let _ = writeln!(s, "heading_change_deg = {}", float(m.heading_change_deg));
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"format = "vfguide-automaton/1"
+name = "small"
+description = "three trims on a line"
+kinematics = "line"
+
+[maneuver_model]
+kind = "constant-acceleration"
+accel_min = -1.0
+accel_max = 1.0
+
+[[trim]]
+id = 1
+velocity = -1
+to = "all"
+
+[[trim]]
+id = 2
+velocity = 0.0
+to = [1]
+
+[[trim]]
+id = 3
+name = "forward"
+velocity = 2.0
+
+[[maneuver]]
+from = 3
+to = 1
+duration_s = 4.0
+displacement = [1.0]
+
+[[maneuver]]
+from = 1
+to = 3
+duration_s = 9.0
+cost = 3.0
+displacement = [2.5]
+"#;
+
+    fn parse(text: &str) -> Result<Automaton, SpecError> {
+        parse_spec(text, "t.toml")
+    }
+
+    #[test]
+    fn parses_derived_and_explicit_maneuvers_in_documented_order() {
+        let a = parse(GOOD).unwrap();
+        assert_eq!(a.name(), "small");
+        assert_eq!(a.description(), "three trims on a line");
+        assert_eq!(a.n_trims(), 3);
+        let pairs: Vec<_> = a.maneuvers().iter().map(|m| (m.from, m.to, m.derived)).collect();
+        // 1 -> 3 explicit replaces the derived one in place.
+        assert_eq!(pairs, vec![(1, 2, true), (1, 3, false), (2, 1, true), (3, 1, false)]);
+        let m12 = &a.maneuvers()[0];
+        assert_eq!(m12.duration_s, 1.0);
+        assert_eq!(m12.displacement, vec![-0.5]);
+        let m31 = &a.maneuvers()[3];
+        assert_eq!(m31.cost, 4.0, "cost defaults to the duration");
+        assert_eq!(a.trim(3).unwrap().name, "forward");
+    }
+
+    #[test]
+    fn round_trip_of_the_example() {
+        let a = parse(GOOD).unwrap();
+        let text = to_spec_toml(&a);
+        let b = parse_spec(&text, "written.toml").unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.description(), b.description());
+        assert!(text.contains("to = [2]"), "{text}");
+    }
+
+    #[test]
+    fn interleaved_groups_round_trip() {
+        let model = ManeuverModel::Instantaneous;
+        let trims: Vec<Trim> = (1..=3).map(|i| Trim::new(i, 10.0 * f64::from(i))).collect();
+        let k = Kinematics::VerticalPlane;
+        let d = |f: usize, t: usize| model.derive(k, &trims[f], &trims[t]).unwrap();
+        let explicit = Maneuver {
+            from: 1,
+            to: 2,
+            duration_s: 1.0,
+            cost: 1.0,
+            displacement: vec![1.0, 2.0],
+            heading_change_deg: 0.0,
+            derived: false,
+        };
+        let a = Automaton::new("x", k, Some(model), trims.clone(), vec![explicit, d(0, 2), d(1, 0)]).unwrap();
+        let text = to_spec_toml(&a);
+        // 1 -> 2 is explicit but comes first: the `to` list names every
+        // target and the [[maneuver]] table replaces its placeholder.
+        assert!(text.contains("to = \"all\""), "{text}");
+        assert_eq!(parse(&text).unwrap(), a);
+    }
+
+    #[test]
+    fn id_lists_are_compact() {
+        assert_eq!(id_list([5, 1, 2, 3, 4, 7, 9, 10]), "1-5, 7, 9, 10");
+        assert_eq!(id_list([]), "(none)");
+    }
+
+    fn err(text: &str) -> SpecError {
+        match parse(text) {
+            Ok(_) => panic!("accepted:\n{text}"),
+            Err(e) => e,
+        }
+    }
+
+    #[test]
+    fn format_version_is_checked_first() {
+        let e = err("format = \"vfguide-automaton/2\"\nname = \"x\"\nfoo = 1\n");
+        assert!(matches!(e, SpecError::Format { line: 1, .. }), "{e}");
+        assert!(e.to_string().contains("vfguide-automaton/1"), "{e}");
+        let e = err("name = \"x\"\n");
+        assert!(matches!(e, SpecError::Format { .. }), "{e}");
+    }
+
+    #[test]
+    fn unknown_field_names_the_table() {
+        let text = GOOD.replace("name = \"forward\"", "nmae = \"forward\"");
+        let e = err(&text);
+        match &e {
+            SpecError::UnknownField { line, table, field, .. } => {
+                assert_eq!(*line, 23);
+                assert_eq!(field, "nmae");
+                assert_eq!(table, "[[trim]] #3 (line 21)");
+            }
+            other => panic!("{other}"),
+        }
+        assert!(e.to_string().contains("`velocity`"), "{e}");
+    }
+
+    #[test]
+    fn unknown_model_field_is_rejected() {
+        let text = GOOD.replace("accel_max = 1.0", "accel_max = 1.0\njerk = 2");
+        assert!(matches!(err(&text), SpecError::UnknownField { line: 10, .. }));
+    }
+
+    #[test]
+    fn syntax_errors_carry_line_and_column() {
+        let text = GOOD.replace("velocity = -1", "velocity = -1 +");
+        let e = err(&text);
+        assert!(matches!(e, SpecError::Toml { line: 13, .. }), "{e}");
+        let text = GOOD.replace("velocity = -1", "velocity = \"fast\"");
+        let e = err(&text);
+        assert!(matches!(e, SpecError::Toml { line: 13, column: 12, .. }), "{e}");
+        assert!(e.to_string().contains("[[trim]] #1"), "{e}");
+    }
+
+    #[test]
+    fn semantic_errors() {
+        let e = err(&GOOD.replace("to = [1]", "to = [1, 7]"));
+        assert!(matches!(&e, SpecError::UnknownTrim { line: 19, missing: 7, known, .. } if known == "1-3"), "{e}");
+        let e = err(&GOOD.replace("to = [1]", "to = [1, 2]"));
+        assert!(matches!(e, SpecError::SelfLoop { line: 19, .. }), "{e}");
+        let e = err(&GOOD.replace("to = [1]", "to = [1, 1]"));
+        assert!(matches!(e, SpecError::DuplicateManeuver { line: 19, .. }), "{e}");
+        let e = err(&GOOD.replace("to = [1]", "to = \"some\""));
+        assert!(matches!(e, SpecError::Invalid { line: 19, .. }), "{e}");
+        let e = err(&GOOD.replace("id = 3", "id = 1"));
+        assert!(matches!(e, SpecError::DuplicateTrim { line: 22, id: 1, first_line: 12, .. }), "{e}");
+        let e = err(&GOOD.replace("duration_s = 4.0", "duration_s = -4.0"));
+        assert!(matches!(e, SpecError::BadValue { line: 29, ref field, .. } if field == "duration_s"), "{e}");
+        let e = err(&GOOD.replace("velocity = 2.0", "velocity = nan"));
+        assert!(matches!(e, SpecError::BadValue { line: 24, ref item, .. } if item == "trim 3"), "{e}");
+        let e = err(&GOOD.replace("cost = 3.0", "cost = inf"));
+        assert!(matches!(e, SpecError::BadValue { line: 36, .. }), "{e}");
+        let e = err(&GOOD.replace("[2.5]", "[2.5, 1.0]"));
+        assert!(matches!(e, SpecError::DisplacementLength { line: 37, found: 2, expected: 1, .. }), "{e}");
+        let e = err(&GOOD.replace("to = 1\n", "to = 9\n"));
+        assert!(matches!(e, SpecError::UnknownTrim { line: 28, missing: 9, .. }), "{e}");
+        let e = err(&GOOD.replace("accel_min = -1.0", "accel_min = 1.0"));
+        assert!(matches!(e, SpecError::BadValue { line: 8, .. }), "{e}");
+        let e = err(&GOOD.replace("kind = \"constant-acceleration\"", "kind = \"teleport\""));
+        assert!(matches!(e, SpecError::Invalid { line: 7, .. }), "{e}");
+        let e = err(&GOOD.replace("kinematics = \"line\"", "kinematics = \"vertical-plane\""));
+        assert!(matches!(e, SpecError::Invalid { line: 7, .. }), "{e}");
+    }
+
+    #[test]
+    fn to_list_needs_a_model() {
+        let text =
+            GOOD.replace("[maneuver_model]\nkind = \"constant-acceleration\"\naccel_min = -1.0\naccel_max = 1.0\n", "");
+        let e = err(&text);
+        assert!(matches!(&e, SpecError::ToWithoutModel { line: 10, item, .. } if item == "trim 1"), "{e}");
+        // "none" is fine without a model.
+        let text = text.replace("to = \"all\"", "to = \"none\"").replace("to = [1]", "");
+        assert_eq!(parse(&text).unwrap().maneuvers().len(), 2);
+    }
+
+    #[test]
+    fn empty_automaton() {
+        let e = err("format = \"vfguide-automaton/1\"\nname = \"x\"\nkinematics = \"line\"\n");
+        assert!(matches!(e, SpecError::Empty { line: 3, .. }), "{e}");
+        assert!(e.to_string().starts_with("t.toml:3:"), "{e}");
+    }
+
+    #[test]
+    fn messages_name_file_line_and_item() {
+        let e = err(&GOOD.replace("to = [1]", "to = [1, 7]"));
+        let msg = e.to_string();
+        assert!(msg.starts_with("t.toml:19: trim 2, to: unknown trim 7"), "{msg}");
+        assert_eq!(e.origin(), "t.toml");
+        assert_eq!(e.line(), Some(19));
+    }
+
+    #[test]
+    fn inline_array_of_tables_is_accepted() {
+        let text = "format = \"vfguide-automaton/1\"\nname = \"x\"\nkinematics = \"horizontal-plane\"\n\
+                    maneuver_model = { kind = \"instantaneous\" }\n\
+                    trim = [{ id = 1, velocity = 50, to = \"all\" }, { id = 2, velocity = 50, turn_rate_deg_s = 20, to = \"all\" }]\n";
+        let a = parse(text).unwrap();
+        assert_eq!(a.maneuvers().len(), 2);
+        assert_eq!(a.maneuvers()[0].displacement, vec![0.0, 0.0]);
+    }
+
+    mod props {
+        use super::*;
+        use proptest::prelude::*;
+
+        fn automaton() -> impl Strategy<Value = Automaton> {
+            (
+                prop::collection::vec((-20.0f64..20.0, 0.0f64..3.0, any::<bool>()), 1..6),
+                -2.0f64..-0.1,
+                0.1f64..2.0,
+                prop::collection::vec((0usize..6, 0usize..6, 0u8..3, 0.0f64..50.0), 0..20),
+            )
+                .prop_map(|(ts, amin, amax, ms)| {
+                    let trims: Vec<Trim> = ts
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &(v, c, named))| Trim {
+                            id: 10 * i as TrimId + 3,
+                            name: if named { format!("t \"{i}\"") } else { String::new() },
+                            velocity: v,
+                            flight_path_deg: 0.0,
+                            turn_rate_deg_s: 0.0,
+                            coast_cost_rate: c,
+                        })
+                        .collect();
+                    let model = ManeuverModel::ConstantAcceleration { accel_min: amin, accel_max: amax };
+                    let n = trims.len();
+                    let mut seen = HashSet::new();
+                    let mut mans = Vec::new();
+                    for (f, t, kind, x) in ms {
+                        let (f, t) = (f % n, t % n);
+                        if f == t || !seen.insert((f, t)) {
+                            continue;
+                        }
+                        let mut m = model.derive(Kinematics::Line, &trims[f], &trims[t]).unwrap();
+                        match kind {
+                            0 => {}
+                            1 => {
+                                m.derived = false;
+                            }
+                            _ => {
+                                m.derived = false;
+                                m.duration_s = x;
+                                m.cost = x / 3.0;
+                                m.displacement = vec![-x];
+                            }
+                        }
+                        mans.push(m);
+                    }
+                    // Group by start trim, the order parse_spec produces.
+                    let idx = |id: TrimId| trims.iter().position(|t| t.id == id).unwrap();
+                    mans.sort_by_key(|m| idx(m.from));
+                    Automaton::new("prop", Kinematics::Line, Some(model), trims, mans)
+                        .unwrap()
+                        .with_description("line 1\nline 2 \\ \"quoted\"")
+                })
+        }
+
+        proptest! {
+            #[test]
+            fn parse_of_written_spec_is_identity(a in automaton()) {
+                let text = to_spec_toml(&a);
+                let b = parse_spec(&text, "p.toml").map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+                prop_assert_eq!(&b, &a);
+                prop_assert_eq!(b.description(), a.description());
+            }
+        }
+    }
+}
