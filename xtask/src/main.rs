@@ -1,1 +1,59 @@
-fn main() {}
+//! Repository automation for vfguide (`cargo xtask ...`, matklad's cargo-xtask).
+//!
+//! * `cargo xtask casestudy [--only STUDY]... [--check] [--bless]`: reproduce
+//!   the thesis case studies, write `target/casestudy/results.json`,
+//!   `REPORT.md` and figures; `--check` compares with the committed
+//!   `fixtures/casestudy/*.json` and exits non-zero naming every regression;
+//!   `--bless` rewrites those fixtures from this run.
+
+mod casestudy;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "xtask", about = "vfguide repository automation")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Reproduce the thesis case studies as regression fixtures.
+    Casestudy {
+        /// Run only these studies (double-integrator, longitudinal, lateral, coordination).
+        #[arg(long = "only", value_name = "STUDY")]
+        only: Vec<String>,
+        /// Compare with fixtures/casestudy/*.json and fail on any regression.
+        #[arg(long)]
+        check: bool,
+        /// Rewrite fixtures/casestudy/*.json from this run.
+        #[arg(long, conflicts_with = "check")]
+        bless: bool,
+        /// Skip figures (faster).
+        #[arg(long)]
+        no_figures: bool,
+    },
+}
+
+/// The workspace root.
+pub fn project_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.cmd {
+        Cmd::Casestudy { only, check, bless, no_figures } => match casestudy::run(&only, check, bless, !no_figures) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::FAILURE,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+    }
+}

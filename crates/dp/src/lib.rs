@@ -78,6 +78,24 @@ pub trait HybridProblem: Sync {
     }
 }
 
+/// How the value after an action is read when its interpolation stencil
+/// touches unreached (infinite) nodes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InfinityRule {
+    /// Any infinite node with non-zero weight makes the value infinite
+    /// (conservative; right when actions move at least a cell, as coasting
+    /// node to node does).
+    Strict,
+    /// Interpolate over the finite nodes only, renormalising their weights,
+    /// when they carry at least `min_weight` of the weight
+    /// ([`grid::Grid::interpolate_finite`]); needed when one action moves
+    /// less than a cell and the goal is smaller than a cell.
+    Renormalize {
+        /// Least total weight of finite nodes, in (0, 1].
+        min_weight: f64,
+    },
+}
+
 /// Solver settings, validated by [`SolverSettings::check`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverSettings {
@@ -90,11 +108,13 @@ pub struct SolverSettings {
     /// `false`: Gauss-Seidel across modes, sequential and in place (fewer
     /// sweeps, one core).
     pub parallel: bool,
+    /// How unreached nodes enter interpolation.
+    pub infinity: InfinityRule,
 }
 
 impl Default for SolverSettings {
     fn default() -> Self {
-        Self { tolerance: 1e-9, max_iterations: 10_000, parallel: true }
+        Self { tolerance: 1e-9, max_iterations: 10_000, parallel: true, infinity: InfinityRule::Strict }
     }
 }
 
@@ -107,6 +127,9 @@ pub enum DpError {
     /// The iteration cap must be >= 1.
     #[error("max_iterations must be at least 1")]
     NoIterations,
+    /// The renormalisation weight must be in (0, 1].
+    #[error("InfinityRule::Renormalize needs 0 < min_weight <= 1, got {0}")]
+    BadMinWeight(f64),
     /// The problem has no modes.
     #[error("the problem has no modes")]
     NoModes,
@@ -147,6 +170,11 @@ impl SolverSettings {
         }
         if self.max_iterations == 0 {
             return Err(DpError::NoIterations);
+        }
+        if let InfinityRule::Renormalize { min_weight } = self.infinity {
+            if !(min_weight > 0.0 && min_weight <= 1.0) {
+                return Err(DpError::BadMinWeight(min_weight));
+            }
         }
         Ok(self)
     }
@@ -306,6 +334,15 @@ impl Solver {
             });
         }
 
+        // fast sweeping (Zhao 2005): unkeyed modes cycle through the 2^d
+        // orderings that reverse a subset of the axes
+        let n_orders = 1usize << d;
+        let fast: Vec<Vec<u32>> = if orders.iter().any(|o| o.is_none()) && d >= 2 && n_orders * n <= 1 << 26 {
+            (0..n_orders).map(|mask| axis_order(grid, mask)).collect()
+        } else {
+            Vec::new()
+        };
+
         let mut values: Vec<f64> = match initial {
             Some(t) => t.values().to_vec(),
             None => vec![f64::INFINITY; m * n],
@@ -323,24 +360,31 @@ impl Solver {
 
         while iterations < self.settings.max_iterations {
             let reverse = iterations % 2 == 1;
+            let sweep_order = |mode: usize| -> Option<&[u32]> {
+                match &orders[mode] {
+                    Some(o) => Some(o.as_slice()),
+                    None if !fast.is_empty() => Some(fast[iterations % fast.len()].as_slice()),
+                    None => None,
+                }
+            };
             let results: Vec<Result<(f64, usize), DpError>> = if self.settings.parallel {
                 let old = &values;
                 next.par_chunks_mut(n)
                     .zip(policy.par_chunks_mut(n))
                     .enumerate()
                     .map(|(mode, (block, pol))| {
-                        let mut store = Jacobi { old, block, mode, n };
+                        let mut store = Jacobi { old, block, mode, n, rule: self.settings.infinity };
                         let fx = &fixed[mode * n..(mode + 1) * n];
-                        sweep_mode(problem, mode, &mut store, pol, fx, orders[mode].as_deref(), reverse)
+                        sweep_mode(problem, mode, &mut store, pol, fx, sweep_order(mode), reverse)
                     })
                     .collect()
             } else {
                 (0..m)
                     .map(|mode| {
-                        let mut store = InPlace { all: &mut next, mode, n };
+                        let mut store = InPlace { all: &mut next, mode, n, rule: self.settings.infinity };
                         let fx = &fixed[mode * n..(mode + 1) * n];
                         let pol = &mut policy[mode * n..(mode + 1) * n];
-                        sweep_mode(problem, mode, &mut store, pol, fx, orders[mode].as_deref(), reverse)
+                        sweep_mode(problem, mode, &mut store, pol, fx, sweep_order(mode), reverse)
                     })
                     .collect()
             };
@@ -370,10 +414,40 @@ impl Solver {
     }
 }
 
+/// Node order of a row-major sweep with the axes in `mask` reversed.
+fn axis_order(grid: &Grid, mask: usize) -> Vec<u32> {
+    let d = grid.dim();
+    let lens: Vec<usize> = grid.axes().iter().map(|a| a.len()).collect();
+    let mut idx = vec![0usize; d];
+    let mut out = Vec::with_capacity(grid.len());
+    loop {
+        let node: usize = (0..d)
+            .map(|k| {
+                let i = if mask >> k & 1 == 1 { lens[k] - 1 - idx[k] } else { idx[k] };
+                i * grid.strides()[k]
+            })
+            .sum();
+        out.push(node as u32);
+        let mut k = d;
+        loop {
+            if k == 0 {
+                return out;
+            }
+            k -= 1;
+            idx[k] += 1;
+            if idx[k] < lens[k] {
+                break;
+            }
+            idx[k] = 0;
+        }
+    }
+}
+
 /// Where a sweep reads and writes values.
 trait Store {
     /// Interpolated value of `to_mode` at `x`.
     fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64;
+
     /// Current value of a node of the mode being swept.
     fn get(&self, node: usize) -> f64;
     /// Set a node of the mode being swept.
@@ -387,17 +461,27 @@ struct Jacobi<'a> {
     block: &'a mut [f64],
     mode: usize,
     n: usize,
+    rule: InfinityRule,
+}
+
+#[inline]
+fn interp(grid: &Grid, values: &[f64], x: &[f64], rule: InfinityRule) -> f64 {
+    match rule {
+        InfinityRule::Strict => grid.interpolate(values, x),
+        InfinityRule::Renormalize { min_weight } => grid.interpolate_finite(values, x, min_weight),
+    }
 }
 
 impl Store for Jacobi<'_> {
     #[inline]
     fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64 {
         if to_mode == self.mode {
-            grid.interpolate(self.block, x)
+            interp(grid, self.block, x, self.rule)
         } else {
-            grid.interpolate(&self.old[to_mode * self.n..(to_mode + 1) * self.n], x)
+            interp(grid, &self.old[to_mode * self.n..(to_mode + 1) * self.n], x, self.rule)
         }
     }
+
     #[inline]
     fn get(&self, node: usize) -> f64 {
         self.block[node]
@@ -413,13 +497,15 @@ struct InPlace<'a> {
     all: &'a mut [f64],
     mode: usize,
     n: usize,
+    rule: InfinityRule,
 }
 
 impl Store for InPlace<'_> {
     #[inline]
     fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64 {
-        grid.interpolate(&self.all[to_mode * self.n..(to_mode + 1) * self.n], x)
+        interp(grid, &self.all[to_mode * self.n..(to_mode + 1) * self.n], x, self.rule)
     }
+
     #[inline]
     fn get(&self, node: usize) -> f64 {
         self.all[self.mode * self.n + node]
@@ -482,19 +568,12 @@ fn sweep_mode<P: HybridProblem, S: Store>(
             return Err(DpError::BadCost { mode, node, label, cost });
         }
         let prev = store.get(node);
-        // values only decrease from an upper bound; keep the monotone iterate
-        if best < prev {
+        if best != prev {
             store.set(node, best);
-            pol[node] = best_label;
-            if prev.is_finite() {
-                residual = residual.max(prev - best);
-            } else {
-                residual = f64::INFINITY;
-            }
-        } else if pol[node] == NO_ACTION && prev.is_finite() {
-            // warm start: record the action that attains the stored value
-            pol[node] = best_label;
+            residual =
+                if prev.is_finite() && best.is_finite() { residual.max((prev - best).abs()) } else { f64::INFINITY };
         }
+        pol[node] = if best.is_finite() { best_label } else { NO_ACTION };
         if store.get(node).is_finite() {
             finite += 1;
         }

@@ -50,6 +50,9 @@ pub enum AxisSpec {
         ratio: f64,
         /// Distance from the centre to either end, > 0.
         half_width: f64,
+        /// Largest spacing: growth stops there (default: no cap).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_step: Option<f64>,
     },
     /// Explicit breakpoints, strictly increasing.
     Explicit {
@@ -83,8 +86,9 @@ impl AxisSpec {
         match self {
             AxisSpec::Uniform { name, min, max, n } => Axis::uniform(*min, *max, *n).map(|a| a.named(name)),
             AxisSpec::Logarithmic { name, min, max, n } => Axis::logarithmic(*min, *max, *n).map(|a| a.named(name)),
-            AxisSpec::Geometric { name, center, inner_step, ratio, half_width } => {
-                Axis::geometric(*center, *inner_step, *ratio, *half_width).map(|a| a.named(name))
+            AxisSpec::Geometric { name, center, inner_step, ratio, half_width, max_step } => {
+                Axis::geometric_capped(*center, *inner_step, *ratio, max_step.unwrap_or(f64::INFINITY), *half_width)
+                    .map(|a| a.named(name))
             }
             AxisSpec::Explicit { name, points } => Axis::explicit(points.clone()).map(|a| a.named(name)),
             AxisSpec::Periodic { name, min, period, n } => Axis::periodic(*min, *period, *n).map(|a| a.named(name)),
@@ -170,6 +174,24 @@ impl Axis {
     /// Non-positive `inner_step` or `half_width`, `ratio < 1`, or more than
     /// ten million points.
     pub fn geometric(center: f64, inner_step: f64, ratio: f64, half_width: f64) -> Result<Self, GridError> {
+        Self::geometric_capped(center, inner_step, ratio, f64::INFINITY, half_width)
+    }
+
+    /// As [`Axis::geometric`], but the spacing stops growing at `max_step`
+    /// (fine near the centre, uniform far from it).
+    ///
+    /// # Errors
+    /// As [`Axis::geometric`], and `max_step < inner_step`.
+    pub fn geometric_capped(
+        center: f64,
+        inner_step: f64,
+        ratio: f64,
+        max_step: f64,
+        half_width: f64,
+    ) -> Result<Self, GridError> {
+        if !(max_step >= inner_step) {
+            return Err(bad(format!("geometric axis needs max_step >= inner_step, got {max_step} < {inner_step}")));
+        }
         if !(inner_step > 0.0 && half_width > 0.0 && ratio >= 1.0 && center.is_finite() && ratio.is_finite()) {
             return Err(bad(format!(
                 "geometric axis needs inner_step > 0, ratio >= 1, half_width > 0; got {inner_step}, {ratio}, {half_width}"
@@ -185,7 +207,7 @@ impl Axis {
                 at = half_width;
             }
             offsets.push(at);
-            step *= ratio;
+            step = (step * ratio).min(max_step);
             if offsets.len() > 5_000_000 {
                 return Err(bad("geometric axis would have more than ten million points".into()));
             }

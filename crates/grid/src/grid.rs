@@ -275,6 +275,64 @@ impl Grid {
         acc
     }
 
+    /// Multilinear interpolation over the *finite* corners only: their
+    /// weights are renormalised to sum to one, and the result is infinite
+    /// only if the finite corners carry less than `min_weight` of the total
+    /// weight (or `x` is outside the domain).
+    ///
+    /// This lets a semi-Lagrangian value iteration grow the reachable set
+    /// from a goal smaller than a cell (with [`Grid::interpolate`] a cell
+    /// touching one unreached corner would stay infinite for ever), at the
+    /// price of optimistic values within one cell of the reachable set's
+    /// boundary.
+    ///
+    /// # Panics
+    /// If `values.len() != self.len()` or `x.len() != self.dim()`.
+    pub fn interpolate_finite(&self, values: &[f64], x: &[f64], min_weight: f64) -> f64 {
+        assert_eq!(values.len(), self.len, "value slice does not match the grid");
+        let d = self.axes.len();
+        let mut lo = [0usize; MAX_DIMS];
+        let mut hi = [0usize; MAX_DIMS];
+        let mut t = [0f64; MAX_DIMS];
+        for k in 0..d {
+            match self.axes[k].locate(x[k]) {
+                Some((i, j, f)) => {
+                    lo[k] = i * self.strides[k];
+                    hi[k] = j * self.strides[k];
+                    t[k] = f;
+                }
+                None => return f64::INFINITY,
+            }
+        }
+        let mut acc = 0.0;
+        let mut wsum = 0.0;
+        for mask in 0..(1usize << d) {
+            let mut w = 1.0;
+            let mut node = 0;
+            for k in 0..d {
+                if mask >> k & 1 == 1 {
+                    w *= t[k];
+                    node += hi[k];
+                } else {
+                    w *= 1.0 - t[k];
+                    node += lo[k];
+                }
+            }
+            if w > 0.0 {
+                let v = values[node];
+                if v.is_finite() {
+                    acc += w * v;
+                    wsum += w;
+                }
+            }
+        }
+        if wsum > 0.0 && wsum >= min_weight {
+            acc / wsum
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// Interpolated value and gradient at `x` (gradient per unit of each
     /// axis; inside a cell it is the derivative of the multilinear
     /// interpolant, on a breakpoint the one of the cell above it).

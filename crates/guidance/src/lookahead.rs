@@ -4,10 +4,13 @@
 //! from which the reconfigured automaton can still reach the goal.
 //!
 //! A hybrid decision is a pair `(tau, p)`: coast `tau` seconds in the current
-//! trim, then fly maneuver `p` (thesis 2.3). The planner scores a sequence of
-//! `depth` decisions by the true cost of the decisions plus the nominal
-//! `J` at the end (zero at the goal), flies the first decision and plans
-//! again. Candidate coasting times are those at which the landing point
+//! trim, then fly maneuver `p` (thesis 2.3). The planner searches sequences
+//! of up to `depth` decisions of the *reconfigured* automaton. Following the
+//! thesis ("estimate how long it will take to reach the achievable
+//! destination region", Lemma 3.3), a sequence that ends in the goal is
+//! scored by its true cost and preferred to every sequence that does not;
+//! only when none reaches the goal are sequences scored by true cost plus
+//! the nominal `J` at their end. It flies the first decision and plans again. Candidate coasting times are those at which the landing point
 //! crosses a grid breakpoint (on a line, where the interpolated `J` is
 //! piecewise linear in `tau` and so takes its minimum) or, for other
 //! kinematics, multiples of the sampling period, up to a horizon.
@@ -27,13 +30,13 @@ pub struct LookaheadSettings {
     pub horizon_s: f64,
     /// Coasting-time sampling period for non-line kinematics, s.
     pub sample_period_s: f64,
-    /// First-level candidates expanded to the next level.
+    /// Candidates (coasting times) kept per maneuver at each level.
     pub keep: usize,
 }
 
 impl Default for LookaheadSettings {
     fn default() -> Self {
-        Self { depth: 2, horizon_s: 60.0, sample_period_s: 0.1, keep: 12 }
+        Self { depth: 2, horizon_s: 60.0, sample_period_s: 0.1, keep: 3 }
     }
 }
 
@@ -157,7 +160,34 @@ fn candidates<V: ValueSource + ?Sized>(
     out
 }
 
-fn best_score<V: ValueSource + ?Sized>(
+/// Keep the `k` best candidates (by one-step score) of each label.
+fn best_per_label(mut cands: Vec<Cand>, k: usize) -> Vec<Cand> {
+    cands.sort_by(|a, b| a.label.cmp(&b.label).then((a.cost + a.leaf).total_cmp(&(b.cost + b.leaf))));
+    let mut out = Vec::new();
+    let mut run = 0;
+    for (i, c) in cands.iter().enumerate() {
+        run = if i > 0 && cands[i - 1].label == c.label { run + 1 } else { 0 };
+        if run < k {
+            out.push(*c);
+        }
+    }
+    out
+}
+
+/// Score of a candidate sequence: `(reaches_goal, cost)`. Sequences that
+/// reach the goal are scored by their true cost alone and preferred to any
+/// that does not; the others by true cost plus the nominal `J` at the end.
+type Score = (bool, f64);
+
+fn better(a: Score, b: Score) -> bool {
+    match (a.0, b.0) {
+        (true, false) => true,
+        (false, true) => false,
+        _ => a.1 < b.1,
+    }
+}
+
+fn completion<V: ValueSource + ?Sized>(
     problem: &MaProblem<'_>,
     values: &V,
     reach: &[bool],
@@ -165,22 +195,26 @@ fn best_score<V: ValueSource + ?Sized>(
     s: &[f64],
     depth: usize,
     settings: &LookaheadSettings,
-) -> f64 {
-    let mut cands: Vec<Cand> =
+) -> Score {
+    let cands: Vec<Cand> =
         candidates(problem, values, mode, s, settings).into_iter().filter(|c| reach[c.mode]).collect();
-    if depth <= 1 {
-        return cands.iter().map(|c| c.cost + c.leaf).fold(f64::INFINITY, f64::min);
-    }
-    cands.sort_by(|a, b| (a.cost + a.leaf).total_cmp(&(b.cost + b.leaf)));
     let d = s.len();
-    let mut best = f64::INFINITY;
-    for c in cands.iter().take(settings.keep) {
-        let total = if c.goal {
-            c.cost
-        } else {
-            c.cost + best_score(problem, values, reach, c.mode, &c.state[..d], depth - 1, settings)
-        };
-        best = best.min(total);
+    let mut best: Score = (false, f64::INFINITY);
+    if let Some(g) = cands.iter().filter(|c| c.goal).map(|c| c.cost).reduce(f64::min) {
+        best = (true, g);
+    }
+    if depth <= 1 {
+        if !best.0 {
+            best.1 = cands.iter().map(|c| c.cost + c.leaf).fold(f64::INFINITY, f64::min);
+        }
+        return best;
+    }
+    for c in best_per_label(cands.into_iter().filter(|c| !c.goal).collect(), settings.keep) {
+        let rest = completion(problem, values, reach, c.mode, &c.state[..d], depth - 1, settings);
+        let total = (rest.0, c.cost + rest.1);
+        if better(total, best) {
+            best = total;
+        }
     }
     best
 }
@@ -197,23 +231,25 @@ pub fn plan<V: ValueSource + ?Sized>(
 ) -> Option<Plan> {
     let here = values.value(mode, s);
     let d = s.len();
-    let mut cands: Vec<Cand> = candidates(problem, values, mode, s, settings)
+    let cands: Vec<Cand> = candidates(problem, values, mode, s, settings)
         .into_iter()
         .filter(|c| reach[c.mode] && (c.goal || c.leaf < here))
         .collect();
-    cands.sort_by(|a, b| (a.cost + a.leaf).total_cmp(&(b.cost + b.leaf)));
-    let mut best: Option<Plan> = None;
-    for c in cands.iter().take(settings.keep.max(1)) {
-        let score = if c.goal || settings.depth <= 1 {
-            c.cost + c.leaf
+    let mut best: Option<(Score, Plan)> = None;
+    for c in best_per_label(cands, settings.keep.max(1)) {
+        let score: Score = if c.goal {
+            (true, c.cost)
+        } else if settings.depth <= 1 {
+            (false, c.cost + c.leaf)
         } else {
-            c.cost + best_score(problem, values, reach, c.mode, &c.state[..d], settings.depth - 1, settings)
+            let rest = completion(problem, values, reach, c.mode, &c.state[..d], settings.depth - 1, settings);
+            (rest.0, c.cost + rest.1)
         };
-        if score.is_finite() && best.is_none_or(|b| score < b.score) {
-            best = Some(Plan { coast_s: c.tau, label: c.label, score });
+        if score.1.is_finite() && best.is_none_or(|(b, _)| better(score, b)) {
+            best = Some((score, Plan { coast_s: c.tau, label: c.label, score: score.1 }));
         }
     }
-    best
+    best.map(|(_, p)| p)
 }
 
 /// A look-ahead pilot: plans, then feeds [`crate::law::simulate`] the

@@ -118,8 +118,7 @@ impl Scenario<'_> {
                     .ok_or(GuidanceError::StartTrim(start, a.name().into()))?
             }
         };
-        let problem =
-            MaProblem::new(a, self.grid, goal.clone(), CoastRule::Fixed(self.period), goal.position_tolerance);
+        let problem = MaProblem::new(a, self.grid, goal.clone(), CoastRule::Fixed(self.period), 0.0);
         let kin = a.kinematics();
         let at_goal = |m: usize, s: &[f64]| goal.contains(kin, m, s);
         let run = match strategy {

@@ -1,0 +1,504 @@
+//! Case Study I: the double integrator (thesis 3.2, Tables 3.1-3.6, A.1-A.4).
+
+use std::path::Path;
+
+use automaton::{parse_spec, Automaton};
+use dp::{InfinityRule, Silent, Solution, Solver, SolverSettings, NO_ACTION};
+use grid::storage::{encode, Precision, VfFile};
+use grid::{Axis, Grid, ValueTable};
+use guidance::law::{decide, simulate, Decision, Run, SimSettings};
+use guidance::lookahead::LookaheadSettings;
+use guidance::{CoastRule, Goal, MaProblem, Scenario, Strategy};
+use models::di::{ma_oracle, min_time, min_time_with_vmin, ContinuousDi};
+use nalgebra::DMatrix;
+
+use super::figures;
+use super::{Results, Row, Solve};
+use crate::project_root;
+
+const STUDY: &str = "double-integrator";
+
+/// Continuous-model settings (documented in docs/CASESTUDIES.md).
+/// Axes refined geometrically at the goal: spacing `inner` next to 0,
+/// growing by `ratio` per cell up to `max`.
+#[derive(Debug, Clone, Copy)]
+struct CtGrid {
+    inner1: f64,
+    max1: f64,
+    inner2: f64,
+    max2: f64,
+    ratio: f64,
+    /// DP time step, s.
+    step: f64,
+}
+
+const CT_COARSE: CtGrid = CtGrid { inner1: 0.05, max1: 0.5, inner2: 0.025, max2: 0.25, ratio: 1.15, step: 0.1 };
+const CT_FINE: CtGrid = CtGrid { inner1: 0.01, max1: 0.1, inner2: 0.005, max2: 0.05, ratio: 1.15, step: 0.05 };
+
+fn ct_grid(default: CtGrid, var: &str) -> CtGrid {
+    // developer override for grid studies: VAR="inner1,max1,inner2,max2,ratio,step"
+    let Ok(v) = std::env::var(var) else { return default };
+    let p: Vec<f64> = v.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+    if p.len() != 6 {
+        return default;
+    }
+    CtGrid { inner1: p[0], max1: p[1], inner2: p[2], max2: p[3], ratio: p[4], step: p[5] }
+}
+/// Domain of the continuous model: x1 in [-X1, X1] ft, x2 in [-X2, X2] ft/s.
+const X1: f64 = 30.0;
+const X2: f64 = 6.0;
+/// Guidance decision period of the continuous model, s.
+const CT_PERIOD: f64 = 0.01;
+/// Unreached nodes in the continuous DP: a step moves less than a cell.
+const CT_INF: InfinityRule = InfinityRule::Renormalize { min_weight: 1e-6 };
+/// Goal ball radius (thesis 3.2.2).
+const CT_GOAL: f64 = 0.1;
+
+/// MA grid: x in [-20, 20] ft, uniform.
+const MA_NODES: usize = 4001;
+const MA_X: f64 = 20.0;
+/// MA guidance decision period (coasting step of Eq. 2.2), s.
+const MA_PERIOD: f64 = 0.001;
+/// MA goal tolerance in position, ft.
+const MA_TOL: f64 = 0.01;
+
+fn ct_problem(g: &CtGrid, amin: f64, amax: f64, vmin: Option<f64>) -> ContinuousDi {
+    let grid = Grid::new(vec![
+        Axis::geometric_capped(0.0, g.inner1, g.ratio, g.max1, X1).expect("valid").named("x1 [ft]"),
+        Axis::geometric_capped(0.0, g.inner2, g.ratio, g.max2, X2).expect("valid").named("x2 [ft/s]"),
+    ])
+    .expect("valid grid");
+    ContinuousDi { grid, accel_min: amin, accel_max: amax, step: g.step, goal_radius: CT_GOAL, v_min: vmin }
+}
+
+fn solve<P: dp::HybridProblem>(
+    res: &mut Results,
+    name: &str,
+    p: &P,
+    parallel: bool,
+    tol: f64,
+    infinity: InfinityRule,
+) -> Result<Solution, String> {
+    let solver = Solver::new(SolverSettings { tolerance: tol, max_iterations: 20_000, parallel, infinity })
+        .map_err(|e| e.to_string())?;
+    let sol = solver.solve(p, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
+    let bytes = encode(&VfFile::new(sol.values.clone()), Precision::F32).len();
+    eprintln!(
+        "[casestudy]   solve {name}: {} x {} points, {} iterations, residual {:.1e}, {:.3} s",
+        p.n_modes(),
+        p.grid().len(),
+        sol.iterations,
+        sol.residual,
+        sol.wall.as_secs_f64()
+    );
+    res.solves.push(Solve {
+        study: STUDY.into(),
+        name: name.into(),
+        grid_points: p.grid().len(),
+        modes: p.n_modes(),
+        wall_s: sol.wall.as_secs_f64(),
+        iterations: sol.iterations,
+        residual: sol.residual,
+        bytes,
+    });
+    if sol.termination != dp::Termination::Converged {
+        return Err(format!("{name}: solver stopped with {:?}", sol.termination));
+    }
+    Ok(sol)
+}
+
+fn ct_sim_settings() -> SimSettings {
+    SimSettings { max_time: 200.0, max_decisions: 100_000, record_all: true }
+}
+
+/// Fly the continuous model: guidance sees `guide` (the flown dynamics at
+/// the decision period) and `values`.
+fn ct_fly(guide: &ContinuousDi, values: &ValueTable) -> Run {
+    let g = guide.clone();
+    simulate(
+        |m, s, _| decide(guide, values, m, s),
+        move |_, s| g.in_goal(s),
+        0,
+        &[5.0, 3.0],
+        u32::MAX - 1,
+        &ct_sim_settings(),
+    )
+}
+
+/// Fly with the first change of command delayed by `delay` s (Fig. 3-9).
+fn ct_fly_delayed(guide: &ContinuousDi, values: &ValueTable, delay: f64) -> Run {
+    let g = guide.clone();
+    let mut current: Option<u32> = None;
+    let mut switched = false;
+    let mut hold_until = f64::NEG_INFINITY;
+    simulate(
+        |m, s, t| {
+            let d = decide(guide, values, m, s)?;
+            let label = match current {
+                Some(c) if c != d.label && !switched => {
+                    switched = true;
+                    hold_until = t + delay;
+                    c
+                }
+                Some(c) if t < hold_until => c,
+                _ => d.label,
+            };
+            current = Some(label);
+            let u = if label == models::di::U_MIN { guide.accel_min } else { guide.accel_max };
+            let to = guide.flow(s, u, guide.step);
+            let mut to_state = [0.0; guidance::law::MAX_STATE];
+            to_state[..2].copy_from_slice(&to);
+            Some(Decision {
+                label,
+                cost: guide.step,
+                duration: guide.step,
+                to_mode: 0,
+                to_state,
+                dim: 2,
+                score: d.score,
+            })
+        },
+        move |_, s| g.in_goal(s),
+        0,
+        &[5.0, 3.0],
+        u32::MAX - 1,
+        &ct_sim_settings(),
+    )
+}
+
+/// LQR u = -H x saturated at |u| <= 1, RK4 at 1 ms, to the goal ball.
+fn lqr_fly(h: &DMatrix<f64>) -> Run {
+    let f = |x: [f64; 2]| -> [f64; 2] {
+        let u = (-(h[(0, 0)] * x[0] + h[(0, 1)] * x[1])).clamp(-1.0, 1.0);
+        [x[1], u]
+    };
+    let dt = 0.001;
+    let mut x = [5.0, 3.0];
+    let mut t = 0.0;
+    let mut samples = Vec::new();
+    let mut k = 0usize;
+    while t < 200.0 {
+        if k % 10 == 0 {
+            samples.push(guidance::Sample { t, mode: 0, state: x.to_vec(), label: 0 });
+        }
+        if x[0].hypot(x[1]) <= CT_GOAL {
+            samples.push(guidance::Sample { t, mode: 0, state: x.to_vec(), label: NO_ACTION });
+            return Run { outcome: guidance::Outcome::Reached, time: t, cost: t, decisions: k, samples };
+        }
+        let k1 = f(x);
+        let k2 = f([x[0] + 0.5 * dt * k1[0], x[1] + 0.5 * dt * k1[1]]);
+        let k3 = f([x[0] + 0.5 * dt * k2[0], x[1] + 0.5 * dt * k2[1]]);
+        let k4 = f([x[0] + dt * k3[0], x[1] + dt * k3[1]]);
+        x = [
+            x[0] + dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            x[1] + dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+        ];
+        t += dt;
+        k += 1;
+    }
+    Run { outcome: guidance::Outcome::TimeLimit, time: t, cost: t, decisions: k, samples }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn row(
+    res: &mut Results,
+    table: &str,
+    case: &str,
+    strategy: &str,
+    run: &Run,
+    thesis: Option<f64>,
+    exact: Option<f64>,
+    tol: f64,
+) {
+    let outcome = match &run.outcome {
+        guidance::Outcome::Reached => format!("goal reached, {} decisions", run.decisions),
+        guidance::Outcome::NoSolution { reason } => format!("no solution: {reason}"),
+        guidance::Outcome::TimeLimit => format!("time limit at {:.1} s", run.time),
+    };
+    eprintln!("[casestudy]   table {table} {case} {strategy}: {outcome}, {:.4} s (thesis {thesis:?})", run.time);
+    res.rows.push(Row {
+        study: STUDY.into(),
+        table: table.into(),
+        case: case.into(),
+        strategy: strategy.into(),
+        time_s: run.time_to_goal(),
+        reached_goal: run.reached(),
+        thesis_time_s: thesis,
+        exact_time_s: exact,
+        outcome,
+        tolerance_s: tol,
+    });
+}
+
+fn within(res: &mut Results, name: &str, got: Option<f64>, exact: f64, tol: f64, rel: bool) {
+    let lim = if rel { tol * exact } else { tol };
+    let passed = got.is_some_and(|g| (g - exact).abs() <= lim);
+    let detail = match got {
+        Some(g) => format!(
+            "{g:.4} s vs exact {exact:.4} s: error {:.4} s, allowed {}",
+            (g - exact).abs(),
+            if rel { format!("{:.1} % ({lim:.4} s)", tol * 100.0) } else { format!("{lim} s") }
+        ),
+        None => format!("no solution, exact {exact:.4} s"),
+    };
+    res.assert(STUDY, name, passed, detail);
+}
+
+pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
+    continuous(res, with_figures, fig_dir)?;
+    maneuver_automaton(res, with_figures, fig_dir)?;
+    res.report.push((
+        STUDY.into(),
+        "Thesis Case Study I (section 3.2). Continuous model: grid over (x1 [ft], x2 [ft/s]) in \
+         [-30, 30] x [-6, 6], coarse 121 x 49 points with a DP step of 0.1 s, fine 601 x 241 with 0.05 s; \
+         bang-bang actions; goal ball of radius 0.1; guidance period 0.01 s; times are to the goal ball, \
+         the exact column is the closed-form time to the origin. MA model (Tables A.1-A.4 from \
+         fixtures/automata): grid of 4001 points over [-20, 20] ft, coasting exactly from node to node \
+         in the DP, guidance period 0.001 s, goal tolerance 0.01 ft; the exact column is the \
+         enumeration oracle (coasting in closed form). Figures: target/casestudy/figures/di-*.svg (and .png)."
+            .into(),
+    ));
+    Ok(())
+}
+
+fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
+    // LQR gain (thesis 3.2.2): K = [[sqrt3, 1], [1, sqrt3]]
+    let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+    let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+    let (k, h) =
+        models::lqr::care(&a, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1)).map_err(|e| e.to_string())?;
+    let s3 = 3f64.sqrt();
+    let kerr = (&k - DMatrix::from_row_slice(2, 2, &[s3, 1.0, 1.0, s3])).norm();
+    res.assert(
+        STUDY,
+        "LQR Riccati solution K = [[sqrt3, 1], [1, sqrt3]]",
+        kerr < 1e-9,
+        format!("||K - K_exact|| = {kerr:.1e}"),
+    );
+
+    let coarse = ct_grid(CT_COARSE, "VFG_CT_COARSE");
+    let fine = ct_grid(CT_FINE, "VFG_CT_FINE");
+    let nominal_c = ct_problem(&coarse, -1.0, 1.0, None);
+    let nominal_f = ct_problem(&fine, -1.0, 1.0, None);
+    // the reconfiguration tests fly the fine-grid value functions
+    let test1 = ct_problem(&fine, -1.0, 1.0, Some(-2.0));
+    let test2 = ct_problem(&fine, -0.25, 0.5, None);
+    let vf_c = solve(res, "ct-nominal-coarse", &nominal_c, true, 1e-6, CT_INF)?;
+    let vf_f = solve(res, "ct-nominal-fine", &nominal_f, true, 1e-6, CT_INF)?;
+    let vf_1 = solve(res, "ct-test1-recalculated", &test1, true, 1e-6, CT_INF)?;
+    let vf_2 = solve(res, "ct-test2-recalculated", &test2, true, 1e-6, CT_INF)?;
+
+    let exact_nom = min_time(5.0, 3.0, -1.0, 1.0);
+    if std::env::var("VFG_DEBUG").is_ok() {
+        for (n, v) in [("coarse", &vf_c.values), ("fine", &vf_f.values)] {
+            for p in [[5.0, 3.0], [2.0, -2.0], [0.5, -1.0], [0.125, -0.5], [0.0, 0.3], [-3.0, 0.0]] {
+                eprintln!("J_{n}({p:?}) = {:.4}  exact {:.4}", v.interpolate(0, &p), min_time(p[0], p[1], -1.0, 1.0));
+            }
+        }
+    }
+    let exact_1 = min_time_with_vmin(5.0, 3.0, -1.0, 1.0, -2.0);
+    let exact_2 = min_time(5.0, 3.0, -0.25, 0.5);
+
+    // 3.2.2-3.2.3: coarse vs fine vs LQR
+    let run_c = ct_fly(&nominal_c.with_step(CT_PERIOD), &vf_c.values);
+    let run_f = ct_fly(&nominal_f.with_step(CT_PERIOD), &vf_f.values);
+    let run_lqr = lqr_fly(&h);
+    let run_delay = ct_fly_delayed(&nominal_f.with_step(CT_PERIOD), &vf_f.values, 0.5);
+    row(res, "3.2.3", "ct-coarse-vs-fine-vs-lqr", "nominal", &run_c, Some(9.2), Some(exact_nom), 0.02);
+    row(res, "3.2.3", "ct-coarse-vs-fine-vs-lqr", "nominal-fine", &run_f, Some(9.1), Some(exact_nom), 0.02);
+    row(res, "3.2.3", "ct-coarse-vs-fine-vs-lqr", "lqr", &run_lqr, Some(9.9), None, 0.005);
+    row(res, "3.2.3", "ct-delayed-command", "nominal-fine-delayed", &run_delay, None, None, 0.05);
+    within(res, "continuous nominal (fine) within 2 % of 9.165 s", run_f.time_to_goal(), exact_nom, 0.02, true);
+    res.assert(
+        STUDY,
+        "delayed command still reaches the goal (Fig. 3-9)",
+        run_delay.reached(),
+        format!("{:?} at {:.3} s", run_delay.outcome, run_delay.time),
+    );
+
+    // Table 3.1: velocity restriction v >= -2 ft/s
+    let run1_n = run_f.clone();
+    let run1_r = ct_fly(&test1.with_step(CT_PERIOD), &vf_f.values);
+    let run1_c = ct_fly(&test1.with_step(CT_PERIOD), &vf_1.values);
+    row(res, "3.1", "ct-test1-velocity-limit", "nominal", &run1_n, Some(9.19), Some(exact_nom), 0.02);
+    row(res, "3.1", "ct-test1-velocity-limit", "reconfigured", &run1_r, Some(9.93), None, 0.05);
+    row(res, "3.1", "ct-test1-velocity-limit", "recalculated", &run1_c, Some(9.83), Some(exact_1), 0.02);
+    within(res, "continuous test 1 recalculated within 3 % of 9.75 s", run1_c.time_to_goal(), exact_1, 0.03, true);
+    // Table 3.2: command limits -0.25 / 0.5 ft/s^2
+    let run2_r = ct_fly(&test2.with_step(CT_PERIOD), &vf_f.values);
+    let run2_c = ct_fly(&test2.with_step(CT_PERIOD), &vf_2.values);
+    row(res, "3.2", "ct-test2-command-limits", "nominal", &run_f, Some(9.19), Some(exact_nom), 0.02);
+    row(res, "3.2", "ct-test2-command-limits", "reconfigured", &run2_r, Some(47.31), None, 0.1);
+    row(res, "3.2", "ct-test2-command-limits", "recalculated", &run2_c, Some(28.83), Some(exact_2), 0.05);
+    within(
+        res,
+        "continuous test 2 recalculated within 3 % of the exact optimum",
+        run2_c.time_to_goal(),
+        exact_2,
+        0.03,
+        true,
+    );
+    for (name, r, exact) in [("test 1", &run1_r, exact_1), ("test 2", &run2_r, exact_2)] {
+        let ok = r.reached() && r.time >= exact * 0.98;
+        res.assert(
+            STUDY,
+            &format!("continuous {name} reconfigured reaches the goal and is not faster than the exact optimum (grid error 2 %)"),
+            ok,
+            format!("{:?} at {:.3} s, exact optimum {exact:.3} s", r.outcome, r.time),
+        );
+    }
+
+    if with_figures {
+        figures::ct_figures(
+            fig_dir,
+            &vf_c.values,
+            &vf_f.values,
+            &vf_1.values,
+            &vf_2.values,
+            &[("coarse grid", &run_c), ("fine grid", &run_f), ("LQR", &run_lqr)],
+            &[("fine grid", &run_f), ("fine grid, delayed command", &run_delay)],
+            &[("nominal", &run1_n), ("reconfigured", &run1_r), ("recalculated", &run1_c)],
+            &[("nominal", &run_c), ("reconfigured", &run2_r), ("recalculated", &run2_c)],
+        )?;
+    }
+    Ok(())
+}
+
+fn load(name: &str) -> Result<Automaton, String> {
+    let path = project_root().join("fixtures").join("automata").join(name);
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    parse_spec(&text, &path.display().to_string()).map_err(|e| e.to_string())
+}
+
+fn zero_trim(a: &Automaton) -> Result<usize, String> {
+    a.trims().iter().position(|t| t.velocity == 0.0).ok_or(format!("{} has no v = 0 trim", a.name()))
+}
+
+fn velocity_trim(a: &Automaton, v: f64) -> Result<u32, String> {
+    a.trims().iter().find(|t| t.velocity == v).map(|t| t.id).ok_or(format!("{} has no trim at {v} ft/s", a.name()))
+}
+
+fn dp_problem<'a>(a: &'a Automaton, grid: &'a Grid, g: &Goal) -> MaProblem<'a> {
+    MaProblem::new(a, grid, Goal { position_tolerance: 0.0, ..g.clone() }, CoastRule::ToNextNode, 0.0)
+}
+
+fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
+    let grid = Grid::new(vec![Axis::uniform(-MA_X, MA_X, MA_NODES).map_err(|e| e.to_string())?.named("x [ft]")])
+        .map_err(|e| e.to_string())?;
+    let nominal = load("di-nominal.toml")?;
+    let tests = [
+        ("3.3", "ma-test1-trim-removal", load("di-test1-trim-removal.toml")?, 3.0, 5.0, [9.1667, 15.2228, 13.5]),
+        ("3.4", "ma-test2-trim-addition", load("di-test2-trim-addition.toml")?, 3.0, 8.0, [10.1667, 10.1667, 10.0732]),
+        ("3.5", "ma-test3-accel-limits", load("di-test3-accel-limits.toml")?, 1.0, 1.0, [3.5, 83.0845, 5.5]),
+    ];
+    let goal_of = |a: &Automaton| -> Result<Goal, String> {
+        Ok(Goal { trims: vec![zero_trim(a)?], position_tolerance: MA_TOL, heading_tolerance_deg: 0.0 })
+    };
+    let nominal_goal = goal_of(&nominal)?;
+    let nominal_sol =
+        solve(res, "ma-nominal", &dp_problem(&nominal, &grid, &nominal_goal), false, 1e-7, InfinityRule::Strict)?;
+    let sim = SimSettings { max_time: 300.0, max_decisions: 2_000_000, record_all: false };
+    let mut traj_sets = Vec::new();
+    let mut recalcs = Vec::new();
+    for (table, case, rcfg, v0, x0, thesis) in &tests {
+        let rg = goal_of(rcfg)?;
+        let rsol = solve(
+            res,
+            &format!("{case}-recalculated"),
+            &dp_problem(rcfg, &grid, &rg),
+            false,
+            1e-7,
+            InfinityRule::Strict,
+        )?;
+        let sc = Scenario {
+            grid: &grid,
+            nominal: &nominal,
+            nominal_goal: nominal_goal.clone(),
+            nominal_vf: &nominal_sol.values,
+            reconfigured: rcfg,
+            reconfigured_goal: rg.clone(),
+            recalculated_vf: Some(&rsol.values),
+            period: MA_PERIOD,
+            sim,
+        };
+        let start = velocity_trim(&nominal, *v0)?;
+        let s0 = [*x0];
+        let fly = |s: Strategy| sc.fly(s, start, &s0).map_err(|e| e.to_string());
+        let r_nom = fly(Strategy::Nominal)?;
+        let r_rcf = fly(Strategy::Reconfigured)?;
+        let r_rec = fly(Strategy::Recalculated)?;
+        let r_la = fly(Strategy::Lookahead(LookaheadSettings::default()))?;
+        if std::env::var("VFG_DEBUG").is_ok() {
+            for smp in &r_la.samples {
+                eprintln!(
+                    "  LA t={:.4} trim v={} x={:.4} label {}",
+                    smp.t,
+                    rcfg.trims()[smp.mode].velocity,
+                    smp.state[0],
+                    smp.label
+                );
+            }
+        }
+        let exact_nom =
+            ma_oracle(&nominal, nominal.trim_index(start).expect("start"), *x0, zero_trim(&nominal)?, 3, -MA_X, MA_X).0;
+        let rstart = rcfg.trim_index(velocity_trim(rcfg, *v0)?).expect("start");
+        let exact_rec = ma_oracle(rcfg, rstart, *x0, zero_trim(rcfg)?, 3, -MA_X, MA_X).0;
+        row(res, table, case, "nominal", &r_nom, Some(thesis[0]), Some(exact_nom), 0.002);
+        row(res, table, case, "reconfigured", &r_rcf, Some(thesis[1]), None, 0.01);
+        row(res, table, case, "recalculated", &r_rec, Some(thesis[2]), Some(exact_rec), 0.002);
+        let la_table = if *table == "3.5" { "3.6" } else { table };
+        let la_thesis = if *table == "3.5" { Some(5.5) } else { None };
+        row(res, la_table, case, "reconfigured-lookahead", &r_la, la_thesis, Some(exact_rec), 0.01);
+        within(
+            res,
+            &format!("Table {table} nominal within 0.01 s of the exact optimum"),
+            r_nom.time_to_goal(),
+            exact_nom,
+            0.01,
+            false,
+        );
+        within(
+            res,
+            &format!("Table {table} recalculated within 0.01 s of the exact optimum"),
+            r_rec.time_to_goal(),
+            exact_rec,
+            0.01,
+            false,
+        );
+        within(
+            res,
+            &format!("Table {table} nominal within 0.01 s of the thesis ({})", thesis[0]),
+            r_nom.time_to_goal(),
+            thesis[0],
+            0.01,
+            false,
+        );
+        within(
+            res,
+            &format!("Table {table} recalculated within 0.01 s of the thesis ({})", thesis[2]),
+            r_rec.time_to_goal(),
+            thesis[2],
+            0.01,
+            false,
+        );
+        if *table == "3.5" {
+            within(res, "Table 3.6 look-ahead within 0.01 s of 5.5 s", r_la.time_to_goal(), 5.5, 0.01, false);
+        }
+        for (name, r) in [("reconfigured", &r_rcf), ("look-ahead", &r_la)] {
+            let ended = !matches!(r.outcome, guidance::Outcome::TimeLimit);
+            let not_faster = r.time_to_goal().is_none_or(|t| t >= exact_rec - 0.01);
+            res.assert(
+                STUDY,
+                &format!("Table {table} {name}: reaches the goal or reports no solution, never faster than the recalculated optimum - 0.01 s"),
+                ended && not_faster,
+                format!("{:?} at {:.4} s, recalculated optimum {exact_rec:.4} s", r.outcome, r.time),
+            );
+        }
+        traj_sets.push((case.to_string(), rcfg.clone(), vec![r_nom, r_rcf, r_rec, r_la]));
+        recalcs.push((case.to_string(), rcfg.clone(), rsol));
+    }
+    if with_figures {
+        figures::ma_figures(fig_dir, &grid, &nominal, &nominal_goal, &nominal_sol, &recalcs, &traj_sets)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,323 @@
+//! `cargo xtask casestudy`: the thesis case studies as regression fixtures
+//! (contract: DESIGN.md section 5.1, docs/CASESTUDIES.md).
+
+mod di;
+mod figures;
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::project_root;
+
+/// One result row (results.json contract).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Row {
+    pub study: String,
+    pub table: String,
+    pub case: String,
+    pub strategy: String,
+    /// Time to the goal, s; `null` when no solution was found.
+    pub time_s: Option<f64>,
+    pub reached_goal: bool,
+    /// The thesis's number, s (`null`: none, or "No Solution").
+    pub thesis_time_s: Option<f64>,
+    /// Exact optimum from a closed form or an enumeration oracle, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exact_time_s: Option<f64>,
+    /// How the run ended, in words.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub outcome: String,
+    /// Regression tolerance on `time_s` used by `--bless`, s.
+    #[serde(skip)]
+    pub tolerance_s: f64,
+}
+
+/// One value-function solve.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Solve {
+    pub study: String,
+    pub name: String,
+    pub grid_points: usize,
+    pub modes: usize,
+    pub wall_s: f64,
+    pub iterations: usize,
+    pub residual: f64,
+    /// Size of the value function stored as a `.vf` file (f32), bytes.
+    pub bytes: usize,
+}
+
+/// A check against an exact reference (acceptance criteria of the issues).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Assertion {
+    pub study: String,
+    pub name: String,
+    pub passed: bool,
+    pub detail: String,
+}
+
+/// Everything a study produces.
+#[derive(Debug, Default, Clone, Serialize, Deserialize)]
+pub struct Results {
+    pub rows: Vec<Row>,
+    pub solves: Vec<Solve>,
+    #[serde(default)]
+    pub assertions: Vec<Assertion>,
+    /// Report sections (markdown), by study.
+    #[serde(skip)]
+    pub report: Vec<(String, String)>,
+}
+
+impl Results {
+    fn assert(&mut self, study: &str, name: &str, passed: bool, detail: String) {
+        self.assertions.push(Assertion { study: study.into(), name: name.into(), passed, detail });
+    }
+}
+
+/// A committed fixture: the expected rows of one study.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Fixture {
+    study: String,
+    note: String,
+    rows: Vec<FixtureRow>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct FixtureRow {
+    table: String,
+    case: String,
+    strategy: String,
+    time_s: Option<f64>,
+    reached_goal: bool,
+    tolerance_s: f64,
+}
+
+pub const STUDIES: [&str; 4] = ["double-integrator", "longitudinal", "lateral", "coordination"];
+
+pub fn out_dir() -> PathBuf {
+    project_root().join("target").join("casestudy")
+}
+
+fn fixture_path(study: &str) -> PathBuf {
+    project_root().join("fixtures").join("casestudy").join(format!("{study}.json"))
+}
+
+/// Run the studies; `Ok(false)` when `--check` found a regression.
+pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<bool, String> {
+    for s in only {
+        if !STUDIES.contains(&s.as_str()) {
+            return Err(format!("unknown study `{s}`; valid: {}", STUDIES.join(", ")));
+        }
+    }
+    let selected: Vec<&str> =
+        STUDIES.iter().copied().filter(|s| only.is_empty() || only.iter().any(|o| o == s)).collect();
+    let out = out_dir();
+    fs::create_dir_all(out.join("figures")).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let mut all = Results::default();
+    let mut not_built = Vec::new();
+    for study in &selected {
+        let t0 = Instant::now();
+        eprintln!("[casestudy] {study} ...");
+        match *study {
+            "double-integrator" => di::run(&mut all, figures, &out.join("figures"))?,
+            other => {
+                eprintln!("[casestudy] {other}: not implemented yet (arrives with its issue); skipped");
+                not_built.push(other.to_string());
+                continue;
+            }
+        }
+        eprintln!("[casestudy] {study} done in {:.1} s", t0.elapsed().as_secs_f64());
+    }
+    let json = serde_json::to_string_pretty(&all).map_err(|e| e.to_string())?;
+    write(&out.join("results.json"), &json)?;
+    let mut ok = true;
+    let mut check_lines = Vec::new();
+    for a in &all.assertions {
+        if !a.passed {
+            ok = false;
+            check_lines.push(format!("FAIL exact reference: [{}] {}: {}", a.study, a.name, a.detail));
+        }
+    }
+    for study in &selected {
+        if not_built.iter().any(|s| s == study) {
+            continue;
+        }
+        let rows: Vec<&Row> = all.rows.iter().filter(|r| r.study == *study).collect();
+        let path = fixture_path(study);
+        if bless {
+            let fx = Fixture {
+                study: study.to_string(),
+                note: "Expected case-study results; regenerate with `cargo xtask casestudy --bless` after a deliberate change. \
+                       Tolerances are regression tolerances; exact-reference checks live in the study code."
+                    .into(),
+                rows: rows
+                    .iter()
+                    .map(|r| FixtureRow {
+                        table: r.table.clone(),
+                        case: r.case.clone(),
+                        strategy: r.strategy.clone(),
+                        time_s: r.time_s.map(|t| (t * 1e4).round() / 1e4),
+                        reached_goal: r.reached_goal,
+                        tolerance_s: r.tolerance_s,
+                    })
+                    .collect(),
+            };
+            write(&path, &(serde_json::to_string_pretty(&fx).map_err(|e| e.to_string())? + "\n"))?;
+            eprintln!("[casestudy] blessed {}", path.display());
+        }
+        if check {
+            let text = fs::read_to_string(&path).map_err(|e| format!("cannot read fixture {}: {e}", path.display()))?;
+            let fx: Fixture = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+            let lines = compare(&fx, &rows, &path);
+            if !lines.is_empty() {
+                ok = false;
+            }
+            check_lines.extend(lines);
+        }
+    }
+    let report = report(&all, &check_lines, check, &not_built);
+    write(&out.join("REPORT.md"), &report)?;
+    eprintln!(
+        "[casestudy] wrote {}, {} and figures/",
+        out.join("results.json").display(),
+        out.join("REPORT.md").display()
+    );
+    for l in &check_lines {
+        eprintln!("{l}");
+    }
+    if check {
+        let n_rows = all.rows.len();
+        let n_assert = all.assertions.len();
+        let failed = check_lines.len();
+        eprintln!("[casestudy] check: {} rows, {} exact-reference assertions, {} failure(s)", n_rows, n_assert, failed);
+        println!("{} passed, {} failed", n_rows + n_assert - failed.min(n_rows + n_assert), failed);
+    }
+    Ok(ok)
+}
+
+fn compare(fx: &Fixture, rows: &[&Row], path: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let key = |t: &str, c: &str, s: &str| format!("table {t} / {c} / {s}");
+    let got: BTreeMap<String, &Row> = rows.iter().map(|r| (key(&r.table, &r.case, &r.strategy), *r)).collect();
+    for e in &fx.rows {
+        let k = key(&e.table, &e.case, &e.strategy);
+        match got.get(&k) {
+            None => out.push(format!("FAIL {}: row `{k}` is missing from this run", path.display())),
+            Some(r) => {
+                if r.reached_goal != e.reached_goal {
+                    out.push(format!(
+                        "FAIL {}: row `{k}`: reached_goal {} (expected {})",
+                        path.display(),
+                        r.reached_goal,
+                        e.reached_goal
+                    ));
+                }
+                match (r.time_s, e.time_s) {
+                    (Some(a), Some(b)) if (a - b).abs() > e.tolerance_s => out.push(format!(
+                        "FAIL {}: row `{k}`: time {a:.4} s moved from {b:.4} s (tolerance {} s)",
+                        path.display(),
+                        e.tolerance_s
+                    )),
+                    (None, Some(b)) => {
+                        out.push(format!("FAIL {}: row `{k}`: no solution, expected {b:.4} s", path.display()))
+                    }
+                    (Some(a), None) => {
+                        out.push(format!("FAIL {}: row `{k}`: {a:.4} s, expected no solution", path.display()))
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+    let expected: std::collections::BTreeSet<String> =
+        fx.rows.iter().map(|e| key(&e.table, &e.case, &e.strategy)).collect();
+    for k in got.keys() {
+        if !expected.contains(k) {
+            out.push(format!("FAIL {}: row `{k}` is new (not in the fixture; bless it if intended)", path.display()));
+        }
+    }
+    out
+}
+
+fn fmt_t(t: Option<f64>) -> String {
+    t.map_or("No Solution".into(), |t| format!("{t:.4}"))
+}
+
+fn report(all: &Results, check_lines: &[String], check: bool, not_built: &[String]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# vfguide case studies\n");
+    let _ = writeln!(
+        s,
+        "Generated by `cargo xtask casestudy`. Every number below comes from this run; the thesis column \
+         is the number printed in the thesis; the exact column is a closed form or an enumeration oracle \
+         (DESIGN.md section 4). Units: ft, s.\n"
+    );
+    if !not_built.is_empty() {
+        let _ = writeln!(s, "Not yet implemented (later issues): {}.\n", not_built.join(", "));
+    }
+    let mut tables: Vec<(&str, &str)> = Vec::new();
+    for r in &all.rows {
+        if !tables.iter().any(|(st, t)| *st == r.study && *t == r.table) {
+            tables.push((&r.study, &r.table));
+        }
+    }
+    for (study, sec) in &all.report {
+        let _ = writeln!(s, "## {study}\n\n{sec}\n");
+        for (st, t) in &tables {
+            if st != study {
+                continue;
+            }
+            let _ = writeln!(s, "### Table {t}\n");
+            let _ = writeln!(s, "| case | strategy | vfguide (s) | thesis (s) | exact (s) | outcome |");
+            let _ = writeln!(s, "|---|---|---|---|---|---|");
+            for r in all.rows.iter().filter(|r| r.study == *st && r.table == *t) {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | {} | {} | {} |",
+                    r.case,
+                    r.strategy,
+                    fmt_t(r.time_s),
+                    r.thesis_time_s.map_or("No Solution / -".into(), |t| format!("{t:.4}")),
+                    r.exact_time_s.map_or("-".into(), |t| format!("{t:.4}")),
+                    r.outcome
+                );
+            }
+            let _ = writeln!(s);
+        }
+    }
+    let _ = writeln!(s, "## Value-function solves\n");
+    let _ = writeln!(s, "| study | name | modes | grid points | iterations | residual | wall (s) | .vf bytes |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    for v in &all.solves {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {:.1e} | {:.3} | {} |",
+            v.study, v.name, v.modes, v.grid_points, v.iterations, v.residual, v.wall_s, v.bytes
+        );
+    }
+    let _ = writeln!(s, "\n## Checks against exact references\n");
+    for a in &all.assertions {
+        let _ = writeln!(s, "- [{}] {}: {}", if a.passed { "x" } else { " " }, a.name, a.detail);
+    }
+    if check {
+        let _ = writeln!(s, "\n## Regression check\n");
+        if check_lines.is_empty() {
+            let _ = writeln!(s, "All rows match the committed fixtures.");
+        }
+        for l in check_lines {
+            let _ = writeln!(s, "- {l}");
+        }
+    }
+    s
+}
+
+pub fn write(path: &Path, text: &str) -> Result<(), String> {
+    if let Some(p) = path.parent() {
+        fs::create_dir_all(p).map_err(|e| format!("cannot create {}: {e}", p.display()))?;
+    }
+    fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
