@@ -31,6 +31,10 @@ pub mod usage;
 /// Label of "no action": the node is a goal node or unreachable.
 pub const NO_ACTION: u32 = u32::MAX;
 
+/// Two action values closer than this (units of cost) are a tie for the
+/// policy: the action emitted first is kept.
+pub const TIE: f64 = 1e-9;
+
 /// One action available from a hybrid state, as emitted by
 /// [`HybridProblem::actions`].
 #[derive(Debug, Clone, Copy)]
@@ -559,8 +563,13 @@ fn sweep_mode<P: HybridProblem, S: Store>(
                 };
                 let total = a.cost + v;
                 if total < best {
+                    // the value is the exact minimum; the policy keeps the
+                    // earlier action on (numerical) ties so that partition
+                    // maps are not speckled by rounding
+                    if best_label == NO_ACTION || total < best - TIE {
+                        best_label = a.label;
+                    }
                     best = total;
-                    best_label = a.label;
                 }
             });
         }

@@ -244,7 +244,7 @@ where
                 );
             }
         }
-        if settings.record_all || d.label != coast_label {
+        if settings.record_all || d.label != coast_label || decisions == 0 {
             samples.push(Sample { t, mode, state: s.clone(), label: d.label });
         }
         decisions += 1;

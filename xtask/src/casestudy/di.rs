@@ -358,7 +358,7 @@ fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(
             &[("coarse grid", &run_c), ("fine grid", &run_f), ("LQR", &run_lqr)],
             &[("fine grid", &run_f), ("fine grid, delayed command", &run_delay)],
             &[("nominal", &run1_n), ("reconfigured", &run1_r), ("recalculated", &run1_c)],
-            &[("nominal", &run_c), ("reconfigured", &run2_r), ("recalculated", &run2_c)],
+            &[("nominal", &run_f), ("reconfigured", &run2_r), ("recalculated", &run2_c)],
         )?;
     }
     Ok(())

@@ -155,14 +155,15 @@ fn ma_field(a: &Automaton, view: &dyn Fn(usize, f64) -> f64, title: &str) -> Fie
     let x = linspace(-20.0, 20.0, 401);
     let mut order: Vec<usize> = (0..a.n_trims()).collect();
     order.sort_by(|&i, &j| a.trims()[i].velocity.total_cmp(&a.trims()[j].velocity));
-    let y: Vec<f64> = order.iter().map(|&i| a.trims()[i].velocity).collect();
+    // rows are trims by id (Appendix A numbers trims in order of velocity)
+    let y: Vec<f64> = order.iter().map(|&i| a.trims()[i].id as f64).collect();
     let mut values = Vec::with_capacity(x.len() * y.len());
     for &q in &order {
         for &xv in &x {
             values.push(view(q, xv));
         }
     }
-    Field2::new(x, y, values).with_labels(title, "position x [ft]", "trim velocity [ft/s]", "J [s]")
+    Field2::new(x, y, values).with_labels(title, "position x [ft]", "trim id (ids increase with velocity)", "J [s]")
 }
 
 /// Phase-plane path of an MA run: maneuvers as constant-acceleration arcs, then coasting.
@@ -221,7 +222,7 @@ pub fn ma_figures(
         let pts = nominal_sol.values.grid().axes()[0].points();
         let step = 10;
         let x: Vec<f64> = pts.iter().step_by(step).copied().collect();
-        let y: Vec<f64> = nominal.trims().iter().map(|t| t.velocity).collect();
+        let y: Vec<f64> = nominal.trims().iter().map(|t| t.id as f64).collect();
         let mut cats = Vec::new();
         for q in 0..nominal.n_trims() {
             for i in (0..n).step_by(step) {
@@ -229,7 +230,8 @@ pub fn ma_figures(
                 cats.push(if c == u32::MAX { None } else { Some(c as usize) });
             }
         }
-        let names: Vec<String> = nominal.trims().iter().map(|t| format!("{} ft/s", t.velocity)).collect();
+        let names: Vec<String> =
+            nominal.trims().iter().map(|t| format!("trim {} ({} ft/s)", t.id, t.velocity)).collect();
         let names_ref: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
         let field = CategoryField2 {
             x,
@@ -237,7 +239,7 @@ pub fn ma_figures(
             categories: cats,
             title: "Nominal MA policy: next trim from each grid point (Fig. 4-2 in spirit)".into(),
             x_label: "position x [ft]".into(),
-            y_label: "trim velocity [ft/s]".into(),
+            y_label: "trim id (ids increase with velocity)".into(),
         };
         save(
             dir,
