@@ -520,6 +520,61 @@ impl Store for InPlace<'_> {
     }
 }
 
+/// Bellman update of one node in place; returns (|change| or inf, finite).
+#[inline]
+fn update_node<P: HybridProblem, S: Store>(
+    problem: &P,
+    mode: usize,
+    node: usize,
+    store: &mut S,
+    pol: &mut u32,
+    coords: &mut [f64],
+) -> Result<(f64, bool), DpError> {
+    let grid = problem.grid();
+    grid.node_coords(node, coords);
+    let mut best = f64::INFINITY;
+    let mut best_label = NO_ACTION;
+    let mut bad = None;
+    {
+        let reader: &S = store;
+        problem.actions(mode, coords, |a: Action<'_>| {
+            if !(a.cost >= 0.0 && a.cost.is_finite()) {
+                bad = Some((a.label, a.cost));
+                return;
+            }
+            if a.cost >= best {
+                return;
+            }
+            let v = if let Some(t) = problem.terminal(a.to_mode, a.to_state) {
+                t
+            } else {
+                reader.read(grid, a.to_mode, a.to_state)
+            };
+            let total = a.cost + v;
+            if total < best {
+                // the value is the exact minimum; the policy keeps the
+                // earlier action on (numerical) ties so that partition
+                // maps are not speckled by rounding
+                if best_label == NO_ACTION || total < best - TIE {
+                    best_label = a.label;
+                }
+                best = total;
+            }
+        });
+    }
+    if let Some((label, cost)) = bad {
+        return Err(DpError::BadCost { mode, node, label, cost });
+    }
+    let prev = store.get(node);
+    let mut delta = 0.0;
+    if best != prev {
+        store.set(node, best);
+        delta = if prev.is_finite() && best.is_finite() { (prev - best).abs() } else { f64::INFINITY };
+    }
+    *pol = if best.is_finite() { best_label } else { NO_ACTION };
+    Ok((delta, best.is_finite()))
+}
+
 /// One Gauss-Seidel sweep of one mode; returns (residual, finite count).
 fn sweep_mode<P: HybridProblem, S: Store>(
     problem: &P,
@@ -542,50 +597,9 @@ fn sweep_mode<P: HybridProblem, S: Store>(
             }
             return Ok(());
         }
-        grid.node_coords(node, &mut coords);
-        let mut best = f64::INFINITY;
-        let mut best_label = NO_ACTION;
-        let mut bad = None;
-        {
-            let reader: &S = store;
-            problem.actions(mode, &coords, |a: Action<'_>| {
-                if !(a.cost >= 0.0 && a.cost.is_finite()) {
-                    bad = Some((a.label, a.cost));
-                    return;
-                }
-                if a.cost >= best {
-                    return;
-                }
-                let v = if let Some(t) = problem.terminal(a.to_mode, a.to_state) {
-                    t
-                } else {
-                    reader.read(grid, a.to_mode, a.to_state)
-                };
-                let total = a.cost + v;
-                if total < best {
-                    // the value is the exact minimum; the policy keeps the
-                    // earlier action on (numerical) ties so that partition
-                    // maps are not speckled by rounding
-                    if best_label == NO_ACTION || total < best - TIE {
-                        best_label = a.label;
-                    }
-                    best = total;
-                }
-            });
-        }
-        if let Some((label, cost)) = bad {
-            return Err(DpError::BadCost { mode, node, label, cost });
-        }
-        let prev = store.get(node);
-        if best != prev {
-            store.set(node, best);
-            residual =
-                if prev.is_finite() && best.is_finite() { residual.max((prev - best).abs()) } else { f64::INFINITY };
-        }
-        pol[node] = if best.is_finite() { best_label } else { NO_ACTION };
-        if store.get(node).is_finite() {
-            finite += 1;
-        }
+        let (d, fin) = update_node(problem, mode, node, store, &mut pol[node], &mut coords)?;
+        residual = residual.max(d);
+        finite += fin as usize;
         Ok(())
     };
     match (order, reverse) {

@@ -20,7 +20,19 @@ fn ma_value_function_matches_exact_oracle() {
     let grid = Grid::new(vec![Axis::uniform(-20.0, 20.0, 4001).unwrap()]).unwrap();
     let goal = Goal { trims: vec![goal_trim], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
     let problem = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.0);
-    let sol = Solver::new(SolverSettings::default()).unwrap().solve(&problem, &mut Silent).unwrap();
+    let nodes: usize = std::env::var("NODES").ok().and_then(|v| v.parse().ok()).unwrap_or(4001);
+    let grid = Grid::new(vec![Axis::uniform(-20.0, 20.0, nodes).unwrap()]).unwrap();
+    let goal = Goal { trims: vec![goal_trim], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
+    let problem = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.0);
+    let infinity = if std::env::var("RENORM").is_ok() {
+        dp::InfinityRule::Renormalize { min_weight: 1e-6 }
+    } else {
+        dp::InfinityRule::Strict
+    };
+    let sol = Solver::new(SolverSettings { infinity, tolerance: 1e-7, ..Default::default() })
+        .unwrap()
+        .solve(&problem, &mut Silent)
+        .unwrap();
     assert_eq!(sol.termination, dp::Termination::Converged);
     let mut rng = 0x9E3779B97F4A7C15u64;
     let mut rel = Vec::new();

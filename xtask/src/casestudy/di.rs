@@ -54,6 +54,9 @@ const CT_INF: InfinityRule = InfinityRule::Renormalize { min_weight: 1e-6 };
 /// Goal ball radius (thesis 3.2.2).
 const CT_GOAL: f64 = 0.1;
 
+/// Unreached nodes in the MA DP (robust to grids on which no maneuver lands
+/// exactly on a node; identical values where both rules converge).
+const MA_INF: InfinityRule = InfinityRule::Renormalize { min_weight: 1e-6 };
 /// MA grid: x in [-20, 20] ft, uniform.
 const MA_NODES: usize = 4001;
 const MA_X: f64 = 20.0;
@@ -178,7 +181,7 @@ fn lqr_fly(h: &DMatrix<f64>) -> Run {
     let mut samples = Vec::new();
     let mut k = 0usize;
     while t < 200.0 {
-        if k % 10 == 0 {
+        if k.is_multiple_of(10) {
             samples.push(guidance::Sample { t, mode: 0, state: x.to_vec(), label: 0 });
         }
         if x[0].hypot(x[1]) <= CT_GOAL {
@@ -395,8 +398,7 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
         Ok(Goal { trims: vec![zero_trim(a)?], position_tolerance: MA_TOL, heading_tolerance_deg: 0.0 })
     };
     let nominal_goal = goal_of(&nominal)?;
-    let nominal_sol =
-        solve(res, "ma-nominal", &dp_problem(&nominal, &grid, &nominal_goal), false, 1e-7, InfinityRule::Strict)?;
+    let nominal_sol = solve(res, "ma-nominal", &dp_problem(&nominal, &grid, &nominal_goal), false, 1e-7, MA_INF)?;
     let sim = SimSettings { max_time: 300.0, max_decisions: 2_000_000, record_all: false };
     let mut traj_sets = Vec::new();
     let mut recalcs = Vec::new();

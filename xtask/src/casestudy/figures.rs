@@ -16,8 +16,14 @@ use super::write;
 fn save(dir: &Path, name: &str, svg: Result<String, plot::PlotError>) -> Result<(), String> {
     let svg = svg.map_err(|e| format!("figure {name}: {e}"))?;
     write(&dir.join(format!("{name}.svg")), &svg)?;
-    let png = plot::svg_to_png(&svg, 1.0).map_err(|e| format!("figure {name} (png): {e}"))?;
-    std::fs::write(dir.join(format!("{name}.png")), png).map_err(|e| format!("figure {name}: {e}"))
+    // PNG is a convenience (needs system fonts); the SVG is the figure
+    match plot::svg_to_png(&svg, 1.0) {
+        Ok(png) => std::fs::write(dir.join(format!("{name}.png")), png).map_err(|e| format!("figure {name}: {e}")),
+        Err(e) => {
+            eprintln!("[casestudy] warning: {name}.png not written: {e}");
+            Ok(())
+        }
+    }
 }
 
 fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
