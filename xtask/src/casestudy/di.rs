@@ -250,16 +250,26 @@ fn within(res: &mut Results, name: &str, got: Option<f64>, exact: f64, tol: f64,
 pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
     continuous(res, with_figures, fig_dir)?;
     maneuver_automaton(res, with_figures, fig_dir)?;
+    let axes = |g: &CtGrid| {
+        let p = ct_problem(g, -1.0, 1.0, None);
+        let a = p.grid.axes();
+        format!("{} x {} points (spacing {} to {} ft in x1, {} to {} ft/s in x2, DP step {} s)", a[0].len(), a[1].len(), g.inner1, g.max1, g.inner2, g.max2, g.step)
+    };
     res.report.push((
         STUDY.into(),
-        "Thesis Case Study I (section 3.2). Continuous model: grid over (x1 [ft], x2 [ft/s]) in \
-         [-30, 30] x [-6, 6], coarse 121 x 49 points with a DP step of 0.1 s, fine 601 x 241 with 0.05 s; \
-         bang-bang actions; goal ball of radius 0.1; guidance period 0.01 s; times are to the goal ball, \
-         the exact column is the closed-form time to the origin. MA model (Tables A.1-A.4 from \
-         fixtures/automata): grid of 4001 points over [-20, 20] ft, coasting exactly from node to node \
-         in the DP, guidance period 0.001 s, goal tolerance 0.01 ft; the exact column is the \
-         enumeration oracle (coasting in closed form). Figures: target/casestudy/figures/di-*.svg (and .png)."
-            .into(),
+        format!(
+            "Thesis Case Study I (section 3.2). **Continuous model**: grid over (x1 [ft], x2 [ft/s]) in \
+             [-{X1}, {X1}] x [-{X2}, {X2}], refined geometrically at the goal: coarse {}, fine {}; bang-bang \
+             actions; goal ball of radius {CT_GOAL}; guidance period {CT_PERIOD} s. Tables 3.1 and 3.2 fly the \
+             fine grid; section 3.2.3 compares coarse, fine and LQR (\"3.2.3\" is a section, the thesis has no \
+             table there). Times are to the goal ball; the exact column is the closed-form time to the origin, \
+             which is about 0.1 s longer. **MA model** (Tables A.1-A.4 from fixtures/automata): grid of \
+             {MA_NODES} points over [-{MA_X}, {MA_X}] ft, coasting exactly from node to node in the DP, \
+             guidance period {MA_PERIOD} s, goal tolerance {MA_TOL} ft; the exact column is the enumeration \
+             oracle (coasting in closed form). Figures: target/casestudy/figures/di-*.svg (and .png).",
+            axes(&ct_grid(CT_COARSE, "VFG_CT_COARSE")),
+            axes(&ct_grid(CT_FINE, "VFG_CT_FINE"))
+        ),
     ));
     Ok(())
 }

@@ -281,7 +281,7 @@ fn report(all: &Results, check_lines: &[String], check: bool, not_built: &[Strin
                     r.case,
                     r.strategy,
                     fmt_t(r.time_s),
-                    r.thesis_time_s.map_or("No Solution / -".into(), |t| format!("{t:.4}")),
+                    r.thesis_time_s.map_or("-".into(), |t| format!("{t:.4}")),
                     r.exact_time_s.map_or("-".into(), |t| format!("{t:.4}")),
                     r.outcome
                 );
