@@ -1,0 +1,128 @@
+//! Guided runs always end: goal reached, no solution, or time limit
+//! (DESIGN.md section 3), and reconfigured automata read the nominal value
+//! function through trims matched by their parameters.
+
+use automaton::{Automaton, Kinematics, ManeuverModel, Trim};
+use dp::{InfinityRule, Silent, Solver, SolverSettings};
+use grid::{Axis, Grid, ValueTable};
+use vfguide_guidance::law::{decide, simulate, SimSettings};
+use vfguide_guidance::{CoastRule, Goal, MaProblem, ModeMap, Outcome, ValueView, COAST};
+
+fn line(velocities: &[f64], amin: f64, amax: f64) -> Automaton {
+    let trims: Vec<Trim> = velocities.iter().enumerate().map(|(i, &v)| Trim::new(i as u32 + 1, v)).collect();
+    let model = ManeuverModel::ConstantAcceleration { accel_min: amin, accel_max: amax };
+    let mut ms = Vec::new();
+    for a in &trims {
+        for b in &trims {
+            if a.id != b.id {
+                ms.push(model.derive(Kinematics::Line, a, b).unwrap());
+            }
+        }
+    }
+    Automaton::new("test", Kinematics::Line, Some(model), trims, ms).unwrap()
+}
+
+fn goal(a: &Automaton, tol: f64) -> Goal {
+    let zero = a.trims().iter().position(|t| t.velocity == 0.0).unwrap();
+    Goal { trims: vec![zero], position_tolerance: tol, heading_tolerance_deg: 0.0 }
+}
+
+fn solve(a: &Automaton, grid: &Grid) -> ValueTable {
+    let p = MaProblem::new(a, grid, goal(a, 0.0), CoastRule::ToNextNode, 0.0);
+    let s = SolverSettings { infinity: InfinityRule::Renormalize { min_weight: 1e-6 }, ..Default::default() };
+    Solver::new(s).unwrap().solve(&p, &mut Silent).unwrap().values
+}
+
+#[test]
+fn nominal_run_reaches_the_goal_at_the_exact_time() {
+    let a = line(&[-2.0, -1.0, 0.0, 1.0, 2.0], -1.0, 1.0);
+    let grid = Grid::new(vec![Axis::uniform(-10.0, 10.0, 2001).unwrap()]).unwrap();
+    let vf = solve(&a, &grid);
+    let g = goal(&a, 0.01);
+    let p = MaProblem::new(&a, &grid, g.clone(), CoastRule::Fixed(0.001), 0.0);
+    // from x = 4 at rest: accelerate to -2 (2 s, 2 ft), coast 0 ft... exact:
+    // best is a triangle/trapezoid; compare with the value function itself
+    let j0 = vf.interpolate(2, &[4.0]);
+    let run = simulate(
+        |m, s, _| decide(&p, &vf, m, s),
+        |m, s| g.contains(Kinematics::Line, m, s),
+        2,
+        &[4.0],
+        COAST,
+        &SimSettings::default(),
+    );
+    assert_eq!(run.outcome, Outcome::Reached);
+    assert!((run.time - j0).abs() < 0.01, "run {} s, J {} s", run.time, j0);
+    // accelerate to -2 ft/s (2 s, -2 ft), coast 0 ft, decelerate (2 s, -2 ft): 4 s
+    assert!((j0 - 4.0).abs() < 1e-6, "J = {j0}");
+}
+
+#[test]
+fn no_finite_option_is_no_solution_not_a_hang() {
+    let a = line(&[-1.0, 0.0, 1.0], -1.0, 1.0);
+    let grid = Grid::new(vec![Axis::uniform(-5.0, 5.0, 101).unwrap()]).unwrap();
+    let inf = ValueTable::filled(grid.clone(), a.n_trims(), f64::INFINITY);
+    let g = goal(&a, 0.01);
+    let p = MaProblem::new(&a, &grid, g.clone(), CoastRule::Fixed(0.01), 0.0);
+    let run = simulate(
+        |m, s, _| decide(&p, &inf, m, s),
+        |m, s| g.contains(Kinematics::Line, m, s),
+        1,
+        &[3.0],
+        COAST,
+        &SimSettings::default(),
+    );
+    assert!(matches!(run.outcome, Outcome::NoSolution { .. }), "{:?}", run.outcome);
+    assert_eq!(run.time_to_goal(), None);
+}
+
+#[test]
+fn a_policy_that_cycles_is_detected() {
+    // a chooser that flips between two hybrid states without progress
+    use vfguide_guidance::law::{Decision, MAX_STATE};
+    let flip = |m: usize, s: &[f64], _t: f64| {
+        let mut to_state = [0.0; MAX_STATE];
+        to_state[0] = if m == 0 { s[0] + 1.0 } else { s[0] - 1.0 };
+        Some(Decision { label: 7, cost: 1.0, duration: 1.0, to_mode: 1 - m, to_state, dim: 1, score: 1.0 })
+    };
+    let run = simulate(flip, |_, _| false, 0, &[3.0], COAST, &SimSettings::default());
+    assert!(matches!(run.outcome, Outcome::NoSolution { ref reason } if reason.contains("cycle")), "{:?}", run.outcome);
+    assert_eq!(run.decisions, 2);
+}
+
+#[test]
+fn time_limit_ends_slow_runs() {
+    let a = line(&[-0.001, 0.0, 0.001], -1.0, 1.0);
+    let grid = Grid::new(vec![Axis::uniform(-5.0, 5.0, 1001).unwrap()]).unwrap();
+    let vf = solve(&a, &grid);
+    let g = goal(&a, 0.001);
+    let p = MaProblem::new(&a, &grid, g.clone(), CoastRule::Fixed(0.1), 0.0);
+    let settings = SimSettings { max_time: 5.0, ..Default::default() };
+    let run = simulate(
+        |m, s, _| decide(&p, &vf, m, s),
+        |m, s| g.contains(Kinematics::Line, m, s),
+        1,
+        &[3.0],
+        COAST,
+        &settings,
+    );
+    assert_eq!(run.outcome, Outcome::TimeLimit);
+    assert!(run.time > 5.0 && run.time < 5.2);
+}
+
+#[test]
+fn trims_are_matched_by_parameters_and_new_ones_interpolated() {
+    let nominal = line(&[-2.0, 0.0, 2.0], -1.0, 1.0);
+    // renumbered, with one trim removed and one added
+    let flown = line(&[-2.0, 0.0, 1.0], -1.0, 1.0);
+    let map = ModeMap::between(&nominal, &flown);
+    assert_eq!(map.entry(0), &[(0, 1.0)]);
+    assert_eq!(map.entry(1), &[(1, 1.0)]);
+    assert_eq!(map.entry(2), &[(1, 0.5), (2, 0.5)]);
+    assert_eq!(map.interpolated(), vec![2]);
+    let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 3).unwrap()]).unwrap();
+    let table = ValueTable::new(grid, 3, vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 3.0, 3.0, 3.0]).unwrap();
+    let view = ValueView::new(&table, &map);
+    assert_eq!(view.value(2, &[0.0]), 2.0);
+    assert_eq!(view.value(2, &[5.0]), f64::INFINITY);
+}
