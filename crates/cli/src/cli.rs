@@ -1,0 +1,369 @@
+//! Command-line definition (clap derive). `docs/CLI.md` is generated from it.
+
+use std::path::PathBuf;
+
+use clap::{Args, CommandFactory, Parser, Subcommand, ValueEnum};
+
+const EXIT_CODES: &str = "Exit codes: 0 success; 1 runtime failure (no solution, time limit, cancelled, \
+feature not available); 2 bad input (command line, spec, grid, model or .vf file).";
+
+/// Value-function guidance over maneuver automata.
+///
+/// A maneuver automaton (MA) is a set of trims (steady motions) and maneuvers (transitions
+/// between trims), described in a TOML spec file (docs/FORMATS.md). `vfguide` checks specs,
+/// computes value functions (minimum cost-to-go to a goal) on a grid, answers cost queries,
+/// flies the guidance law of thesis Eq. 2.2 (also after a reconfiguration: lost or added
+/// trims), edits and compares automata, and draws figures.
+///
+/// Units: feet, seconds, degrees. Continuous states are relative to the goal, in the goal
+/// frame: `x` on a line, `dx,dz` in the vertical plane, `x,y,psi` in the horizontal plane.
+#[derive(Parser, Debug)]
+#[command(name = "vfguide", version, after_help = EXIT_CODES, max_term_width = 100)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Validate a spec: connectivity, controllability, core vs performance set for a goal.
+    Check(CheckArgs),
+    /// Validate a linear-model file for maneuver synthesis (synthesis itself is not in this build).
+    Synth(SynthArgs),
+    /// Compute the value function (and partition function) of a spec on a grid.
+    Solve(SolveArgs),
+    /// Answer cost-to-go queries (JSON lines on stdin) from a value function.
+    Query(QueryArgs),
+    /// Fly the guidance law from a start state and print the primitive sequence.
+    Plan(PlanArgs),
+    /// Edit an automaton (remove/add trims and maneuvers, change limits) into a new spec.
+    Reconfigure(ReconfigureArgs),
+    /// Compare two automaton specs.
+    Diff(DiffArgs),
+    /// Draw value-function maps, difference maps, partition maps and trajectories (SVG/PNG).
+    Plot(PlotArgs),
+    /// Show what a .vf file holds: header, grid, automaton, solver settings, size.
+    Inspect(InspectArgs),
+    /// Print the help of every subcommand as Markdown (docs/CLI.md).
+    #[command(hide = true)]
+    HelpMarkdown,
+}
+
+/// `vfguide check`.
+#[derive(Args, Debug)]
+#[command(after_help = EXIT_CODES)]
+pub struct CheckArgs {
+    /// Automaton spec file (TOML, format "vfguide-automaton/1").
+    pub spec: PathBuf,
+    /// Goal trim id: report which trims can reach it, why others cannot, and the
+    /// controllability core (primitives the goal cannot do without) vs the performance set.
+    #[arg(long, value_name = "TRIM")]
+    pub goal: Option<u32>,
+    /// Machine-readable JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `vfguide synth`.
+#[derive(Args, Debug)]
+#[command(after_help = "Exit codes: 0 never (synthesis is not available in this build); 1 the model is \
+valid but LP synthesis is not available yet; 2 the model file is invalid.")]
+pub struct SynthArgs {
+    /// Linear-model file (TOML, format "vfguide-linear-model/1", see docs/FORMATS.md).
+    pub model: PathBuf,
+    /// Spec file to write (not written by this build).
+    #[arg(short, long, value_name = "SPEC")]
+    pub output: PathBuf,
+    /// Machine-readable JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Storage precision of the values.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PrecisionArg {
+    /// 4 bytes per value (relative rounding error <= 6e-8).
+    F32,
+    /// 8 bytes per value, lossless.
+    F64,
+}
+
+/// How the solver reads values whose interpolation stencil touches unreached nodes.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InfinityArg {
+    /// Any unreached node in the stencil makes the value unreached (right when one action moves
+    /// at least a cell, as line automata coasting node to node do).
+    Strict,
+    /// Interpolate over the reached nodes when they carry at least --min-weight of the weight
+    /// (needed when one action moves less than a cell, e.g. plane automata on coarse grids).
+    Renormalize,
+}
+
+/// `vfguide solve`.
+#[derive(Args, Debug)]
+#[command(after_help = "The file holds the value function J(trim, s), a `partition` channel (bit m set \
+when the optimal policy from a node relies on table mode m; at most 64 trims) and a `policy` channel \
+(0 = coast, k + 1 = maneuver k of the spec, 4294967295 = none), with the automaton's name, fingerprint \
+and canonical spec, trim ids, units and solver statistics. Ctrl-C cancels the solve and writes nothing.\n\n\
+Exit codes: 0 written (also when the iteration cap was reached: a warning says so); 1 cancelled or \
+failed; 2 bad input.")]
+pub struct SolveArgs {
+    /// Automaton spec file.
+    pub spec: PathBuf,
+    /// Grid spec file (TOML, format "vfguide-grid/1": [[axis]] tables, coast_s, [goal]).
+    #[arg(long, value_name = "GRID")]
+    pub grid: PathBuf,
+    /// Goal trim id (the goal is this trim at the origin, within the grid spec's tolerance).
+    #[arg(long, value_name = "TRIM")]
+    pub goal: u32,
+    /// Stop when the largest change of a value in one sweep is below this (cost units, s).
+    #[arg(long, default_value_t = 1e-9, value_name = "T")]
+    pub tolerance: f64,
+    /// Iteration cap.
+    #[arg(long, default_value_t = 10_000, value_name = "N")]
+    pub max_iterations: usize,
+    /// Interpolation rule at the edge of the reached region.
+    #[arg(long, value_enum, default_value_t = InfinityArg::Strict)]
+    pub infinity: InfinityArg,
+    /// Least weight of reached nodes for --infinity renormalize, in (0, 1].
+    #[arg(long, default_value_t = 0.5, value_name = "W")]
+    pub min_weight: f64,
+    /// Storage precision of the values.
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    pub precision: PrecisionArg,
+    /// Output value-function file (written atomically).
+    #[arg(short, long, value_name = "FILE.vf")]
+    pub output: PathBuf,
+    /// No progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `vfguide query`.
+#[derive(Args, Debug)]
+#[command(after_help = "Input: one JSON object per line, {\"trim\": ID, \"state\": [s1, ...]} (the state \
+relative to the goal: x ft on a line; dx,dz ft; x,y ft and psi deg). Blank lines are skipped.\n\
+Output: one line per query: {\"cost\": J} (multilinear interpolation), {\"cost\": null} where the goal \
+cannot be reached, {\"cost\": null, \"note\": \"...\"} for a state outside the grid, and \
+{\"error\": \"...\"} for a line that is not a valid query (unknown trim, wrong dimension, bad JSON).\n\n\
+Exit codes: 0 all input read (even with error lines); 1 I/O failure; 2 bad .vf file.")]
+pub struct QueryArgs {
+    /// Value-function file written by `vfguide solve`.
+    pub vf: PathBuf,
+}
+
+/// Guidance strategies (thesis 3.1, 3.2.5).
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StrategyArg {
+    /// Nominal value function, nominal automaton (--spec).
+    Nominal,
+    /// Nominal value function flown on the reconfigured automaton (--new-spec).
+    Reconfigured,
+    /// Value function recomputed for the reconfigured automaton (--recalculated), flown on it.
+    Recalculated,
+    /// Reconfigured, planning two decisions ahead (only moves that lower J and keep the goal reachable).
+    Lookahead,
+}
+
+/// `vfguide plan`.
+#[derive(Args, Debug)]
+#[command(after_help = "The value function must belong to --spec (same automaton fingerprint). Flying it on \
+another automaton is a reconfiguration: give that automaton as --new-spec and use --strategy \
+reconfigured or lookahead (trims are matched by speed, flight-path angle and turn rate; a line trim \
+without a match reads the two bracketing trims), or --strategy recalculated with the value function \
+recomputed for --new-spec as --recalculated. --trim and --goal are trim ids of --spec.\n\n\
+Exit codes: 0 goal reached; 1 no solution or time limit; 2 bad input.")]
+pub struct PlanArgs {
+    /// Value function computed for --spec.
+    #[arg(long, value_name = "FILE.vf")]
+    pub vf: PathBuf,
+    /// Automaton the value function was computed for (default: the spec embedded in the .vf file).
+    #[arg(long, value_name = "SPEC")]
+    pub spec: Option<PathBuf>,
+    /// Start state relative to the goal, comma-separated (x | dx,dz | x,y,psi), ft and deg.
+    #[arg(long, value_name = "STATE", allow_hyphen_values = true)]
+    pub from: String,
+    /// Start trim id (of --spec).
+    #[arg(long, value_name = "ID")]
+    pub trim: u32,
+    /// Goal trim id (of --spec; default: the goal the value function was solved for).
+    #[arg(long, value_name = "TRIM")]
+    pub goal: Option<u32>,
+    /// Guidance strategy (default: nominal, or reconfigured when --new-spec is given).
+    #[arg(long, value_enum)]
+    pub strategy: Option<StrategyArg>,
+    /// Reconfigured automaton that is actually flown.
+    #[arg(long, value_name = "SPEC2")]
+    pub new_spec: Option<PathBuf>,
+    /// Value function recomputed for --new-spec (strategy recalculated).
+    #[arg(long, value_name = "FILE2.vf")]
+    pub recalculated: Option<PathBuf>,
+    /// Decision period, s: coast this long between decisions (default: line automata coast to
+    /// the next grid breakpoint, others use the coast_s the value function was solved with).
+    #[arg(long, value_name = "S")]
+    pub period: Option<f64>,
+    /// Goal position tolerance, ft (default: the one the value function was solved with).
+    #[arg(long, value_name = "FT")]
+    pub goal_tolerance: Option<f64>,
+    /// Simulated time limit, s.
+    #[arg(long, default_value_t = 600.0, value_name = "S")]
+    pub max_time: f64,
+    /// Write the trajectory as CSV (t, trim, state..., action) to this file.
+    #[arg(long, value_name = "F")]
+    pub csv: Option<PathBuf>,
+    /// Print the run (outcome, sequence, trajectory) as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `vfguide reconfigure`.
+#[derive(Args, Debug)]
+#[command(after_help = "Edits are applied in this order: --edits file, --remove-maneuver, --remove-trim, \
+--add-trim, --add-maneuver, --accel-limits. Removing a trim removes its maneuvers. New trims get \
+maneuvers derived by the spec's maneuver model.\n\n\
+Exit codes: 0 written; 1 cannot write; 2 bad input or an edit that does not apply.")]
+pub struct ReconfigureArgs {
+    /// Spec of the automaton to edit.
+    pub spec: PathBuf,
+    /// Remove a trim and its maneuvers (repeatable).
+    #[arg(long, value_name = "ID")]
+    pub remove_trim: Vec<u32>,
+    /// Remove the maneuver FROM -> TO (repeatable), e.g. 2:1.
+    #[arg(long, value_name = "A:B")]
+    pub remove_maneuver: Vec<String>,
+    /// Add a trim (repeatable): comma-separated key=value with id and velocity, optional
+    /// name, flight_path_deg, turn_rate_deg_s, coast_cost_rate, to and from (trim ids separated
+    /// by ';', or all / none; default all), e.g. id=24,velocity=3.45,to=all,from=all.
+    #[arg(long, value_name = "K=V,...")]
+    pub add_trim: Vec<String>,
+    /// Add an explicit maneuver (repeatable): from, to, duration_s, optional cost,
+    /// displacement (components separated by ';') and heading_change_deg,
+    /// e.g. from=2,to=1,duration_s=3,displacement=-1.
+    #[arg(long, value_name = "K=V,...")]
+    pub add_maneuver: Vec<String>,
+    /// New acceleration limits of a constant-acceleration model, ft/s^2; re-derives the derived
+    /// maneuvers (thesis Test 3: -0.5:1).
+    #[arg(long, value_name = "MIN:MAX", allow_hyphen_values = true)]
+    pub accel_limits: Option<String>,
+    /// JSON file with a list of edits (docs/FORMATS.md), applied first.
+    #[arg(long, value_name = "FILE.json")]
+    pub edits: Option<PathBuf>,
+    /// Name of the new automaton (default: the old name).
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Output spec file (written atomically).
+    #[arg(short, long, value_name = "NEW_SPEC")]
+    pub output: PathBuf,
+    /// Print the edits and the diff as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `vfguide diff`.
+#[derive(Args, Debug)]
+#[command(after_help = "Trims are matched by id, maneuvers by (from, to). Exit codes: 0 compared (whether \
+or not they differ); 2 bad input.")]
+pub struct DiffArgs {
+    /// The old spec.
+    pub old: PathBuf,
+    /// The new spec.
+    pub new: PathBuf,
+    /// Machine-readable JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `vfguide plot`.
+#[derive(Args, Debug)]
+#[command(after_help = "What is drawn: --diff: the change OTHER - FILE (trims matched by parameters); \
+--partition / --policy: partition map; --trim or --all-trims: value-function map; only --trajectory: \
+the trajectory. Line automata draw all trims as one map over (x, trim velocity) and --trim as a curve \
+J(x); plane automata draw a map per trim over the first two axes (further axes fixed by --at). \
+A --trajectory CSV (from `vfguide plan --csv`) is drawn over maps.\n\n\
+Exit codes: 0 written; 1 cannot draw or write; 2 bad input.")]
+pub struct PlotArgs {
+    /// Value-function file.
+    pub vf: PathBuf,
+    /// Trim to draw.
+    #[arg(long, value_name = "ID", conflicts_with = "all_trims")]
+    pub trim: Option<u32>,
+    /// Draw every trim.
+    #[arg(long)]
+    pub all_trims: bool,
+    /// Draw the difference OTHER - FILE.
+    #[arg(long, value_name = "OTHER.vf")]
+    pub diff: Option<PathBuf>,
+    /// Draw the partition function: which set of trims the optimal policy relies on.
+    #[arg(long, conflicts_with = "policy")]
+    pub partition: bool,
+    /// Draw the trim the optimal policy moves to next.
+    #[arg(long)]
+    pub policy: bool,
+    /// Trajectory CSV written by `vfguide plan --csv`.
+    #[arg(long, value_name = "run.csv")]
+    pub trajectory: Option<PathBuf>,
+    /// Values of the axes beyond the first two, comma-separated (default 0, or the axis minimum).
+    #[arg(long, value_name = "V,...", allow_hyphen_values = true)]
+    pub at: Option<String>,
+    /// Spec of the automaton (default: the spec embedded in the .vf file).
+    #[arg(long, value_name = "SPEC")]
+    pub spec: Option<PathBuf>,
+    /// Output figure: .svg or .png.
+    #[arg(short, long, value_name = "OUT.svg|OUT.png")]
+    pub output: PathBuf,
+    /// Print what was written as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `vfguide inspect`.
+#[derive(Args, Debug)]
+#[command(after_help = EXIT_CODES)]
+pub struct InspectArgs {
+    /// Value-function file.
+    pub vf: PathBuf,
+    /// Machine-readable JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Exactly what `vfguide ARGS... --help` prints.
+fn help_of(args: &[&str]) -> String {
+    let mut argv = vec!["vfguide"];
+    argv.extend_from_slice(args);
+    argv.push("--help");
+    match Cli::command().try_get_matches_from(argv) {
+        Err(e) => e.render().to_string(),
+        Ok(_) => unreachable!("--help always stops parsing"),
+    }
+}
+
+/// Help of `vfguide` and every subcommand as Markdown (the content of docs/CLI.md).
+pub fn help_markdown() -> String {
+    let cmd = Cli::command();
+    let mut out = String::new();
+    out.push_str("# `vfguide` command-line reference\n\n");
+    out.push_str(
+        "Generated from the clap definitions in `crates/cli/src/cli.rs`; do not edit by hand. \
+         Regenerate with `VFGUIDE_BLESS=1 cargo test -p vfguide-cli --test cli_doc` \
+         (or `vfguide help-markdown > docs/CLI.md`). File formats: [FORMATS.md](FORMATS.md).\n\n",
+    );
+    out.push_str("## `vfguide`\n\n```text\n");
+    out.push_str(&help_of(&[]));
+    out.push_str("```\n");
+    for s in cmd.get_subcommands().filter(|s| !s.is_hide_set()) {
+        let name = s.get_name();
+        if name == "help" {
+            continue;
+        }
+        out.push_str(&format!("\n## `vfguide {name}`\n\n```text\n"));
+        out.push_str(&help_of(&[name]));
+        out.push_str("```\n");
+    }
+    out
+}

@@ -1,0 +1,496 @@
+//! `vfguide plot`: figures of value functions, differences, partitions and trajectories.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use automaton::{Automaton, Kinematics};
+use grid::storage::ChannelData;
+use grid::ValueTable;
+use guidance::ma::label_maneuver;
+use guidance::{ModeMap, ValueView};
+use plot::{
+    difference_map, heatmap, mode_slices, partition_map, svg_to_png, time_series, trajectories, CategoryField2, Curve,
+    DifferenceStyle, Field2, HeatmapStyle, PartitionStyle, Rgb, Series, SlicesStyle, TimeSeriesStyle, TrajectoryStyle,
+};
+use serde_json::json;
+
+use crate::cli::PlotArgs;
+use crate::cmd_check::unknown_trim;
+use crate::error::{input, runtime, CliError, CmdResult};
+use crate::files::{automaton_for_vf, load_vf, parse_state, read_text, write_atomic_bytes};
+
+/// Category of `(trim index, node)` in a partition map.
+type CategoryFn<'a> = Box<dyn Fn(usize, usize) -> Option<usize> + 'a>;
+
+/// Most columns/rows sampled from a grid axis in a figure.
+const MAX_CELLS: usize = 400;
+
+fn sample_axis(points: &[f64], max: usize) -> Vec<f64> {
+    if points.len() <= max {
+        return points.to_vec();
+    }
+    let step = points.len().div_ceil(max);
+    let mut v: Vec<f64> = points.iter().step_by(step).copied().collect();
+    if v.last() != points.last() {
+        v.push(*points.last().expect("non-empty"));
+    }
+    v
+}
+
+/// What is plotted on the two figure axes and how a state is built.
+struct Layout {
+    kinematics: Kinematics,
+    xs: Vec<f64>,
+    /// Plane: the second axis; line: unused.
+    ys: Vec<f64>,
+    /// Values of the further axes.
+    rest: Vec<f64>,
+    x_label: String,
+    y_label: String,
+}
+
+impl Layout {
+    fn new(a: &Automaton, t: &ValueTable, at: Option<&str>) -> Result<Self, CliError> {
+        let axes = t.grid().axes();
+        let k = a.kinematics();
+        let labels = k.state_labels();
+        let xs = sample_axis(axes[0].points(), MAX_CELLS);
+        let (ys, y_label) = if axes.len() >= 2 {
+            (sample_axis(axes[1].points(), MAX_CELLS / 2), labels.get(1).unwrap_or(&"s2").to_string())
+        } else {
+            (Vec::new(), "trim velocity [ft/s]".into())
+        };
+        let given = match at {
+            Some(s) => parse_state(s)?,
+            None => Vec::new(),
+        };
+        let extra = axes.len().saturating_sub(2);
+        if !given.is_empty() && given.len() != extra {
+            return Err(input(format!(
+                "--at gives {} values; the grid has {extra} axes beyond the first two",
+                given.len()
+            )));
+        }
+        let rest = (0..extra)
+            .map(|i| {
+                given.get(i).copied().unwrap_or_else(|| {
+                    let ax = &axes[2 + i];
+                    if ax.locate(0.0).is_some() {
+                        0.0
+                    } else {
+                        ax.min()
+                    }
+                })
+            })
+            .collect();
+        Ok(Layout { kinematics: k, xs, ys, rest, x_label: labels[0].to_string(), y_label })
+    }
+
+    fn state(&self, x: f64, y: f64, out: &mut Vec<f64>) {
+        out.clear();
+        out.push(x);
+        if self.kinematics != Kinematics::Line {
+            out.push(y);
+            out.extend(&self.rest);
+        }
+    }
+
+    fn at_suffix(&self) -> String {
+        if self.rest.is_empty() {
+            String::new()
+        } else {
+            format!(" at {}", self.rest.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "))
+        }
+    }
+}
+
+/// Rows of a line map: trims sorted by velocity (or by index if velocities repeat).
+fn line_rows(a: &Automaton) -> (Vec<usize>, Vec<f64>, bool) {
+    let mut rows: Vec<usize> = (0..a.n_trims()).collect();
+    rows.sort_by(|&i, &j| a.trims()[i].velocity.total_cmp(&a.trims()[j].velocity));
+    let vs: Vec<f64> = rows.iter().map(|&i| a.trims()[i].velocity).collect();
+    if vs.windows(2).all(|w| w[0] < w[1]) {
+        (rows, vs, true)
+    } else {
+        let rows: Vec<usize> = (0..a.n_trims()).collect();
+        let ys = (0..a.n_trims()).map(|i| i as f64).collect();
+        (rows, ys, false)
+    }
+}
+
+/// A field of `value(trim index, state)` for the layout: line -> (x, trim velocity); plane -> one trim.
+fn field(a: &Automaton, lay: &Layout, trim: Option<usize>, value: &dyn Fn(usize, &[f64]) -> f64) -> Field2 {
+    let mut s = Vec::new();
+    if lay.kinematics == Kinematics::Line && trim.is_none() {
+        let (rows, ys, by_velocity) = line_rows(a);
+        let mut v = Vec::with_capacity(rows.len() * lay.xs.len());
+        for &q in &rows {
+            for &x in &lay.xs {
+                lay.state(x, 0.0, &mut s);
+                v.push(value(q, &s));
+            }
+        }
+        let y_label = if by_velocity { lay.y_label.clone() } else { "trim index".into() };
+        Field2::new(lay.xs.clone(), ys, v).with_labels(a.name(), lay.x_label.clone(), y_label, "J [s]")
+    } else {
+        let q = trim.expect("plane maps are per trim");
+        let mut v = Vec::with_capacity(lay.xs.len() * lay.ys.len());
+        for &y in &lay.ys {
+            for &x in &lay.xs {
+                lay.state(x, y, &mut s);
+                v.push(value(q, &s));
+            }
+        }
+        Field2::new(lay.xs.clone(), lay.ys.clone(), v).with_labels(
+            format!("{}: trim {}{}", a.name(), a.trims()[q].id, lay.at_suffix()),
+            lay.x_label.clone(),
+            lay.y_label.clone(),
+            "J [s]",
+        )
+    }
+}
+
+/// A trajectory read from `vfguide plan --csv`.
+struct Traj {
+    points: Vec<(f64, u32, Vec<f64>)>,
+}
+
+fn read_traj(path: &Path) -> Result<Traj, CliError> {
+    let text = read_text(path, "trajectory CSV")?;
+    let mut lines = text.lines();
+    let header = lines.next().ok_or_else(|| input(format!("{}: empty trajectory file", path.display())))?;
+    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+    if cols.len() < 4 || cols[0] != "t" || cols[1] != "trim" || cols.last() != Some(&"action") {
+        return Err(input(format!(
+            "{}: expected the header `t,trim,<state...>,action` written by `vfguide plan --csv`, got {header:?}",
+            path.display()
+        )));
+    }
+    let dim = cols.len() - 3;
+    let mut points = Vec::new();
+    for (i, l) in lines.enumerate() {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = l.split(',').collect();
+        let bad = || input(format!("{}:{}: bad trajectory row {l:?}", path.display(), i + 2));
+        if f.len() != cols.len() {
+            return Err(bad());
+        }
+        let t: f64 = f[0].trim().parse().map_err(|_| bad())?;
+        let q: u32 = f[1].trim().parse().map_err(|_| bad())?;
+        let s: Vec<f64> =
+            f[2..2 + dim].iter().map(|v| v.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
+        points.push((t, q, s));
+    }
+    if points.is_empty() {
+        return Err(input(format!("{}: the trajectory has no points", path.display())));
+    }
+    Ok(Traj { points })
+}
+
+fn traj_overlay(a: &Automaton, tr: &Traj, line_map: bool) -> Curve {
+    let pts: Vec<(f64, f64)> = tr
+        .points
+        .iter()
+        .map(|(_, q, s)| {
+            if line_map {
+                (s[0], a.trim(*q).map_or(f64::NAN, |t| t.velocity))
+            } else {
+                (s[0], *s.get(1).unwrap_or(&0.0))
+            }
+        })
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect();
+    Curve::new("trajectory", pts).color(Rgb(220, 30, 30))
+}
+
+fn trim_set_name(a: &Automaton, mask: u64) -> String {
+    let ids: Vec<String> =
+        (0..a.n_trims().min(64)).filter(|&m| mask >> m & 1 == 1).map(|m| a.trims()[m].id.to_string()).collect();
+    if ids.is_empty() {
+        "none".into()
+    } else {
+        format!("trims {}", ids.join(","))
+    }
+}
+
+fn plot_err(e: plot::PlotError) -> CliError {
+    runtime(format!("cannot draw the figure: {e}"))
+}
+
+pub fn run(args: PlotArgs) -> CmdResult {
+    let ext = args.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("svg" | "png")) {
+        return Err(input(format!("{}: the output must end in .svg or .png", args.output.display())));
+    }
+    let vf = load_vf(&args.vf)?;
+    let a = automaton_for_vf(&vf, &args.vf, args.spec.as_deref())?;
+    let t = &vf.table;
+    if t.modes() != a.n_trims() || t.grid().dim() != a.kinematics().state_dim() {
+        return Err(input(format!(
+            "{}: {} modes on a {}-D grid do not fit automaton `{}` ({} trims, {}-D state)",
+            args.vf.display(),
+            t.modes(),
+            t.grid().dim(),
+            a.name(),
+            a.n_trims(),
+            a.kinematics().state_dim()
+        )));
+    }
+    let line = a.kinematics() == Kinematics::Line;
+    let lay = Layout::new(&a, t, args.at.as_deref())?;
+    let trim = match args.trim {
+        Some(id) => Some(a.trim_index(id).ok_or_else(|| unknown_trim(&a, "--trim", id))?),
+        None => None,
+    };
+    let traj = match &args.trajectory {
+        Some(p) => Some(read_traj(p)?),
+        None => None,
+    };
+    let want_map = args.trim.is_some() || args.all_trims;
+    let overlay = |line_map: bool| traj.as_ref().map(|tr| vec![traj_overlay(&a, tr, line_map)]).unwrap_or_default();
+    let node_value = |q: usize, s: &[f64]| t.interpolate(q, s);
+    let kind;
+    let svg = if let Some(other_path) = &args.diff {
+        kind = "difference";
+        let other = load_vf(other_path)?;
+        let b = automaton_for_vf(&other, other_path, None)?;
+        if other.table.grid().dim() != t.grid().dim() {
+            return Err(input(format!(
+                "{} and {} have grids of different dimension",
+                args.vf.display(),
+                other_path.display()
+            )));
+        }
+        let map = ModeMap::between(&b, &a);
+        let view = ValueView::new(&other.table, &map);
+        let other_value = |q: usize, s: &[f64]| view.value(q, s);
+        if !line && trim.is_none() {
+            return Err(input("--diff on a plane automaton needs --trim ID"));
+        }
+        let sel = if line { None } else { trim };
+        let fa = field(&a, &lay, sel, &node_value);
+        let fb = field(&a, &lay, sel, &other_value);
+        let fb = Field2 { title: format!("{} ({})", b.name(), other_path.display()), ..fb };
+        let fa = Field2 { title: format!("{} ({})", a.name(), args.vf.display()), ..fa };
+        let style = DifferenceStyle { overlays: overlay(line), ..Default::default() };
+        difference_map(&fa, &fb, &style).map_err(plot_err)?
+    } else if args.partition || args.policy {
+        kind = if args.partition { "partition" } else { "policy" };
+        if !line && trim.is_none() {
+            return Err(input("--partition / --policy on a plane automaton needs --trim ID"));
+        }
+        let nodes = t.grid().len();
+        let (cat_of, names): (CategoryFn<'_>, Vec<String>) = if args.partition {
+            let ch = vf.channel("partition").ok_or_else(|| {
+                input(format!(
+                    "{} has no `partition` channel (more than 64 trims, or not written by vfguide solve)",
+                    args.vf.display()
+                ))
+            })?;
+            let ChannelData::U64(bits) = &ch.data else {
+                return Err(input(format!("{}: the `partition` channel is not U64", args.vf.display())));
+            };
+            let per_mode = bits.len() != nodes;
+            let get = move |q: usize, n: usize| if per_mode { bits[q * nodes + n] } else { bits[n] };
+            // categories: distinct trim sets, most frequent first, at most 20
+            let mut freq: HashMap<u64, usize> = HashMap::new();
+            let rows: Vec<usize> = if line { (0..a.n_trims()).collect() } else { vec![trim.expect("checked")] };
+            for &q in &rows {
+                for n in 0..nodes {
+                    let m = get(q, n);
+                    if m != 0 {
+                        *freq.entry(m).or_default() += 1;
+                    }
+                }
+            }
+            let mut sets: Vec<(u64, usize)> = freq.into_iter().collect();
+            sets.sort_by(|x, y| y.1.cmp(&x.1).then(x.0.cmp(&y.0)));
+            let keep = if sets.len() > 20 { 19 } else { sets.len() };
+            let mut names: Vec<String> = sets[..keep].iter().map(|(m, _)| trim_set_name(&a, *m)).collect();
+            let index: HashMap<u64, usize> = sets[..keep].iter().enumerate().map(|(i, (m, _))| (*m, i)).collect();
+            let other = keep;
+            if sets.len() > keep {
+                names.push(format!("{} other trim sets", sets.len() - keep));
+            }
+            (
+                Box::new(move |q, n| {
+                    let m = get(q, n);
+                    if m == 0 {
+                        None
+                    } else {
+                        Some(*index.get(&m).unwrap_or(&other))
+                    }
+                }),
+                names,
+            )
+        } else {
+            let ch =
+                vf.channel("policy").ok_or_else(|| input(format!("{} has no `policy` channel", args.vf.display())))?;
+            let ChannelData::U32(pol) = &ch.data else {
+                return Err(input(format!("{}: the `policy` channel is not U32", args.vf.display())));
+            };
+            if pol.len() != nodes * t.modes() {
+                return Err(input(format!("{}: the `policy` channel is not per (mode, node)", args.vf.display())));
+            }
+            let a2 = &a;
+            let names = a.trims().iter().map(|tr| format!("next trim {}", tr.id)).collect();
+            (
+                Box::new(move |q, n| {
+                    let l = pol[q * nodes + n];
+                    if l == dp::NO_ACTION {
+                        return None;
+                    }
+                    match label_maneuver(l) {
+                        None => Some(q),
+                        Some(k) if k < a2.maneuvers().len() => Some(a2.target_index(k)),
+                        Some(_) => None,
+                    }
+                }),
+                names,
+            )
+        };
+        // categorical fields are read at nodes (no interpolation)
+        let axes = t.grid().axes();
+        let step0 = axes[0].len().div_ceil(MAX_CELLS).max(1);
+        let xi: Vec<usize> = (0..axes[0].len()).step_by(step0).collect();
+        let xs: Vec<f64> = xi.iter().map(|&i| axes[0].points()[i]).collect();
+        let (ys, yi, y_label, title): (Vec<f64>, Vec<usize>, String, String) = if line {
+            let (rows, ys, byv) = line_rows(&a);
+            (ys, rows, if byv { lay.y_label.clone() } else { "trim index".into() }, format!("{}: {kind}", a.name()))
+        } else {
+            let step1 = axes[1].len().div_ceil(MAX_CELLS / 2).max(1);
+            let yi: Vec<usize> = (0..axes[1].len()).step_by(step1).collect();
+            (
+                yi.iter().map(|&i| axes[1].points()[i]).collect(),
+                yi,
+                lay.y_label.clone(),
+                format!("{}: {kind}, trim {}", a.name(), args.trim.unwrap_or(0)),
+            )
+        };
+        let strides = t.grid().strides();
+        let rest_idx: usize =
+            lay.rest.iter().enumerate().map(|(i, &v)| axes[2 + i].nearest(v).unwrap_or(0) * strides[2 + i]).sum();
+        let mut cats = Vec::with_capacity(xs.len() * ys.len());
+        for &r in &yi {
+            for &c in &xi {
+                let (q, n) =
+                    if line { (r, c) } else { (trim.expect("checked"), c * strides[0] + r * strides[1] + rest_idx) };
+                cats.push(cat_of(q, n));
+            }
+        }
+        let field = CategoryField2 { x: xs, y: ys, categories: cats, title, x_label: lay.x_label.clone(), y_label };
+        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        let style = PartitionStyle {
+            only_present: true,
+            none_label: "none (goal or unreachable)".into(),
+            overlays: overlay(line),
+            ..Default::default()
+        };
+        partition_map(&field, &refs, &style).map_err(plot_err)?
+    } else if want_map || (traj.is_none() && line) {
+        kind = "value-function";
+        if line {
+            match trim {
+                Some(q) => {
+                    let mut s = Vec::new();
+                    let pts: Vec<(f64, f64)> = lay
+                        .xs
+                        .iter()
+                        .filter_map(|&x| {
+                            lay.state(x, 0.0, &mut s);
+                            let j = t.interpolate(q, &s);
+                            j.is_finite().then_some((x, j))
+                        })
+                        .collect();
+                    if pts.is_empty() {
+                        return Err(runtime(format!(
+                            "trim {}: J is infinite everywhere; nothing to draw",
+                            a.trims()[q].id
+                        )));
+                    }
+                    let style = TimeSeriesStyle {
+                        title: format!(
+                            "{}: J(x) in trim {} ({} ft/s)",
+                            a.name(),
+                            a.trims()[q].id,
+                            a.trims()[q].velocity
+                        ),
+                        x_label: lay.x_label.clone(),
+                        y_label: "J [s]".into(),
+                        markers: false,
+                        ..Default::default()
+                    };
+                    time_series(&[Series::new(format!("trim {}", a.trims()[q].id), pts)], &style).map_err(plot_err)?
+                }
+                None => {
+                    let f = field(&a, &lay, None, &node_value);
+                    heatmap(&f, &HeatmapStyle { overlays: overlay(true), ..Default::default() }).map_err(plot_err)?
+                }
+            }
+        } else {
+            match trim {
+                Some(q) => {
+                    let f = field(&a, &lay, Some(q), &node_value);
+                    heatmap(&f, &HeatmapStyle { overlays: overlay(false), equal_aspect: true, ..Default::default() })
+                        .map_err(plot_err)?
+                }
+                None if args.all_trims => {
+                    let fields: Vec<Field2> = (0..a.n_trims())
+                        .map(|q| {
+                            let f = field(&a, &lay, Some(q), &node_value);
+                            Field2 { title: format!("trim {}", a.trims()[q].id), ..f }
+                        })
+                        .collect();
+                    let style = SlicesStyle {
+                        title: format!("{}{}", a.name(), lay.at_suffix()),
+                        value_label: "J [s]".into(),
+                        overlays: overlay(false),
+                        ..Default::default()
+                    };
+                    mode_slices(&fields, &style).map_err(plot_err)?
+                }
+                None => return Err(input("give --trim ID or --all-trims")),
+            }
+        }
+    } else if let Some(tr) = &traj {
+        kind = "trajectory";
+        if line {
+            let pts: Vec<(f64, f64)> = tr.points.iter().map(|(t, _, s)| (*t, s[0])).collect();
+            let style = TimeSeriesStyle {
+                title: format!("{}: trajectory", a.name()),
+                y_label: lay.x_label.clone(),
+                reference: Some(0.0),
+                ..Default::default()
+            };
+            time_series(&[Series::new("x(t)", pts)], &style).map_err(plot_err)?
+        } else {
+            let pts: Vec<(f64, f64)> = tr.points.iter().map(|(_, _, s)| (s[0], s[1])).collect();
+            let style = TrajectoryStyle {
+                title: format!("{}: trajectory", a.name()),
+                x_label: lay.x_label.clone(),
+                y_label: lay.y_label.clone(),
+                goal: Some((0.0, 0.0)),
+                ..Default::default()
+            };
+            trajectories(&[Series::new("trajectory", pts)], &style).map_err(plot_err)?
+        }
+    } else {
+        return Err(input(
+            "nothing to draw: give --trim ID or --all-trims (or --diff, --partition, --policy, --trajectory)",
+        ));
+    };
+    let bytes = match ext.as_deref() {
+        Some("svg") => svg.into_bytes(),
+        Some("png") => svg_to_png(&svg, 2.0).map_err(plot_err)?,
+        _ => return Err(input(format!("{}: the output must end in .svg or .png", args.output.display()))),
+    };
+    write_atomic_bytes(&args.output, &bytes)?;
+    if args.json {
+        println!("{}", json!({"output": args.output.display().to_string(), "figure": kind, "bytes": bytes.len()}));
+    } else {
+        println!("wrote {} ({kind} figure, {} bytes)", args.output.display(), bytes.len());
+    }
+    Ok(0)
+}

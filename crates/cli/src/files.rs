@@ -1,0 +1,215 @@
+//! Reading and writing the files the tool touches: automaton specs, grid
+//! specs, `.vf` value functions, and atomic writes of text outputs.
+
+use std::io::Write;
+use std::path::Path;
+
+use automaton::{parse_spec, Automaton};
+use grid::storage::{self, StorageError, VfFile};
+use grid::{AxisSpec, Grid};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{input, runtime, CliError};
+
+/// Solver-metadata key under which `vfguide solve` embeds the canonical spec
+/// of the automaton a value function was computed for.
+pub const META_SPEC: &str = "automaton_spec";
+/// Solver-metadata key of the goal trim id.
+pub const META_GOAL: &str = "goal_trim";
+/// Solver-metadata key of the goal position tolerance, ft.
+pub const META_GOAL_TOL: &str = "goal_tolerance_ft";
+/// Solver-metadata key of the goal heading tolerance, deg.
+pub const META_HEADING_TOL: &str = "heading_tolerance_deg";
+/// Solver-metadata key of the coasting rule (`to-next-node` or `fixed:<s>`).
+pub const META_COAST: &str = "coast";
+/// Solver-metadata key of the kinematics.
+pub const META_KINEMATICS: &str = "kinematics";
+
+/// Read a text file, mapping failures to bad-input errors naming the path.
+pub fn read_text(path: &Path, what: &str) -> Result<String, CliError> {
+    std::fs::read_to_string(path).map_err(|e| input(format!("cannot read {what} {}: {e}", path.display())))
+}
+
+/// Read and validate an automaton spec file.
+pub fn load_spec(path: &Path) -> Result<Automaton, CliError> {
+    let text = read_text(path, "spec file")?;
+    parse_spec(&text, &path.display().to_string()).map_err(|e| input(format!("invalid automaton spec: {e}")))
+}
+
+/// Read a `.vf` file; every failure is a bad-input error with the storage
+/// codec's explanation (truncated, corrupt, foreign, newer version...).
+pub fn load_vf(path: &Path) -> Result<VfFile, CliError> {
+    storage::read(path).map_err(|e| vf_error(path, e))
+}
+
+/// Format a storage error for `path`.
+pub fn vf_error(path: &Path, e: StorageError) -> CliError {
+    match e {
+        StorageError::Io { .. } => input(format!("{e}")),
+        other => input(format!("{}: {other}", path.display())),
+    }
+}
+
+/// The automaton embedded in a `.vf` file by `vfguide solve`, if any.
+pub fn embedded_spec(vf: &VfFile, vf_path: &Path) -> Option<Result<Automaton, CliError>> {
+    let text = vf.metadata.solver_setting(META_SPEC)?;
+    let origin = format!("{} (embedded spec)", vf_path.display());
+    Some(parse_spec(text, &origin).map_err(|e| input(format!("invalid embedded automaton spec: {e}"))))
+}
+
+/// The automaton a value function belongs to: `spec` if given (it must have
+/// the fingerprint recorded in the file), else the spec embedded in the file.
+pub fn automaton_for_vf(vf: &VfFile, vf_path: &Path, spec: Option<&Path>) -> Result<Automaton, CliError> {
+    match spec {
+        Some(p) => {
+            let a = load_spec(p)?;
+            check_fingerprint(vf, vf_path, &a, p)?;
+            Ok(a)
+        }
+        None => embedded_spec(vf, vf_path).unwrap_or_else(|| {
+            Err(input(format!(
+                "{} does not embed its automaton spec (not written by vfguide solve); give it with --spec",
+                vf_path.display()
+            )))
+        }),
+    }
+}
+
+/// Error unless `a` is the automaton the value function was computed for.
+pub fn check_fingerprint(vf: &VfFile, vf_path: &Path, a: &Automaton, spec_path: &Path) -> Result<(), CliError> {
+    let fp = a.fingerprint();
+    if vf.metadata.automaton_fingerprint != fp {
+        return Err(input(format!(
+            "{} was computed for automaton `{}` (fingerprint {}), but {} is automaton `{}` (fingerprint {}). \
+             A value function may be flown on another automaton only as an explicit reconfiguration: give the \
+             automaton it was computed for as --spec and the one flown as --new-spec with --strategy \
+             reconfigured or lookahead",
+            vf_path.display(),
+            vf.metadata.automaton_name,
+            vf.metadata.automaton_fingerprint,
+            spec_path.display(),
+            a.name(),
+            fp
+        )));
+    }
+    Ok(())
+}
+
+/// Write bytes to `path` atomically (temporary file in the same directory,
+/// then rename): a crash leaves the old file or the complete new one.
+pub fn write_atomic_bytes(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let fail = |op: &str, e: &dyn std::fmt::Display| runtime(format!("cannot {op} {}: {e}", path.display()));
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".vfguide-")
+        .suffix(".tmp")
+        .tempfile_in(&dir)
+        .map_err(|e| fail("create a temporary file for", &e))?;
+    tmp.write_all(bytes).map_err(|e| fail("write", &e))?;
+    tmp.as_file().sync_all().map_err(|e| fail("sync", &e))?;
+    tmp.persist(path).map_err(|e| fail("rename onto", &e.error))?;
+    Ok(())
+}
+
+/// Format of grid spec files.
+pub const GRID_FORMAT: &str = "vfguide-grid/1";
+
+/// A grid spec file (TOML): the axes of the value-function grid, the
+/// coasting step and the goal tolerances.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// Must be `"vfguide-grid/1"`.
+    pub format: String,
+    /// Axes in state order (`[[axis]]` tables, `grid::AxisSpec`).
+    #[serde(rename = "axis")]
+    pub axes: Vec<AxisSpec>,
+    /// Coasting time of one DP action, s. Omit on line automata to coast
+    /// exactly to the next breakpoint; required for plane automata.
+    #[serde(default)]
+    pub coast_s: Option<f64>,
+    /// Goal set.
+    #[serde(default)]
+    pub goal: GoalSpec,
+}
+
+/// Goal tolerances of a grid spec.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalSpec {
+    /// Position tolerance, ft (0: the grid node at the origin only).
+    #[serde(default)]
+    pub position_tolerance_ft: f64,
+    /// Heading tolerance, deg (horizontal plane only).
+    #[serde(default)]
+    pub heading_tolerance_deg: f64,
+}
+
+/// A parsed grid spec with its grid.
+pub struct LoadedGrid {
+    /// The spec.
+    pub spec: GridSpec,
+    /// The grid it describes.
+    pub grid: Grid,
+}
+
+/// Read, validate and build a grid spec file.
+pub fn load_grid(path: &Path) -> Result<LoadedGrid, CliError> {
+    let text = read_text(path, "grid spec")?;
+    parse_grid(&text, &path.display().to_string())
+}
+
+/// Parse a grid spec; `origin` names the file in errors.
+pub fn parse_grid(text: &str, origin: &str) -> Result<LoadedGrid, CliError> {
+    let spec: GridSpec = toml::from_str(text).map_err(|e| {
+        let line = e.span().map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+        let at = line.map(|l| format!(":{l}")).unwrap_or_default();
+        input(format!("invalid grid spec {origin}{at}: {}", e.message()))
+    })?;
+    if spec.format != GRID_FORMAT {
+        return Err(input(format!(
+            "invalid grid spec {origin}: `format` is {:?}; this reader understands format = {GRID_FORMAT:?}",
+            spec.format
+        )));
+    }
+    if let Some(c) = spec.coast_s {
+        if !(c.is_finite() && c > 0.0) {
+            return Err(input(format!("invalid grid spec {origin}: `coast_s` = {c}; expected a finite time > 0 s")));
+        }
+    }
+    for (k, v) in [
+        ("goal.position_tolerance_ft", spec.goal.position_tolerance_ft),
+        ("goal.heading_tolerance_deg", spec.goal.heading_tolerance_deg),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(input(format!("invalid grid spec {origin}: `{k}` = {v}; expected a finite number >= 0")));
+        }
+    }
+    if spec.axes.is_empty() {
+        return Err(input(format!(
+            "invalid grid spec {origin}: no [[axis]] tables; give one per state component \
+             (for example kind = \"uniform\", min, max, n)"
+        )));
+    }
+    let mut axes = Vec::new();
+    for (i, a) in spec.axes.iter().enumerate() {
+        axes.push(a.build().map_err(|e| input(format!("invalid grid spec {origin}: [[axis]] #{}: {e}", i + 1)))?);
+    }
+    let grid = Grid::new(axes).map_err(|e| input(format!("invalid grid spec {origin}: {e}")))?;
+    Ok(LoadedGrid { spec, grid })
+}
+
+/// Parse a comma-separated list of numbers (`-5`, `1000,200,90`).
+pub fn parse_state(s: &str) -> Result<Vec<f64>, CliError> {
+    s.split(',')
+        .map(|p| {
+            let p = p.trim();
+            p.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                input(format!("bad state {s:?}: {p:?} is not a finite number; give comma-separated numbers"))
+            })
+        })
+        .collect()
+}

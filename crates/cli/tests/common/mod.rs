@@ -1,0 +1,69 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
+}
+
+/// A fixture automaton spec.
+pub fn fixture(name: &str) -> PathBuf {
+    root().join("fixtures/automata").join(name)
+}
+
+/// Run `vfguide` with arguments in `dir`.
+pub fn vfguide(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vfguide")).args(args).current_dir(dir).output().expect("run vfguide")
+}
+
+/// Run `vfguide` with stdin.
+pub fn vfguide_stdin(dir: &Path, args: &[&str], stdin: &[u8]) -> Output {
+    use std::io::Write;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vfguide"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn vfguide");
+    child.stdin.take().unwrap().write_all(stdin).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Assert an exit code, showing the output on failure.
+pub fn assert_code(o: &Output, code: i32) {
+    assert_eq!(o.status.code(), Some(code), "stdout:\n{}\nstderr:\n{}", stdout(o), stderr(o));
+}
+
+/// A small grid spec for the double integrator (fast in debug builds).
+pub const SMALL_DI_GRID: &str = r#"format = "vfguide-grid/1"
+[[axis]]
+kind = "uniform"
+name = "x [ft]"
+min = -20.0
+max = 20.0
+n = 401
+[goal]
+position_tolerance_ft = 0.05
+"#;
+
+/// Solve the double integrator on the small grid into `dir/name`.
+pub fn solve_small(dir: &Path, spec: &str, name: &str) -> PathBuf {
+    std::fs::write(dir.join("grid.toml"), SMALL_DI_GRID).unwrap();
+    let spec = fixture(spec);
+    let o = vfguide(dir, &["solve", spec.to_str().unwrap(), "--grid", "grid.toml", "--goal", "12", "-q", "-o", name]);
+    assert_code(&o, 0);
+    dir.join(name)
+}
