@@ -253,7 +253,16 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     let axes = |g: &CtGrid| {
         let p = ct_problem(g, -1.0, 1.0, None);
         let a = p.grid.axes();
-        format!("{} x {} points (spacing {} to {} ft in x1, {} to {} ft/s in x2, DP step {} s)", a[0].len(), a[1].len(), g.inner1, g.max1, g.inner2, g.max2, g.step)
+        format!(
+            "{} x {} points (spacing {} to {} ft in x1, {} to {} ft/s in x2, DP step {} s)",
+            a[0].len(),
+            a[1].len(),
+            g.inner1,
+            g.max1,
+            g.inner2,
+            g.max2,
+            g.step
+        )
     };
     res.report.push((
         STUDY.into(),
