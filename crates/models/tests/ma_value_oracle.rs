@@ -17,18 +17,11 @@ fn xorshift(state: &mut u64) -> f64 {
 fn ma_value_function_matches_exact_oracle() {
     let a = ma_automaton("A.1", &TABLE_A1_VELOCITIES, -1.0, 1.0).unwrap();
     let goal_trim = a.trim_index(12).unwrap();
+    // the case study's settings (docs/CASESTUDIES.md)
     let grid = Grid::new(vec![Axis::uniform(-20.0, 20.0, 4001).unwrap()]).unwrap();
     let goal = Goal { trims: vec![goal_trim], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
     let problem = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.0);
-    let nodes: usize = std::env::var("NODES").ok().and_then(|v| v.parse().ok()).unwrap_or(4001);
-    let grid = Grid::new(vec![Axis::uniform(-20.0, 20.0, nodes).unwrap()]).unwrap();
-    let goal = Goal { trims: vec![goal_trim], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
-    let problem = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.0);
-    let infinity = if std::env::var("RENORM").is_ok() {
-        dp::InfinityRule::Renormalize { min_weight: 1e-6 }
-    } else {
-        dp::InfinityRule::Strict
-    };
+    let infinity = dp::InfinityRule::Renormalize { min_weight: 1e-6 };
     let sol = Solver::new(SolverSettings { infinity, tolerance: 1e-7, ..Default::default() })
         .unwrap()
         .solve(&problem, &mut Silent)
@@ -61,26 +54,4 @@ fn ma_value_function_matches_exact_oracle() {
     eprintln!("iterations {} wall {:?}; median rel err {median:.2e}, p90 {p90:.2e}, max {:.2e}, finiteness mismatches {finiteness_mismatch}", sol.iterations, sol.wall, rel[rel.len() - 1]);
     assert!(median < 0.01, "median relative error {median}");
     assert_eq!(finiteness_mismatch, 0);
-}
-
-#[test]
-#[ignore]
-fn residual_history() {
-    let a = ma_automaton("A.1", &TABLE_A1_VELOCITIES, -1.0, 1.0).unwrap();
-    let goal_trim = a.trim_index(12).unwrap();
-    let nodes: usize = std::env::var("NODES").ok().and_then(|v| v.parse().ok()).unwrap_or(4001);
-    let tol: f64 = std::env::var("TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-9);
-    let grid = Grid::new(vec![Axis::uniform(-20.0, 20.0, nodes).unwrap()]).unwrap();
-    let goal = Goal { trims: vec![goal_trim], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
-    let problem = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.0);
-    let mut obs = |p: &dp::Progress| {
-        eprintln!("{} {:.3e} {} {:?}", p.iteration, p.residual, p.finite, p.elapsed);
-        std::ops::ControlFlow::Continue(())
-    };
-    let par = std::env::var("PAR").is_ok();
-    let sol = Solver::new(SolverSettings { parallel: par, tolerance: tol, ..Default::default() })
-        .unwrap()
-        .solve(&problem, &mut obs)
-        .unwrap();
-    eprintln!("{:?}", sol.wall);
 }
