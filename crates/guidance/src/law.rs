@@ -29,6 +29,11 @@ impl ValueSource for ValueView<'_> {
     }
 }
 
+/// Relative score difference below which two options of [`decide`] are a
+/// tie (the one offered first is kept): above the rounding of f32 tables
+/// (2^-24) and far below any cost that matters.
+pub const DECISION_TIE: f64 = 1e-6;
+
 /// Largest continuous-state dimension the guidance code handles inline.
 pub const MAX_STATE: usize = 6;
 
@@ -80,7 +85,10 @@ pub fn decide<P: HybridProblem, V: ValueSource + ?Sized>(
             None => values.value(a.to_mode, a.to_state),
         };
         let score = a.cost + j;
-        if score < best_score {
+        // near-ties keep the action offered first, as the solver's policy
+        // does: differences below DECISION_TIE (relative) are rounding, e.g.
+        // of tables stored as f32
+        if score < best_score - DECISION_TIE * best_score.abs().max(1.0) || (best.is_none() && score < best_score) {
             best_score = score;
             let mut to_state = [0.0; MAX_STATE];
             to_state[..dim].copy_from_slice(a.to_state);
