@@ -23,7 +23,7 @@
 use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
-use grid::{Grid, ValueTable};
+use grid::{Grid, ValueTable, MAX_DIMS};
 use rayon::prelude::*;
 
 pub mod usage;
@@ -361,6 +361,12 @@ impl Solver {
         let mut iterations = 0;
         let mut residual = f64::INFINITY;
         let mut termination = Termination::MaxIterations;
+        // modified policy iteration: between Bellman sweeps, cheap sweeps
+        // that apply only the minimising action of the last Bellman sweep
+        // finish the geometric tail (when the action records fit the budget)
+        let mut steps: Vec<Step> =
+            if m * n <= STEP_BUDGET / std::mem::size_of::<Step>() { vec![Step::NONE; m * n] } else { Vec::new() };
+        let record = !steps.is_empty();
 
         while iterations < self.settings.max_iterations {
             let reverse = iterations % 2 == 1;
@@ -371,24 +377,29 @@ impl Solver {
                     None => None,
                 }
             };
+            let st_blocks: Vec<Option<&mut [Step]>> =
+                if record { steps.chunks_mut(n).map(Some).collect() } else { (0..m).map(|_| None).collect() };
             let results: Vec<Result<(f64, usize), DpError>> = if self.settings.parallel {
                 let old = &values;
                 next.par_chunks_mut(n)
                     .zip(policy.par_chunks_mut(n))
+                    .zip(st_blocks)
                     .enumerate()
-                    .map(|(mode, (block, pol))| {
+                    .map(|(mode, ((block, pol), st))| {
                         let mut store = Jacobi { old, block, mode, n, rule: self.settings.infinity };
                         let fx = &fixed[mode * n..(mode + 1) * n];
-                        sweep_mode(problem, mode, &mut store, pol, fx, sweep_order(mode), reverse)
+                        sweep_mode(problem, mode, &mut store, pol, st, fx, sweep_order(mode), reverse)
                     })
                     .collect()
             } else {
+                let mut st_blocks = st_blocks.into_iter();
                 (0..m)
                     .map(|mode| {
                         let mut store = InPlace { all: &mut next, mode, n, rule: self.settings.infinity };
                         let fx = &fixed[mode * n..(mode + 1) * n];
                         let pol = &mut policy[mode * n..(mode + 1) * n];
-                        sweep_mode(problem, mode, &mut store, pol, fx, sweep_order(mode), reverse)
+                        let st = st_blocks.next().flatten();
+                        sweep_mode(problem, mode, &mut store, pol, st, fx, sweep_order(mode), reverse)
                     })
                     .collect()
             };
@@ -411,6 +422,19 @@ impl Solver {
             if observer.on_sweep(&progress).is_break() {
                 termination = Termination::Cancelled;
                 break;
+            }
+            if record && iterations < self.settings.max_iterations {
+                let eval = Evaluation {
+                    grid,
+                    steps: &steps,
+                    fixed: &fixed,
+                    orders: &orders,
+                    fast: &fast,
+                    rule: self.settings.infinity,
+                    n,
+                };
+                eval.run(&mut values, residual, self.settings.tolerance);
+                next.copy_from_slice(&values);
             }
         }
         let values = ValueTable::new(grid.clone(), m, values).expect("solver keeps values finite or +inf");
@@ -521,6 +545,8 @@ impl Store for InPlace<'_> {
 }
 
 /// Bellman update of one node in place; returns (|change| or inf, finite).
+/// When `step` is given it receives the minimising action (for the policy
+/// evaluation sweeps).
 #[inline]
 fn update_node<P: HybridProblem, S: Store>(
     problem: &P,
@@ -528,42 +554,25 @@ fn update_node<P: HybridProblem, S: Store>(
     node: usize,
     store: &mut S,
     pol: &mut u32,
-    coords: &mut [f64],
+    step: Option<&mut Step>,
+    coords: &[f64],
 ) -> Result<(f64, bool), DpError> {
-    let grid = problem.grid();
-    grid.node_coords(node, coords);
-    let mut best = f64::INFINITY;
-    let mut best_label = NO_ACTION;
-    let mut bad = None;
-    {
-        let reader: &S = store;
-        problem.actions(mode, coords, |a: Action<'_>| {
-            if !(a.cost >= 0.0 && a.cost.is_finite()) {
-                bad = Some((a.label, a.cost));
-                return;
-            }
-            if a.cost >= best {
-                return;
-            }
-            let v = if let Some(t) = problem.terminal(a.to_mode, a.to_state) {
-                t
-            } else {
-                reader.read(grid, a.to_mode, a.to_state)
-            };
-            let total = a.cost + v;
-            if total < best {
-                // the value is the exact minimum; the policy keeps the
-                // earlier action on (numerical) ties so that partition
-                // maps are not speckled by rounding
-                if best_label == NO_ACTION || total < best - TIE {
-                    best_label = a.label;
-                }
-                best = total;
-            }
-        });
-    }
+    let mut min = Minimiser {
+        problem,
+        reader: &*store,
+        best: f64::INFINITY,
+        best_label: NO_ACTION,
+        bad: None,
+        recording: step.is_some(),
+        arg: Step::NONE,
+    };
+    problem.actions(mode, coords, |a: Action<'_>| min.offer(&a));
+    let Minimiser { best, best_label, bad, arg, .. } = min;
     if let Some((label, cost)) = bad {
         return Err(DpError::BadCost { mode, node, label, cost });
+    }
+    if let Some(st) = step {
+        *st = if best.is_finite() { arg } else { Step::NONE };
     }
     let prev = store.get(node);
     let mut delta = 0.0;
@@ -575,18 +584,65 @@ fn update_node<P: HybridProblem, S: Store>(
     Ok((delta, best.is_finite()))
 }
 
+/// The running minimum of one Bellman update. The per-action work lives in
+/// an always-inlined method so that it is inlined into the problem's action
+/// loop (as a closure body it is too large for the inliner).
+struct Minimiser<'a, P, S> {
+    problem: &'a P,
+    reader: &'a S,
+    best: f64,
+    best_label: u32,
+    bad: Option<(u32, f64)>,
+    recording: bool,
+    arg: Step,
+}
+
+impl<P: HybridProblem, S: Store> Minimiser<'_, P, S> {
+    #[inline(always)]
+    fn offer(&mut self, a: &Action<'_>) {
+        if !(a.cost >= 0.0 && a.cost.is_finite()) {
+            self.bad = Some((a.label, a.cost));
+            return;
+        }
+        if a.cost >= self.best {
+            return;
+        }
+        let terminal = self.problem.terminal(a.to_mode, a.to_state);
+        let v = match terminal {
+            Some(t) => t,
+            None => self.reader.read(self.problem.grid(), a.to_mode, a.to_state),
+        };
+        let total = a.cost + v;
+        if total < self.best {
+            // the value is the exact minimum; the policy keeps the earlier
+            // action on (numerical) ties so that partition maps are not
+            // speckled by rounding
+            if self.best_label == NO_ACTION || total < self.best - TIE {
+                self.best_label = a.label;
+            }
+            self.best = total;
+            if self.recording {
+                self.arg = Step::of(a, terminal.map(|_| total));
+            }
+        }
+    }
+}
+
 /// One Gauss-Seidel sweep of one mode; returns (residual, finite count).
+#[allow(clippy::too_many_arguments)]
 fn sweep_mode<P: HybridProblem, S: Store>(
     problem: &P,
     mode: usize,
     store: &mut S,
     pol: &mut [u32],
+    mut steps: Option<&mut [Step]>,
     fixed: &[Option<f64>],
     order: Option<&[u32]>,
     reverse: bool,
 ) -> Result<(f64, usize), DpError> {
     let grid = problem.grid();
     let n = grid.len();
+    let line = (grid.dim() == 1).then(|| grid.axes()[0].points());
     let mut coords = vec![0.0; grid.dim()];
     let mut residual: f64 = 0.0;
     let mut finite = 0;
@@ -597,7 +653,12 @@ fn sweep_mode<P: HybridProblem, S: Store>(
             }
             return Ok(());
         }
-        let (d, fin) = update_node(problem, mode, node, store, &mut pol[node], &mut coords)?;
+        match line {
+            Some(p) => coords[0] = p[node],
+            None => grid.node_coords(node, &mut coords),
+        }
+        let step = steps.as_deref_mut().map(|s| &mut s[node]);
+        let (d, fin) = update_node(problem, mode, node, store, &mut pol[node], step, &coords)?;
         residual = residual.max(d);
         finite += fin as usize;
         Ok(())
@@ -620,6 +681,121 @@ fn sweep_mode<P: HybridProblem, S: Store>(
         }
     }
     Ok((residual, finite))
+}
+
+/// Memory allowed for the per-node action records of the policy
+/// evaluation sweeps, bytes; larger problems run plain value iteration.
+const STEP_BUDGET: usize = 256 << 20;
+
+/// Policy evaluation sweeps stop after this many sweeps without reaching
+/// their tolerance.
+const EVAL_MAX_SWEEPS: usize = 400;
+
+/// The minimising action of a node in the last Bellman sweep.
+#[derive(Debug, Clone, Copy)]
+struct Step {
+    /// Action cost; the whole value when `to_mode == Step::TERMINAL`.
+    cost: f64,
+    /// Mode after the action, [`Step::TERMINAL`] or [`Step::NO_STEP`].
+    to_mode: u32,
+    /// Continuous state after the action (first `dim` entries).
+    to_state: [f64; MAX_DIMS],
+}
+
+impl Step {
+    const NO_STEP: u32 = u32::MAX;
+    const TERMINAL: u32 = u32::MAX - 1;
+    const NONE: Step = Step { cost: 0.0, to_mode: Step::NO_STEP, to_state: [0.0; MAX_DIMS] };
+
+    #[inline]
+    fn of(a: &Action<'_>, terminal_total: Option<f64>) -> Step {
+        match terminal_total {
+            Some(total) => Step { cost: total, to_mode: Step::TERMINAL, ..Step::NONE },
+            None => {
+                let mut to_state = [0.0; MAX_DIMS];
+                to_state[..a.to_state.len()].copy_from_slice(a.to_state);
+                Step { cost: a.cost, to_mode: a.to_mode as u32, to_state }
+            }
+        }
+    }
+
+    /// Total of the recorded action with `read(to_mode, to_state)`, computed
+    /// as the Bellman sweep computes it (`to_mode` must not be `NO_STEP`).
+    #[inline]
+    fn total(&self, dim: usize, read: impl FnOnce(usize, &[f64]) -> f64) -> f64 {
+        if self.to_mode == Step::TERMINAL {
+            self.cost
+        } else {
+            self.cost + read(self.to_mode as usize, &self.to_state[..dim])
+        }
+    }
+}
+
+/// Policy evaluation: Gauss-Seidel sweeps over all modes in place that
+/// apply only the recorded minimising action of each node. They are cheap
+/// (one interpolation per node) and carry the value around the cycles the
+/// interpolation creates, which is what makes plain value iteration's tail
+/// geometric; the Bellman sweeps that follow decide convergence.
+struct Evaluation<'a> {
+    grid: &'a Grid,
+    steps: &'a [Step],
+    fixed: &'a [Option<f64>],
+    orders: &'a [Option<Vec<u32>>],
+    fast: &'a [Vec<u32>],
+    rule: InfinityRule,
+    n: usize,
+}
+
+impl Evaluation<'_> {
+    /// Sweep until the change falls well below `tolerance` (or stalls).
+    fn run(&self, values: &mut [f64], bellman_residual: f64, tolerance: f64) {
+        let goal = 0.1 * tolerance;
+        let mut last = bellman_residual;
+        for k in 0..EVAL_MAX_SWEEPS {
+            let r = self.sweep(values, k);
+            if r < goal || r > 0.9 * last && k >= 4 {
+                break;
+            }
+            last = r;
+        }
+    }
+
+    /// One sweep, modes forward on even `k` and backward on odd `k`.
+    fn sweep(&self, values: &mut [f64], k: usize) -> f64 {
+        let m = self.orders.len();
+        let mut residual: f64 = 0.0;
+        let backward = k % 2 == 1;
+        for j in 0..m {
+            let mode = if backward { m - 1 - j } else { j };
+            let mut visit = |node: usize| {
+                let i = mode * self.n + node;
+                if self.fixed[i].is_some() {
+                    return;
+                }
+                let st = &self.steps[i];
+                if st.to_mode == Step::NO_STEP {
+                    return;
+                }
+                let n = self.n;
+                let v =
+                    st.total(self.grid.dim(), |to, x| interp(self.grid, &values[to * n..(to + 1) * n], x, self.rule));
+                let prev = values[i];
+                if v != prev && v.is_finite() {
+                    residual = residual.max((prev - v).abs());
+                    values[i] = v;
+                }
+            };
+            match &self.orders[mode] {
+                Some(o) => o.iter().for_each(|&node| visit(node as usize)),
+                None if !self.fast.is_empty() => {
+                    self.fast[k % self.fast.len()].iter().for_each(|&node| visit(node as usize))
+                }
+                None if backward => (0..self.n).rev().for_each(&mut visit),
+                None => (0..self.n).for_each(&mut visit),
+            }
+        }
+        residual
+    }
 }
 
 /// Evaluate the Bellman right-hand side at an arbitrary state with a given

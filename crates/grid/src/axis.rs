@@ -338,8 +338,9 @@ impl Axis {
                 return None;
             }
             let s = s.clamp(0.0, last);
-            let i = (s as usize).min(n - 2);
-            return Some((i, i + 1, snap(s - i as f64)));
+            // s in [0, n - 1]: signed conversions are exact and cheaper
+            let i = ((s as i64) as usize).min(n - 2);
+            return Some((i, i + 1, snap(s - i as i64 as f64)));
         }
         let lo = self.points[0];
         let hi = self.points[n - 1];

@@ -288,8 +288,18 @@ impl Grid {
     ///
     /// # Panics
     /// If `values.len() != self.len()` or `x.len() != self.dim()`.
+    #[inline(always)]
     pub fn interpolate_finite(&self, values: &[f64], x: &[f64], min_weight: f64) -> f64 {
         assert_eq!(values.len(), self.len, "value slice does not match the grid");
+        if self.axes.len() == 1 {
+            return interpolate_finite_1d(&self.axes[0], values, x[0], min_weight);
+        }
+        self.interpolate_finite_nd(values, x, min_weight)
+    }
+
+    /// The general case of [`Grid::interpolate_finite`].
+    #[inline(never)]
+    fn interpolate_finite_nd(&self, values: &[f64], x: &[f64], min_weight: f64) -> f64 {
         let d = self.axes.len();
         let mut lo = [0usize; MAX_DIMS];
         let mut hi = [0usize; MAX_DIMS];
@@ -409,6 +419,38 @@ impl Grid {
     }
 }
 
+/// [`Grid::interpolate_finite`] on one axis: the general loop with `d = 1`
+/// unrolled, with the same arithmetic (so the same bits).
+#[inline(always)]
+fn interpolate_finite_1d(axis: &Axis, values: &[f64], x: f64, min_weight: f64) -> f64 {
+    let Some((i, j, t)) = axis.locate(x) else {
+        return f64::INFINITY;
+    };
+    let w0 = 1.0 - t;
+    let (a, b) = (values[i], values[j]);
+    if t == 0.0 && min_weight <= 1.0 {
+        // weight 1 on the lower node: acc = 1 * a, wsum = 1
+        return if a.is_finite() { a } else { f64::INFINITY };
+    }
+    let mut acc = 0.0;
+    let mut wsum = 0.0;
+    if w0 > 0.0 && a.is_finite() {
+        acc += w0 * a;
+        wsum += w0;
+    }
+    if b.is_finite() {
+        acc += t * b;
+        wsum += t;
+    }
+    if wsum == 1.0 && min_weight <= 1.0 {
+        acc
+    } else if wsum > 0.0 && wsum >= min_weight {
+        acc / wsum
+    } else {
+        f64::INFINITY
+    }
+}
+
 #[inline]
 fn lerp(a: f64, b: f64, t: f64) -> f64 {
     if t == 0.0 {
@@ -471,6 +513,23 @@ mod tests {
         let g1 = Grid::new(vec![Axis::uniform(0.0, 1.0, 2).unwrap()]).unwrap();
         assert_eq!(g1.interpolate(&[0.0, f64::INFINITY], &[0.0]), 0.0);
         assert_eq!(g1.interpolate(&[0.0, f64::INFINITY], &[0.5]), f64::INFINITY);
+    }
+
+    #[test]
+    fn one_axis_finite_interpolation_matches_the_general_case() {
+        // a 2-D grid queried on its lower edge runs the general loop with
+        // the same weights as the 1-D fast path
+        let g1 = Grid::new(vec![Axis::uniform(0.0, 3.0, 4).unwrap()]).unwrap();
+        let g2 = Grid::new(vec![Axis::uniform(0.0, 3.0, 4).unwrap(), Axis::uniform(0.0, 1.0, 2).unwrap()]).unwrap();
+        let v1 = [1.0, f64::INFINITY, 2.5, 0.3];
+        let v2: Vec<f64> = v1.iter().flat_map(|&v| [v, 7.0]).collect();
+        for &x in &[0.0, 0.25, 0.5, 1.0, 1.2, 1.999_999, 2.0, 2.7, 3.0, 3.1, -0.1] {
+            for &mw in &[1e-6, 0.5, 1.0] {
+                let a = g1.interpolate_finite(&v1, &[x], mw);
+                let b = g2.interpolate_finite(&v2, &[x, 0.0], mw);
+                assert_eq!(a.to_bits(), b.to_bits(), "x = {x}, min_weight = {mw}: {a} vs {b}");
+            }
+        }
     }
 
     #[test]

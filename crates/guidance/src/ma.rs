@@ -125,6 +125,23 @@ pub struct MaProblem<'a> {
     coast: CoastRule,
     dp_goal: Goal,
     is_goal_trim: Vec<bool>,
+    /// Maneuvers out of each trim, flattened in `maneuvers_from` order
+    /// (the emission order, which the policy's tie rule depends on).
+    edges: Vec<Edge>,
+    /// `edges[edge_start[q]..edge_start[q + 1]]` leave trim `q`.
+    edge_start: Vec<usize>,
+}
+
+/// One maneuver as the hot loop of [`MaProblem::actions`] needs it.
+#[derive(Debug, Clone, Copy)]
+struct Edge {
+    label: u32,
+    cost: f64,
+    duration: f64,
+    to_mode: usize,
+    /// Displacement (`[dx]`, `[dx, dz]` or `[forward, left]`).
+    d: [f64; 2],
+    heading_change_deg: f64,
 }
 
 impl<'a> MaProblem<'a> {
@@ -139,7 +156,27 @@ impl<'a> MaProblem<'a> {
                 *v = true;
             }
         }
-        Self { automaton, grid, goal, coast, dp_goal, is_goal_trim }
+        let d = automaton.kinematics().state_dim().min(2);
+        let mut edges = Vec::new();
+        let mut edge_start = Vec::with_capacity(automaton.n_trims() + 1);
+        for q in 0..automaton.n_trims() {
+            edge_start.push(edges.len());
+            for &mi in automaton.maneuvers_from(q) {
+                let m = &automaton.maneuvers()[mi];
+                let mut disp = [0.0; 2];
+                disp[..d].copy_from_slice(&m.displacement[..d]);
+                edges.push(Edge {
+                    label: maneuver_label(mi),
+                    cost: m.cost,
+                    duration: m.duration_s,
+                    to_mode: automaton.target_index(mi),
+                    d: disp,
+                    heading_change_deg: m.heading_change_deg,
+                });
+            }
+        }
+        edge_start.push(edges.len());
+        Self { automaton, grid, goal, coast, dp_goal, is_goal_trim, edges, edge_start }
     }
 
     /// The automaton.
@@ -226,16 +263,48 @@ impl HybridProblem for MaProblem<'_> {
                 });
             }
         }
-        for &mi in self.automaton.maneuvers_from(mode) {
-            let m = &self.automaton.maneuvers()[mi];
-            apply_maneuver(k, m, state, &mut to[..d]);
-            emit(Action {
-                label: maneuver_label(mi),
-                cost: m.cost,
-                duration: m.duration_s,
-                to_mode: self.automaton.target_index(mi),
-                to_state: &to[..d],
-            });
+        let edges = &self.edges[self.edge_start[mode]..self.edge_start[mode + 1]];
+        // the arithmetic of `apply_maneuver`, with the kinematics matched once
+        match k {
+            Kinematics::Line => {
+                let x = state[0];
+                for e in edges {
+                    let to = [x + e.d[0]];
+                    emit(Action {
+                        label: e.label,
+                        cost: e.cost,
+                        duration: e.duration,
+                        to_mode: e.to_mode,
+                        to_state: &to,
+                    });
+                }
+            }
+            Kinematics::VerticalPlane => {
+                for e in edges {
+                    let to = [state[0] + e.d[0], state[1] + e.d[1]];
+                    emit(Action {
+                        label: e.label,
+                        cost: e.cost,
+                        duration: e.duration,
+                        to_mode: e.to_mode,
+                        to_state: &to,
+                    });
+                }
+            }
+            Kinematics::HorizontalPlane => {
+                let (sn, cs) = state[2].to_radians().sin_cos();
+                for e in edges {
+                    let (f, l) = (e.d[0], e.d[1]);
+                    let to = [state[0] + f * cs - l * sn, state[1] + f * sn + l * cs, state[2] + e.heading_change_deg];
+                    emit(Action {
+                        label: e.label,
+                        cost: e.cost,
+                        duration: e.duration,
+                        to_mode: e.to_mode,
+                        to_state: &to,
+                    });
+                }
+            }
         }
     }
 

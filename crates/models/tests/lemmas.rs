@@ -55,7 +55,11 @@ proptest! {
         amax in 0.3f64..2.0,
     ) {
         let vn = velocities(nom_mask);
-        let vr = velocities(nom_mask | extra_mask);
+        // the reconfigured trims are the nominal ones plus extras from the pool
+        let mut vr = vn.clone();
+        vr.extend(POOL.iter().enumerate().filter(|(i, _)| extra_mask >> i & 1 == 1).map(|(_, v)| *v));
+        vr.sort_by(f64::total_cmp);
+        vr.dedup();
         let nom = ma_automaton("nominal", &vn, amin, amax).unwrap();
         let rcfg = ma_automaton("reconfigured", &vr, amin, amax).unwrap();
         let g = grid();
