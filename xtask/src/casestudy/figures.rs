@@ -140,7 +140,7 @@ pub fn ct_figures(
     save(
         dir,
         "di-ct-test1-diff",
-        plot::difference_map(&fc, &f1, &ds("Test 1: recalculated minus nominal (Fig. 3-12)")),
+        plot::difference_map(&ff, &f1, &ds("Test 1: recalculated minus nominal, fine grid (Fig. 3-12)")),
     )?;
     save(dir, "di-ct-test1-traj", plot::trajectories(&phase_series(runs1), &ts("Test 1 trajectories (Fig. 3-13)")))?;
     let f2 = ct_field(test2, "Test 2 (-0.25 / 0.5 ft/s^2): recalculated value function (Fig. 3-14)");
@@ -148,7 +148,7 @@ pub fn ct_figures(
     save(
         dir,
         "di-ct-test2-diff",
-        plot::difference_map(&fc, &f2, &ds("Test 2: recalculated minus nominal (Fig. 3-14)")),
+        plot::difference_map(&ff, &f2, &ds("Test 2: recalculated minus nominal, fine grid (Fig. 3-14)")),
     )?;
     let mut t2 = ts("Test 2 trajectories (Fig. 3-15)");
     t2.overlays =
