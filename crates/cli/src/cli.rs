@@ -93,11 +93,12 @@ pub enum PrecisionArg {
 /// How the solver reads values whose interpolation stencil touches unreached nodes.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InfinityArg {
-    /// Any unreached node in the stencil makes the value unreached (right when one action moves
-    /// at least a cell, as line automata coasting node to node do).
+    /// Any unreached node in the stencil makes the value unreached (conservative; the reached
+    /// region can stall when no action lands exactly on a reached node).
     Strict,
     /// Interpolate over the reached nodes when they carry at least --min-weight of the weight
-    /// (needed when one action moves less than a cell, e.g. plane automata on coarse grids).
+    /// (the default: robust for any grid; values converge to the same fixed point inside the
+    /// reachable region).
     Renormalize,
 }
 
@@ -125,10 +126,10 @@ pub struct SolveArgs {
     #[arg(long, default_value_t = 10_000, value_name = "N")]
     pub max_iterations: usize,
     /// Interpolation rule at the edge of the reached region.
-    #[arg(long, value_enum, default_value_t = InfinityArg::Strict)]
+    #[arg(long, value_enum, default_value_t = InfinityArg::Renormalize)]
     pub infinity: InfinityArg,
     /// Least weight of reached nodes for --infinity renormalize, in (0, 1].
-    #[arg(long, default_value_t = 0.5, value_name = "W")]
+    #[arg(long, default_value_t = 1e-6, value_name = "W")]
     pub min_weight: f64,
     /// Storage precision of the values.
     #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]

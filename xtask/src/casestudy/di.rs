@@ -87,12 +87,13 @@ fn solve<P: dp::HybridProblem>(
     let sol = solver.solve(p, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
     let bytes = encode(&VfFile::new(sol.values.clone()), Precision::F32).len();
     eprintln!(
-        "[casestudy]   solve {name}: {} x {} points, {} iterations, residual {:.1e}, {:.3} s",
+        "[casestudy]   solve {name}: {} x {} points, {} iterations, residual {:.1e}, {:.3} s, {} finite",
         p.n_modes(),
         p.grid().len(),
         sol.iterations,
         sol.residual,
-        sol.wall.as_secs_f64()
+        sol.wall.as_secs_f64(),
+        sol.values.finite_count()
     );
     res.solves.push(Solve {
         study: STUDY.into(),
@@ -423,14 +424,7 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
     let mut recalcs = Vec::new();
     for (table, case, rcfg, v0, x0, thesis) in &tests {
         let rg = goal_of(rcfg)?;
-        let rsol = solve(
-            res,
-            &format!("{case}-recalculated"),
-            &dp_problem(rcfg, &grid, &rg),
-            false,
-            1e-7,
-            InfinityRule::Strict,
-        )?;
+        let rsol = solve(res, &format!("{case}-recalculated"), &dp_problem(rcfg, &grid, &rg), false, 1e-7, MA_INF)?;
         let sc = Scenario {
             grid: &grid,
             nominal: &nominal,

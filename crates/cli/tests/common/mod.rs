@@ -30,7 +30,9 @@ pub fn vfguide_stdin(dir: &Path, args: &[&str], stdin: &[u8]) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("spawn vfguide");
-    child.stdin.take().unwrap().write_all(stdin).unwrap();
+    // the tool may reject its input file and exit before reading stdin: a
+    // broken pipe here is expected, not a failure
+    let _ = child.stdin.take().unwrap().write_all(stdin);
     child.wait_with_output().unwrap()
 }
 
