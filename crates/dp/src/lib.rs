@@ -51,6 +51,23 @@ pub struct Action<'a> {
     pub to_state: &'a [f64],
 }
 
+/// An action that translates the continuous state by a fixed vector, the
+/// same from every grid node of a mode: see [`HybridProblem::shifts`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shift {
+    /// Problem-defined label, as [`Action::label`].
+    pub label: u32,
+    /// Cost of the action (finite, >= 0).
+    pub cost: f64,
+    /// Time the action takes, s (the solver ignores it).
+    pub duration: f64,
+    /// Mode after the action.
+    pub to_mode: usize,
+    /// Translation of the continuous state: the successor of `s` is
+    /// `s + delta` (first `dim` entries; the others are ignored).
+    pub delta: [f64; MAX_DIMS],
+}
+
 /// A deterministic optimal-control problem over `mode x grid`.
 pub trait HybridProblem: Sync {
     /// Number of discrete modes (trims).
@@ -78,6 +95,28 @@ pub trait HybridProblem: Sync {
     /// coasting direction (downstream first). `None` means natural order,
     /// alternating direction every iteration.
     fn sweep_key(&self, _mode: usize, _state: &[f64]) -> Option<f64> {
+        None
+    }
+
+    /// The actions of `mode` as translations, for the solver's fast path.
+    /// Defaults to `None` (the solver calls [`HybridProblem::actions`]).
+    ///
+    /// Contract when `Some(shifts)`: from every grid node `s` of `mode`,
+    /// [`HybridProblem::actions`] emits exactly these actions, in this
+    /// order, with successor `s + delta` (an action whose successor leaves
+    /// the domain may be left out, its value is infinite either way), and
+    /// [`HybridProblem::terminal`]`(to_mode, s + delta)` is `Some` only when
+    /// `s + delta` is a goal grid node, so that reading the node value (which
+    /// holds the terminal cost) is the same as applying the terminal cost.
+    ///
+    /// When every axis of the grid is uniform and non-periodic, the solver
+    /// then turns each shift once into an index offset and interpolation
+    /// weights ([`grid::Axis::uniform_shift`]) and evaluates its Bellman
+    /// updates by index arithmetic, with the same prune, tie rule,
+    /// [`InfinityRule`] and cost check as the generic path; values agree
+    /// with the generic path up to rounding. [`bellman_min`] always uses
+    /// `actions`.
+    fn shifts(&self, _mode: usize) -> Option<Vec<Shift>> {
         None
     }
 }
@@ -347,6 +386,8 @@ impl Solver {
             Vec::new()
         };
 
+        let shifts = Shifts::compile(problem, grid, self.settings.infinity);
+
         let mut values: Vec<f64> = match initial {
             Some(t) => t.values().to_vec(),
             None => vec![f64::INFINITY; m * n],
@@ -367,6 +408,10 @@ impl Solver {
         let mut steps: Vec<Step> =
             if m * n <= STEP_BUDGET / std::mem::size_of::<Step>() { vec![Step::NONE; m * n] } else { Vec::new() };
         let record = !steps.is_empty();
+        // the minimising shift of nodes on the fast path, as an index into
+        // `shifts.list` (compact, so that evaluation sweeps stay in cache)
+        let mut shift_steps: Vec<u32> =
+            if record && shifts.modes.iter().any(Option::is_some) { vec![Step::NO_SHIFT; m * n] } else { Vec::new() };
 
         while iterations < self.settings.max_iterations {
             let reverse = iterations % 2 == 1;
@@ -377,18 +422,27 @@ impl Solver {
                     None => None,
                 }
             };
-            let st_blocks: Vec<Option<&mut [Step]>> =
-                if record { steps.chunks_mut(n).map(Some).collect() } else { (0..m).map(|_| None).collect() };
+            let st_blocks: Vec<Records<'_>> = if record {
+                let sh: Vec<Option<&mut [u32]>> = if shift_steps.is_empty() {
+                    (0..m).map(|_| None).collect()
+                } else {
+                    shift_steps.chunks_mut(n).map(Some).collect()
+                };
+                steps.chunks_mut(n).map(Some).zip(sh).collect()
+            } else {
+                (0..m).map(|_| (None, None)).collect()
+            };
             let results: Vec<Result<(f64, usize), DpError>> = if self.settings.parallel {
                 let old = &values;
                 next.par_chunks_mut(n)
                     .zip(policy.par_chunks_mut(n))
                     .zip(st_blocks)
                     .enumerate()
-                    .map(|(mode, ((block, pol), st))| {
+                    .map(|(mode, ((block, pol), (st, sr)))| {
                         let mut store = Jacobi { old, block, mode, n, rule: self.settings.infinity };
                         let fx = &fixed[mode * n..(mode + 1) * n];
-                        sweep_mode(problem, mode, &mut store, pol, st, fx, sweep_order(mode), reverse)
+                        let sh = shifts.mode(mode);
+                        sweep_mode(problem, mode, &mut store, pol, st, sr, fx, sh, sweep_order(mode), reverse)
                     })
                     .collect()
             } else {
@@ -398,8 +452,9 @@ impl Solver {
                         let mut store = InPlace { all: &mut next, mode, n, rule: self.settings.infinity };
                         let fx = &fixed[mode * n..(mode + 1) * n];
                         let pol = &mut policy[mode * n..(mode + 1) * n];
-                        let st = st_blocks.next().flatten();
-                        sweep_mode(problem, mode, &mut store, pol, st, fx, sweep_order(mode), reverse)
+                        let (st, sr) = st_blocks.next().unwrap_or((None, None));
+                        let sh = shifts.mode(mode);
+                        sweep_mode(problem, mode, &mut store, pol, st, sr, fx, sh, sweep_order(mode), reverse)
                     })
                     .collect()
             };
@@ -430,6 +485,8 @@ impl Solver {
                     fixed: &fixed,
                     orders: &orders,
                     fast: &fast,
+                    shifts: &shifts,
+                    shift_steps: &shift_steps,
                     rule: self.settings.infinity,
                     n,
                 };
@@ -441,6 +498,10 @@ impl Solver {
         Ok(Solution { values, policy, iterations, residual, termination, wall: start.elapsed() })
     }
 }
+
+/// One mode's action records for the policy evaluation sweeps: generic
+/// [`Step`]s and fast-path shift indices.
+type Records<'a> = (Option<&'a mut [Step]>, Option<&'a mut [u32]>);
 
 /// Node order of a row-major sweep with the axes in `mask` reversed.
 fn axis_order(grid: &Grid, mask: usize) -> Vec<u32> {
@@ -475,6 +536,10 @@ fn axis_order(grid: &Grid, mask: usize) -> Vec<u32> {
 trait Store {
     /// Interpolated value of `to_mode` at `x`.
     fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64;
+
+    /// The node values of `to_mode`, as [`Store::read`] sees them, as a
+    /// slice and the offset of the mode in it (`to_off = to_mode * n`).
+    fn values(&self, to_mode: usize, to_off: usize) -> (&[f64], usize);
 
     /// Current value of a node of the mode being swept.
     fn get(&self, node: usize) -> f64;
@@ -511,6 +576,15 @@ impl Store for Jacobi<'_> {
     }
 
     #[inline]
+    fn values(&self, to_mode: usize, to_off: usize) -> (&[f64], usize) {
+        if to_mode == self.mode {
+            (self.block, 0)
+        } else {
+            (self.old, to_off)
+        }
+    }
+
+    #[inline]
     fn get(&self, node: usize) -> f64 {
         self.block[node]
     }
@@ -532,6 +606,11 @@ impl Store for InPlace<'_> {
     #[inline]
     fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64 {
         interp(grid, &self.all[to_mode * self.n..(to_mode + 1) * self.n], x, self.rule)
+    }
+
+    #[inline]
+    fn values(&self, _to_mode: usize, to_off: usize) -> (&[f64], usize) {
+        (self.all, to_off)
     }
 
     #[inline]
@@ -571,6 +650,20 @@ fn update_node<P: HybridProblem, S: Store>(
     if let Some((label, cost)) = bad {
         return Err(DpError::BadCost { mode, node, label, cost });
     }
+    Ok(finish_node(node, store, pol, step, best, best_label, arg))
+}
+
+/// Store the result of one Bellman update; returns (|change| or inf, finite).
+#[inline]
+fn finish_node<S: Store>(
+    node: usize,
+    store: &mut S,
+    pol: &mut u32,
+    step: Option<&mut Step>,
+    best: f64,
+    best_label: u32,
+    arg: Step,
+) -> (f64, bool) {
     if let Some(st) = step {
         *st = if best.is_finite() { arg } else { Step::NONE };
     }
@@ -581,7 +674,370 @@ fn update_node<P: HybridProblem, S: Store>(
         delta = if prev.is_finite() && best.is_finite() { (prev - best).abs() } else { f64::INFINITY };
     }
     *pol = if best.is_finite() { best_label } else { NO_ACTION };
-    Ok((delta, best.is_finite()))
+    (delta, best.is_finite())
+}
+
+/// Bellman update of one node from its mode's shifts (the fast path of
+/// [`HybridProblem::shifts`]); the same result as [`update_node`] with the
+/// actions the shifts stand for. `rec` receives the index of the
+/// minimising shift in [`Shifts::list`] (for the policy evaluation sweeps).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn update_node_shifts<S: Store>(
+    shifts: &Shifts,
+    fm: &FastMode,
+    mode: usize,
+    node: usize,
+    idx: &[isize; MAX_DIMS],
+    store: &mut S,
+    pol: &mut u32,
+    rec: Option<&mut u32>,
+) -> Result<(f64, bool), DpError> {
+    if let Some((label, cost)) = fm.bad {
+        return Err(DpError::BadCost { mode, node, label, cost });
+    }
+    let list = &shifts.list[fm.range.clone()];
+    let i0 = idx[0];
+    // one monomorphised loop per case, so that nothing is dispatched per
+    // action; on one axis, nodes whose successors are all inside skip the
+    // domain checks
+    let interior = i0 >= fm.lo0 && i0 <= fm.hi0;
+    let (best, best_label, arg) = match (shifts.dim, shifts.rule) {
+        (1, InfinityRule::Strict) if interior => {
+            best_shift(list, node, &*store, |_| true, |sh, vals, base| value_1d_strict(sh.t0, vals, base))
+        }
+        (1, InfinityRule::Renormalize { min_weight }) if interior => {
+            best_shift(list, node, &*store, |_| true, |sh, vals, base| value_1d_finite(sh, vals, base, min_weight))
+        }
+        (1, InfinityRule::Strict) => {
+            best_shift(list, node, &*store, |sh| sh.inside_1d(i0), |sh, vals, base| value_1d_strict(sh.t0, vals, base))
+        }
+        (1, InfinityRule::Renormalize { min_weight }) => best_shift(
+            list,
+            node,
+            &*store,
+            |sh| sh.inside_1d(i0),
+            |sh, vals, base| value_1d_finite(sh, vals, base, min_weight),
+        ),
+        _ => {
+            best_shift(list, node, &*store, |sh| shifts.inside(sh, idx), |sh, vals, base| shifts.value(sh, vals, base))
+        }
+    };
+    if let Some(r) = rec {
+        *r = if best.is_finite() { (fm.range.start + arg) as u32 } else { Step::NO_SHIFT };
+    }
+    Ok(finish_node(node, store, pol, None, best, best_label, Step::NONE))
+}
+
+/// The minimum over a mode's shifts from one node: (best, label, index of
+/// the minimising shift in `list`).
+#[inline(always)]
+fn best_shift<S: Store>(
+    list: &[Compiled],
+    node: usize,
+    store: &S,
+    inside: impl Fn(&Compiled) -> bool,
+    value: impl Fn(&Compiled, &[f64], usize) -> f64,
+) -> (f64, u32, usize) {
+    let mut best = f64::INFINITY;
+    let mut best_label = NO_ACTION;
+    let mut arg = 0;
+    for (k, sh) in list.iter().enumerate() {
+        if !inside(sh) {
+            continue;
+        }
+        let (vals, at) = store.values(sh.to_mode, sh.to_off);
+        let base = (node as isize + sh.off) as usize + at;
+        let total = sh.cost + value(sh, vals, base);
+        // the prune, update and tie rule of `Minimiser::offer`, as selects
+        // (the prune `cost >= best` matters only for negative values, i.e.
+        // negative terminal costs; as a branch it mispredicts)
+        let better = (total < best) & (sh.cost < best);
+        let relabel = better && (best_label == NO_ACTION || total < best - TIE);
+        best_label = if relabel { sh.label } else { best_label };
+        arg = if better { k } else { arg };
+        best = if better { total } else { best };
+    }
+    (best, best_label, arg)
+}
+
+impl Compiled {
+    /// [`Shifts::inside`] on one axis.
+    #[inline(always)]
+    fn inside_1d(&self, i: isize) -> bool {
+        i >= self.lo[0] && i <= self.hi[0]
+    }
+}
+
+/// `Grid::interpolate` on one axis (`lerp`) at fraction `t` of the cell
+/// whose lower node is `base`.
+#[inline(always)]
+fn value_1d_strict(t: f64, vals: &[f64], base: usize) -> f64 {
+    let a = vals[base];
+    if t == 0.0 {
+        a
+    } else {
+        let b = vals[base + 1];
+        if a == f64::INFINITY || b == f64::INFINITY {
+            f64::INFINITY
+        } else {
+            a + (b - a) * t
+        }
+    }
+}
+
+/// `Grid::interpolate_finite` on one axis (the same arithmetic) at the
+/// shift's fraction of the cell whose lower node is `base`.
+#[inline(always)]
+fn value_1d_finite(sh: &Compiled, vals: &[f64], base: usize, min_weight: f64) -> f64 {
+    // `min_weight <= 1` (checked by `SolverSettings::check`)
+    let t = sh.t0;
+    if t == 0.0 {
+        let a = vals[base];
+        return if a.is_finite() { a } else { f64::INFINITY };
+    }
+    let &[a, b] = <&[f64; 2]>::try_from(&vals[base..base + 2]).expect("two corners");
+    if (a + b).is_finite() {
+        // both corners finite (`w0 > 0` as `t < 1`): the general arithmetic
+        // below with the shift's weight sum
+        let acc = sh.w0 * a + t * b;
+        return match sh.both {
+            Both::Whole => acc,
+            Both::Divide => acc / sh.wsum,
+            Both::Infinite => f64::INFINITY,
+        };
+    }
+    let w0 = 1.0 - t;
+    let mut acc = 0.0;
+    let mut wsum = 0.0;
+    if w0 > 0.0 && a.is_finite() {
+        acc += w0 * a;
+        wsum += w0;
+    }
+    if b.is_finite() {
+        acc += t * b;
+        wsum += t;
+    }
+    if wsum == 1.0 && min_weight <= 1.0 {
+        acc
+    } else if wsum > 0.0 && wsum >= min_weight {
+        acc / wsum
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Shifts of all modes compiled to index offsets and weights
+/// ([`HybridProblem::shifts`] on a grid of uniform, non-periodic axes).
+struct Shifts {
+    list: Vec<Compiled>,
+    /// Corners `(flat offset from the lower corner, weight)` with weight > 0,
+    /// in the order of the generic interpolation.
+    corners: Vec<(usize, f64)>,
+    modes: Vec<Option<FastMode>>,
+    dim: usize,
+    rule: InfinityRule,
+}
+
+/// The shifts of one mode.
+struct FastMode {
+    /// Range in [`Shifts::list`].
+    range: std::ops::Range<usize>,
+    /// The first shift with a bad cost (reported at the first node updated).
+    bad: Option<(u32, f64)>,
+    /// On one axis, nodes `lo0 <= i <= hi0` have every successor inside.
+    lo0: isize,
+    hi0: isize,
+}
+
+/// One shift as index arithmetic. `repr(C)` keeps what the evaluation
+/// sweeps read in the first cache line.
+#[derive(Debug, Clone)]
+#[repr(C)]
+struct Compiled {
+    cost: f64,
+    /// Flat offset of the lower corner of the successor's cell.
+    off: isize,
+    /// `to_mode * n`: where the mode's values start in the value table.
+    to_off: usize,
+    /// Fraction along axis 0 (the one-axis formulas), `1 - t0` and
+    /// `(1 - t0) + t0`.
+    t0: f64,
+    w0: f64,
+    wsum: f64,
+    /// What `Renormalize` does with two finite corners on one axis.
+    both: Both,
+    /// Range in [`Shifts::corners`].
+    corners: (u32, u32),
+    label: u32,
+    to_mode: usize,
+    /// Multi-indices `lo[a] <= i[a] <= hi[a]` land inside the domain.
+    lo: [isize; MAX_DIMS],
+    hi: [isize; MAX_DIMS],
+}
+
+/// The end of [`Grid::interpolate_finite`] on one axis with both corners
+/// finite, decided once per shift from its weight sum.
+#[derive(Debug, Clone, Copy)]
+enum Both {
+    /// The weights sum to exactly one: the weighted sum.
+    Whole,
+    /// Divide by the weight sum.
+    Divide,
+    /// The weight sum is below `min_weight`.
+    Infinite,
+}
+
+impl Shifts {
+    /// Compile the problem's shifts; modes without shifts, or every mode
+    /// when an axis is not uniform or is periodic, use the generic path.
+    fn compile<P: HybridProblem>(problem: &P, grid: &Grid, rule: InfinityRule) -> Shifts {
+        let d = grid.dim();
+        let m = problem.n_modes();
+        let mut out =
+            Shifts { list: Vec::new(), corners: Vec::new(), modes: (0..m).map(|_| None).collect(), dim: d, rule };
+        if grid.axes().iter().any(|a| a.uniform_step().is_none()) {
+            return out;
+        }
+        for mode in 0..m {
+            let Some(shifts) = problem.shifts(mode) else { continue };
+            let start = out.list.len();
+            let mut bad = None;
+            for sh in &shifts {
+                if bad.is_none() && !(sh.cost >= 0.0 && sh.cost.is_finite()) {
+                    bad = Some((sh.label, sh.cost));
+                }
+                let mut c = Compiled {
+                    label: sh.label,
+                    cost: sh.cost,
+                    to_mode: sh.to_mode,
+                    to_off: sh.to_mode * grid.len(),
+                    off: 0,
+                    lo: [0; MAX_DIMS],
+                    hi: [-1; MAX_DIMS],
+                    t0: 0.0,
+                    w0: 1.0,
+                    wsum: 1.0,
+                    both: Both::Whole,
+                    corners: (0, 0),
+                };
+                let mut t = [0.0; MAX_DIMS];
+                let mut valid = true;
+                for (a, axis) in grid.axes().iter().enumerate() {
+                    match axis.uniform_shift(sh.delta[a]) {
+                        Some((k, f)) if k.unsigned_abs() < axis.len() as u64 => {
+                            let k = k as isize;
+                            let len = axis.len() as isize;
+                            c.lo[a] = (-k).max(0);
+                            c.hi[a] = len - 1 - k - isize::from(f > 0.0);
+                            c.off += k * grid.strides()[a] as isize;
+                            t[a] = f;
+                        }
+                        _ => valid = false,
+                    }
+                }
+                if !valid {
+                    // never lands inside the domain
+                    c.lo = [0; MAX_DIMS];
+                    c.hi = [-1; MAX_DIMS];
+                    c.off = 0;
+                }
+                c.t0 = t[0];
+                c.w0 = 1.0 - t[0];
+                c.wsum = c.w0 + t[0];
+                let min_weight = match rule {
+                    InfinityRule::Strict => 1.0,
+                    InfinityRule::Renormalize { min_weight } => min_weight,
+                };
+                c.both = if c.wsum == 1.0 {
+                    Both::Whole
+                } else if c.wsum > 0.0 && c.wsum >= min_weight {
+                    Both::Divide
+                } else {
+                    Both::Infinite
+                };
+                // corners with non-zero weight, as the generic loop forms them
+                let c0 = out.corners.len() as u32;
+                for mask in 0..(1usize << d) {
+                    let mut w = 1.0;
+                    let mut node = 0;
+                    for (k, (&tk, &stride)) in t[..d].iter().zip(grid.strides()).enumerate() {
+                        if mask >> k & 1 == 1 {
+                            w *= tk;
+                            node += stride;
+                        } else {
+                            w *= 1.0 - tk;
+                        }
+                    }
+                    if w > 0.0 {
+                        out.corners.push((node, w));
+                    }
+                }
+                c.corners = (c0, out.corners.len() as u32);
+                out.list.push(c);
+            }
+            let list = &out.list[start..];
+            let lo0 = list.iter().map(|c| c.lo[0]).max().unwrap_or(0);
+            let hi0 = list.iter().map(|c| c.hi[0]).min().unwrap_or(isize::MAX);
+            out.modes[mode] = Some(FastMode { range: start..out.list.len(), bad, lo0, hi0 });
+        }
+        out
+    }
+
+    fn mode(&self, mode: usize) -> Option<(&Shifts, &FastMode)> {
+        self.modes[mode].as_ref().map(|f| (self, f))
+    }
+
+    /// Whether the node with multi-index `idx` has its successor inside.
+    #[inline(always)]
+    fn inside(&self, sh: &Compiled, idx: &[isize; MAX_DIMS]) -> bool {
+        if self.dim == 1 {
+            return idx[0] >= sh.lo[0] && idx[0] <= sh.hi[0];
+        }
+        (0..self.dim).all(|a| idx[a] >= sh.lo[a] && idx[a] <= sh.hi[a])
+    }
+
+    /// Interpolated value of the successor whose lower corner is `base`,
+    /// with the arithmetic of [`interp`] (same bits for the same fraction).
+    #[inline(always)]
+    fn value(&self, sh: &Compiled, vals: &[f64], base: usize) -> f64 {
+        if self.dim == 1 {
+            return match self.rule {
+                InfinityRule::Strict => value_1d_strict(sh.t0, vals, base),
+                InfinityRule::Renormalize { min_weight } => value_1d_finite(sh, vals, base, min_weight),
+            };
+        }
+        let corners = &self.corners[sh.corners.0 as usize..sh.corners.1 as usize];
+        match self.rule {
+            InfinityRule::Strict => {
+                let mut acc = 0.0;
+                for &(o, w) in corners {
+                    let v = vals[base + o];
+                    if v == f64::INFINITY {
+                        return f64::INFINITY;
+                    }
+                    acc += w * v;
+                }
+                acc
+            }
+            InfinityRule::Renormalize { min_weight } => {
+                let mut acc = 0.0;
+                let mut wsum = 0.0;
+                for &(o, w) in corners {
+                    let v = vals[base + o];
+                    if v.is_finite() {
+                        acc += w * v;
+                        wsum += w;
+                    }
+                }
+                if wsum > 0.0 && wsum >= min_weight {
+                    acc / wsum
+                } else {
+                    f64::INFINITY
+                }
+            }
+        }
+    }
 }
 
 /// The running minimum of one Bellman update. The per-action work lives in
@@ -636,11 +1092,14 @@ fn sweep_mode<P: HybridProblem, S: Store>(
     store: &mut S,
     pol: &mut [u32],
     mut steps: Option<&mut [Step]>,
+    mut shift_steps: Option<&mut [u32]>,
     fixed: &[Option<f64>],
+    shifts: Option<(&Shifts, &FastMode)>,
     order: Option<&[u32]>,
     reverse: bool,
 ) -> Result<(f64, usize), DpError> {
     let grid = problem.grid();
+    let mut idx = [0isize; MAX_DIMS];
     let n = grid.len();
     let line = (grid.dim() == 1).then(|| grid.axes()[0].points());
     let mut coords = vec![0.0; grid.dim()];
@@ -653,12 +1112,26 @@ fn sweep_mode<P: HybridProblem, S: Store>(
             }
             return Ok(());
         }
-        match line {
-            Some(p) => coords[0] = p[node],
-            None => grid.node_coords(node, &mut coords),
-        }
-        let step = steps.as_deref_mut().map(|s| &mut s[node]);
-        let (d, fin) = update_node(problem, mode, node, store, &mut pol[node], step, &coords)?;
+        let (d, fin) = if let Some((sh, fm)) = shifts {
+            if line.is_some() {
+                idx[0] = node as isize;
+            } else {
+                let mut rem = node;
+                for (a, &stride) in grid.strides().iter().enumerate() {
+                    idx[a] = (rem / stride) as isize;
+                    rem %= stride;
+                }
+            }
+            let rec = shift_steps.as_deref_mut().map(|s| &mut s[node]);
+            update_node_shifts(sh, fm, mode, node, &idx, store, &mut pol[node], rec)?
+        } else {
+            let step = steps.as_deref_mut().map(|s| &mut s[node]);
+            match line {
+                Some(p) => coords[0] = p[node],
+                None => grid.node_coords(node, &mut coords),
+            }
+            update_node(problem, mode, node, store, &mut pol[node], step, &coords)?
+        };
         residual = residual.max(d);
         finite += fin as usize;
         Ok(())
@@ -705,6 +1178,8 @@ struct Step {
 impl Step {
     const NO_STEP: u32 = u32::MAX;
     const TERMINAL: u32 = u32::MAX - 1;
+    /// "No shift" in the per-node shift records of the fast path.
+    const NO_SHIFT: u32 = u32::MAX;
     const NONE: Step = Step { cost: 0.0, to_mode: Step::NO_STEP, to_state: [0.0; MAX_DIMS] };
 
     #[inline]
@@ -742,6 +1217,8 @@ struct Evaluation<'a> {
     fixed: &'a [Option<f64>],
     orders: &'a [Option<Vec<u32>>],
     fast: &'a [Vec<u32>],
+    shifts: &'a Shifts,
+    shift_steps: &'a [u32],
     rule: InfinityRule,
     n: usize,
 }
@@ -762,29 +1239,25 @@ impl Evaluation<'_> {
 
     /// One sweep, modes forward on even `k` and backward on odd `k`.
     fn sweep(&self, values: &mut [f64], k: usize) -> f64 {
+        // one monomorphised sweep per case of the fast-path interpolation
+        match (self.shifts.dim, self.rule) {
+            (1, InfinityRule::Strict) => self.sweep_with(values, k, |sh, v, b| value_1d_strict(sh.t0, v, b)),
+            (1, InfinityRule::Renormalize { min_weight }) => {
+                self.sweep_with(values, k, |sh, v, b| value_1d_finite(sh, v, b, min_weight))
+            }
+            _ => self.sweep_with(values, k, |sh, v, b| self.shifts.value(sh, v, b)),
+        }
+    }
+
+    /// [`Evaluation::sweep`] with the fast-path interpolation `value`.
+    #[inline(always)]
+    fn sweep_with(&self, values: &mut [f64], k: usize, value: impl Fn(&Compiled, &[f64], usize) -> f64) -> f64 {
         let m = self.orders.len();
         let mut residual: f64 = 0.0;
         let backward = k % 2 == 1;
         for j in 0..m {
             let mode = if backward { m - 1 - j } else { j };
-            let mut visit = |node: usize| {
-                let i = mode * self.n + node;
-                if self.fixed[i].is_some() {
-                    return;
-                }
-                let st = &self.steps[i];
-                if st.to_mode == Step::NO_STEP {
-                    return;
-                }
-                let n = self.n;
-                let v =
-                    st.total(self.grid.dim(), |to, x| interp(self.grid, &values[to * n..(to + 1) * n], x, self.rule));
-                let prev = values[i];
-                if v != prev && v.is_finite() {
-                    residual = residual.max((prev - v).abs());
-                    values[i] = v;
-                }
-            };
+            let mut visit = |node: usize| self.visit(values, mode, node, &value, &mut residual);
             match &self.orders[mode] {
                 Some(o) => o.iter().for_each(|&node| visit(node as usize)),
                 None if !self.fast.is_empty() => {
@@ -795,6 +1268,44 @@ impl Evaluation<'_> {
             }
         }
         residual
+    }
+
+    /// Evaluate one node (in place).
+    #[inline(always)]
+    fn visit(
+        &self,
+        values: &mut [f64],
+        mode: usize,
+        node: usize,
+        value: &impl Fn(&Compiled, &[f64], usize) -> f64,
+        residual: &mut f64,
+    ) {
+        let i = mode * self.n + node;
+        let n = self.n;
+        let v = match self.shift_steps.get(i) {
+            // recorded only on nodes that are not fixed
+            Some(&k) if k != Step::NO_SHIFT => {
+                let sh = &self.shifts.list[k as usize];
+                // the node was inside for this shift when it was recorded
+                let base = (node as isize + sh.off) as usize + sh.to_off;
+                sh.cost + value(sh, values, base)
+            }
+            _ => {
+                if self.fixed[i].is_some() {
+                    return;
+                }
+                let st = &self.steps[i];
+                if st.to_mode == Step::NO_STEP {
+                    return;
+                }
+                st.total(self.grid.dim(), |to, x| interp(self.grid, &values[to * n..(to + 1) * n], x, self.rule))
+            }
+        };
+        let prev = values[i];
+        if v != prev && v.is_finite() {
+            *residual = residual.max((prev - v).abs());
+            values[i] = v;
+        }
     }
 }
 
@@ -930,6 +1441,127 @@ mod tests {
         for (a, b) in full.values.values().iter().zip(direct.values.values()) {
             assert!((a - b).abs() < 1e-9);
         }
+    }
+
+    /// A translation-invariant problem that offers its actions as shifts
+    /// (`fast`) or only through `actions`.
+    struct Translations {
+        grid: Grid,
+        shifts: Vec<Vec<Shift>>,
+        fast: bool,
+    }
+
+    impl HybridProblem for Translations {
+        fn n_modes(&self) -> usize {
+            self.shifts.len()
+        }
+        fn grid(&self) -> &Grid {
+            &self.grid
+        }
+        fn terminal(&self, mode: usize, s: &[f64]) -> Option<f64> {
+            (mode == 0 && s.iter().all(|x| x.abs() < 1e-9)).then_some(0.0)
+        }
+        fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, s: &[f64], mut emit: F) {
+            let d = s.len();
+            for sh in &self.shifts[mode] {
+                let mut to = [0.0; MAX_DIMS];
+                for a in 0..d {
+                    to[a] = s[a] + sh.delta[a];
+                }
+                emit(Action {
+                    label: sh.label,
+                    cost: sh.cost,
+                    duration: sh.duration,
+                    to_mode: sh.to_mode,
+                    to_state: &to[..d],
+                });
+            }
+        }
+        fn shifts(&self, mode: usize) -> Option<Vec<Shift>> {
+            self.fast.then(|| self.shifts[mode].clone())
+        }
+    }
+
+    fn shift(label: u32, cost: f64, to_mode: usize, delta: &[f64]) -> Shift {
+        let mut d = [0.0; MAX_DIMS];
+        d[..delta.len()].copy_from_slice(delta);
+        Shift { label, cost, duration: cost, to_mode, delta: d }
+    }
+
+    /// Solve with and without the fast path under every rule and sweep
+    /// scheme; values within 1e-9 and the same policy.
+    fn fast_path_matches_generic(grid: Grid, shifts: Vec<Vec<Shift>>) {
+        let rules = [InfinityRule::Strict, InfinityRule::Renormalize { min_weight: 1e-6 }];
+        for infinity in rules {
+            for parallel in [false, true] {
+                let settings = SolverSettings { tolerance: 1e-10, parallel, infinity, ..Default::default() };
+                let solver = Solver::new(settings).unwrap();
+                let fast = Translations { grid: grid.clone(), shifts: shifts.clone(), fast: true };
+                let slow = Translations { grid: grid.clone(), shifts: shifts.clone(), fast: false };
+                let a = solver.solve(&fast, &mut Silent).unwrap();
+                let b = solver.solve(&slow, &mut Silent).unwrap();
+                assert_eq!(a.termination, Termination::Converged);
+                assert_eq!(b.termination, Termination::Converged);
+                let mut finite = 0;
+                for (i, (x, y)) in a.values.values().iter().zip(b.values.values()).enumerate() {
+                    assert!(x == y || (x - y).abs() < 1e-9, "{infinity:?} parallel {parallel}: node {i}: {x} vs {y}");
+                    finite += x.is_finite() as usize;
+                }
+                assert!(finite > grid.len() / 2, "{infinity:?}: only {finite} finite values");
+                assert_eq!(a.policy, b.policy, "{infinity:?} parallel {parallel}");
+            }
+        }
+    }
+
+    #[test]
+    fn shift_fast_path_matches_generic_1d() {
+        let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 41).unwrap()]).unwrap();
+        let h = 0.05;
+        let shifts = vec![
+            vec![shift(0, h, 0, &[h]), shift(1, h, 0, &[-h]), shift(2, 0.3, 1, &[0.13]), shift(3, 0.25, 1, &[-0.37])],
+            vec![
+                shift(0, 2.0 * h, 1, &[-h]),
+                shift(4, 0.1, 0, &[0.071]),
+                shift(5, 0.2, 0, &[-0.2]),
+                shift(6, 0.05, 0, &[3.0]),
+            ],
+        ];
+        fast_path_matches_generic(grid, shifts);
+    }
+
+    #[test]
+    fn shift_fast_path_matches_generic_2d() {
+        let grid =
+            Grid::new(vec![Axis::uniform(-1.0, 1.0, 21).unwrap(), Axis::uniform(-0.8, 0.8, 17).unwrap()]).unwrap();
+        let h = 0.1;
+        let shifts = vec![
+            vec![
+                shift(0, h, 0, &[h, 0.0]),
+                shift(1, h, 0, &[-h, 0.0]),
+                shift(2, h, 0, &[0.0, h]),
+                shift(3, h, 0, &[0.0, -h]),
+                shift(4, 0.2, 1, &[0.13, -0.07]),
+            ],
+            vec![
+                shift(0, 0.15, 1, &[0.0, 0.11]),
+                shift(5, 0.3, 0, &[-0.21, 0.05]),
+                shift(6, 0.1, 0, &[0.05, -0.3]),
+                shift(7, 0.1, 1, &[h, h]),
+            ],
+        ];
+        fast_path_matches_generic(grid, shifts);
+    }
+
+    #[test]
+    fn bad_shift_cost_is_reported() {
+        let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 5).unwrap()]).unwrap();
+        let p = Translations {
+            grid,
+            shifts: vec![vec![shift(0, 0.5, 0, &[0.5]), shift(9, f64::NAN, 0, &[-0.5])]],
+            fast: true,
+        };
+        let e = Solver::new(SolverSettings::default()).unwrap().solve(&p, &mut Silent).unwrap_err();
+        assert!(matches!(e, DpError::BadCost { label: 9, .. }));
     }
 
     #[test]

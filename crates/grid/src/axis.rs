@@ -354,6 +354,37 @@ impl Axis {
         Some((i, i + 1, snap((x - a) / (b - a))))
     }
 
+    /// The spacing of a uniform, non-periodic axis (`None` otherwise).
+    pub fn uniform_step(&self) -> Option<f64> {
+        match (self.uniform, self.period) {
+            (Some(_), None) => Some((self.max() - self.min()) / (self.points.len() - 1) as f64),
+            _ => None,
+        }
+    }
+
+    /// A translation by `delta` on a uniform, non-periodic axis as an index
+    /// offset and a fraction: `(k, t)` with `delta = (k + t) * step`,
+    /// `k = floor(delta / step)` and `t` in `[0, 1)` snapped like the
+    /// fraction of [`Axis::locate`] (a `t` that snaps to 1 moves to the next
+    /// `k`). A node `i` then lands between nodes `i + k` and `i + k + 1`.
+    ///
+    /// `None` on non-uniform or periodic axes, or when `delta` is not finite
+    /// or more than `2^52` cells.
+    pub fn uniform_shift(&self, delta: f64) -> Option<(i64, f64)> {
+        let (_, inv) = self.uniform?;
+        if self.period.is_some() {
+            return None;
+        }
+        let s = delta * inv;
+        if !(s.is_finite() && s.abs() < (1u64 << 52) as f64) {
+            return None;
+        }
+        let k = s.floor();
+        let t = snap(s - k);
+        let k = k as i64;
+        Some(if t == 1.0 { (k + 1, 0.0) } else { (k, t) })
+    }
+
     /// Width of the cell `[lower, upper]` found by [`Axis::locate`].
     #[inline]
     pub fn cell_width(&self, lower: usize) -> f64 {
@@ -405,6 +436,22 @@ mod tests {
         assert_eq!(a.locate(-1.0), Some((0, 1, 0.0)));
         assert_eq!(a.locate(1.1), None);
         assert_eq!(a.locate(f64::NAN), None);
+    }
+
+    #[test]
+    fn uniform_shift_snaps_like_locate() {
+        let a = Axis::uniform(-20.0, 20.0, 4001).unwrap();
+        let h = a.uniform_step().unwrap();
+        assert_eq!(a.uniform_shift(h), Some((1, 0.0)));
+        assert_eq!(a.uniform_shift(-h), Some((-1, 0.0)));
+        assert_eq!(a.uniform_shift(0.0), Some((0, 0.0)));
+        let (k, t) = a.uniform_shift(-2.5 * h).unwrap();
+        assert_eq!(k, -3);
+        assert!((t - 0.5).abs() < 1e-9);
+        assert_eq!(a.uniform_shift(f64::NAN), None);
+        assert_eq!(Axis::periodic(0.0, 360.0, 4).unwrap().uniform_shift(1.0), None);
+        assert_eq!(Axis::explicit(vec![0.0, 1.0, 3.0]).unwrap().uniform_shift(1.0), None);
+        assert_eq!(Axis::explicit(vec![0.0, 1.0, 3.0]).unwrap().uniform_step(), None);
     }
 
     #[test]

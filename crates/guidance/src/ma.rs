@@ -2,8 +2,8 @@
 //! "coast in the trim" and "fly a maneuver" (thesis 2.3, Eq. 2.1).
 
 use automaton::{Automaton, Kinematics};
-use dp::{Action, HybridProblem};
-use grid::Grid;
+use dp::{Action, HybridProblem, Shift};
+use grid::{Grid, MAX_DIMS};
 
 /// Action label of coasting; maneuver `k` has label `k + 1`.
 pub const COAST: u32 = 0;
@@ -308,6 +308,57 @@ impl HybridProblem for MaProblem<'_> {
         }
     }
 
+    /// Line and vertical-plane kinematics are translation invariant: every
+    /// maneuver is a shift by its displacement, and so is coasting for
+    /// [`CoastRule::Fixed`] and, on a uniform axis, for
+    /// [`CoastRule::ToNextNode`] (one cell in the direction of motion; a
+    /// trim at rest has no coasting action). Offered only when the DP goal
+    /// tolerance is at most 1e-9, so that only goal nodes are terminal
+    /// successors. `None` in the horizontal plane (maneuvers rotate with the
+    /// heading).
+    fn shifts(&self, mode: usize) -> Option<Vec<Shift>> {
+        let k = self.automaton.kinematics();
+        if k == Kinematics::HorizontalPlane || self.dp_goal.position_tolerance > 1e-9 {
+            return None;
+        }
+        let trim = &self.automaton.trims()[mode];
+        let d = k.state_dim();
+        let mut out = Vec::with_capacity(self.edge_start[mode + 1] - self.edge_start[mode] + 1);
+        let moving = trim.velocity != 0.0 || trim.turn_rate_deg_s != 0.0;
+        // the coasting action of `actions` from a grid node
+        let coast_shift = match (self.coast, k) {
+            (CoastRule::ToNextNode, Kinematics::Line) => {
+                let h = self.grid.axes()[0].uniform_step()?;
+                let v = trim.velocity;
+                (v != 0.0).then(|| {
+                    let mut delta = [0.0; MAX_DIMS];
+                    delta[0] = h.copysign(v);
+                    (h / v.abs(), delta)
+                })
+            }
+            (CoastRule::ToNextNode, _) | (CoastRule::Fixed(_), _) => {
+                let tau = match self.coast {
+                    CoastRule::Fixed(t) => t,
+                    CoastRule::ToNextNode => 0.1,
+                };
+                (tau > 0.0 && moving).then(|| {
+                    let mut delta = [0.0; MAX_DIMS];
+                    coast(k, trim, &[0.0; 3][..d], tau, &mut delta[..d]);
+                    (tau, delta)
+                })
+            }
+        };
+        if let Some((tau, delta)) = coast_shift {
+            out.push(Shift { label: COAST, cost: trim.coast_cost_rate * tau, duration: tau, to_mode: mode, delta });
+        }
+        for e in &self.edges[self.edge_start[mode]..self.edge_start[mode + 1]] {
+            let mut delta = [0.0; MAX_DIMS];
+            delta[..d].copy_from_slice(&e.d[..d]);
+            out.push(Shift { label: e.label, cost: e.cost, duration: e.duration, to_mode: e.to_mode, delta });
+        }
+        Some(out)
+    }
+
     fn sweep_key(&self, mode: usize, state: &[f64]) -> Option<f64> {
         let trim = &self.automaton.trims()[mode];
         match self.automaton.kinematics() {
@@ -318,5 +369,99 @@ impl HybridProblem for MaProblem<'_> {
             }
             Kinematics::HorizontalPlane => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use automaton::{ManeuverModel, Trim};
+    use dp::{InfinityRule, Silent, Solver, SolverSettings};
+    use grid::Axis;
+
+    fn line() -> Automaton {
+        let trims: Vec<Trim> =
+            [-2.0, -1.0, 0.0, 1.0, 2.0].iter().enumerate().map(|(i, &v)| Trim::new(i as u32 + 1, v)).collect();
+        let model = ManeuverModel::ConstantAcceleration { accel_min: -1.0, accel_max: 1.0 };
+        let mut ms = Vec::new();
+        for a in &trims {
+            for b in &trims {
+                if a.id != b.id {
+                    ms.push(model.derive(Kinematics::Line, a, b).unwrap());
+                }
+            }
+        }
+        Automaton::new("test", Kinematics::Line, Some(model), trims, ms).unwrap()
+    }
+
+    /// The same problem without the fast path.
+    struct Generic<'a>(MaProblem<'a>);
+
+    impl HybridProblem for Generic<'_> {
+        fn n_modes(&self) -> usize {
+            self.0.n_modes()
+        }
+        fn grid(&self) -> &Grid {
+            self.0.grid()
+        }
+        fn terminal(&self, mode: usize, state: &[f64]) -> Option<f64> {
+            self.0.terminal(mode, state)
+        }
+        fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, state: &[f64], emit: F) {
+            self.0.actions(mode, state, emit)
+        }
+        fn sweep_key(&self, mode: usize, state: &[f64]) -> Option<f64> {
+            self.0.sweep_key(mode, state)
+        }
+    }
+
+    #[test]
+    fn line_shifts_are_the_actions_from_every_node() {
+        let a = line();
+        let grid = Grid::new(vec![Axis::uniform(-5.0, 5.0, 101).unwrap()]).unwrap();
+        let goal = Goal { trims: vec![2], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
+        for coast in [CoastRule::ToNextNode, CoastRule::Fixed(0.25)] {
+            let p = MaProblem::new(&a, &grid, goal.clone(), coast, 0.0);
+            for mode in 0..p.n_modes() {
+                let shifts = p.shifts(mode).unwrap();
+                for &x in grid.axes()[0].points() {
+                    let mut emitted = Vec::new();
+                    p.actions(mode, &[x], |act| emitted.push((act.label, act.cost, act.to_mode, act.to_state[0])));
+                    // actions leaving the domain may be left out
+                    let expected: Vec<_> = shifts
+                        .iter()
+                        .filter(|s| grid.contains(&[x + s.delta[0]]) || emitted.iter().any(|e| e.0 == s.label))
+                        .collect();
+                    assert_eq!(emitted.len(), expected.len(), "{coast:?} mode {mode} x {x}");
+                    for (e, s) in emitted.iter().zip(&expected) {
+                        assert_eq!((e.0, e.2), (s.label, s.to_mode));
+                        assert!((e.1 - s.cost).abs() < 1e-12 && (e.3 - (x + s.delta[0])).abs() < 1e-12);
+                    }
+                }
+            }
+            let loose = MaProblem::new(&a, &grid, goal.clone(), coast, 0.5);
+            assert!(loose.shifts(0).is_none());
+        }
+    }
+
+    #[test]
+    fn fast_path_matches_the_generic_solve() {
+        let a = line();
+        let grid = Grid::new(vec![Axis::uniform(-5.0, 5.0, 201).unwrap()]).unwrap();
+        let goal = Goal { trims: vec![2], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
+        let p = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.0);
+        let settings = SolverSettings {
+            tolerance: 1e-9,
+            parallel: false,
+            infinity: InfinityRule::Renormalize { min_weight: 1e-6 },
+            ..Default::default()
+        };
+        let solver = Solver::new(settings).unwrap();
+        let fast = solver.solve(&p, &mut Silent).unwrap();
+        let slow = solver.solve(&Generic(p.clone()), &mut Silent).unwrap();
+        for (x, y) in fast.values.values().iter().zip(slow.values.values()) {
+            assert!(x == y || (x - y).abs() < 1e-9, "{x} vs {y}");
+        }
+        assert_eq!(fast.policy, slow.policy);
     }
 }
