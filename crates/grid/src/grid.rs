@@ -1,5 +1,7 @@
 //! Rectilinear N-D grids and multilinear interpolation.
 
+use std::ops::ControlFlow;
+
 use serde::{Deserialize, Serialize};
 
 use crate::{Axis, GridError};
@@ -35,6 +37,40 @@ impl TryFrom<GridRepr> for Grid {
 impl From<Grid> for GridRepr {
     fn from(g: Grid) -> Self {
         GridRepr { axes: g.axes }
+    }
+}
+
+/// The cell holding a query point: flat offsets of its lower and upper
+/// corner along each axis and the fractions in between.
+struct Cell {
+    d: usize,
+    lo: [usize; MAX_DIMS],
+    hi: [usize; MAX_DIMS],
+    t: [f64; MAX_DIMS],
+}
+
+impl Cell {
+    /// Visit the corners with non-zero multilinear weight (node, weight), in
+    /// mask order; `false` when `f` stopped early.
+    #[inline]
+    fn for_each_corner(&self, mut f: impl FnMut(usize, f64) -> ControlFlow<()>) -> bool {
+        for mask in 0..(1usize << self.d) {
+            let mut w = 1.0;
+            let mut node = 0;
+            for k in 0..self.d {
+                if mask >> k & 1 == 1 {
+                    w *= self.t[k];
+                    node += self.hi[k];
+                } else {
+                    w *= 1.0 - self.t[k];
+                    node += self.lo[k];
+                }
+            }
+            if w > 0.0 && f(node, w).is_break() {
+                return false;
+            }
+        }
+        true
     }
 }
 
@@ -94,6 +130,20 @@ impl Stencil {
 }
 
 impl Grid {
+    /// The cell holding `x`, `None` outside the domain.
+    #[inline]
+    fn cell(&self, x: &[f64]) -> Option<Cell> {
+        let d = self.axes.len();
+        let mut c = Cell { d, lo: [0; MAX_DIMS], hi: [0; MAX_DIMS], t: [0.0; MAX_DIMS] };
+        for k in 0..d {
+            let (i, j, f) = self.axes[k].locate(x[k])?;
+            c.lo[k] = i * self.strides[k];
+            c.hi[k] = j * self.strides[k];
+            c.t[k] = f;
+        }
+        Some(c)
+    }
+
     /// A grid over the given axes.
     ///
     /// # Errors
@@ -178,38 +228,13 @@ impl Grid {
     pub fn stencil(&self, x: &[f64], out: &mut Stencil) {
         assert_eq!(x.len(), self.dim(), "query has {} coordinates, grid has {} axes", x.len(), self.dim());
         out.len = 0;
-        let d = self.axes.len();
-        let mut lo = [0usize; MAX_DIMS];
-        let mut hi = [0usize; MAX_DIMS];
-        let mut t = [0f64; MAX_DIMS];
-        for k in 0..d {
-            match self.axes[k].locate(x[k]) {
-                Some((i, j, f)) => {
-                    lo[k] = i * self.strides[k];
-                    hi[k] = j * self.strides[k];
-                    t[k] = f;
-                }
-                None => return,
-            }
-        }
-        for mask in 0..(1usize << d) {
-            let mut w = 1.0;
-            let mut node = 0;
-            for k in 0..d {
-                if mask >> k & 1 == 1 {
-                    w *= t[k];
-                    node += hi[k];
-                } else {
-                    w *= 1.0 - t[k];
-                    node += lo[k];
-                }
-            }
-            if w > 0.0 {
-                out.nodes[out.len] = node;
-                out.weights[out.len] = w;
-                out.len += 1;
-            }
-        }
+        let Some(cell) = self.cell(x) else { return };
+        cell.for_each_corner(|node, w| {
+            out.nodes[out.len] = node;
+            out.weights[out.len] = w;
+            out.len += 1;
+            ControlFlow::Continue(())
+        });
     }
 
     /// Multilinear interpolation of one mode's node values at `x`.
@@ -237,42 +262,21 @@ impl Grid {
                 None => f64::INFINITY,
             };
         }
-        let d = self.axes.len();
-        let mut lo = [0usize; MAX_DIMS];
-        let mut hi = [0usize; MAX_DIMS];
-        let mut t = [0f64; MAX_DIMS];
-        for k in 0..d {
-            match self.axes[k].locate(x[k]) {
-                Some((i, j, f)) => {
-                    lo[k] = i * self.strides[k];
-                    hi[k] = j * self.strides[k];
-                    t[k] = f;
-                }
-                None => return f64::INFINITY,
-            }
-        }
+        let Some(cell) = self.cell(x) else { return f64::INFINITY };
         let mut acc = 0.0;
-        for mask in 0..(1usize << d) {
-            let mut w = 1.0;
-            let mut node = 0;
-            for k in 0..d {
-                if mask >> k & 1 == 1 {
-                    w *= t[k];
-                    node += hi[k];
-                } else {
-                    w *= 1.0 - t[k];
-                    node += lo[k];
-                }
+        let complete = cell.for_each_corner(|node, w| {
+            let v = values[node];
+            if v == f64::INFINITY {
+                return ControlFlow::Break(());
             }
-            if w > 0.0 {
-                let v = values[node];
-                if v == f64::INFINITY {
-                    return f64::INFINITY;
-                }
-                acc += w * v;
-            }
+            acc += w * v;
+            ControlFlow::Continue(())
+        });
+        if complete {
+            acc
+        } else {
+            f64::INFINITY
         }
-        acc
     }
 
     /// Multilinear interpolation over the *finite* corners only: their
@@ -300,42 +304,17 @@ impl Grid {
     /// The general case of [`Grid::interpolate_finite`].
     #[inline(never)]
     fn interpolate_finite_nd(&self, values: &[f64], x: &[f64], min_weight: f64) -> f64 {
-        let d = self.axes.len();
-        let mut lo = [0usize; MAX_DIMS];
-        let mut hi = [0usize; MAX_DIMS];
-        let mut t = [0f64; MAX_DIMS];
-        for k in 0..d {
-            match self.axes[k].locate(x[k]) {
-                Some((i, j, f)) => {
-                    lo[k] = i * self.strides[k];
-                    hi[k] = j * self.strides[k];
-                    t[k] = f;
-                }
-                None => return f64::INFINITY,
-            }
-        }
+        let Some(cell) = self.cell(x) else { return f64::INFINITY };
         let mut acc = 0.0;
         let mut wsum = 0.0;
-        for mask in 0..(1usize << d) {
-            let mut w = 1.0;
-            let mut node = 0;
-            for k in 0..d {
-                if mask >> k & 1 == 1 {
-                    w *= t[k];
-                    node += hi[k];
-                } else {
-                    w *= 1.0 - t[k];
-                    node += lo[k];
-                }
+        cell.for_each_corner(|node, w| {
+            let v = values[node];
+            if v.is_finite() {
+                acc += w * v;
+                wsum += w;
             }
-            if w > 0.0 {
-                let v = values[node];
-                if v.is_finite() {
-                    acc += w * v;
-                    wsum += w;
-                }
-            }
-        }
+            ControlFlow::Continue(())
+        });
         if wsum > 0.0 && wsum >= min_weight {
             acc / wsum
         } else {
