@@ -97,6 +97,29 @@ impl Automaton {
         })
     }
 
+    /// An automaton whose maneuvers connect every ordered pair of distinct
+    /// trims, all derived by `model` (the `to = "all"` of a spec file, e.g.
+    /// thesis Table A.1). Pairs the model cannot connect are left out.
+    ///
+    /// # Errors
+    /// [`AutomatonError`] as for [`Automaton::new`].
+    pub fn fully_connected(
+        name: impl Into<String>,
+        kinematics: Kinematics,
+        model: ManeuverModel,
+        trims: Vec<Trim>,
+    ) -> Result<Self, AutomatonError> {
+        let mut maneuvers = Vec::new();
+        for a in &trims {
+            for b in &trims {
+                if a.id != b.id {
+                    maneuvers.extend(model.derive(kinematics, a, b));
+                }
+            }
+        }
+        Self::new(name, kinematics, Some(model), trims, maneuvers)
+    }
+
     /// Name of the automaton.
     pub fn name(&self) -> &str {
         &self.name

@@ -807,24 +807,7 @@ fn value_1d_finite(sh: &Compiled, vals: &[f64], base: usize, min_weight: f64) ->
             Both::Infinite => f64::INFINITY,
         };
     }
-    let w0 = 1.0 - t;
-    let mut acc = 0.0;
-    let mut wsum = 0.0;
-    if w0 > 0.0 && a.is_finite() {
-        acc += w0 * a;
-        wsum += w0;
-    }
-    if b.is_finite() {
-        acc += t * b;
-        wsum += t;
-    }
-    if wsum == 1.0 && min_weight <= 1.0 {
-        acc
-    } else if wsum > 0.0 && wsum >= min_weight {
-        acc / wsum
-    } else {
-        f64::INFINITY
-    }
+    grid::lerp_finite(a, b, t, min_weight)
 }
 
 /// Shifts of all modes compiled to index offsets and weights

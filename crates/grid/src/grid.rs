@@ -405,12 +405,21 @@ fn interpolate_finite_1d(axis: &Axis, values: &[f64], x: f64, min_weight: f64) -
     let Some((i, j, t)) = axis.locate(x) else {
         return f64::INFINITY;
     };
-    let w0 = 1.0 - t;
     let (a, b) = (values[i], values[j]);
     if t == 0.0 && min_weight <= 1.0 {
         // weight 1 on the lower node: acc = 1 * a, wsum = 1
         return if a.is_finite() { a } else { f64::INFINITY };
     }
+    lerp_finite(a, b, t, min_weight)
+}
+
+/// Two-node interpolation over the finite nodes only, `a` at fraction 0 and
+/// `b` at fraction `t`: the arithmetic of [`Grid::interpolate_finite`] on one
+/// cell (renormalised weights; infinite when the finite weight is below
+/// `min_weight`). Shared so that precomputed-stencil solvers give the same bits.
+#[inline(always)]
+pub fn lerp_finite(a: f64, b: f64, t: f64, min_weight: f64) -> f64 {
+    let w0 = 1.0 - t;
     let mut acc = 0.0;
     let mut wsum = 0.0;
     if w0 > 0.0 && a.is_finite() {

@@ -26,7 +26,7 @@ pub mod storage;
 mod table;
 
 pub use axis::{Axis, AxisSpec, SNAP};
-pub use grid::{Grid, Stencil, MAX_DIMS};
+pub use grid::{lerp_finite, Grid, Stencil, MAX_DIMS};
 pub use table::ValueTable;
 
 /// Errors raised when building axes and grids or reading value tables.

@@ -383,15 +383,7 @@ mod tests {
         let trims: Vec<Trim> =
             [-2.0, -1.0, 0.0, 1.0, 2.0].iter().enumerate().map(|(i, &v)| Trim::new(i as u32 + 1, v)).collect();
         let model = ManeuverModel::ConstantAcceleration { accel_min: -1.0, accel_max: 1.0 };
-        let mut ms = Vec::new();
-        for a in &trims {
-            for b in &trims {
-                if a.id != b.id {
-                    ms.push(model.derive(Kinematics::Line, a, b).unwrap());
-                }
-            }
-        }
-        Automaton::new("test", Kinematics::Line, Some(model), trims, ms).unwrap()
+        Automaton::fully_connected("test", Kinematics::Line, model, trims).unwrap()
     }
 
     /// The same problem without the fast path.

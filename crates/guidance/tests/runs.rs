@@ -11,15 +11,7 @@ use vfguide_guidance::{CoastRule, Goal, MaProblem, ModeMap, Outcome, ValueView, 
 fn line(velocities: &[f64], amin: f64, amax: f64) -> Automaton {
     let trims: Vec<Trim> = velocities.iter().enumerate().map(|(i, &v)| Trim::new(i as u32 + 1, v)).collect();
     let model = ManeuverModel::ConstantAcceleration { accel_min: amin, accel_max: amax };
-    let mut ms = Vec::new();
-    for a in &trims {
-        for b in &trims {
-            if a.id != b.id {
-                ms.push(model.derive(Kinematics::Line, a, b).unwrap());
-            }
-        }
-    }
-    Automaton::new("test", Kinematics::Line, Some(model), trims, ms).unwrap()
+    Automaton::fully_connected("test", Kinematics::Line, model, trims).unwrap()
 }
 
 fn goal(a: &Automaton, tol: f64) -> Goal {

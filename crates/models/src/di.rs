@@ -163,17 +163,7 @@ pub fn ma_automaton(
         })
         .collect();
     let model = ManeuverModel::ConstantAcceleration { accel_min, accel_max };
-    let mut maneuvers = Vec::new();
-    for a in &trims {
-        for b in &trims {
-            if a.id != b.id {
-                if let Some(m) = model.derive(Kinematics::Line, a, b) {
-                    maneuvers.push(m);
-                }
-            }
-        }
-    }
-    Automaton::new(name, Kinematics::Line, Some(model), trims, maneuvers)
+    Automaton::fully_connected(name, Kinematics::Line, model, trims)
 }
 
 /// The 23 velocities of thesis Table A.1, ft/s.
