@@ -5,8 +5,12 @@
 //!   `REPORT.md` and figures; `--check` compares with the committed
 //!   `fixtures/casestudy/*.json` and exits non-zero naming every regression;
 //!   `--bless` rewrites those fixtures from this run.
+//! * `cargo xtask fixtures [--check]`: regenerate the LP-synthesised
+//!   automaton fixtures (longitudinal Tables A.5-A.10) in `fixtures/automata/`
+//!   and `examples/`; `--check` fails if a committed file differs.
 
 mod casestudy;
+mod fixtures;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -37,6 +41,12 @@ enum Cmd {
         #[arg(long)]
         no_figures: bool,
     },
+    /// Regenerate the synthesised automaton fixtures (longitudinal, Tables A.5-A.10).
+    Fixtures {
+        /// Verify the committed files instead of writing them.
+        #[arg(long)]
+        check: bool,
+    },
 }
 
 /// The workspace root.
@@ -48,6 +58,14 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.cmd {
         Cmd::Casestudy { only, check, bless, no_figures } => match casestudy::run(&only, check, bless, !no_figures) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::FAILURE,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Cmd::Fixtures { check } => match fixtures::run(check) {
             Ok(true) => ExitCode::SUCCESS,
             Ok(false) => ExitCode::FAILURE,
             Err(e) => {

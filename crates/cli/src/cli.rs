@@ -30,7 +30,7 @@ pub struct Cli {
 pub enum Command {
     /// Validate a spec: connectivity, controllability, core vs performance set for a goal.
     Check(CheckArgs),
-    /// Validate a linear-model file for maneuver synthesis (synthesis itself is not in this build).
+    /// Synthesise maneuvers between the trims of a linear model (LP, thesis 3.3.1) into a spec.
     Synth(SynthArgs),
     /// Compute the value function (and partition function) of a spec on a grid.
     Solve(SolveArgs),
@@ -73,12 +73,15 @@ valid but LP synthesis is not available yet; 2 the model file is invalid.")]
 pub struct SynthArgs {
     /// Linear-model file (TOML, format "vfguide-linear-model/1", see docs/FORMATS.md).
     pub model: PathBuf,
-    /// Spec file to write (not written by this build).
+    /// Automaton spec file to write (written atomically).
     #[arg(short, long, value_name = "SPEC")]
     pub output: PathBuf,
-    /// Machine-readable JSON on stdout.
+    /// Machine-readable JSON on stdout: every pair with steps, duration, displacement, cost.
     #[arg(long)]
     pub json: bool,
+    /// No progress bar on stderr.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// Storage precision of the values.

@@ -165,7 +165,7 @@ pub fn load_grid(path: &Path) -> Result<LoadedGrid, CliError> {
 /// Parse a grid spec; `origin` names the file in errors.
 pub fn parse_grid(text: &str, origin: &str) -> Result<LoadedGrid, CliError> {
     let spec: GridSpec = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+        let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
         let at = line.map(|l| format!(":{l}")).unwrap_or_default();
         input(format!("invalid grid spec {origin}{at}: {}", e.message()))
     })?;

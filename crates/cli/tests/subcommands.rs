@@ -363,23 +363,57 @@ fn bad_grid_spec() {
 }
 
 #[test]
-fn synth_validates_and_reports_unavailable() {
+fn synth_writes_a_spec_that_matches_the_constant_acceleration_model() {
     let tmp = tempfile::tempdir().unwrap();
     let model = root().join("examples/di-model.toml");
-    let o = vfguide(tmp.path(), &["synth", model.to_str().unwrap(), "-o", "out.toml"]);
-    assert_code(&o, 1);
-    assert!(stderr(&o).contains("not available"), "{}", stderr(&o));
-    assert!(stdout(&o).contains("valid linear model"), "{}", stdout(&o));
-    assert!(!tmp.path().join("out.toml").exists());
-    std::fs::write(
-        tmp.path().join("bad.toml"),
-        "format = \"vfguide-linear-model/1\"\nname = \"x\"\nkinematics = \"line\"\ntime = \"continuous\"\ndt = 0.1\n\
-         A = [[0.0, 1.0], [0.0, 0.0]]\nB = [[0.0], [1.0]]\n\
-         [bounds]\nstate_min = [-10.0, -10.0]\nstate_max = [10.0, 10.0]\ninput_min = [-1.0]\ninput_max = [1.0]\n\
-         [[trim]]\nid = 1\nstate = [0.0, 3.0]\ninput = [0.0]\nvelocity = 3.0\n",
-    )
-    .unwrap();
+    let o = vfguide(tmp.path(), &["synth", model.to_str().unwrap(), "-o", "out.toml", "--json", "-q"]);
+    assert_code(&o, 0);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["maneuvers"], 5, "{v}");
+    // The synthesised spec is a valid automaton ...
+    let o = vfguide(tmp.path(), &["check", "out.toml", "--goal", "2"]);
+    assert_code(&o, 0);
+    // ... whose maneuvers are the exact constant-acceleration ones (|u| <= 1 ft/s^2):
+    // -3 -> 0 ft/s takes 3 s over -4.5 ft; -3 -> +3 ft/s takes 6 s over 0 ft.
+    let text = std::fs::read_to_string(tmp.path().join("out.toml")).unwrap();
+    let a = automaton::parse_spec(&text, "out.toml").unwrap();
+    let m = &a.maneuvers()[a.maneuver_between(1, 2).unwrap()];
+    assert!((m.duration_s - 3.0).abs() < 1e-9 && (m.displacement[0] + 4.5).abs() < 1e-6, "{m:?}");
+    let m = &a.maneuvers()[a.maneuver_between(1, 3).unwrap()];
+    assert!((m.duration_s - 6.0).abs() < 1e-9 && m.displacement[0].abs() < 1e-6, "{m:?}");
+    assert!(a.maneuver_between(3, 1).is_none(), "trim 3 lists `to = [2]` only");
+}
+
+#[test]
+fn synth_rejects_bad_models_naming_the_item() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = "format = \"vfguide-linear-model/1\"\nname = \"x\"\nkinematics = \"line\"\ntime = \"continuous\"\n\
+                dt = 0.1\nA = [[0.0, 1.0], [0.0, 0.0]]\nB = [[0.0], [1.0]]\n\
+                [bounds]\nstate_min = [-10.0, -10.0]\nstate_max = [10.0, 10.0]\ninput_min = [-1.0]\ninput_max = [1.0]\n";
+    let trims =
+        "[[trim]]\nid = 1\nstate = [0.0, 0.0]\ninput = [0.0]\n[[trim]]\nid = 2\nstate = [0.0, 3.0]\ninput = [0.0]\n";
+    // No [position] table: the displacement could not be measured.
+    std::fs::write(tmp.path().join("nopos.toml"), format!("{base}{trims}")).unwrap();
+    let o = vfguide(tmp.path(), &["synth", "nopos.toml", "-o", "out.toml"]);
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("nopos.toml") && stderr(&o).contains("[position]"), "{}", stderr(&o));
+    // The velocity declared as the drifting position feeds back into the position.
+    let pos_x2 = "[position]\nstate = \"x2\"\n";
+    std::fs::write(tmp.path().join("fb.toml"), format!("{base}{pos_x2}{trims}")).unwrap();
+    let o = vfguide(tmp.path(), &["synth", "fb.toml", "-o", "out.toml"]);
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("must not feed back"), "{}", stderr(&o));
+    // A trim that is not an equilibrium: u = 0.5 keeps accelerating.
+    let pos_x1 = "[position]\nstate = \"x1\"\n";
+    let accelerating = trims.replace("state = [0.0, 3.0]\ninput = [0.0]", "state = [0.0, 3.0]\ninput = [0.5]");
+    std::fs::write(tmp.path().join("bad.toml"), format!("{base}{pos_x1}{accelerating}")).unwrap();
     let o = vfguide(tmp.path(), &["synth", "bad.toml", "-o", "out.toml"]);
     assert_code(&o, 2);
-    assert!(stderr(&o).contains("not an equilibrium") && stderr(&o).contains("drift_states"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("[[trim]] id 2 is not an equilibrium"), "{}", stderr(&o));
+    // A typo is reported with its line.
+    std::fs::write(tmp.path().join("typo.toml"), format!("{base}[position]\nstat = \"x1\"\n{trims}")).unwrap();
+    let o = vfguide(tmp.path(), &["synth", "typo.toml", "-o", "out.toml"]);
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("typo.toml:") && stderr(&o).contains("stat"), "{}", stderr(&o));
+    assert!(!tmp.path().join("out.toml").exists(), "nothing is written on error");
 }

@@ -24,8 +24,12 @@
 //! back as `Ok(None)`; only bad parameters and solver failures are errors
 //! ([`SynthError`]).
 //!
-//! The crate is pure in-memory code: it knows nothing of trims, automata or
-//! files, and prints nothing.
+//! On top of the LP, [`model`] reads linear-model files
+//! (`vfguide-linear-model/1`, continuous models discretised by zero-order
+//! hold, [`zoh`]) and [`synthesize_automaton`] turns a model's trims into a
+//! maneuver automaton: one maneuver per ordered trim pair, in parallel, with
+//! its duration, cost and the displacement integrated along the trajectory.
+//! The crate does no file IO and prints nothing.
 //!
 //! ```
 //! use nalgebra::DMatrix;
@@ -47,6 +51,14 @@
 //! # Ok::<(), vfguide_synth::SynthError>(())
 //! ```
 #![warn(missing_docs)]
+
+mod build;
+mod discrete;
+pub mod model;
+
+pub use build::{displacement, synthesize_automaton, BuildError, PairResult, Synthesis};
+pub use discrete::zoh;
+pub use model::{parse_model, LinearModel, ModelError, ModelTrim, Position, MODEL_FORMAT};
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -217,6 +229,10 @@ pub struct ProblemSpec {
     pub u_ref: Option<Vec<f64>>,
     /// Fuel weights `w` (m, finite, >= 0); `None` means one.
     pub weights: Option<Vec<f64>>,
+    /// State indices left free at the end (`x_to` is ignored there): states
+    /// that drift at a trim, such as a position or a heading. They are also
+    /// left out of the equilibrium check of `u_to`.
+    pub free_end: Vec<usize>,
 }
 
 impl ProblemSpec {
@@ -236,6 +252,7 @@ impl ProblemSpec {
             dt,
             u_ref: None,
             weights: None,
+            free_end: Vec::new(),
         }
     }
 
@@ -270,6 +287,13 @@ impl ProblemSpec {
         bounds("u_min/u_max", &self.u_min, &self.u_max)?;
         finite("x_from", &self.x_from)?;
         finite("x_to", &self.x_to)?;
+        if let Some(&i) = self.free_end.iter().find(|&&i| i >= n) {
+            return Err(SynthError::Dimension {
+                what: "free_end",
+                got: format!("index {i}"),
+                expected: format!("state indices 0..{n}"),
+            });
+        }
         let u_ref = match self.u_ref {
             Some(r) => {
                 len("u_ref", &r, m)?;
@@ -299,7 +323,10 @@ impl ProblemSpec {
             }
             let x = nalgebra::DVector::from_column_slice(&self.x_to);
             let uu = nalgebra::DVector::from_column_slice(u);
-            let r = &self.a * &x + &self.b * &uu - &x;
+            let mut r = &self.a * &x + &self.b * &uu - &x;
+            for &i in &self.free_end {
+                r[i] = 0.0;
+            }
             let scale = 1.0 + x.amax() + uu.amax();
             let tol = 1e-9 * scale;
             let (index, residual) = r.iamax_full_pair();
@@ -320,6 +347,7 @@ impl ProblemSpec {
             dt: self.dt,
             u_ref,
             weights,
+            free_end: self.free_end,
         })
     }
 }
@@ -387,6 +415,7 @@ pub struct Problem {
     dt: f64,
     u_ref: Vec<f64>,
     weights: Vec<f64>,
+    free_end: Vec<usize>,
 }
 
 impl Problem {
@@ -464,7 +493,7 @@ fn solve(p: &Problem, n_steps: usize, stage: Stage) -> Result<Option<Trajectory>
         rhs.push(p.x_from[i]);
         row += 1;
     }
-    for i in 0..n {
+    for i in (0..n).filter(|i| !p.free_end.contains(i)) {
         push(row, xi(nn, i), 1.0);
         rhs.push(p.x_to[i]);
         row += 1;
