@@ -37,7 +37,7 @@ fn every_fixture_loads_and_round_trips() {
         .filter(|n| n.ends_with(".toml"))
         .collect();
     names.sort();
-    assert_eq!(names.len(), 7, "{names:?}");
+    assert_eq!(names.len(), 12, "{names:?}");
     let mut fingerprints = Vec::new();
     for name in &names {
         let a = load(name);
@@ -47,8 +47,13 @@ fn every_fixture_loads_and_round_trips() {
         assert_eq!(a.description(), b.description());
         assert!(!a.description().is_empty(), "{name} has a description");
         assert_eq!(a.fingerprint(), b.fingerprint());
-        // Compact output: no explicit [[maneuver]] tables for derived maneuvers.
-        assert!(!text.contains("[[maneuver]]"), "{name}:\n{text}");
+        // Compact output: no explicit [[maneuver]] tables for derived maneuvers (the
+        // longitudinal maneuvers are LP-synthesised, hence all explicit).
+        if a.maneuvers().iter().all(|m| m.derived) {
+            assert!(!text.contains("[[maneuver]]"), "{name}:\n{text}");
+        } else {
+            assert!(name.starts_with("longitudinal-"), "{name} has explicit maneuvers");
+        }
         fingerprints.push(a.fingerprint());
     }
     fingerprints.sort();
@@ -359,4 +364,85 @@ fn the_documented_example_parses_as_described() {
     assert_eq!(pairs, vec![(1, 2, true), (1, 3, true), (2, 1, true), (2, 3, false), (3, 2, true), (3, 1, false)]);
     assert_eq!(maneuver(&a, 2, 3).cost, 12.0);
     assert_eq!(a.trim(1).unwrap().name, "reverse");
+}
+
+/// Connectivity of thesis Tables A.5 (nominal), A.8 (Test 2, = A.9) and A.10
+/// (Test 3), row by row as printed: trim id, flight-path angle, maneuver targets.
+const TABLE_A5: &[(TrimId, f64, f64, &[TrimId])] = &[
+    (1, 300.0, -10.0, &[2, 3, 4, 5, 6, 7, 8, 9]),
+    (2, 300.0, -5.0, &[1, 3, 4, 5, 6, 7, 8, 9]),
+    (3, 400.0, -5.0, &[1, 2, 4, 5, 6, 7, 9]),
+    (4, 300.0, 0.0, &[1, 2, 3, 5, 6, 7, 8, 9]),
+    (5, 400.0, 0.0, &[1, 2, 3, 4, 6, 7, 8, 9]),
+    (6, 500.0, 0.0, &[1, 2, 3, 4, 5, 7, 8, 9]),
+    (7, 300.0, 5.0, &[1, 2, 3, 4, 5, 6, 8, 9]),
+    (8, 400.0, 5.0, &[1, 2, 4, 5, 6, 7, 9]),
+    (9, 300.0, 10.0, &[1, 2, 3, 4, 5, 6, 7, 8]),
+];
+const TABLE_A8: &[(TrimId, &[TrimId])] = &[
+    (1, &[2, 4]),
+    (2, &[1, 3, 4]),
+    (3, &[2, 4, 5]),
+    (4, &[2, 3, 5, 7, 8]),
+    (5, &[3, 4, 6, 8]),
+    (6, &[5]),
+    (7, &[4, 8, 9]),
+    (8, &[4, 5, 7]),
+    (9, &[4, 7]),
+];
+const TABLE_A10: &[(TrimId, &[TrimId])] = &[
+    (1, &[2, 4]),
+    (2, &[1, 3, 4]),
+    (3, &[2, 4, 5, 6]),
+    (4, &[2, 3, 5, 7, 8]),
+    (5, &[3, 4, 6, 8]),
+    (6, &[3, 4, 5, 8]),
+    (7, &[4, 8, 9]),
+    (8, &[4, 5, 6, 7]),
+    (9, &[4, 7]),
+];
+
+fn targets(a: &Automaton, from: TrimId) -> Vec<TrimId> {
+    let i = a.trim_index(from).unwrap();
+    let mut t: Vec<TrimId> = a.maneuvers_from(i).iter().map(|&k| a.maneuvers()[k].to).collect();
+    t.sort_unstable();
+    t
+}
+
+#[test]
+fn longitudinal_fixtures_have_the_appendix_a_trims_and_connectivity() {
+    let nominal = load("longitudinal-nominal.toml");
+    assert_eq!(nominal.kinematics(), Kinematics::VerticalPlane);
+    for &(id, v, gamma, to) in TABLE_A5 {
+        let t = nominal.trim(id).unwrap();
+        assert_eq!((t.velocity, t.flight_path_deg), (v, gamma), "trim {id}");
+        assert_eq!(targets(&nominal, id), to, "Table A.5 trim {id}");
+    }
+    // Table A.6: Table A.5 without trim 9; Table A.7: without trim 6.
+    for (file, lost) in [("longitudinal-test1-part1.toml", 9), ("longitudinal-test1-part2.toml", 6)] {
+        let a = load(file);
+        assert!(a.trim(lost).is_none(), "{file}");
+        for &(id, _, _, to) in TABLE_A5.iter().filter(|r| r.0 != lost) {
+            let expect: Vec<TrimId> = to.iter().copied().filter(|&t| t != lost).collect();
+            assert_eq!(targets(&a, id), expect, "{file} trim {id}");
+            // The maneuvers kept are the nominal ones, unchanged.
+            for &t in &expect {
+                assert_eq!(maneuver(&a, id, t), maneuver(&nominal, id, t));
+            }
+        }
+    }
+    for (file, table) in [("longitudinal-test2.toml", TABLE_A8), ("longitudinal-test3.toml", TABLE_A10)] {
+        let a = load(file);
+        for &(id, to) in table {
+            assert_eq!(targets(&a, id), to, "{file} trim {id}");
+            for &t in to {
+                assert_eq!(maneuver(&a, id, t), maneuver(&nominal, id, t), "{file} {id} -> {t}");
+            }
+        }
+    }
+    // Durations are whole synthesis steps (0.2 s) and maneuvers move forward.
+    for m in nominal.maneuvers() {
+        assert!(((m.duration_s / 0.2) - (m.duration_s / 0.2).round()).abs() < 1e-6, "{m:?}");
+        assert!(m.displacement[0] > 0.0 && m.cost == m.duration_s, "{m:?}");
+    }
 }
