@@ -3,7 +3,9 @@
 use std::fmt::Write as _;
 
 use automaton::{Automaton, Kinematics, Trim};
+use dp::InfinityRule;
 use grid::storage::VfFile;
+use guidance::law::{Reader, ValueSource};
 use guidance::lookahead::{LookaheadPilot, LookaheadSettings};
 use guidance::ma::label_maneuver;
 use guidance::{decide, simulate, CoastRule, Goal, MaProblem, ModeMap, Outcome, Run, SimSettings, ValueView, COAST};
@@ -211,7 +213,9 @@ pub fn run(args: PlanArgs) -> CmdResult {
     let reconfiguration = !matches!(strategy, StrategyArg::Nominal | StrategyArg::Recalculated)
         && flown.fingerprint() != nominal.fingerprint();
     let map = if reconfiguration { ModeMap::between(&nominal, flown) } else { ModeMap::identity(flown.n_trims()) };
-    let view = ValueView::new(&vf.table, &map);
+    // Read each table with the infinity rule its DP used (recorded by `vfguide solve`).
+    let view = ValueView::new(&vf.table, &map).with_rule(stored_rule(&vf));
+    let reader = Reader { table, rule: stored_rule(recalculated.as_ref().unwrap_or(&vf)) };
     let mut recon_info = None;
     if reconfiguration {
         let interp = map.interpolated();
@@ -241,13 +245,13 @@ pub fn run(args: PlanArgs) -> CmdResult {
         }));
     }
     let j0 = match strategy {
-        StrategyArg::Recalculated => table.interpolate(mode0, &s0),
+        StrategyArg::Recalculated => reader.value(mode0, &s0),
         _ => view.value(mode0, &s0),
     };
     let mut fallbacks = None;
     let run = match strategy {
         StrategyArg::Nominal | StrategyArg::Recalculated => {
-            simulate(|m, s, _| decide(&problem, table, m, s), at_goal, mode0, &s0, COAST, &sim)
+            simulate(|m, s, _| decide(&problem, &reader, m, s), at_goal, mode0, &s0, COAST, &sim)
         }
         StrategyArg::Reconfigured => {
             simulate(|m, s, _| decide(&problem, &view, m, s), at_goal, mode0, &s0, COAST, &sim)
@@ -347,4 +351,20 @@ pub fn run(args: PlanArgs) -> CmdResult {
         }
     }
     Ok(if run.reached() { 0 } else { EXIT_FAILURE })
+}
+
+/// The infinity rule a value function was computed with (`solver` metadata
+/// `infinity_rule`, written by `vfguide solve` as `Strict` or
+/// `Renormalize { min_weight: W }`); strict when not recorded.
+fn stored_rule(vf: &VfFile) -> InfinityRule {
+    let Some(text) = vf.metadata.solver_setting("infinity_rule") else { return InfinityRule::Strict };
+    match text.split_once("min_weight:") {
+        Some((_, w)) => w
+            .trim()
+            .trim_end_matches('}')
+            .trim()
+            .parse::<f64>()
+            .map_or(InfinityRule::Strict, |min_weight| InfinityRule::Renormalize { min_weight }),
+        None => InfinityRule::Strict,
+    }
 }

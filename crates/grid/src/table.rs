@@ -88,6 +88,14 @@ impl ValueTable {
         self.grid.interpolate(self.mode(mode), x)
     }
 
+    /// Interpolated value of `mode` at `x` over the finite corners only,
+    /// renormalised by their weight, if that weight is at least `min_weight`
+    /// (see [`Grid::interpolate_finite`]); infinite otherwise.
+    #[inline]
+    pub fn interpolate_finite(&self, mode: usize, x: &[f64], min_weight: f64) -> f64 {
+        self.grid.interpolate_finite(self.mode(mode), x, min_weight)
+    }
+
     /// Number of finite entries.
     pub fn finite_count(&self) -> usize {
         self.values.iter().filter(|v| v.is_finite()).count()

@@ -22,6 +22,23 @@ impl ValueSource for ValueTable {
     }
 }
 
+/// A value table read with the infinity rule of the DP that computed it
+/// (see [`crate::view::read`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Reader<'a> {
+    /// The table.
+    pub table: &'a ValueTable,
+    /// How unreached corners are read.
+    pub rule: dp::InfinityRule,
+}
+
+impl ValueSource for Reader<'_> {
+    #[inline]
+    fn value(&self, mode: usize, s: &[f64]) -> f64 {
+        crate::view::read(self.table, self.rule, mode, s)
+    }
+}
+
 impl ValueSource for ValueView<'_> {
     #[inline]
     fn value(&self, mode: usize, s: &[f64]) -> f64 {

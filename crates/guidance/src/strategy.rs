@@ -8,7 +8,7 @@
 use automaton::{Automaton, TrimId};
 use grid::{Grid, ValueTable};
 
-use crate::law::{decide, simulate, Run, SimSettings};
+use crate::law::{decide, simulate, Reader, Run, SimSettings};
 use crate::lookahead::{LookaheadPilot, LookaheadSettings};
 use crate::ma::{CoastRule, Goal, MaProblem, COAST};
 use crate::view::{ModeMap, ValueView};
@@ -82,6 +82,9 @@ pub struct Scenario<'a> {
     pub period: f64,
     /// Simulation budgets.
     pub sim: SimSettings,
+    /// How both value functions are read: the infinity rule of the DP that
+    /// computed them.
+    pub rule: dp::InfinityRule,
 }
 
 impl Scenario<'_> {
@@ -123,20 +126,21 @@ impl Scenario<'_> {
         let at_goal = |m: usize, s: &[f64]| goal.contains(kin, m, s);
         let run = match strategy {
             Strategy::Nominal => {
-                simulate(|m, s, _| decide(&problem, self.nominal_vf, m, s), at_goal, mode0, s0, COAST, &self.sim)
+                let vf = Reader { table: self.nominal_vf, rule: self.rule };
+                simulate(|m, s, _| decide(&problem, &vf, m, s), at_goal, mode0, s0, COAST, &self.sim)
             }
             Strategy::Recalculated => {
-                let vf = self.recalculated_vf.ok_or(GuidanceError::NoRecalculated)?;
-                simulate(|m, s, _| decide(&problem, vf, m, s), at_goal, mode0, s0, COAST, &self.sim)
+                let vf = Reader { table: self.recalculated_vf.ok_or(GuidanceError::NoRecalculated)?, rule: self.rule };
+                simulate(|m, s, _| decide(&problem, &vf, m, s), at_goal, mode0, s0, COAST, &self.sim)
             }
             Strategy::Reconfigured => {
                 let map = ModeMap::between(self.nominal, a);
-                let view = ValueView::new(self.nominal_vf, &map);
+                let view = ValueView::new(self.nominal_vf, &map).with_rule(self.rule);
                 simulate(|m, s, _| decide(&problem, &view, m, s), at_goal, mode0, s0, COAST, &self.sim)
             }
             Strategy::Lookahead(settings) => {
                 let map = ModeMap::between(self.nominal, a);
-                let view = ValueView::new(self.nominal_vf, &map);
+                let view = ValueView::new(self.nominal_vf, &map).with_rule(self.rule);
                 let mut pilot = LookaheadPilot::new(&problem, &view, settings, self.period);
                 simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, s0, COAST, &self.sim)
             }

@@ -1,7 +1,21 @@
 //! Reading a value function computed for one automaton while flying another.
 
 use automaton::{Automaton, Kinematics, Trim};
+use dp::InfinityRule;
 use grid::ValueTable;
+
+/// `J(mode, s)` of `table` read the way the DP that computed it read it:
+/// strict multilinear interpolation (any unreached corner gives `inf`) or
+/// renormalised over the reached corners ([`InfinityRule`]). Guidance must
+/// read a value function with the rule it was computed with, or the finite
+/// region it flies in is not the one the DP proved reachable.
+#[inline]
+pub fn read(table: &ValueTable, rule: InfinityRule, mode: usize, s: &[f64]) -> f64 {
+    match rule {
+        InfinityRule::Strict => table.interpolate(mode, s),
+        InfinityRule::Renormalize { min_weight } => table.interpolate_finite(mode, s, min_weight),
+    }
+}
 
 /// How each trim of the automaton being flown reads the stored value
 /// function: a weighted sum of stored modes (empty = no value, `J = inf`).
@@ -85,12 +99,20 @@ impl ModeMap {
 pub struct ValueView<'a> {
     table: &'a ValueTable,
     map: &'a ModeMap,
+    rule: InfinityRule,
 }
 
 impl<'a> ValueView<'a> {
     /// A view of `table` for the trims described by `map`.
+    /// Values are read strictly ([`InfinityRule::Strict`]); see [`ValueView::with_rule`].
     pub fn new(table: &'a ValueTable, map: &'a ModeMap) -> Self {
-        Self { table, map }
+        Self { table, map, rule: InfinityRule::Strict }
+    }
+
+    /// The same view, reading the table with `rule` (the rule of the DP that computed it).
+    pub fn with_rule(mut self, rule: InfinityRule) -> Self {
+        self.rule = rule;
+        self
     }
 
     /// The table.
@@ -104,11 +126,11 @@ impl<'a> ValueView<'a> {
         let e = self.map.entry(trim);
         match e.len() {
             0 => f64::INFINITY,
-            1 => self.table.interpolate(e[0].0, s),
+            1 => read(self.table, self.rule, e[0].0, s),
             _ => {
                 let mut acc = 0.0;
                 for &(m, w) in e {
-                    let v = self.table.interpolate(m, s);
+                    let v = read(self.table, self.rule, m, s);
                     if v == f64::INFINITY {
                         return v;
                     }

@@ -2,9 +2,8 @@
 
 use std::path::Path;
 
-use automaton::{parse_spec, Automaton};
-use dp::{InfinityRule, Silent, Solution, Solver, SolverSettings, NO_ACTION};
-use grid::storage::{encode, Precision, VfFile};
+use automaton::Automaton;
+use dp::{InfinityRule, NO_ACTION};
 use grid::{Axis, Grid, ValueTable};
 use guidance::law::{decide, simulate, Decision, Run, SimSettings};
 use guidance::lookahead::LookaheadSettings;
@@ -13,8 +12,7 @@ use models::di::{ma_oracle, min_time, min_time_with_vmin, ContinuousDi};
 use nalgebra::DMatrix;
 
 use super::figures;
-use super::{Results, Row, Solve};
-use crate::project_root;
+use super::{load, row, solve, within, Results};
 
 const STUDY: &str = "double-integrator";
 
@@ -72,43 +70,6 @@ fn ct_problem(g: &CtGrid, amin: f64, amax: f64, vmin: Option<f64>) -> Continuous
     ])
     .expect("valid grid");
     ContinuousDi { grid, accel_min: amin, accel_max: amax, step: g.step, goal_radius: CT_GOAL, v_min: vmin }
-}
-
-fn solve<P: dp::HybridProblem>(
-    res: &mut Results,
-    name: &str,
-    p: &P,
-    parallel: bool,
-    tol: f64,
-    infinity: InfinityRule,
-) -> Result<Solution, String> {
-    let solver = Solver::new(SolverSettings { tolerance: tol, max_iterations: 20_000, parallel, infinity })
-        .map_err(|e| e.to_string())?;
-    let sol = solver.solve(p, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
-    let bytes = encode(&VfFile::new(sol.values.clone()), Precision::F32).len();
-    eprintln!(
-        "[casestudy]   solve {name}: {} x {} points, {} iterations, residual {:.1e}, {:.3} s, {} finite",
-        p.n_modes(),
-        p.grid().len(),
-        sol.iterations,
-        sol.residual,
-        sol.wall.as_secs_f64(),
-        sol.values.finite_count()
-    );
-    res.solves.push(Solve {
-        study: STUDY.into(),
-        name: name.into(),
-        grid_points: p.grid().len(),
-        modes: p.n_modes(),
-        wall_s: sol.wall.as_secs_f64(),
-        iterations: sol.iterations,
-        residual: sol.residual,
-        bytes,
-    });
-    if sol.termination != dp::Termination::Converged {
-        return Err(format!("{name}: solver stopped with {:?}", sol.termination));
-    }
-    Ok(sol)
 }
 
 fn ct_sim_settings() -> SimSettings {
@@ -203,51 +164,6 @@ fn lqr_fly(h: &DMatrix<f64>) -> Run {
     Run { outcome: guidance::Outcome::TimeLimit, time: t, cost: t, decisions: k, samples }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn row(
-    res: &mut Results,
-    table: &str,
-    case: &str,
-    strategy: &str,
-    run: &Run,
-    thesis: Option<f64>,
-    exact: Option<f64>,
-    tol: f64,
-) {
-    let outcome = match &run.outcome {
-        guidance::Outcome::Reached => format!("goal reached, {} decisions", run.decisions),
-        guidance::Outcome::NoSolution { reason } => format!("no solution: {reason}"),
-        guidance::Outcome::TimeLimit => format!("time limit at {:.1} s", run.time),
-    };
-    eprintln!("[casestudy]   table {table} {case} {strategy}: {outcome}, {:.4} s (thesis {thesis:?})", run.time);
-    res.rows.push(Row {
-        study: STUDY.into(),
-        table: table.into(),
-        case: case.into(),
-        strategy: strategy.into(),
-        time_s: run.time_to_goal(),
-        reached_goal: run.reached(),
-        thesis_time_s: thesis,
-        exact_time_s: exact,
-        outcome,
-        tolerance_s: tol,
-    });
-}
-
-fn within(res: &mut Results, name: &str, got: Option<f64>, exact: f64, tol: f64, rel: bool) {
-    let lim = if rel { tol * exact } else { tol };
-    let passed = got.is_some_and(|g| (g - exact).abs() <= lim);
-    let detail = match got {
-        Some(g) => format!(
-            "{g:.4} s vs exact {exact:.4} s: error {:.4} s, allowed {}",
-            (g - exact).abs(),
-            if rel { format!("{:.1} % ({lim:.4} s)", tol * 100.0) } else { format!("{lim} s") }
-        ),
-        None => format!("no solution, exact {exact:.4} s"),
-    };
-    res.assert(STUDY, name, passed, detail);
-}
-
 pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
     continuous(res, with_figures, fig_dir)?;
     maneuver_automaton(res, with_figures, fig_dir)?;
@@ -306,10 +222,10 @@ fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(
     // the reconfiguration tests fly the fine-grid value functions
     let test1 = ct_problem(&fine, -1.0, 1.0, Some(-2.0));
     let test2 = ct_problem(&fine, -0.25, 0.5, None);
-    let vf_c = solve(res, "ct-nominal-coarse", &nominal_c, true, 1e-6, CT_INF)?;
-    let vf_f = solve(res, "ct-nominal-fine", &nominal_f, true, 1e-6, CT_INF)?;
-    let vf_1 = solve(res, "ct-test1-recalculated", &test1, true, 1e-6, CT_INF)?;
-    let vf_2 = solve(res, "ct-test2-recalculated", &test2, true, 1e-6, CT_INF)?;
+    let vf_c = solve(res, STUDY, "ct-nominal-coarse", &nominal_c, true, 1e-6, CT_INF)?;
+    let vf_f = solve(res, STUDY, "ct-nominal-fine", &nominal_f, true, 1e-6, CT_INF)?;
+    let vf_1 = solve(res, STUDY, "ct-test1-recalculated", &test1, true, 1e-6, CT_INF)?;
+    let vf_2 = solve(res, STUDY, "ct-test2-recalculated", &test2, true, 1e-6, CT_INF)?;
 
     let exact_nom = min_time(5.0, 3.0, -1.0, 1.0);
     if std::env::var("VFG_DEBUG").is_ok() {
@@ -327,11 +243,11 @@ fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(
     let run_f = ct_fly(&nominal_f.with_step(CT_PERIOD), &vf_f.values);
     let run_lqr = lqr_fly(&h);
     let run_delay = ct_fly_delayed(&nominal_f.with_step(CT_PERIOD), &vf_f.values, 0.5);
-    row(res, "3.2.3", "ct-coarse-vs-fine-vs-lqr", "nominal", &run_c, Some(9.2), Some(exact_nom), 0.02);
-    row(res, "3.2.3", "ct-coarse-vs-fine-vs-lqr", "nominal-fine", &run_f, Some(9.1), Some(exact_nom), 0.02);
-    row(res, "3.2.3", "ct-coarse-vs-fine-vs-lqr", "lqr", &run_lqr, Some(9.9), None, 0.005);
-    row(res, "3.2.3", "ct-delayed-command", "nominal-fine-delayed", &run_delay, None, None, 0.05);
-    within(res, "continuous nominal (fine) within 2 % of 9.165 s", run_f.time_to_goal(), exact_nom, 0.02, true);
+    row(res, STUDY, "3.2.3", "ct-coarse-vs-fine-vs-lqr", "nominal", &run_c, Some(9.2), Some(exact_nom), 0.02);
+    row(res, STUDY, "3.2.3", "ct-coarse-vs-fine-vs-lqr", "nominal-fine", &run_f, Some(9.1), Some(exact_nom), 0.02);
+    row(res, STUDY, "3.2.3", "ct-coarse-vs-fine-vs-lqr", "lqr", &run_lqr, Some(9.9), None, 0.005);
+    row(res, STUDY, "3.2.3", "ct-delayed-command", "nominal-fine-delayed", &run_delay, None, None, 0.05);
+    within(res, STUDY, "continuous nominal (fine) within 2 % of 9.165 s", run_f.time_to_goal(), exact_nom, 0.02, true);
     res.assert(
         STUDY,
         "delayed command still reaches the goal (Fig. 3-9)",
@@ -343,18 +259,27 @@ fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(
     let run1_n = run_f.clone();
     let run1_r = ct_fly(&test1.with_step(CT_PERIOD), &vf_f.values);
     let run1_c = ct_fly(&test1.with_step(CT_PERIOD), &vf_1.values);
-    row(res, "3.1", "ct-test1-velocity-limit", "nominal", &run1_n, Some(9.19), Some(exact_nom), 0.02);
-    row(res, "3.1", "ct-test1-velocity-limit", "reconfigured", &run1_r, Some(9.93), None, 0.05);
-    row(res, "3.1", "ct-test1-velocity-limit", "recalculated", &run1_c, Some(9.83), Some(exact_1), 0.02);
-    within(res, "continuous test 1 recalculated within 3 % of 9.75 s", run1_c.time_to_goal(), exact_1, 0.03, true);
+    row(res, STUDY, "3.1", "ct-test1-velocity-limit", "nominal", &run1_n, Some(9.19), Some(exact_nom), 0.02);
+    row(res, STUDY, "3.1", "ct-test1-velocity-limit", "reconfigured", &run1_r, Some(9.93), None, 0.05);
+    row(res, STUDY, "3.1", "ct-test1-velocity-limit", "recalculated", &run1_c, Some(9.83), Some(exact_1), 0.02);
+    within(
+        res,
+        STUDY,
+        "continuous test 1 recalculated within 3 % of 9.75 s",
+        run1_c.time_to_goal(),
+        exact_1,
+        0.03,
+        true,
+    );
     // Table 3.2: command limits -0.25 / 0.5 ft/s^2
     let run2_r = ct_fly(&test2.with_step(CT_PERIOD), &vf_f.values);
     let run2_c = ct_fly(&test2.with_step(CT_PERIOD), &vf_2.values);
-    row(res, "3.2", "ct-test2-command-limits", "nominal", &run_f, Some(9.19), Some(exact_nom), 0.02);
-    row(res, "3.2", "ct-test2-command-limits", "reconfigured", &run2_r, Some(47.31), None, 0.1);
-    row(res, "3.2", "ct-test2-command-limits", "recalculated", &run2_c, Some(28.83), Some(exact_2), 0.05);
+    row(res, STUDY, "3.2", "ct-test2-command-limits", "nominal", &run_f, Some(9.19), Some(exact_nom), 0.02);
+    row(res, STUDY, "3.2", "ct-test2-command-limits", "reconfigured", &run2_r, Some(47.31), None, 0.1);
+    row(res, STUDY, "3.2", "ct-test2-command-limits", "recalculated", &run2_c, Some(28.83), Some(exact_2), 0.05);
     within(
         res,
+        STUDY,
         "continuous test 2 recalculated within 3 % of the exact optimum",
         run2_c.time_to_goal(),
         exact_2,
@@ -387,12 +312,6 @@ fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(
     Ok(())
 }
 
-fn load(name: &str) -> Result<Automaton, String> {
-    let path = project_root().join("fixtures").join("automata").join(name);
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    parse_spec(&text, &path.display().to_string()).map_err(|e| e.to_string())
-}
-
 fn zero_trim(a: &Automaton) -> Result<usize, String> {
     a.trims().iter().position(|t| t.velocity == 0.0).ok_or(format!("{} has no v = 0 trim", a.name()))
 }
@@ -418,13 +337,15 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
         Ok(Goal { trims: vec![zero_trim(a)?], position_tolerance: MA_TOL, heading_tolerance_deg: 0.0 })
     };
     let nominal_goal = goal_of(&nominal)?;
-    let nominal_sol = solve(res, "ma-nominal", &dp_problem(&nominal, &grid, &nominal_goal), false, 1e-7, MA_INF)?;
+    let nominal_sol =
+        solve(res, STUDY, "ma-nominal", &dp_problem(&nominal, &grid, &nominal_goal), false, 1e-7, MA_INF)?;
     let sim = SimSettings { max_time: 300.0, max_decisions: 2_000_000, record_all: false };
     let mut traj_sets = Vec::new();
     let mut recalcs = Vec::new();
     for (table, case, rcfg, v0, x0, thesis) in &tests {
         let rg = goal_of(rcfg)?;
-        let rsol = solve(res, &format!("{case}-recalculated"), &dp_problem(rcfg, &grid, &rg), false, 1e-7, MA_INF)?;
+        let rsol =
+            solve(res, STUDY, &format!("{case}-recalculated"), &dp_problem(rcfg, &grid, &rg), false, 1e-7, MA_INF)?;
         let sc = Scenario {
             grid: &grid,
             nominal: &nominal,
@@ -435,6 +356,7 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
             recalculated_vf: Some(&rsol.values),
             period: MA_PERIOD,
             sim,
+            rule: MA_INF,
         };
         let start = velocity_trim(&nominal, *v0)?;
         let s0 = [*x0];
@@ -458,14 +380,15 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
             ma_oracle(&nominal, nominal.trim_index(start).expect("start"), *x0, zero_trim(&nominal)?, 3, -MA_X, MA_X).0;
         let rstart = rcfg.trim_index(velocity_trim(rcfg, *v0)?).expect("start");
         let exact_rec = ma_oracle(rcfg, rstart, *x0, zero_trim(rcfg)?, 3, -MA_X, MA_X).0;
-        row(res, table, case, "nominal", &r_nom, Some(thesis[0]), Some(exact_nom), 0.002);
-        row(res, table, case, "reconfigured", &r_rcf, Some(thesis[1]), None, 0.01);
-        row(res, table, case, "recalculated", &r_rec, Some(thesis[2]), Some(exact_rec), 0.002);
+        row(res, STUDY, table, case, "nominal", &r_nom, Some(thesis[0]), Some(exact_nom), 0.002);
+        row(res, STUDY, table, case, "reconfigured", &r_rcf, Some(thesis[1]), None, 0.01);
+        row(res, STUDY, table, case, "recalculated", &r_rec, Some(thesis[2]), Some(exact_rec), 0.002);
         let la_table = if *table == "3.5" { "3.6" } else { table };
         let la_thesis = if *table == "3.5" { Some(5.5) } else { None };
-        row(res, la_table, case, "reconfigured-lookahead", &r_la, la_thesis, Some(exact_rec), 0.01);
+        row(res, STUDY, la_table, case, "reconfigured-lookahead", &r_la, la_thesis, Some(exact_rec), 0.01);
         within(
             res,
+            STUDY,
             &format!("Table {table} nominal within 0.01 s of the exact optimum"),
             r_nom.time_to_goal(),
             exact_nom,
@@ -474,6 +397,7 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
         );
         within(
             res,
+            STUDY,
             &format!("Table {table} recalculated within 0.01 s of the exact optimum"),
             r_rec.time_to_goal(),
             exact_rec,
@@ -482,6 +406,7 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
         );
         within(
             res,
+            STUDY,
             &format!("Table {table} nominal within 0.01 s of the thesis ({})", thesis[0]),
             r_nom.time_to_goal(),
             thesis[0],
@@ -490,6 +415,7 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
         );
         within(
             res,
+            STUDY,
             &format!("Table {table} recalculated within 0.01 s of the thesis ({})", thesis[2]),
             r_rec.time_to_goal(),
             thesis[2],
@@ -497,7 +423,7 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
             false,
         );
         if *table == "3.5" {
-            within(res, "Table 3.6 look-ahead within 0.01 s of 5.5 s", r_la.time_to_goal(), 5.5, 0.01, false);
+            within(res, STUDY, "Table 3.6 look-ahead within 0.01 s of 5.5 s", r_la.time_to_goal(), 5.5, 0.01, false);
         }
         for (name, r) in [("reconfigured", &r_rcf), ("look-ahead", &r_la)] {
             let ended = !matches!(r.outcome, guidance::Outcome::TimeLimit);

@@ -13,7 +13,7 @@ use plot::{
 
 use super::write;
 
-fn save(dir: &Path, name: &str, svg: Result<String, plot::PlotError>) -> Result<(), String> {
+pub(super) fn save(dir: &Path, name: &str, svg: Result<String, plot::PlotError>) -> Result<(), String> {
     let svg = svg.map_err(|e| format!("figure {name}: {e}"))?;
     write(&dir.join(format!("{name}.svg")), &svg)?;
     // PNG is a convenience (needs system fonts); the SVG is the figure

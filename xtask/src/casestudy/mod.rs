@@ -3,6 +3,7 @@
 
 mod di;
 mod figures;
+mod longitudinal;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -10,6 +11,10 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use automaton::{parse_spec, Automaton};
+use dp::{InfinityRule, Silent, Solution, Solver, SolverSettings};
+use grid::storage::{encode, Precision, VfFile};
+use guidance::law::Run;
 use serde::{Deserialize, Serialize};
 
 use crate::project_root;
@@ -98,6 +103,10 @@ struct FixtureRow {
 
 pub const STUDIES: [&str; 4] = ["double-integrator", "longitudinal", "lateral", "coordination"];
 
+/// Studies that run (with `--only`) but are not finished: no committed fixture yet, known
+/// failures documented in docs/CASESTUDIES.md.
+const IN_PROGRESS: [&str; 1] = ["longitudinal"];
+
 pub fn out_dir() -> PathBuf {
     project_root().join("target").join("casestudy")
 }
@@ -113,8 +122,18 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
             return Err(format!("unknown study `{s}`; valid: {}", STUDIES.join(", ")));
         }
     }
-    let selected: Vec<&str> =
-        STUDIES.iter().copied().filter(|s| only.is_empty() || only.iter().any(|o| o == s)).collect();
+    // Studies still being built run only when asked for by name (`--only`), so that the
+    // default run and `--check` cover the finished ones.
+    let selected: Vec<&str> = STUDIES
+        .iter()
+        .copied()
+        .filter(|s| if only.is_empty() { !IN_PROGRESS.contains(s) } else { only.iter().any(|o| o == s) })
+        .collect();
+    if only.is_empty() {
+        for s in IN_PROGRESS {
+            eprintln!("[casestudy] {s}: in progress, not part of the default run (try --only {s}); skipped");
+        }
+    }
     let out = out_dir();
     fs::create_dir_all(out.join("figures")).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut all = Results::default();
@@ -124,6 +143,7 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
         eprintln!("[casestudy] {study} ...");
         match *study {
             "double-integrator" => di::run(&mut all, figures, &out.join("figures"))?,
+            "longitudinal" => longitudinal::run(&mut all, figures, &out.join("figures"))?,
             other => {
                 eprintln!("[casestudy] {other}: not implemented yet (arrives with its issue); skipped");
                 not_built.push(other.to_string());
@@ -169,7 +189,9 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
             write(&path, &(serde_json::to_string_pretty(&fx).map_err(|e| e.to_string())? + "\n"))?;
             eprintln!("[casestudy] blessed {}", path.display());
         }
-        if check {
+        if check && IN_PROGRESS.contains(study) && !path.exists() {
+            eprintln!("[casestudy] {study}: no committed fixture yet (in progress); rows not compared");
+        } else if check {
             let text = fs::read_to_string(&path).map_err(|e| format!("cannot read fixture {}: {e}", path.display()))?;
             let fx: Fixture = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
             let lines = compare(&fx, &rows, &path);
@@ -320,4 +342,96 @@ pub fn write(path: &Path, text: &str) -> Result<(), String> {
         fs::create_dir_all(p).map_err(|e| format!("cannot create {}: {e}", p.display()))?;
     }
     fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+// ---- shared by the studies ----
+
+pub fn solve<P: dp::HybridProblem>(
+    res: &mut Results,
+    study: &str,
+    name: &str,
+    p: &P,
+    parallel: bool,
+    tol: f64,
+    infinity: InfinityRule,
+) -> Result<Solution, String> {
+    let solver = Solver::new(SolverSettings { tolerance: tol, max_iterations: 20_000, parallel, infinity })
+        .map_err(|e| e.to_string())?;
+    let sol = solver.solve(p, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
+    let bytes = encode(&VfFile::new(sol.values.clone()), Precision::F32).len();
+    eprintln!(
+        "[casestudy]   solve {name}: {} x {} points, {} iterations, residual {:.1e}, {:.3} s, {} finite",
+        p.n_modes(),
+        p.grid().len(),
+        sol.iterations,
+        sol.residual,
+        sol.wall.as_secs_f64(),
+        sol.values.finite_count()
+    );
+    res.solves.push(Solve {
+        study: study.into(),
+        name: name.into(),
+        grid_points: p.grid().len(),
+        modes: p.n_modes(),
+        wall_s: sol.wall.as_secs_f64(),
+        iterations: sol.iterations,
+        residual: sol.residual,
+        bytes,
+    });
+    if sol.termination != dp::Termination::Converged {
+        return Err(format!("{name}: solver stopped with {:?}", sol.termination));
+    }
+    Ok(sol)
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn row(
+    res: &mut Results,
+    study: &str,
+    table: &str,
+    case: &str,
+    strategy: &str,
+    run: &Run,
+    thesis: Option<f64>,
+    exact: Option<f64>,
+    tol: f64,
+) {
+    let outcome = match &run.outcome {
+        guidance::Outcome::Reached => format!("goal reached, {} decisions", run.decisions),
+        guidance::Outcome::NoSolution { reason } => format!("no solution: {reason}"),
+        guidance::Outcome::TimeLimit => format!("time limit at {:.1} s", run.time),
+    };
+    eprintln!("[casestudy]   table {table} {case} {strategy}: {outcome}, {:.4} s (thesis {thesis:?})", run.time);
+    res.rows.push(Row {
+        study: study.into(),
+        table: table.into(),
+        case: case.into(),
+        strategy: strategy.into(),
+        time_s: run.time_to_goal(),
+        reached_goal: run.reached(),
+        thesis_time_s: thesis,
+        exact_time_s: exact,
+        outcome,
+        tolerance_s: tol,
+    });
+}
+
+pub fn within(res: &mut Results, study: &str, name: &str, got: Option<f64>, exact: f64, tol: f64, rel: bool) {
+    let lim = if rel { tol * exact } else { tol };
+    let passed = got.is_some_and(|g| (g - exact).abs() <= lim);
+    let detail = match got {
+        Some(g) => format!(
+            "{g:.4} s vs exact {exact:.4} s: error {:.4} s, allowed {}",
+            (g - exact).abs(),
+            if rel { format!("{:.1} % ({lim:.4} s)", tol * 100.0) } else { format!("{lim} s") }
+        ),
+        None => format!("no solution, exact {exact:.4} s"),
+    };
+    res.assert(study, name, passed, detail);
+}
+
+pub fn load(name: &str) -> Result<Automaton, String> {
+    let path = project_root().join("fixtures").join("automata").join(name);
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    parse_spec(&text, &path.display().to_string()).map_err(|e| e.to_string())
 }

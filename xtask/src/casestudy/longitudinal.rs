@@ -1,0 +1,321 @@
+//! Case Study II: the longitudinal maneuver automaton (thesis 3.3,
+//! Tables 3.7-3.11, A.5-A.10).
+//!
+//! The automata are the generated fixtures `fixtures/automata/longitudinal-*.toml`
+//! (LP-synthesised from `examples/longitudinal-model.toml`, see
+//! `cargo xtask fixtures`). The thesis's model numbers are not printed, so the
+//! times here are this model's; the exact column is the enumeration oracle
+//! `models::longitudinal::ma_oracle` on the same automaton.
+
+use std::path::Path;
+
+use automaton::Automaton;
+use grid::{Axis, Grid, ValueTable};
+use guidance::law::{Run, SimSettings};
+use guidance::lookahead::LookaheadSettings;
+use guidance::{CoastRule, Goal, MaProblem, ModeMap, Scenario, Strategy, ValueView};
+use models::longitudinal::ma_oracle;
+use plot::{DifferenceStyle, Field2, HeatmapStyle, LineDash, Rgb, Series, TrajectoryStyle};
+
+use super::{load, row, solve, within, Results};
+
+const STUDY: &str = "longitudinal";
+
+/// Grid over (dx, dz) = vehicle minus waypoint, ft.
+const DX: (f64, f64, usize) = (-16000.0, 1000.0, 341); // 50 ft
+const DZ: (f64, f64, usize) = (-1500.0, 1500.0, 151); // 20 ft
+/// Coasting time of one DP action, s (150-250 ft, 3-5 dx cells).
+const COAST_S: f64 = 0.5;
+/// Goal: trim 4 (300 ft/s level) within this distance of the waypoint, ft.
+const GOAL_TOL: f64 = 100.0;
+const GOAL_TRIM: u32 = 4;
+const START_TRIM: u32 = 4;
+/// Guidance decision period (coasting step of Eq. 2.2), s.
+const PERIOD: f64 = 0.1;
+/// Unreached corners in the DP, and how guidance reads the tables (the same rule).
+const INF: dp::InfinityRule = dp::InfinityRule::Renormalize { min_weight: 0.99 };
+/// Depth of the oracle's sequence enumeration (maneuvers).
+const ORACLE_DEPTH: usize = 5;
+/// The DP's value at the start may exceed the oracle by this fraction
+/// (interpolation on a 50 ft x 20 ft grid, 0.5 s coasting steps).
+const VF_REL_TOL: f64 = 0.03;
+
+fn grid() -> Result<Grid, String> {
+    Grid::new(vec![
+        Axis::uniform(DX.0, DX.1, DX.2).map_err(|e| e.to_string())?.named("dx [ft]"),
+        Axis::uniform(DZ.0, DZ.1, DZ.2).map_err(|e| e.to_string())?.named("dz [ft]"),
+    ])
+    .map_err(|e| e.to_string())
+}
+
+fn goal_of(a: &Automaton) -> Result<Goal, String> {
+    let q = a.trim_index(GOAL_TRIM).ok_or(format!("{} has no trim {GOAL_TRIM}", a.name()))?;
+    Ok(Goal { trims: vec![q], position_tolerance: GOAL_TOL, heading_tolerance_deg: 0.0 })
+}
+
+fn problem<'a>(a: &'a Automaton, grid: &'a Grid) -> Result<MaProblem<'a>, String> {
+    Ok(MaProblem::new(a, grid, goal_of(a)?, CoastRule::Fixed(COAST_S), GOAL_TOL))
+}
+
+struct Test {
+    table: &'static str,
+    case: &'static str,
+    nominal: &'static str,
+    reconfigured: &'static str,
+    /// Waypoint ahead and above the vehicle, ft.
+    waypoint: [f64; 2],
+    /// Thesis: nominal, reconfigured (None = "No Solution"), recalculated.
+    thesis: [Option<f64>; 3],
+}
+
+const TESTS: [Test; 5] = [
+    Test {
+        table: "3.7",
+        case: "long-test1-part1a-core-trim",
+        nominal: "longitudinal-nominal.toml",
+        reconfigured: "longitudinal-test1-part1.toml",
+        waypoint: [14000.0, 800.0],
+        thesis: [Some(32.26), Some(33.37), Some(33.37)],
+    },
+    Test {
+        table: "3.8",
+        case: "long-test1-part1b-core-trim",
+        nominal: "longitudinal-nominal.toml",
+        reconfigured: "longitudinal-test1-part1.toml",
+        waypoint: [14000.0, 1000.0],
+        thesis: [Some(33.47), None, Some(34.71)],
+    },
+    Test {
+        table: "3.9",
+        case: "long-test1-part2-performance-trim",
+        nominal: "longitudinal-nominal.toml",
+        reconfigured: "longitudinal-test1-part2.toml",
+        waypoint: [14000.0, 1000.0],
+        thesis: [Some(33.47), Some(37.35), Some(36.45)],
+    },
+    Test {
+        table: "3.10",
+        case: "long-test2-maneuver-removal",
+        nominal: "longitudinal-nominal.toml",
+        reconfigured: "longitudinal-test2.toml",
+        waypoint: [14000.0, 1000.0],
+        thesis: [Some(33.47), Some(37.54), Some(35.83)],
+    },
+    Test {
+        table: "3.11",
+        case: "long-test3-maneuver-addition",
+        nominal: "longitudinal-test2.toml",
+        reconfigured: "longitudinal-test3.toml",
+        waypoint: [14000.0, 1000.0],
+        thesis: [Some(35.83), Some(34.71), Some(34.71)],
+    },
+];
+
+pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
+    let grid = grid()?;
+    // One value function per automaton (Test 3's nominal is Test 2's automaton).
+    let files = [
+        "longitudinal-nominal.toml",
+        "longitudinal-test1-part1.toml",
+        "longitudinal-test1-part2.toml",
+        "longitudinal-test2.toml",
+        "longitudinal-test3.toml",
+    ];
+    let mut automata = Vec::new();
+    let mut values = Vec::new();
+    for f in files {
+        let a = load(f)?;
+        let name = f.trim_end_matches(".toml");
+        let sol = solve(res, STUDY, name, &problem(&a, &grid)?, true, 1e-6, INF)?;
+        automata.push(a);
+        values.push(sol.values);
+    }
+    let index = |f: &str| files.iter().position(|g| *g == f).expect("listed");
+    let sim = SimSettings { max_time: 200.0, max_decisions: 100_000, record_all: false };
+    let mut figure_runs = Vec::new();
+    for t in &TESTS {
+        let (ni, ri) = (index(t.nominal), index(t.reconfigured));
+        let (nominal, rcfg) = (&automata[ni], &automata[ri]);
+        let sc = Scenario {
+            grid: &grid,
+            nominal,
+            nominal_goal: goal_of(nominal)?,
+            nominal_vf: &values[ni],
+            reconfigured: rcfg,
+            reconfigured_goal: goal_of(rcfg)?,
+            recalculated_vf: Some(&values[ri]),
+            period: PERIOD,
+            sim,
+            rule: INF,
+        };
+        let s0 = [-t.waypoint[0], -t.waypoint[1]];
+        let fly = |s: Strategy| sc.fly(s, START_TRIM, &s0).map_err(|e| e.to_string());
+        let r_nom = fly(Strategy::Nominal)?;
+        let r_rcf = fly(Strategy::Reconfigured)?;
+        let r_rec = fly(Strategy::Recalculated)?;
+        let r_la = fly(Strategy::Lookahead(LookaheadSettings::default()))?;
+        let oracle = |a: &Automaton| {
+            ma_oracle(
+                a,
+                a.trim_index(START_TRIM).expect("start"),
+                s0,
+                a.trim_index(GOAL_TRIM).expect("goal"),
+                GOAL_TOL,
+                ORACLE_DEPTH,
+            )
+            .map(|o| o.cost)
+        };
+        let (ex_nom, ex_rec) = (oracle(nominal), oracle(rcfg));
+        row(res, STUDY, t.table, t.case, "nominal", &r_nom, t.thesis[0], ex_nom, 0.05);
+        row(res, STUDY, t.table, t.case, "reconfigured", &r_rcf, t.thesis[1], None, 0.1);
+        row(res, STUDY, t.table, t.case, "recalculated", &r_rec, t.thesis[2], ex_rec, 0.05);
+        row(res, STUDY, t.table, t.case, "reconfigured-lookahead", &r_la, None, ex_rec, 0.1);
+        // Exact-reference checks.
+        for (what, a, vf, run, exact) in
+            [("nominal", nominal, &values[ni], &r_nom, ex_nom), ("recalculated", rcfg, &values[ri], &r_rec, ex_rec)]
+        {
+            let Some(exact) = exact else {
+                res.assert(STUDY, &format!("Table {} {what}: the oracle finds a path", t.table), false, "none".into());
+                continue;
+            };
+            let q = a.trim_index(START_TRIM).expect("start");
+            let j = guidance::view::read(vf, INF, q, &s0);
+            res.assert(
+                STUDY,
+                &format!(
+                    "Table {} {what}: value function at the start within {:.0} % of the exact optimum",
+                    t.table,
+                    VF_REL_TOL * 100.0
+                ),
+                (j - exact).abs() <= VF_REL_TOL * exact,
+                format!("J = {j:.3} s, exact {exact:.3} s"),
+            );
+            within(
+                res,
+                STUDY,
+                &format!(
+                    "Table {} {what}: flown time within {:.0} % of the exact optimum",
+                    t.table,
+                    VF_REL_TOL * 100.0
+                ),
+                run.time_to_goal(),
+                exact,
+                VF_REL_TOL,
+                true,
+            );
+        }
+        for (name, r) in [("reconfigured", &r_rcf), ("look-ahead", &r_la)] {
+            let ended = !matches!(r.outcome, guidance::Outcome::TimeLimit);
+            let not_faster = match (r.time_to_goal(), ex_rec) {
+                (Some(t), Some(e)) => t >= e - 0.01,
+                (Some(_), None) => false,
+                (None, _) => true,
+            };
+            res.assert(
+                STUDY,
+                &format!(
+                    "Table {} {name}: reaches the goal or reports no solution, never faster than the recalculated optimum",
+                    t.table
+                ),
+                ended && not_faster,
+                format!("{:?} at {:.3} s, recalculated optimum {ex_rec:?}", r.outcome, r.time),
+            );
+        }
+        figure_runs.push((t, ni, ri, [r_nom, r_rcf, r_rec, r_la]));
+    }
+    if with_figures {
+        figures(fig_dir, &automata, &values, &files, &figure_runs)?;
+    }
+    res.report.push((
+        STUDY.into(),
+        format!(
+            "Thesis Case Study II (section 3.3). Automata: fixtures/automata/longitudinal-*.toml, LP-synthesised \
+             (`cargo xtask fixtures`) from examples/longitudinal-model.toml, a closed-loop model whose numbers are \
+             ours (the thesis does not print its model), so the times are this model's, not the thesis's. Grid over \
+             (dx, dz) = vehicle minus waypoint in [{}, {}] x [{}, {}] ft, {} x {} points (50 ft x 20 ft); DP coasting \
+             step {COAST_S} s; goal: trim {GOAL_TRIM} (300 ft/s level) within {GOAL_TOL} ft; start in trim \
+             {START_TRIM}; guidance period {PERIOD} s. The exact column is the enumeration oracle \
+             (models::longitudinal::ma_oracle: every sequence of at most {ORACLE_DEPTH} maneuvers, coasting by \
+             second-order cone programme, in free space). Figures: target/casestudy/figures/long-*.svg.",
+            DX.0, DX.1, DZ.0, DZ.1, DX.2, DZ.2
+        ),
+    ));
+    Ok(())
+}
+
+type FigureRun<'a> = (&'a Test, usize, usize, [Run; 4]);
+
+fn field(view: &dyn Fn(f64, f64) -> f64, title: &str) -> Field2 {
+    let x: Vec<f64> = (0..=170).map(|i| -16000.0 + 100.0 * i as f64).collect();
+    let y: Vec<f64> = (0..=60).map(|i| -1500.0 + 50.0 * i as f64).collect();
+    Field2::from_fn(x, y, view).with_labels(title, "dx = vehicle - waypoint [ft]", "dz [ft]", "J [s]")
+}
+
+fn figures(
+    dir: &Path,
+    automata: &[Automaton],
+    values: &[ValueTable],
+    files: &[&str],
+    runs: &[FigureRun<'_>],
+) -> Result<(), String> {
+    let nominal = &automata[0];
+    let q4 = nominal.trim_index(GOAL_TRIM).expect("trim 4");
+    let vf = &values[0];
+    let f = field(&|x, z| vf.interpolate(q4, &[x, z]), "Nominal longitudinal value function, trim 4 (Fig. 3-25)");
+    super::figures::save(dir, "long-vf-nominal", plot::heatmap(&f, &HeatmapStyle::default()))?;
+    let figs = ["3-27", "3-30", "3-32", "3-34"];
+    for (k, i) in (1..files.len()).enumerate() {
+        let a = &automata[i];
+        let (base, base_vf) = if i == 4 { (&automata[3], &values[3]) } else { (nominal, vf) };
+        let q = a.trim_index(GOAL_TRIM).expect("trim 4");
+        let map = ModeMap::between(base, a);
+        let view = ValueView::new(base_vf, &map);
+        let name = files[i].trim_end_matches(".toml");
+        let rv = &values[i];
+        let fr = field(&|x, z| rv.interpolate(q, &[x, z]), &format!("{name}: recalculated value function, trim 4"));
+        let fnom = field(&|x, z| view.value(q, &[x, z]), "nominal");
+        super::figures::save(dir, &format!("long-{name}-vf"), plot::heatmap(&fr, &HeatmapStyle::default()))?;
+        super::figures::save(
+            dir,
+            &format!("long-{name}-diff"),
+            plot::difference_map(
+                &fnom,
+                &fr,
+                &DifferenceStyle {
+                    title: format!("{name}: recalculated minus its nominal, trim 4 (Fig. {})", figs[k]),
+                    value_label: "J difference [s]".into(),
+                    ..Default::default()
+                },
+            ),
+        )?;
+    }
+    let names = ["nominal", "reconfigured", "recalculated", "look-ahead"];
+    let colors = [Rgb::BLUE, Rgb::BLACK, Rgb::RED, Rgb::GREEN];
+    for (t, _, _, rs) in runs {
+        let series: Vec<Series> = rs
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let pts: Vec<(f64, f64)> =
+                    r.samples.iter().map(|s| (s.state[0] + t.waypoint[0], s.state[1] + t.waypoint[1])).collect();
+                let time = r.time_to_goal().map_or("no solution".to_string(), |x| format!("{x:.2} s"));
+                let mut s = Series::new(format!("{} ({time})", names[k]), pts).color(colors[k]);
+                if k == 3 {
+                    s = s.dash(LineDash::Dashed);
+                }
+                s
+            })
+            .collect();
+        let style = TrajectoryStyle {
+            title: format!("Table {} {}: waypoint ({}, {}) ft", t.table, t.case, t.waypoint[0], t.waypoint[1]),
+            x_label: "distance [ft]".into(),
+            y_label: "altitude change [ft]".into(),
+            goal: Some((t.waypoint[0], t.waypoint[1])),
+            tolerance: Some(GOAL_TOL),
+            equal_aspect: false,
+            ..Default::default()
+        };
+        super::figures::save(dir, &format!("long-{}-traj", t.case), plot::trajectories(&series, &style))?;
+    }
+    Ok(())
+}
