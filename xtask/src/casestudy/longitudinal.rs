@@ -22,22 +22,26 @@ use super::{load, row, solve, within, Results};
 const STUDY: &str = "longitudinal";
 
 /// Grid over (dx, dz) = vehicle minus waypoint, ft.
-const DX: (f64, f64, usize) = (-16000.0, 1000.0, 341); // 50 ft
-const DZ: (f64, f64, usize) = (-1500.0, 1500.0, 151); // 20 ft
-/// Coasting time of one DP action, s (150-250 ft, 3-5 dx cells).
+const DX: (f64, f64, usize) = (-16000.0, 1000.0, 681); // 25 ft
+const DZ: (f64, f64, usize) = (-1500.0, 1500.0, 301); // 10 ft
+/// Coasting time of one DP action, s (150-250 ft, 6-10 dx cells).
 const COAST_S: f64 = 0.5;
 /// Goal: trim 4 (300 ft/s level) within this distance of the waypoint, ft.
 const GOAL_TOL: f64 = 100.0;
 const GOAL_TRIM: u32 = 4;
 const START_TRIM: u32 = 4;
-/// Guidance decision period (coasting step of Eq. 2.2), s.
-const PERIOD: f64 = 0.1;
-/// Unreached corners in the DP, and how guidance reads the tables (the same rule).
-const INF: dp::InfinityRule = dp::InfinityRule::Renormalize { min_weight: 0.99 };
+/// Guidance decision period (coasting step of Eq. 2.2), s: the DP's coasting
+/// step, so guidance offers the options the DP priced.
+const PERIOD: f64 = COAST_S;
+/// Unreached corners in the DP, and how guidance reads the tables (the same
+/// rule): strict. Time-optimal climbs ride the edge of the reachable set;
+/// renormalised reading lets that edge creep outwards by up to a cell, and
+/// guidance then flies into states from which the goal cannot be reached.
+const INF: dp::InfinityRule = dp::InfinityRule::Strict;
 /// Depth of the oracle's sequence enumeration (maneuvers).
 const ORACLE_DEPTH: usize = 5;
-/// The DP's value at the start may exceed the oracle by this fraction
-/// (interpolation on a 50 ft x 20 ft grid, 0.5 s coasting steps).
+/// The DP's value at the start may differ from the oracle by this fraction
+/// (interpolation on a 25 ft x 10 ft grid, 0.5 s coasting steps).
 const VF_REL_TOL: f64 = 0.03;
 
 fn grid() -> Result<Grid, String> {
@@ -111,8 +115,22 @@ const TESTS: [Test; 5] = [
     },
 ];
 
+/// Developer override for setting studies: `VFG_LONG="min_weight,period_s"`
+/// (min_weight 1 = strict).
+fn settings() -> (dp::InfinityRule, f64) {
+    let Ok(v) = std::env::var("VFG_LONG") else { return (INF, PERIOD) };
+    let p: Vec<f64> = v.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+    if p.len() != 2 {
+        return (INF, PERIOD);
+    }
+    let rule = if p[0] >= 1.0 { dp::InfinityRule::Strict } else { dp::InfinityRule::Renormalize { min_weight: p[0] } };
+    eprintln!("[casestudy]   VFG_LONG: {rule:?}, period {} s", p[1]);
+    (rule, p[1])
+}
+
 pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
     let grid = grid()?;
+    let (rule, period) = settings();
     // One value function per automaton (Test 3's nominal is Test 2's automaton).
     let files = [
         "longitudinal-nominal.toml",
@@ -126,7 +144,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     for f in files {
         let a = load(f)?;
         let name = f.trim_end_matches(".toml");
-        let sol = solve(res, STUDY, name, &problem(&a, &grid)?, true, 1e-6, INF)?;
+        let sol = solve(res, STUDY, name, &problem(&a, &grid)?, true, 1e-6, rule)?;
         automata.push(a);
         values.push(sol.values);
     }
@@ -144,9 +162,9 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             reconfigured: rcfg,
             reconfigured_goal: goal_of(rcfg)?,
             recalculated_vf: Some(&values[ri]),
-            period: PERIOD,
+            period,
             sim,
-            rule: INF,
+            rule,
         };
         let s0 = [-t.waypoint[0], -t.waypoint[1]];
         let fly = |s: Strategy| sc.fly(s, START_TRIM, &s0).map_err(|e| e.to_string());
@@ -179,7 +197,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
                 continue;
             };
             let q = a.trim_index(START_TRIM).expect("start");
-            let j = guidance::view::read(vf, INF, q, &s0);
+            let j = guidance::view::read(vf, rule, q, &s0);
             res.assert(
                 STUDY,
                 &format!(
@@ -232,8 +250,9 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             "Thesis Case Study II (section 3.3). Automata: fixtures/automata/longitudinal-*.toml, LP-synthesised \
              (`cargo xtask fixtures`) from examples/longitudinal-model.toml, a closed-loop model whose numbers are \
              ours (the thesis does not print its model), so the times are this model's, not the thesis's. Grid over \
-             (dx, dz) = vehicle minus waypoint in [{}, {}] x [{}, {}] ft, {} x {} points (50 ft x 20 ft); DP coasting \
-             step {COAST_S} s; goal: trim {GOAL_TRIM} (300 ft/s level) within {GOAL_TOL} ft; start in trim \
+             (dx, dz) = vehicle minus waypoint in [{}, {}] x [{}, {}] ft, {} x {} points (25 ft x 10 ft); DP coasting \
+             step {COAST_S} s, strict interpolation (unreached corners make a value infinite) in the DP and in \
+             guidance; goal: trim {GOAL_TRIM} (300 ft/s level) within {GOAL_TOL} ft; start in trim \
              {START_TRIM}; guidance period {PERIOD} s. The exact column is the enumeration oracle \
              (models::longitudinal::ma_oracle: every sequence of at most {ORACLE_DEPTH} maneuvers, coasting by \
              second-order cone programme, in free space). Figures: target/casestudy/figures/long-*.svg.",
@@ -315,7 +334,7 @@ fn figures(
             equal_aspect: false,
             ..Default::default()
         };
-        super::figures::save(dir, &format!("long-{}-traj", t.case), plot::trajectories(&series, &style))?;
+        super::figures::save(dir, &format!("{}-traj", t.case), plot::trajectories(&series, &style))?;
     }
     Ok(())
 }
