@@ -20,6 +20,7 @@ use dp::HybridProblem;
 
 use crate::law::{Decision, ValueSource, MAX_STATE};
 use crate::ma::{apply_maneuver, coast, maneuver_label, MaProblem, COAST};
+use crate::partition::Validity;
 
 /// Settings of the look-ahead planner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,6 +60,8 @@ struct Cand {
     mode: usize,
     state: [f64; MAX_STATE],
     leaf: f64,
+    /// The sequence's cost is exact from here: the goal (leaf 0) or a state
+    /// where the nominal value is valid for the flown automaton (leaf = J).
     goal: bool,
 }
 
@@ -110,10 +113,12 @@ fn coast_times(problem: &MaProblem<'_>, mode: usize, s: &[f64], offset: f64, set
 fn candidates<V: ValueSource + ?Sized>(
     problem: &MaProblem<'_>,
     values: &V,
+    valid: Option<&Validity<'_>>,
     mode: usize,
     s: &[f64],
     settings: &LookaheadSettings,
 ) -> Vec<Cand> {
+    let exact = |m: usize, x: &[f64], leaf: f64| leaf.is_finite() && valid.is_some_and(|v| v.valid(m, x));
     let a = problem.automaton();
     let k = a.kinematics();
     let d = k.state_dim();
@@ -128,8 +133,9 @@ fn candidates<V: ValueSource + ?Sized>(
                 continue;
             }
             coast(k, trim, s, tau, &mut c[..d]);
-            let goal = problem.terminal(mode, &c[..d]).is_some();
-            let leaf = if goal { 0.0 } else { values.value(mode, &c[..d]) };
+            let at_goal = problem.terminal(mode, &c[..d]).is_some();
+            let leaf = if at_goal { 0.0 } else { values.value(mode, &c[..d]) };
+            let goal = at_goal || exact(mode, &c[..d], leaf);
             if leaf.is_finite() {
                 out.push(Cand { tau, label: COAST, cost: trim.coast_cost_rate * tau, mode, state: c, leaf, goal });
             }
@@ -142,8 +148,9 @@ fn candidates<V: ValueSource + ?Sized>(
         for tau in coast_times(problem, mode, s, offset, settings) {
             coast(k, trim, s, tau, &mut c[..d]);
             apply_maneuver(k, m, &c[..d], &mut l[..d]);
-            let goal = problem.terminal(to, &l[..d]).is_some();
-            let leaf = if goal { 0.0 } else { values.value(to, &l[..d]) };
+            let at_goal = problem.terminal(to, &l[..d]).is_some();
+            let leaf = if at_goal { 0.0 } else { values.value(to, &l[..d]) };
+            let goal = at_goal || exact(to, &l[..d], leaf);
             if leaf.is_finite() {
                 out.push(Cand {
                     tau,
@@ -187,9 +194,11 @@ fn better(a: Score, b: Score) -> bool {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn completion<V: ValueSource + ?Sized>(
     problem: &MaProblem<'_>,
     values: &V,
+    valid: Option<&Validity<'_>>,
     reach: &[bool],
     mode: usize,
     s: &[f64],
@@ -197,10 +206,10 @@ fn completion<V: ValueSource + ?Sized>(
     settings: &LookaheadSettings,
 ) -> Score {
     let cands: Vec<Cand> =
-        candidates(problem, values, mode, s, settings).into_iter().filter(|c| reach[c.mode]).collect();
+        candidates(problem, values, valid, mode, s, settings).into_iter().filter(|c| reach[c.mode]).collect();
     let d = s.len();
     let mut best: Score = (false, f64::INFINITY);
-    if let Some(g) = cands.iter().filter(|c| c.goal).map(|c| c.cost).reduce(f64::min) {
+    if let Some(g) = cands.iter().filter(|c| c.goal).map(|c| c.cost + c.leaf).reduce(f64::min) {
         best = (true, g);
     }
     if depth <= 1 {
@@ -210,7 +219,7 @@ fn completion<V: ValueSource + ?Sized>(
         return best;
     }
     for c in best_per_label(cands.into_iter().filter(|c| !c.goal).collect(), settings.keep) {
-        let rest = completion(problem, values, reach, c.mode, &c.state[..d], depth - 1, settings);
+        let rest = completion(problem, values, valid, reach, c.mode, &c.state[..d], depth - 1, settings);
         let total = (rest.0, c.cost + rest.1);
         if better(total, best) {
             best = total;
@@ -220,10 +229,14 @@ fn completion<V: ValueSource + ?Sized>(
 }
 
 /// Plan one hybrid decision from `(mode, s)`; `None` when no first move both
-/// lowers the nominal cost-to-go and keeps the goal reachable.
+/// lowers the nominal cost-to-go and keeps the goal reachable. With `valid`
+/// (the partition function's achievable region, Lemma 3.4), sequences that
+/// end where the nominal value is valid are scored exactly, like those that
+/// reach the goal.
 pub fn plan<V: ValueSource + ?Sized>(
     problem: &MaProblem<'_>,
     values: &V,
+    valid: Option<&Validity<'_>>,
     reach: &[bool],
     mode: usize,
     s: &[f64],
@@ -231,18 +244,18 @@ pub fn plan<V: ValueSource + ?Sized>(
 ) -> Option<Plan> {
     let here = values.value(mode, s);
     let d = s.len();
-    let cands: Vec<Cand> = candidates(problem, values, mode, s, settings)
+    let cands: Vec<Cand> = candidates(problem, values, valid, mode, s, settings)
         .into_iter()
         .filter(|c| reach[c.mode] && (c.goal || c.leaf < here))
         .collect();
     let mut best: Option<(Score, Plan)> = None;
     for c in best_per_label(cands, settings.keep.max(1)) {
         let score: Score = if c.goal {
-            (true, c.cost)
+            (true, c.cost + c.leaf)
         } else if settings.depth <= 1 {
             (false, c.cost + c.leaf)
         } else {
-            let rest = completion(problem, values, reach, c.mode, &c.state[..d], settings.depth - 1, settings);
+            let rest = completion(problem, values, valid, reach, c.mode, &c.state[..d], settings.depth - 1, settings);
             (rest.0, c.cost + rest.1)
         };
         if score.1.is_finite() && best.is_none_or(|(b, _)| better(score, b)) {
@@ -257,6 +270,7 @@ pub fn plan<V: ValueSource + ?Sized>(
 pub struct LookaheadPilot<'p, 'a, V: ?Sized> {
     problem: &'p MaProblem<'a>,
     values: &'p V,
+    valid: Option<&'p Validity<'p>>,
     reach: Vec<bool>,
     settings: LookaheadSettings,
     period: f64,
@@ -271,13 +285,20 @@ impl<'p, 'a, V: ValueSource + ?Sized> LookaheadPilot<'p, 'a, V> {
     /// decision `period`) with `values` (the nominal value function).
     pub fn new(problem: &'p MaProblem<'a>, values: &'p V, settings: LookaheadSettings, period: f64) -> Self {
         let reach = goal_reachable(problem.automaton(), &problem.goal().trims);
-        Self { problem, values, reach, settings, period, pending: None, fallbacks: 0 }
+        Self { problem, values, valid: None, reach, settings, period, pending: None, fallbacks: 0 }
+    }
+
+    /// Score plans that reach the nominal value function's valid region
+    /// exactly (partition-aware look-ahead, Lemma 3.4).
+    pub fn with_validity(mut self, valid: &'p Validity<'p>) -> Self {
+        self.valid = Some(valid);
+        self
     }
 
     /// The next decision (the `choose` argument of [`crate::law::simulate`]).
     pub fn choose(&mut self, mode: usize, s: &[f64], _t: f64) -> Option<Decision> {
         if self.pending.is_none() {
-            match plan(self.problem, self.values, &self.reach, mode, s, &self.settings) {
+            match plan(self.problem, self.values, self.valid, &self.reach, mode, s, &self.settings) {
                 Some(p) => self.pending = Some((p.coast_s, p.label)),
                 None => {
                     self.fallbacks += 1;

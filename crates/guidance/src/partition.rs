@@ -93,3 +93,48 @@ pub fn removed_mask(nominal: &automaton::Automaton, reconfigured: &automaton::Au
     }
     mask
 }
+
+/// Where a nominal value function is *valid* for a reconfigured automaton
+/// (thesis Lemma 3.4, the achievable destination region): states whose whole
+/// interpolation stencil is reached and whose nominal policy, closed over
+/// interpolation ([`primitive_usage`]), uses no primitive the reconfigured
+/// automaton lacks ([`removed_mask`]). There the nominal `J` is the
+/// reconfigured automaton's own optimal cost-to-go (Lemma 3.1, second
+/// bullet), so a plan that reaches such a state can be scored exactly.
+#[derive(Debug, Clone)]
+pub struct Validity<'a> {
+    usage: &'a Usage,
+    mask: Vec<u64>,
+    map: crate::view::ModeMap,
+    table: &'a grid::ValueTable,
+}
+
+impl<'a> Validity<'a> {
+    /// `usage` is [`primitive_usage`] of the nominal solution whose values are `table`.
+    pub fn new(
+        nominal: &automaton::Automaton,
+        reconfigured: &automaton::Automaton,
+        table: &'a grid::ValueTable,
+        usage: &'a Usage,
+    ) -> Self {
+        Self {
+            usage,
+            mask: removed_mask(nominal, reconfigured),
+            map: crate::view::ModeMap::between(nominal, reconfigured),
+            table,
+        }
+    }
+
+    /// True when the nominal value of reconfigured trim `mode` at `s` is valid.
+    pub fn valid(&self, mode: usize, s: &[f64]) -> bool {
+        let [(m, w)] = self.map.entry(mode) else { return false };
+        if *w != 1.0 {
+            return false;
+        }
+        let grid = self.table.grid();
+        let mut st = grid::Stencil::default();
+        grid.stencil(s, &mut st);
+        !st.nodes().is_empty()
+            && st.nodes().iter().all(|&k| self.table.at(*m, k).is_finite() && self.usage.disjoint(*m, k, &self.mask))
+    }
+}

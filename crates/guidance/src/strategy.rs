@@ -11,6 +11,7 @@ use grid::{Grid, ValueTable};
 use crate::law::{decide, simulate, Reader, Run, SimSettings};
 use crate::lookahead::{LookaheadPilot, LookaheadSettings};
 use crate::ma::{CoastRule, Goal, MaProblem, COAST};
+use crate::partition::Validity;
 use crate::view::{ModeMap, ValueView};
 
 /// A guidance strategy.
@@ -24,17 +25,22 @@ pub enum Strategy {
     Recalculated,
     /// Reconfigured with look-ahead.
     Lookahead(LookaheadSettings),
+    /// Reconfigured with look-ahead that scores plans reaching the nominal
+    /// value function's valid region exactly (the partition function,
+    /// Lemma 3.4); needs [`Scenario::nominal_usage`].
+    LookaheadPartition(LookaheadSettings),
 }
 
 impl Strategy {
     /// The name used in results (`nominal`, `reconfigured`, `recalculated`,
-    /// `reconfigured-lookahead`).
+    /// `reconfigured-lookahead`, `reconfigured-lookahead-partition`).
     pub fn name(&self) -> &'static str {
         match self {
             Strategy::Nominal => "nominal",
             Strategy::Reconfigured => "reconfigured",
             Strategy::Recalculated => "recalculated",
             Strategy::Lookahead(_) => "reconfigured-lookahead",
+            Strategy::LookaheadPartition(_) => "reconfigured-lookahead-partition",
         }
     }
 }
@@ -48,6 +54,9 @@ pub enum GuidanceError {
     /// The recalculated strategy needs a recalculated value function.
     #[error("the recalculated strategy needs a value function computed for the reconfigured automaton")]
     NoRecalculated,
+    /// The partition-aware look-ahead needs the nominal policy's usage.
+    #[error("the partition-aware look-ahead needs the nominal policy's primitive usage (partition::primitive_usage)")]
+    NoUsage,
     /// State of the wrong dimension.
     #[error("start state has {got} components, `{automaton}` needs {expected}")]
     StateDim {
@@ -85,6 +94,9 @@ pub struct Scenario<'a> {
     /// How both value functions are read: the infinity rule of the DP that
     /// computed them.
     pub rule: dp::InfinityRule,
+    /// Primitive usage of the nominal policy ([`crate::partition::primitive_usage`]),
+    /// for [`Strategy::LookaheadPartition`].
+    pub nominal_usage: Option<&'a dp::usage::Usage>,
 }
 
 impl Scenario<'_> {
@@ -142,6 +154,14 @@ impl Scenario<'_> {
                 let map = ModeMap::between(self.nominal, a);
                 let view = ValueView::new(self.nominal_vf, &map).with_rule(self.rule);
                 let mut pilot = LookaheadPilot::new(&problem, &view, settings, self.period);
+                simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, s0, COAST, &self.sim)
+            }
+            Strategy::LookaheadPartition(settings) => {
+                let usage = self.nominal_usage.ok_or(GuidanceError::NoUsage)?;
+                let map = ModeMap::between(self.nominal, a);
+                let view = ValueView::new(self.nominal_vf, &map).with_rule(self.rule);
+                let valid = Validity::new(self.nominal, a, self.nominal_vf, usage);
+                let mut pilot = LookaheadPilot::new(&problem, &view, settings, self.period).with_validity(&valid);
                 simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, s0, COAST, &self.sim)
             }
         };

@@ -118,3 +118,41 @@ fn trims_are_matched_by_parameters_and_new_ones_interpolated() {
     assert_eq!(view.value(2, &[0.0]), 2.0);
     assert_eq!(view.value(2, &[5.0]), f64::INFINITY);
 }
+
+/// The partition function's valid region (Lemma 3.4): where the nominal
+/// policy avoids every primitive a failure removed, the nominal value is the
+/// reconfigured automaton's own optimum (checked against its recalculated
+/// value function), and where it relies on a removed trim it is not valid.
+#[test]
+fn validity_marks_where_the_nominal_value_stays_exact() {
+    use vfguide_guidance::partition::{primitive_usage, Validity};
+    let nominal = line(&[-2.0, -1.0, 0.0, 1.0, 2.0], -1.0, 1.0);
+    // Failure: the fast reverse trim (-2 ft/s) is lost.
+    let rcfg = automaton::apply_edits(&nominal, &[automaton::Edit::RemoveTrim(1)]).unwrap();
+    let grid = Grid::new(vec![Axis::uniform(-10.0, 10.0, 401).unwrap()]).unwrap();
+    let p = MaProblem::new(&nominal, &grid, goal(&nominal, 0.0), CoastRule::ToNextNode, 0.0);
+    let s = SolverSettings { infinity: InfinityRule::Renormalize { min_weight: 1e-6 }, ..Default::default() };
+    let sol = Solver::new(s).unwrap().solve(&p, &mut Silent).unwrap();
+    let usage = primitive_usage(&p, &sol);
+    let recalc = solve(&rcfg, &grid);
+    let valid = Validity::new(&nominal, &rcfg, &sol.values, &usage);
+    let map = ModeMap::between(&nominal, &rcfg);
+    let view = ValueView::new(&sol.values, &map);
+    let (mut n_valid, mut n_invalid) = (0, 0);
+    for q in 0..rcfg.n_trims() {
+        for &x in grid.axes()[0].points() {
+            let (jn, jr) = (view.value(q, &[x]), recalc.interpolate(q, &[x]));
+            if valid.valid(q, &[x]) {
+                n_valid += 1;
+                assert!((jn - jr).abs() < 1e-6, "valid at trim {q}, x = {x}: nominal {jn} vs recalculated {jr}");
+            } else {
+                n_invalid += 1;
+            }
+        }
+    }
+    // Moving to the goal from x > 0 backs up: the nominal policy uses -2 ft/s from far away, so
+    // both regions are non-empty.
+    assert!(n_valid > 100 && n_invalid > 100, "{n_valid} valid, {n_invalid} not");
+    // Far on the positive side, at rest, the nominal policy reverses at -2 ft/s: not valid.
+    assert!(!valid.valid(rcfg.trim_index(3).unwrap(), &[9.0]));
+}

@@ -357,6 +357,7 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
             period: MA_PERIOD,
             sim,
             rule: MA_INF,
+            nominal_usage: None,
         };
         let start = velocity_trim(&nominal, *v0)?;
         let s0 = [*x0];

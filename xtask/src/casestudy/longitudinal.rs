@@ -141,12 +141,20 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     ];
     let mut automata = Vec::new();
     let mut values = Vec::new();
+    let mut usages = Vec::new();
     for f in files {
         let a = load(f)?;
         let name = f.trim_end_matches(".toml");
         let sol = solve(res, STUDY, name, &problem(&a, &grid)?, true, 1e-6, rule)?;
+        // The partition function (primitive usage of the policy) of the value functions flown as nominal.
+        let usage = if f == "longitudinal-nominal.toml" || f == "longitudinal-test2.toml" {
+            Some(guidance::partition::primitive_usage(&problem(&a, &grid)?, &sol))
+        } else {
+            None
+        };
         automata.push(a);
         values.push(sol.values);
+        usages.push(usage);
     }
     let index = |f: &str| files.iter().position(|g| *g == f).expect("listed");
     let sim = SimSettings { max_time: 200.0, max_decisions: 100_000, record_all: false };
@@ -165,6 +173,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             period,
             sim,
             rule,
+            nominal_usage: usages[ni].as_ref(),
         };
         let s0 = [-t.waypoint[0], -t.waypoint[1]];
         let fly = |s: Strategy| sc.fly(s, START_TRIM, &s0).map_err(|e| e.to_string());
@@ -172,6 +181,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         let r_rcf = fly(Strategy::Reconfigured)?;
         let r_rec = fly(Strategy::Recalculated)?;
         let r_la = fly(Strategy::Lookahead(LookaheadSettings::default()))?;
+        let r_lp = fly(Strategy::LookaheadPartition(LookaheadSettings::default()))?;
         let oracle = |a: &Automaton| {
             ma_oracle(
                 a,
@@ -188,6 +198,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         row(res, STUDY, t.table, t.case, "reconfigured", &r_rcf, t.thesis[1], None, 0.1);
         row(res, STUDY, t.table, t.case, "recalculated", &r_rec, t.thesis[2], ex_rec, 0.05);
         row(res, STUDY, t.table, t.case, "reconfigured-lookahead", &r_la, None, ex_rec, 0.1);
+        row(res, STUDY, t.table, t.case, "reconfigured-lookahead-partition", &r_lp, None, ex_rec, 0.1);
         // Exact-reference checks.
         for (what, a, vf, run, exact) in
             [("nominal", nominal, &values[ni], &r_nom, ex_nom), ("recalculated", rcfg, &values[ri], &r_rec, ex_rec)]
@@ -222,7 +233,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
                 true,
             );
         }
-        for (name, r) in [("reconfigured", &r_rcf), ("look-ahead", &r_la)] {
+        for (name, r) in [("reconfigured", &r_rcf), ("look-ahead", &r_la), ("partition look-ahead", &r_lp)] {
             let ended = !matches!(r.outcome, guidance::Outcome::TimeLimit);
             let not_faster = match (r.time_to_goal(), ex_rec) {
                 (Some(t), Some(e)) => t >= e - 0.01,
@@ -239,7 +250,22 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
                 format!("{:?} at {:.3} s, recalculated optimum {ex_rec:?}", r.outcome, r.time),
             );
         }
-        figure_runs.push((t, ni, ri, [r_nom, r_rcf, r_rec, r_la]));
+        if let Some(e) = ex_rec {
+            within(
+                res,
+                STUDY,
+                &format!(
+                    "Table {} partition look-ahead (Lemma 3.4): reaches the goal within {:.0} % of the recalculated optimum",
+                    t.table,
+                    VF_REL_TOL * 100.0
+                ),
+                r_lp.time_to_goal(),
+                e,
+                VF_REL_TOL,
+                true,
+            );
+        }
+        figure_runs.push((t, ni, ri, [r_nom, r_rcf, r_rec, r_la, r_lp]));
     }
     if with_figures {
         figures(fig_dir, &automata, &values, &files, &figure_runs)?;
@@ -262,7 +288,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     Ok(())
 }
 
-type FigureRun<'a> = (&'a Test, usize, usize, [Run; 4]);
+type FigureRun<'a> = (&'a Test, usize, usize, [Run; 5]);
 
 fn field(view: &dyn Fn(f64, f64) -> f64, title: &str) -> Field2 {
     let x: Vec<f64> = (0..=170).map(|i| -16000.0 + 100.0 * i as f64).collect();
@@ -308,8 +334,8 @@ fn figures(
             ),
         )?;
     }
-    let names = ["nominal", "reconfigured", "recalculated", "look-ahead"];
-    let colors = [Rgb::BLUE, Rgb::BLACK, Rgb::RED, Rgb::GREEN];
+    let names = ["nominal", "reconfigured", "recalculated", "look-ahead", "partition look-ahead"];
+    let colors = [Rgb::BLUE, Rgb::BLACK, Rgb::RED, Rgb::GREEN, Rgb::from_hex(0xE6_7E_22)];
     for (t, _, _, rs) in runs {
         let series: Vec<Series> = rs
             .iter()
@@ -319,7 +345,7 @@ fn figures(
                     r.samples.iter().map(|s| (s.state[0] + t.waypoint[0], s.state[1] + t.waypoint[1])).collect();
                 let time = r.time_to_goal().map_or("no solution".to_string(), |x| format!("{x:.2} s"));
                 let mut s = Series::new(format!("{} ({time})", names[k]), pts).color(colors[k]);
-                if k == 3 {
+                if k >= 3 {
                     s = s.dash(LineDash::Dashed);
                 }
                 s
