@@ -172,6 +172,9 @@ pub enum StrategyArg {
     Recalculated,
     /// Reconfigured, planning two decisions ahead (only moves that lower J and keep the goal reachable).
     Lookahead,
+    /// Look-ahead that scores plans reaching the region where the nominal policy uses no lost
+    /// primitive exactly (the partition function, thesis Lemma 3.4; needs the .vf's policy channel).
+    LookaheadPartition,
 }
 
 /// `vfguide plan`.

@@ -3,11 +3,13 @@
 use std::fmt::Write as _;
 
 use automaton::{Automaton, Kinematics, Trim};
-use dp::InfinityRule;
-use grid::storage::VfFile;
+use dp::usage::Usage;
+use dp::{InfinityRule, Solution, Termination};
+use grid::storage::{ChannelData, VfFile};
 use guidance::law::{Reader, ValueSource};
 use guidance::lookahead::{LookaheadPilot, LookaheadSettings};
 use guidance::ma::label_maneuver;
+use guidance::partition::{primitive_usage, Validity};
 use guidance::{decide, simulate, CoastRule, Goal, MaProblem, ModeMap, Outcome, Run, SimSettings, ValueView, COAST};
 use serde_json::json;
 
@@ -132,6 +134,7 @@ pub fn run(args: PlanArgs) -> CmdResult {
                 "no --new-spec: {} flies the automaton of the value function itself (same as nominal)",
                 match strategy {
                     StrategyArg::Lookahead => "lookahead",
+                    StrategyArg::LookaheadPartition => "lookahead-partition",
                     _ => "reconfigured",
                 }
             ));
@@ -256,6 +259,19 @@ pub fn run(args: PlanArgs) -> CmdResult {
         StrategyArg::Reconfigured => {
             simulate(|m, s, _| decide(&problem, &view, m, s), at_goal, mode0, &s0, COAST, &sim)
         }
+        StrategyArg::LookaheadPartition => {
+            let period = match coast {
+                CoastRule::Fixed(p) => p,
+                CoastRule::ToNextNode => args.period.unwrap_or(0.1),
+            };
+            let usage = nominal_usage(&vf, &args.vf, &nominal, goal_id)?;
+            let valid = Validity::new(&nominal, flown, &vf.table, &usage);
+            let mut pilot =
+                LookaheadPilot::new(&problem, &view, LookaheadSettings::default(), period).with_validity(&valid);
+            let r = simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, &s0, COAST, &sim);
+            fallbacks = Some(pilot.fallbacks);
+            r
+        }
         StrategyArg::Lookahead => {
             let period = match coast {
                 CoastRule::Fixed(p) => p,
@@ -276,6 +292,7 @@ pub fn run(args: PlanArgs) -> CmdResult {
         StrategyArg::Reconfigured => "reconfigured",
         StrategyArg::Recalculated => "recalculated",
         StrategyArg::Lookahead => "reconfigured-lookahead",
+        StrategyArg::LookaheadPartition => "reconfigured-lookahead-partition",
     };
     let (outcome, reason) = match &run.outcome {
         Outcome::Reached => ("reached", None),
@@ -367,4 +384,47 @@ fn stored_rule(vf: &VfFile) -> InfinityRule {
             .map_or(InfinityRule::Strict, |min_weight| InfinityRule::Renormalize { min_weight }),
         None => InfinityRule::Strict,
     }
+}
+
+/// The nominal policy's primitive usage (partition function), rebuilt from the
+/// `.vf`'s `policy` channel and the DP settings it records.
+fn nominal_usage(vf: &VfFile, path: &std::path::Path, nominal: &Automaton, goal_id: u32) -> Result<Usage, CliError> {
+    let missing = || {
+        input(format!(
+            "{}: no `policy` channel (per-node optimal primitive); --strategy lookahead-partition needs a value \
+             function written by `vfguide solve`",
+            path.display()
+        ))
+    };
+    let ch = vf.channel("policy").ok_or_else(missing)?;
+    let ChannelData::U32(policy) = &ch.data else { return Err(missing()) };
+    if policy.len() != vf.table.values().len() {
+        return Err(missing());
+    }
+    let goal = nominal
+        .trim_index(goal_id)
+        .ok_or_else(|| input(format!("goal trim {goal_id} is not in the value function's automaton")))?;
+    let tol = meta_f64(vf, META_GOAL_TOL).unwrap_or(0.0);
+    let heading = meta_f64(vf, META_HEADING_TOL).unwrap_or(0.0);
+    let coast = match vf.metadata.solver_setting(META_COAST).and_then(|c| c.strip_prefix("fixed:")?.parse::<f64>().ok())
+    {
+        Some(t) => CoastRule::Fixed(t),
+        None => CoastRule::ToNextNode,
+    };
+    let problem = MaProblem::new(
+        nominal,
+        vf.table.grid(),
+        Goal { trims: vec![goal], position_tolerance: tol, heading_tolerance_deg: heading },
+        coast,
+        tol,
+    );
+    let solution = Solution {
+        values: vf.table.clone(),
+        policy: policy.clone(),
+        iterations: 0,
+        residual: 0.0,
+        termination: Termination::Converged,
+        wall: std::time::Duration::ZERO,
+    };
+    Ok(primitive_usage(&problem, &solution))
 }

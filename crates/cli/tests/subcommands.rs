@@ -417,3 +417,63 @@ fn synth_rejects_bad_models_naming_the_item() {
     assert!(stderr(&o).contains("typo.toml:") && stderr(&o).contains("stat"), "{}", stderr(&o));
     assert!(!tmp.path().join("out.toml").exists(), "nothing is written on error");
 }
+
+#[test]
+fn plan_lookahead_partition_recovers_a_lost_climb_trim() {
+    // Longitudinal Test 1 part 1b (thesis Table 3.8): trim 9, the steep climb, is lost; the greedy
+    // reconfigured strategy runs out of climb, the partition-aware look-ahead reaches the waypoint.
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("g.toml"),
+        "format = \"vfguide-grid/1\"\ncoast_s = 0.5\n\
+         [[axis]]\nkind = \"uniform\"\nmin = -16000.0\nmax = 1000.0\nn = 171\n\
+         [[axis]]\nkind = \"uniform\"\nmin = -1500.0\nmax = 1500.0\nn = 76\n\
+         [goal]\nposition_tolerance_ft = 150.0\n",
+    )
+    .unwrap();
+    let nominal = root().join("examples/longitudinal-nominal.toml");
+    let lost9 = root().join("examples/longitudinal-test1-part1.toml");
+    let o = vfguide(
+        tmp.path(),
+        &[
+            "solve",
+            nominal.to_str().unwrap(),
+            "--grid",
+            "g.toml",
+            "--goal",
+            "4",
+            "--infinity",
+            "strict",
+            "-q",
+            "-o",
+            "n.vf",
+        ],
+    );
+    assert_code(&o, 0);
+    let plan = |strategy: &str| {
+        let o = vfguide(
+            tmp.path(),
+            &[
+                "plan",
+                "--vf",
+                "n.vf",
+                "--new-spec",
+                lost9.to_str().unwrap(),
+                "--strategy",
+                strategy,
+                "--from",
+                "-14000,-1000",
+                "--trim",
+                "4",
+                "--json",
+            ],
+        );
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap_or_else(|e| panic!("{e}: {}", stdout(&o)));
+        v
+    };
+    let v = plan("lookahead-partition");
+    assert_eq!(v["strategy"], "reconfigured-lookahead-partition", "{v}");
+    assert_eq!(v["outcome"], "reached", "{v}");
+    let v = plan("reconfigured");
+    assert_ne!(v["outcome"], "reached", "the greedy strategy is expected to run out of climb here: {v}");
+}
