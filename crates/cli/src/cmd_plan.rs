@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 
 use automaton::{Automaton, Kinematics, Trim};
 use dp::usage::Usage;
-use dp::{InfinityRule, Solution, Termination};
+use dp::{Solution, Termination};
 use grid::storage::{ChannelData, VfFile};
 use guidance::law::{Reader, ValueSource};
 use guidance::lookahead::{LookaheadPilot, LookaheadSettings};
@@ -17,8 +17,8 @@ use crate::cli::{PlanArgs, StrategyArg};
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, CliError, CmdResult, EXIT_FAILURE};
 use crate::files::{
-    automaton_for_vf, check_fingerprint, load_spec, load_vf, parse_state, write_atomic_bytes, META_COAST, META_GOAL,
-    META_GOAL_TOL, META_HEADING_TOL,
+    automaton_for_vf, check_fingerprint, load_spec, load_vf, parse_state, stored_rule, write_atomic_bytes, META_COAST,
+    META_GOAL, META_GOAL_TOL, META_HEADING_TOL,
 };
 
 fn same(a: &Trim, b: &Trim) -> bool {
@@ -368,22 +368,6 @@ pub fn run(args: PlanArgs) -> CmdResult {
         }
     }
     Ok(if run.reached() { 0 } else { EXIT_FAILURE })
-}
-
-/// The infinity rule a value function was computed with (`solver` metadata
-/// `infinity_rule`, written by `vfguide solve` as `Strict` or
-/// `Renormalize { min_weight: W }`); strict when not recorded.
-fn stored_rule(vf: &VfFile) -> InfinityRule {
-    let Some(text) = vf.metadata.solver_setting("infinity_rule") else { return InfinityRule::Strict };
-    match text.split_once("min_weight:") {
-        Some((_, w)) => w
-            .trim()
-            .trim_end_matches('}')
-            .trim()
-            .parse::<f64>()
-            .map_or(InfinityRule::Strict, |min_weight| InfinityRule::Renormalize { min_weight }),
-        None => InfinityRule::Strict,
-    }
 }
 
 /// The nominal policy's primitive usage (partition function), rebuilt from the

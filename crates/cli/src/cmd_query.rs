@@ -237,6 +237,8 @@ fn json_escape(s: &str) -> String {
 /// Answer every line of `input` on `out`.
 pub fn answer<R: BufRead, W: Write>(vf: &VfFile, mut input: R, out: &mut W) -> io::Result<usize> {
     let table = &vf.table;
+    // read the table as its DP did (and as `vfguide plan` does)
+    let rule = crate::files::stored_rule(vf);
     let grid = table.grid();
     let dim = grid.dim();
     let modes = Modes::new(vf);
@@ -278,7 +280,7 @@ pub fn answer<R: BufRead, W: Write>(vf: &VfFile, mut input: R, out: &mut W) -> i
             continue;
         }
         let s = &q.state[..dim];
-        let j = table.interpolate(mode, s);
+        let j = guidance::view::read(table, rule, mode, s);
         if j.is_finite() {
             writeln!(out, "{{\"cost\": {j}}}")?;
         } else if grid.contains(s) {

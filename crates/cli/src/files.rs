@@ -213,3 +213,19 @@ pub fn parse_state(s: &str) -> Result<Vec<f64>, CliError> {
         })
         .collect()
 }
+
+/// The infinity rule a value function was computed with (`solver` metadata
+/// `infinity_rule`, written by `vfguide solve` as `Strict` or
+/// `Renormalize { min_weight: W }`); strict when not recorded.
+pub fn stored_rule(vf: &VfFile) -> dp::InfinityRule {
+    let Some(text) = vf.metadata.solver_setting("infinity_rule") else { return dp::InfinityRule::Strict };
+    match text.split_once("min_weight:") {
+        Some((_, w)) => w
+            .trim()
+            .trim_end_matches('}')
+            .trim()
+            .parse::<f64>()
+            .map_or(dp::InfinityRule::Strict, |min_weight| dp::InfinityRule::Renormalize { min_weight }),
+        None => dp::InfinityRule::Strict,
+    }
+}
