@@ -174,7 +174,11 @@ pub fn run(args: SolveArgs) -> CmdResult {
         PrecisionArg::F64 => Precision::F64,
     };
     let solver_md: Vec<(String, String)> = vec![
-        ("solver".into(), "value iteration (vfguide-dp, block-Jacobi across modes, Gauss-Seidel within)".into()),
+        (
+            "solver".into(),
+            "value iteration (vfguide-dp: Gauss-Seidel sweeps; instantaneous trim switches as a closure per node)"
+                .into(),
+        ),
         ("tolerance".into(), format!("{:e}", args.tolerance)),
         ("max_iterations".into(), args.max_iterations.to_string()),
         ("infinity_rule".into(), format!("{:?}", settings.infinity)),

@@ -15,6 +15,11 @@
 //! Gauss-Seidel inside a mode, in an order the problem may suggest
 //! ([`HybridProblem::sweep_key`]): ordering nodes downstream-first along the
 //! coasting flow lets one sweep carry the value along a whole trim line.
+//! Problems with instantaneous mode switches ([`HybridProblem::switches`],
+//! e.g. the zero-time trim switches of a lateral maneuver automaton) are
+//! swept node by node over all modes instead, with the switches applied as a
+//! closure at each node, so that a chain or a zero-cost cycle of switches
+//! costs no sweeps.
 //!
 //! The crate knows nothing of automata, aircraft or files; progress goes to an
 //! [`Observer`], never to the terminal.
@@ -68,6 +73,21 @@ pub struct Shift {
     pub delta: [f64; MAX_DIMS],
 }
 
+/// An instantaneous mode switch: from every state of its mode, go to
+/// `to_mode` at the *same* continuous state, in zero time, for `cost`
+/// (a maneuver of zero duration, displacement and heading change); see
+/// [`HybridProblem::switches`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Switch {
+    /// Problem-defined label, as [`Action::label`]; it identifies the
+    /// switch among the actions [`HybridProblem::actions`] emits.
+    pub label: u32,
+    /// Cost of the switch (finite, >= 0).
+    pub cost: f64,
+    /// Mode after the switch.
+    pub to_mode: usize,
+}
+
 /// A deterministic optimal-control problem over `mode x grid`.
 pub trait HybridProblem: Sync {
     /// Number of discrete modes (trims).
@@ -119,6 +139,33 @@ pub trait HybridProblem: Sync {
     fn shifts(&self, _mode: usize) -> Option<Vec<Shift>> {
         None
     }
+
+    /// The instantaneous switches out of `mode`. Defaults to none.
+    ///
+    /// Contract: from every state `s` of `mode`, each switch leads to
+    /// `(to_mode, s)` for its cost, and its label differs from the labels of
+    /// the mode's other actions. [`HybridProblem::actions`] may emit the
+    /// switches too (a one-step look-up such as [`bellman_min`] needs them);
+    /// the solver skips emitted actions that carry a switch label of the
+    /// mode and applies the switches itself, as a closure at each node:
+    /// `J(q, s) = min over q' of d(q, q') + C(q', s)`, where `C` is the
+    /// minimum over the other actions and `d` the least total cost of a chain
+    /// of switches from `q` to `q'` (`d(q, q) = 0`). A chain of switches then
+    /// costs no sweeps, and a cycle of zero-cost switches is never iterated
+    /// (in value iteration such a cycle also keeps stale values alive: with
+    /// [`InfinityRule::Renormalize`] a value may have to rise as more of a
+    /// stencil is reached, and two modes that each switch to the other hold
+    /// each other's old value). Likewise an action whose successor state is
+    /// terminal in a mode its target mode reaches by switches scores that
+    /// terminal cost plus `d`: the goal is reached by switching there.
+    ///
+    /// When any mode has switches, the solver sweeps node by node over all
+    /// modes (Gauss-Seidel, one core, fast-sweeping orders in 2-D and up;
+    /// [`SolverSettings::parallel`] and [`HybridProblem::shifts`] are not
+    /// used), so that the closure reads the values of this sweep.
+    fn switches(&self, _mode: usize) -> Vec<Switch> {
+        Vec::new()
+    }
 }
 
 /// How the value after an action is read when its interpolation stencil
@@ -149,7 +196,8 @@ pub struct SolverSettings {
     pub max_iterations: usize,
     /// `true`: block-Jacobi across modes, modes swept in parallel (rayon);
     /// `false`: Gauss-Seidel across modes, sequential and in place (fewer
-    /// sweeps, one core).
+    /// sweeps, one core). Problems with switches
+    /// ([`HybridProblem::switches`]) are always swept node by node, in place.
     pub parallel: bool,
     /// How unreached nodes enter interpolation.
     pub infinity: InfinityRule,
@@ -187,6 +235,18 @@ pub enum DpError {
         modes: usize,
         /// Nodes in the problem.
         nodes: usize,
+    },
+    /// A switch has a negative or non-finite cost, or leads to no mode.
+    #[error("mode {mode}: switch {label} to mode {to_mode} has cost {cost}; costs must be finite and >= 0 and the mode must exist")]
+    BadSwitch {
+        /// Mode the switch leaves.
+        mode: usize,
+        /// Switch label.
+        label: u32,
+        /// Mode it leads to.
+        to_mode: usize,
+        /// Cost reported.
+        cost: f64,
     },
     /// An action reported a negative or non-finite cost.
     #[error("mode {mode}, node {node}: action {label} has cost {cost}; costs must be finite and >= 0")]
@@ -377,16 +437,24 @@ impl Solver {
             });
         }
 
-        // fast sweeping (Zhao 2005): unkeyed modes cycle through the 2^d
-        // orderings that reverse a subset of the axes
+        // instantaneous switches: node-by-node sweeps with the switch closure
+        let coupled = Coupled::new(problem)?;
+
+        // fast sweeping (Zhao 2005): unkeyed modes (and coupled sweeps)
+        // cycle through the 2^d orderings that reverse a subset of the axes
         let n_orders = 1usize << d;
-        let fast: Vec<Vec<u32>> = if orders.iter().any(|o| o.is_none()) && d >= 2 && n_orders * n <= 1 << 26 {
+        let unkeyed = orders.iter().any(|o| o.is_none()) || coupled.is_some();
+        let fast: Vec<Vec<u32>> = if unkeyed && d >= 2 && n_orders * n <= 1 << 26 {
             (0..n_orders).map(|mask| axis_order(grid, mask)).collect()
         } else {
             Vec::new()
         };
 
-        let shifts = Shifts::compile(problem, grid, self.settings.infinity);
+        let shifts = if coupled.is_some() {
+            Shifts::none(m, d, self.settings.infinity)
+        } else {
+            Shifts::compile(problem, grid, self.settings.infinity)
+        };
 
         let mut values: Vec<f64> = match initial {
             Some(t) => t.values().to_vec(),
@@ -404,9 +472,15 @@ impl Solver {
         let mut termination = Termination::MaxIterations;
         // modified policy iteration: between Bellman sweeps, cheap sweeps
         // that apply only the minimising action of the last Bellman sweep
-        // finish the geometric tail (when the action records fit the budget)
-        let mut steps: Vec<Step> =
-            if m * n <= STEP_BUDGET / std::mem::size_of::<Step>() { vec![Step::NONE; m * n] } else { Vec::new() };
+        // finish the geometric tail (when the action records fit the budget).
+        // Not with switches: there a Bellman sweep interpolates about once
+        // per value, as an evaluation sweep does
+        let evaluate = coupled.is_none();
+        let mut steps: Vec<Step> = if evaluate && m * n <= STEP_BUDGET / std::mem::size_of::<Step>() {
+            vec![Step::NONE; m * n]
+        } else {
+            Vec::new()
+        };
         let record = !steps.is_empty();
         // the minimising shift of nodes on the fast path, as an index into
         // `shifts.list` (compact, so that evaluation sweeps stay in cache)
@@ -422,17 +496,11 @@ impl Solver {
                     None => None,
                 }
             };
-            let st_blocks: Vec<Records<'_>> = if record {
-                let sh: Vec<Option<&mut [u32]>> = if shift_steps.is_empty() {
-                    (0..m).map(|_| None).collect()
-                } else {
-                    shift_steps.chunks_mut(n).map(Some).collect()
-                };
-                steps.chunks_mut(n).map(Some).zip(sh).collect()
-            } else {
-                (0..m).map(|_| (None, None)).collect()
-            };
-            let results: Vec<Result<(f64, usize), DpError>> = if self.settings.parallel {
+            let results: Vec<Result<(f64, usize), DpError>> = if let Some(c) = &coupled {
+                let order = if fast.is_empty() { None } else { Some(fast[iterations % fast.len()].as_slice()) };
+                vec![c.sweep(problem, &mut next, &mut policy, &fixed, order, reverse, self.settings.infinity)]
+            } else if self.settings.parallel {
+                let st_blocks = records(&mut steps, &mut shift_steps, m, n);
                 let old = &values;
                 next.par_chunks_mut(n)
                     .zip(policy.par_chunks_mut(n))
@@ -446,7 +514,7 @@ impl Solver {
                     })
                     .collect()
             } else {
-                let mut st_blocks = st_blocks.into_iter();
+                let mut st_blocks = records(&mut steps, &mut shift_steps, m, n).into_iter();
                 (0..m)
                     .map(|mode| {
                         let mut store = InPlace { all: &mut next, mode, n, rule: self.settings.infinity };
@@ -502,6 +570,19 @@ impl Solver {
 /// One mode's action records for the policy evaluation sweeps: generic
 /// [`Step`]s and fast-path shift indices.
 type Records<'a> = (Option<&'a mut [Step]>, Option<&'a mut [u32]>);
+
+/// The action records of every mode (none when nothing is recorded).
+fn records<'a>(steps: &'a mut [Step], shift_steps: &'a mut [u32], m: usize, n: usize) -> Vec<Records<'a>> {
+    if steps.is_empty() {
+        return (0..m).map(|_| (None, None)).collect();
+    }
+    let sh: Vec<Option<&mut [u32]>> = if shift_steps.is_empty() {
+        (0..m).map(|_| None).collect()
+    } else {
+        shift_steps.chunks_mut(n).map(Some).collect()
+    };
+    steps.chunks_mut(n).map(Some).zip(sh).collect()
+}
 
 /// Node order of a row-major sweep with the axes in `mask` reversed.
 fn axis_order(grid: &Grid, mask: usize) -> Vec<u32> {
@@ -967,6 +1048,11 @@ impl Shifts {
         out
     }
 
+    /// No fast path for any mode.
+    fn none(m: usize, dim: usize, rule: InfinityRule) -> Shifts {
+        Shifts { list: Vec::new(), corners: Vec::new(), modes: (0..m).map(|_| None).collect(), dim, rule }
+    }
+
     fn mode(&self, mode: usize) -> Option<(&Shifts, &FastMode)> {
         self.modes[mode].as_ref().map(|f| (self, f))
     }
@@ -1137,6 +1223,243 @@ fn sweep_mode<P: HybridProblem, S: Store>(
         }
     }
     Ok((residual, finite))
+}
+
+/// The instantaneous switches of a problem ([`HybridProblem::switches`]),
+/// applied as a closure over the modes at each node.
+struct Coupled {
+    /// Labels of each mode's switches (skipped among its emitted actions).
+    labels: Vec<Vec<u32>>,
+    /// Switches into each mode: `(from, cost, label)`.
+    into: Vec<Vec<(usize, f64, u32)>>,
+    /// The other modes each mode reaches by chains of switches, with the
+    /// least total cost: `(mode, cost)`.
+    reach: Vec<Vec<(usize, f64)>>,
+}
+
+impl Coupled {
+    /// The problem's switches, `None` if it has none.
+    fn new<P: HybridProblem>(problem: &P) -> Result<Option<Coupled>, DpError> {
+        let m = problem.n_modes();
+        let mut labels = vec![Vec::new(); m];
+        let mut into = vec![Vec::new(); m];
+        let mut any = false;
+        for (mode, own) in labels.iter_mut().enumerate() {
+            for sw in problem.switches(mode) {
+                if !(sw.cost >= 0.0 && sw.cost.is_finite()) || sw.to_mode >= m {
+                    return Err(DpError::BadSwitch { mode, label: sw.label, to_mode: sw.to_mode, cost: sw.cost });
+                }
+                any = true;
+                own.push(sw.label);
+                into[sw.to_mode].push((mode, sw.cost, sw.label));
+            }
+        }
+        if !any {
+            return Ok(None);
+        }
+        // least switch cost between modes (Bellman-Ford from every mode; the
+        // switch graph is small)
+        let mut reach = Vec::with_capacity(m);
+        for from in 0..m {
+            let mut d = vec![f64::INFINITY; m];
+            d[from] = 0.0;
+            for _ in 0..m {
+                let mut changed = false;
+                for (to, ins) in into.iter().enumerate() {
+                    for &(q, c, _) in ins {
+                        if d[q] + c < d[to] {
+                            d[to] = d[q] + c;
+                            changed = true;
+                        }
+                    }
+                }
+                if !changed {
+                    break;
+                }
+            }
+            reach.push((0..m).filter(|&q| q != from && d[q].is_finite()).map(|q| (q, d[q])).collect());
+        }
+        Ok(Some(Coupled { labels, into, reach }))
+    }
+
+    /// One Gauss-Seidel sweep over the nodes in `order` (natural order,
+    /// backward when `reverse`, if `None`), all modes of a node at once and
+    /// in place: first every mode's minimum over its actions other than
+    /// switches, then the switch closure (Dijkstra over the modes, so that
+    /// a mode's label points to a mode settled before it and the policy has
+    /// no switch cycles). Returns (residual, finite count).
+    #[allow(clippy::too_many_arguments)]
+    fn sweep<P: HybridProblem>(
+        &self,
+        problem: &P,
+        values: &mut [f64],
+        policy: &mut [u32],
+        fixed: &[Option<f64>],
+        order: Option<&[u32]>,
+        reverse: bool,
+        rule: InfinityRule,
+    ) -> Result<(f64, usize), DpError> {
+        let grid = problem.grid();
+        let n = grid.len();
+        let m = self.labels.len();
+        let mut coords = vec![0.0; grid.dim()];
+        // per-mode scratch of one node
+        let mut own = vec![f64::INFINITY; m]; // minimum over the mode's other actions
+        let mut own_label = vec![NO_ACTION; m];
+        let mut best = vec![f64::INFINITY; m];
+        let mut via = vec![NO_ACTION; m]; // first switch, NO_ACTION: own action
+        let mut settled = vec![false; m];
+        let mut residual: f64 = 0.0;
+        let mut finite = 0;
+        let mut visit = |node: usize| -> Result<(), DpError> {
+            grid.node_coords(node, &mut coords);
+            for q in 0..m {
+                if let Some(c) = fixed[q * n + node] {
+                    own[q] = c;
+                    own_label[q] = NO_ACTION;
+                    continue;
+                }
+                let mut min = SwitchedMinimiser {
+                    problem,
+                    all: &*values,
+                    n,
+                    rule,
+                    reach: &self.reach,
+                    best: f64::INFINITY,
+                    best_label: NO_ACTION,
+                    bad: None,
+                };
+                let skip = &self.labels[q];
+                problem.actions(q, &coords, |a: Action<'_>| {
+                    if !skip.contains(&a.label) {
+                        min.offer(&a)
+                    }
+                });
+                if let Some((label, cost)) = min.bad {
+                    return Err(DpError::BadCost { mode: q, node, label, cost });
+                }
+                own[q] = min.best;
+                own_label[q] = min.best_label;
+            }
+            // closure: J(q) = min over q' of d(q, q') + own(q'), by Dijkstra
+            // over the reversed switches (costs >= 0)
+            best.copy_from_slice(&own);
+            via.fill(NO_ACTION);
+            settled.fill(false);
+            loop {
+                let mut k = usize::MAX;
+                let mut kb = f64::INFINITY;
+                for q in 0..m {
+                    if !settled[q] && best[q] < kb {
+                        kb = best[q];
+                        k = q;
+                    }
+                }
+                if k == usize::MAX {
+                    break;
+                }
+                settled[k] = true;
+                for &(p, c, label) in &self.into[k] {
+                    if settled[p] || fixed[p * n + node].is_some() {
+                        continue;
+                    }
+                    if kb + c < best[p] {
+                        best[p] = kb + c;
+                        via[p] = label;
+                    }
+                }
+            }
+            for q in 0..m {
+                let i = q * n + node;
+                if let Some(c) = fixed[i] {
+                    finite += c.is_finite() as usize;
+                    continue;
+                }
+                let v = best[q];
+                // the policy keeps the mode's own action on (numerical) ties
+                let label = if via[q] == NO_ACTION || (own_label[q] != NO_ACTION && own[q] < v + TIE) {
+                    own_label[q]
+                } else {
+                    via[q]
+                };
+                let prev = values[i];
+                if v != prev {
+                    values[i] = v;
+                    let d = if prev.is_finite() && v.is_finite() { (prev - v).abs() } else { f64::INFINITY };
+                    residual = residual.max(d);
+                }
+                policy[i] = if v.is_finite() { label } else { NO_ACTION };
+                finite += v.is_finite() as usize;
+            }
+            Ok(())
+        };
+        match (order, reverse) {
+            (Some(o), _) => {
+                for &node in o {
+                    visit(node as usize)?;
+                }
+            }
+            (None, false) => {
+                for node in 0..n {
+                    visit(node)?;
+                }
+            }
+            (None, true) => {
+                for node in (0..n).rev() {
+                    visit(node)?;
+                }
+            }
+        }
+        Ok((residual, finite))
+    }
+}
+
+/// The running minimum of one node's actions other than switches in a
+/// [`Coupled`] sweep (values read in place). An action that lands where a
+/// mode reachable by switches is terminal scores that terminal cost plus the
+/// switches' cost: the switch at the end of the action is free of time, so
+/// reaching the goal set in any trim that can switch into a goal trim is
+/// reaching the goal (the one-step look-up sees the same, one decision later).
+struct SwitchedMinimiser<'a, P> {
+    problem: &'a P,
+    all: &'a [f64],
+    n: usize,
+    rule: InfinityRule,
+    reach: &'a [Vec<(usize, f64)>],
+    best: f64,
+    best_label: u32,
+    bad: Option<(u32, f64)>,
+}
+
+impl<P: HybridProblem> SwitchedMinimiser<'_, P> {
+    #[inline(always)]
+    fn offer(&mut self, a: &Action<'_>) {
+        if !(a.cost >= 0.0 && a.cost.is_finite()) {
+            self.bad = Some((a.label, a.cost));
+            return;
+        }
+        if a.cost >= self.best {
+            return;
+        }
+        let to = a.to_mode;
+        let mut v = match self.problem.terminal(to, a.to_state) {
+            Some(t) => t,
+            None => interp(self.problem.grid(), &self.all[to * self.n..(to + 1) * self.n], a.to_state, self.rule),
+        };
+        for &(q, d) in &self.reach[to] {
+            if let Some(t) = self.problem.terminal(q, a.to_state) {
+                v = v.min(d + t);
+            }
+        }
+        let total = a.cost + v;
+        if total < self.best {
+            // as `Minimiser::offer`: exact minimum, earlier label on ties
+            if self.best_label == NO_ACTION || total < self.best - TIE {
+                self.best_label = a.label;
+            }
+            self.best = total;
+        }
+    }
 }
 
 /// Memory allowed for the per-node action records of the policy
@@ -1567,5 +1890,158 @@ mod tests {
         let p = Neg(Grid::new(vec![Axis::uniform(0.0, 1.0, 2).unwrap()]).unwrap());
         let e = Solver::new(SolverSettings::default()).unwrap().solve(&p, &mut Silent).unwrap_err();
         assert!(matches!(e, DpError::BadCost { label: 7, .. }));
+    }
+
+    /// 1-D, mode 0 moves right and mode 1 left by `step` (cost `step`),
+    /// mode 2 does not move; switches between them (emitted by `actions`
+    /// too) with the given costs; goal x = 0 in `goal_mode`, or
+    /// `|x| <= goal_tol`.
+    struct Switching {
+        grid: Grid,
+        step: f64,
+        switches: Vec<Vec<Switch>>,
+        goal_mode: usize,
+        goal_tol: f64,
+        /// Offer the switches to the solver (`false`: only as actions).
+        closure: bool,
+    }
+
+    impl HybridProblem for Switching {
+        fn n_modes(&self) -> usize {
+            self.switches.len()
+        }
+        fn grid(&self) -> &Grid {
+            &self.grid
+        }
+        fn terminal(&self, mode: usize, s: &[f64]) -> Option<f64> {
+            (mode == self.goal_mode && s[0].abs() <= self.goal_tol + 1e-12).then_some(0.0)
+        }
+        fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, s: &[f64], mut emit: F) {
+            let dir = [1.0, -1.0, 0.0][mode];
+            if dir != 0.0 {
+                let to = [s[0] + dir * self.step];
+                emit(Action { label: 0, cost: self.step, duration: self.step, to_mode: mode, to_state: &to });
+            }
+            for sw in &self.switches[mode] {
+                emit(Action { label: sw.label, cost: sw.cost, duration: 0.0, to_mode: sw.to_mode, to_state: s });
+            }
+        }
+        fn switches(&self, mode: usize) -> Vec<Switch> {
+            if self.closure {
+                self.switches[mode].clone()
+            } else {
+                Vec::new()
+            }
+        }
+    }
+
+    fn sw(label: u32, cost: f64, to_mode: usize) -> Switch {
+        Switch { label, cost, to_mode }
+    }
+
+    #[test]
+    fn zero_cost_switches_are_a_closure() {
+        let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 41).unwrap()]).unwrap();
+        let switches = vec![vec![sw(1, 0.0, 1)], vec![sw(2, 0.0, 0)], vec![sw(3, 0.0, 0), sw(4, 0.0, 1)]];
+        let mk = |closure| Switching {
+            grid: grid.clone(),
+            step: 0.05,
+            switches: switches.clone(),
+            goal_mode: 0,
+            goal_tol: 0.0,
+            closure,
+        };
+        for infinity in [InfinityRule::Strict, InfinityRule::Renormalize { min_weight: 1e-6 }] {
+            let settings = SolverSettings { tolerance: 1e-12, infinity, ..Default::default() };
+            let closed = Solver::new(settings.clone()).unwrap().solve(&mk(true), &mut Silent).unwrap();
+            let iterated = Solver::new(settings).unwrap().solve(&mk(false), &mut Silent).unwrap();
+            assert_eq!(closed.termination, Termination::Converged);
+            assert_eq!(iterated.termination, Termination::Converged);
+            // the closure needs no sweep per switch
+            assert!(closed.iterations <= 3, "{} sweeps", closed.iterations);
+            assert!(closed.iterations < iterated.iterations, "{} vs {}", closed.iterations, iterated.iterations);
+            for node in 0..grid.len() {
+                let x = grid.coords(node)[0];
+                for q in 0..3 {
+                    let j = closed.values.at(q, node);
+                    assert!((j - x.abs()).abs() < 1e-9, "mode {q} x {x}: {j}");
+                    assert!((iterated.values.at(q, node) - j).abs() < 1e-9);
+                }
+                // the moving modes keep their own action on ties
+                if x > 0.0 {
+                    assert_eq!(closed.policy[41 + node], 0, "x {x}");
+                    assert_eq!(closed.policy[node], 1, "x {x}");
+                } else if x < 0.0 {
+                    assert_eq!(closed.policy[node], 0, "x {x}");
+                    assert_eq!(closed.policy[41 + node], 2, "x {x}");
+                }
+                // the resting mode switches to a moving one, whose label is its
+                // own action or a switch to the other moving one: no cycle
+                let p2 = closed.policy[82 + node];
+                assert!(p2 == 3 || p2 == 4, "x {x}: {p2}");
+            }
+        }
+    }
+
+    #[test]
+    fn switch_chains_add_their_costs() {
+        // 2 -> 1 -> 0 costs 0.25 + 0.5; 2 -> 0 directly costs 1
+        let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 21).unwrap()]).unwrap();
+        let switches = vec![vec![], vec![sw(1, 0.5, 0)], vec![sw(2, 1.0, 0), sw(3, 0.25, 1)]];
+        let p = Switching { grid: grid.clone(), step: 0.1, switches, goal_mode: 0, goal_tol: 0.0, closure: true };
+        let s = Solver::new(SolverSettings::default()).unwrap().solve(&p, &mut Silent).unwrap();
+        assert_eq!(s.termination, Termination::Converged);
+        for node in 0..21 {
+            let x = grid.coords(node)[0];
+            // mode 0 only moves right; mode 1 moves left to the origin and switches
+            let j0 = if x <= 0.0 { -x } else { f64::INFINITY };
+            let j1 = if x >= 0.0 { x + 0.5 } else { 0.5 + j0 };
+            let j2 = (0.25 + j1).min(1.0 + j0);
+            for (q, want) in [(0, j0), (1, j1), (2, j2)] {
+                let got = s.values.at(q, node);
+                assert!(got == want || (got - want).abs() < 1e-9, "mode {q} x {x}: {got} vs {want}");
+            }
+            if x < -0.3 {
+                // 0.25 + 0.5 beats 1: the first switch of the chain
+                assert_eq!(s.policy[42 + node], 3, "x {x}");
+            }
+        }
+    }
+
+    #[test]
+    fn an_action_ending_where_a_switch_reaches_the_goal_ends_there() {
+        // mode 0 moves right by 0.13 between nodes 0.1 apart; the goal is
+        // mode 1 within 0.05 of the origin, a free switch away
+        let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 21).unwrap()]).unwrap();
+        let switches = vec![vec![sw(1, 0.0, 1)], vec![], vec![]];
+        let p = Switching { grid: grid.clone(), step: 0.13, switches, goal_mode: 1, goal_tol: 0.05, closure: true };
+        let settings =
+            SolverSettings { infinity: InfinityRule::Renormalize { min_weight: 1e-6 }, ..Default::default() };
+        let s = Solver::new(settings).unwrap().solve(&p, &mut Silent).unwrap();
+        // from -0.1 one step lands at 0.03: in the goal after the switch
+        let node = grid.axes()[0].nearest(-0.1).unwrap();
+        assert!((s.values.at(0, node) - 0.13).abs() < 1e-12, "{}", s.values.at(0, node));
+        assert_eq!(s.policy[node], 0);
+        // at the origin mode 0 switches into the goal
+        let o = grid.axes()[0].nearest(0.0).unwrap();
+        assert_eq!(s.values.at(0, o), 0.0);
+        assert_eq!(s.policy[o], 1);
+    }
+
+    #[test]
+    fn bad_switches_are_reported() {
+        let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 5).unwrap()]).unwrap();
+        for (bad, cost, to) in [(vec![sw(5, -1.0, 1)], -1.0, 1), (vec![sw(5, 0.0, 7)], 0.0, 7)] {
+            let p = Switching {
+                grid: grid.clone(),
+                step: 0.5,
+                switches: vec![bad, vec![], vec![]],
+                goal_mode: 0,
+                goal_tol: 0.0,
+                closure: true,
+            };
+            let e = Solver::new(SolverSettings::default()).unwrap().solve(&p, &mut Silent).unwrap_err();
+            assert_eq!(e, DpError::BadSwitch { mode: 0, label: 5, to_mode: to, cost });
+        }
     }
 }

@@ -83,6 +83,14 @@ impl Decision {
 /// Thesis Eq. 2.2: `argmin_u g(x, u) + J(f(x, u))` over the actions the
 /// problem offers from `(mode, s)`, with whatever value function is given.
 /// Goal states score their terminal cost. `None` when no option is finite.
+///
+/// Instantaneous switches ([`HybridProblem::switches`], e.g. the zero-time
+/// trim changes of a lateral automaton) do not move the vehicle, so scoring
+/// one by `J` at the same state would make every switch look as good as
+/// staying and let the law switch back and forth forever. A switch is scored
+/// instead by its cost plus the best *move* (non-switch action) of the trim
+/// it switches to: the law switches only when flying the other trim is
+/// better than flying this one.
 #[inline]
 pub fn decide<P: HybridProblem, V: ValueSource + ?Sized>(
     problem: &P,
@@ -90,11 +98,55 @@ pub fn decide<P: HybridProblem, V: ValueSource + ?Sized>(
     mode: usize,
     s: &[f64],
 ) -> Option<Decision> {
+    let switches = problem.switches(mode);
+    if switches.is_empty() {
+        return best_move(problem, values, mode, s, &[]);
+    }
+    let skip: Vec<u32> = switches.iter().map(|w| w.label).collect();
+    let mut best = best_move(problem, values, mode, s, &skip);
+    let mut best_score = best.map_or(f64::INFINITY, |d| d.score);
+    for w in &switches {
+        let inner = match problem.terminal(w.to_mode, s) {
+            Some(t) => t,
+            None => {
+                let skip_to: Vec<u32> = problem.switches(w.to_mode).iter().map(|x| x.label).collect();
+                best_move(problem, values, w.to_mode, s, &skip_to).map_or(f64::INFINITY, |d| d.score)
+            }
+        };
+        let score = w.cost + inner;
+        if score < best_score - DECISION_TIE * best_score.abs().max(1.0) || (best.is_none() && score < best_score) {
+            best_score = score;
+            let dim = s.len();
+            let mut to_state = [0.0; MAX_STATE];
+            to_state[..dim].copy_from_slice(s);
+            best = Some(Decision {
+                label: w.label,
+                cost: w.cost,
+                duration: 0.0,
+                to_mode: w.to_mode,
+                to_state,
+                dim,
+                score,
+            });
+        }
+    }
+    best
+}
+
+/// Eq. 2.2 over the actions whose label is not in `skip`.
+#[inline]
+fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
+    problem: &P,
+    values: &V,
+    mode: usize,
+    s: &[f64],
+    skip: &[u32],
+) -> Option<Decision> {
     let dim = s.len();
     let mut best: Option<Decision> = None;
     let mut best_score = f64::INFINITY;
     problem.actions(mode, s, |a: Action<'_>| {
-        if a.cost >= best_score {
+        if a.cost >= best_score || skip.contains(&a.label) {
             return;
         }
         let j = match problem.terminal(a.to_mode, a.to_state) {

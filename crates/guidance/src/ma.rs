@@ -2,7 +2,7 @@
 //! "coast in the trim" and "fly a maneuver" (thesis 2.3, Eq. 2.1).
 
 use automaton::{Automaton, Kinematics};
-use dp::{Action, HybridProblem, Shift};
+use dp::{Action, HybridProblem, Shift, Switch};
 use grid::{Grid, MAX_DIMS};
 
 /// Action label of coasting; maneuver `k` has label `k + 1`.
@@ -130,6 +130,63 @@ pub struct MaProblem<'a> {
     edges: Vec<Edge>,
     /// `edges[edge_start[q]..edge_start[q + 1]]` leave trim `q`.
     edge_start: Vec<usize>,
+    /// Whether some maneuver out of trim `q` has a displacement (and so
+    /// needs the heading's sine and cosine in the horizontal plane).
+    displaces: Vec<bool>,
+    /// Horizontal-plane coasting from the grid's headings, precomputed.
+    heading_table: Option<HeadingTable>,
+}
+
+/// Horizontal-plane coasting displacements from every heading breakpoint of
+/// the grid, for every trim: the value-iteration sweeps coast from grid nodes
+/// only, and the trigonometry of [`coast`] dominated their cost. Computed by
+/// [`coast`] itself, so the successor states are the same bits.
+#[derive(Debug, Clone)]
+struct HeadingTable {
+    /// The heading breakpoints, deg.
+    psi: Vec<f64>,
+    /// `psi[0]` and the inverse mean spacing, for the index guess.
+    p0: f64,
+    inv_step: f64,
+    /// `[dx, dy]` of one coasting step, trim-major (`trim * psi.len() + k`).
+    d: Vec<[f64; 2]>,
+}
+
+impl HeadingTable {
+    fn new(automaton: &Automaton, grid: &Grid, coast_rule: CoastRule) -> Option<Self> {
+        if automaton.kinematics() != Kinematics::HorizontalPlane || grid.dim() != 3 {
+            return None;
+        }
+        let tau = match coast_rule {
+            CoastRule::Fixed(t) => t,
+            CoastRule::ToNextNode => 0.1,
+        };
+        let psi = grid.axes()[2].points().to_vec();
+        let n = psi.len();
+        let span = psi[n - 1] - psi[0];
+        let inv_step = if n >= 2 && span > 0.0 { (n - 1) as f64 / span } else { 0.0 };
+        let mut d = Vec::with_capacity(automaton.n_trims() * n);
+        let mut out = [0.0; 3];
+        for trim in automaton.trims() {
+            for &h in &psi {
+                coast(Kinematics::HorizontalPlane, trim, &[0.0, 0.0, h], tau, &mut out);
+                d.push([out[0], out[1]]);
+            }
+        }
+        Some(Self { p0: psi[0], psi, inv_step, d })
+    }
+
+    /// The displacement of coasting in `trim` from heading `h`, when `h` is
+    /// exactly a breakpoint.
+    #[inline]
+    fn get(&self, trim: usize, h: f64) -> Option<[f64; 2]> {
+        let g = ((h - self.p0) * self.inv_step).round();
+        if !(g >= 0.0 && g < self.psi.len() as f64) {
+            return None;
+        }
+        let k = g as usize;
+        (self.psi[k] == h).then(|| self.d[trim * self.psi.len() + k])
+    }
 }
 
 /// One maneuver as the hot loop of [`MaProblem::actions`] needs it.
@@ -176,7 +233,11 @@ impl<'a> MaProblem<'a> {
             }
         }
         edge_start.push(edges.len());
-        Self { automaton, grid, goal, coast, dp_goal, is_goal_trim, edges, edge_start }
+        let displaces = (0..automaton.n_trims())
+            .map(|q| edges[edge_start[q]..edge_start[q + 1]].iter().any(|e| e.d != [0.0, 0.0]))
+            .collect();
+        let heading_table = HeadingTable::new(automaton, grid, coast);
+        Self { automaton, grid, goal, coast, dp_goal, is_goal_trim, edges, edge_start, displaces, heading_table }
     }
 
     /// The automaton.
@@ -191,7 +252,8 @@ impl<'a> MaProblem<'a> {
 
     /// The same problem with another coasting rule.
     pub fn with_coast(&self, coast: CoastRule) -> Self {
-        Self { coast, ..self.clone() }
+        let heading_table = HeadingTable::new(self.automaton, self.grid, coast);
+        Self { coast, heading_table, ..self.clone() }
     }
 
     fn coast_time(&self, trim: &automaton::Trim, s: &[f64]) -> Option<f64> {
@@ -253,7 +315,15 @@ impl HybridProblem for MaProblem<'_> {
         if let Some(tau) = self.coast_time(trim, state) {
             let moving = trim.velocity != 0.0 || trim.turn_rate_deg_s != 0.0;
             if tau > 0.0 && moving {
-                coast(k, trim, state, tau, &mut to[..d]);
+                match self.heading_table.as_ref().and_then(|t| t.get(mode, state[2])) {
+                    // horizontal plane from a heading breakpoint: `coast` with its trigonometry precomputed
+                    Some([dx, dy]) => {
+                        to[0] = state[0] + dx;
+                        to[1] = state[1] + dy;
+                        to[2] = state[2] + trim.turn_rate_deg_s * tau;
+                    }
+                    None => coast(k, trim, state, tau, &mut to[..d]),
+                }
                 emit(Action {
                     label: COAST,
                     cost: trim.coast_cost_rate * tau,
@@ -292,7 +362,8 @@ impl HybridProblem for MaProblem<'_> {
                 }
             }
             Kinematics::HorizontalPlane => {
-                let (sn, cs) = state[2].to_radians().sin_cos();
+                // no displacement (trim switches): the position is unchanged
+                let (sn, cs) = if self.displaces[mode] { state[2].to_radians().sin_cos() } else { (0.0, 1.0) };
                 for e in edges {
                     let (f, l) = (e.d[0], e.d[1]);
                     let to = [state[0] + f * cs - l * sn, state[1] + f * sn + l * cs, state[2] + e.heading_change_deg];
@@ -357,6 +428,21 @@ impl HybridProblem for MaProblem<'_> {
             out.push(Shift { label: e.label, cost: e.cost, duration: e.duration, to_mode: e.to_mode, delta });
         }
         Some(out)
+    }
+
+    /// Instantaneous maneuvers (zero duration, displacement and heading
+    /// change, e.g. [`automaton::ManeuverModel::Instantaneous`] trim
+    /// switches) change the trim and nothing else: the solver applies them
+    /// as a closure over the trims at each node instead of iterating them
+    /// (a zero-cost cycle such as straight -> turn -> straight would
+    /// otherwise cost one sweep per switch along every path). They are
+    /// still emitted by [`MaProblem::actions`] for the guidance law.
+    fn switches(&self, mode: usize) -> Vec<Switch> {
+        self.edges[self.edge_start[mode]..self.edge_start[mode + 1]]
+            .iter()
+            .filter(|e| e.duration == 0.0 && e.d == [0.0, 0.0] && e.heading_change_deg == 0.0)
+            .map(|e| Switch { label: e.label, cost: e.cost, to_mode: e.to_mode })
+            .collect()
     }
 
     fn sweep_key(&self, mode: usize, state: &[f64]) -> Option<f64> {
@@ -455,5 +541,127 @@ mod tests {
             assert!(x == y || (x - y).abs() < 1e-9, "{x} vs {y}");
         }
         assert_eq!(fast.policy, slow.policy);
+    }
+
+    /// A lateral automaton like the thesis's (Table A.11): 50 ft/s, turning
+    /// at +20, 0, -20 deg/s, instantaneous switches between every pair.
+    fn lateral() -> Automaton {
+        let trims: Vec<Trim> = [20.0, 0.0, -20.0]
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| Trim { turn_rate_deg_s: r, ..Trim::new(i as u32 + 1, 50.0) })
+            .collect();
+        Automaton::fully_connected("lateral", Kinematics::HorizontalPlane, ManeuverModel::Instantaneous, trims).unwrap()
+    }
+
+    fn lateral_grid(n: usize, npsi: usize) -> Grid {
+        Grid::new(vec![
+            Axis::uniform(-500.0, 500.0, n).unwrap(),
+            Axis::uniform(-500.0, 500.0, n).unwrap(),
+            Axis::periodic(0.0, 360.0, npsi).unwrap(),
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn instantaneous_maneuvers_are_switches() {
+        let a = lateral();
+        let grid = lateral_grid(5, 36);
+        let goal = Goal { trims: vec![1], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
+        let p = MaProblem::new(&a, &grid, goal, CoastRule::Fixed(1.0), 50.0);
+        for q in 0..3 {
+            let sw = p.switches(q);
+            let from: Vec<usize> = a.maneuvers_from(q).to_vec();
+            assert_eq!(sw.len(), from.len());
+            for (s, &mi) in sw.iter().zip(&from) {
+                assert_eq!((s.label, s.to_mode, s.cost), (maneuver_label(mi), a.target_index(mi), 0.0));
+            }
+            // still emitted as actions, to the same state
+            let x = [120.0, -40.0, 30.0];
+            let mut n = 0;
+            p.actions(q, &x, |act| {
+                if act.label != COAST {
+                    n += 1;
+                    assert_eq!(act.to_state, &x[..]);
+                }
+            });
+            assert_eq!(n, sw.len());
+        }
+        // maneuvers that take time are not switches
+        let di = line();
+        let g1 = Grid::new(vec![Axis::uniform(-5.0, 5.0, 11).unwrap()]).unwrap();
+        let goal = Goal { trims: vec![2], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
+        let p = MaProblem::new(&di, &g1, goal, CoastRule::ToNextNode, 0.0);
+        assert!((0..di.n_trims()).all(|q| p.switches(q).is_empty()));
+    }
+
+    #[test]
+    fn horizontal_coasting_from_heading_breakpoints_is_coast() {
+        let a = lateral();
+        let grid = lateral_grid(5, 36);
+        let goal = Goal { trims: vec![1], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
+        for rule in [CoastRule::Fixed(1.0), CoastRule::Fixed(0.3), CoastRule::ToNextNode] {
+            let p = MaProblem::new(&a, &grid, goal.clone(), CoastRule::Fixed(7.0), 50.0).with_coast(rule);
+            let tau = match rule {
+                CoastRule::Fixed(t) => t,
+                CoastRule::ToNextNode => 0.1,
+            };
+            for q in 0..3 {
+                let trim = &a.trims()[q];
+                // breakpoints (table), between them and beyond the period (formula)
+                let headings = grid.axes()[2].points().iter().copied().chain([5.0, -30.0, 370.0, 359.999]);
+                for h in headings {
+                    for (x, y) in [(0.0, 0.0), (-123.4, 56.7)] {
+                        let s = [x, y, h];
+                        let mut want = [0.0; 3];
+                        coast(Kinematics::HorizontalPlane, trim, &s, tau, &mut want);
+                        let mut got = None;
+                        p.actions(q, &s, |act| {
+                            if act.label == COAST {
+                                got = Some([act.to_state[0], act.to_state[1], act.to_state[2]]);
+                            }
+                        });
+                        assert_eq!(got, Some(want), "{rule:?} trim {q} from {s:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lateral_trims_agree_and_the_policy_has_no_switch_cycles() {
+        let a = lateral();
+        let grid = lateral_grid(21, 36);
+        let goal = Goal { trims: vec![1], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
+        let p = MaProblem::new(&a, &grid, goal, CoastRule::Fixed(1.0), 50.0);
+        let settings = SolverSettings {
+            tolerance: 1e-9,
+            infinity: InfinityRule::Renormalize { min_weight: 1e-6 },
+            ..Default::default()
+        };
+        let s = Solver::new(settings).unwrap().solve(&p, &mut Silent).unwrap();
+        assert_eq!(s.termination, dp::Termination::Converged);
+        let n = grid.len();
+        let mut finite = 0;
+        for node in 0..n {
+            let j = s.values.at(1, node);
+            finite += j.is_finite() as usize;
+            for q in 0..3 {
+                // switches are free: every trim has the same value
+                assert_eq!(s.values.at(q, node), j, "node {node}");
+                // a switch never leads to a trim that switches back
+                if let Some(mi) = label_maneuver(s.policy[q * n + node]) {
+                    let to = a.target_index(mi);
+                    if let Some(back) = label_maneuver(s.policy[to * n + node]) {
+                        assert_ne!(a.target_index(back), q, "node {node}: {q} -> {to} -> {q}");
+                    }
+                }
+            }
+        }
+        assert!(finite > n / 2, "{finite} of {n}");
+        // straight ahead on the goal line: 50 ft per second
+        let ahead = grid.flat_index(&[5, 10, 0]); // (-250, 0, 0)
+        assert_eq!(grid.coords(ahead), vec![-250.0, 0.0, 0.0]);
+        assert!((s.values.at(1, ahead) - 4.0).abs() < 1e-9, "{}", s.values.at(1, ahead));
     }
 }

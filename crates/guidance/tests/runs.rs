@@ -156,3 +156,38 @@ fn validity_marks_where_the_nominal_value_stays_exact() {
     // Far on the positive side, at rest, the nominal policy reverses at -2 ft/s: not valid.
     assert!(!valid.valid(rcfg.trim_index(3).unwrap(), &[9.0]));
 }
+
+/// Free trim switches (lateral automaton, instantaneous maneuvers) make every
+/// trim's value equal, so a switch scored by `J` at the same state ties with
+/// staying; the law scores a switch by the best move of the trim it switches
+/// to, and the run reaches the goal instead of switching back and forth.
+#[test]
+fn free_switches_do_not_make_the_law_cycle() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let text = std::fs::read_to_string(root.join("fixtures/automata/lateral-nominal.toml")).unwrap();
+    let a = automaton::parse_spec(&text, "lateral-nominal.toml").unwrap();
+    let grid = Grid::new(vec![
+        Axis::uniform(-1000.0, 1000.0, 41).unwrap(),
+        Axis::uniform(-1000.0, 1000.0, 41).unwrap(),
+        Axis::periodic(0.0, 360.0, 36).unwrap(),
+    ])
+    .unwrap();
+    let straight = a.trim_index(2).unwrap();
+    let g = Goal { trims: vec![straight], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
+    let p = MaProblem::new(&a, &grid, g.clone(), CoastRule::Fixed(1.0), 50.0);
+    let s = SolverSettings { infinity: InfinityRule::Renormalize { min_weight: 1e-6 }, ..Default::default() };
+    let vf = Solver::new(s).unwrap().solve(&p, &mut Silent).unwrap().values;
+    for s0 in [[-800.0, 300.0, 0.0], [0.0, 500.0, 180.0], [600.0, -400.0, 90.0]] {
+        let run = simulate(
+            |m, s, _| decide(&p, &vf, m, s),
+            |m, s| g.contains(Kinematics::HorizontalPlane, m, s),
+            straight,
+            &s0,
+            COAST,
+            &SimSettings::default(),
+        );
+        assert_eq!(run.outcome, Outcome::Reached, "from {s0:?}: {:?} at {} s", run.outcome, run.time);
+        let j0 = vf.interpolate(straight, &s0);
+        assert!(run.time <= j0 + 10.0, "from {s0:?}: flown {} s, J = {j0} s", run.time);
+    }
+}

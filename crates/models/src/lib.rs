@@ -13,5 +13,6 @@
 #![warn(missing_docs)]
 
 pub mod di;
+pub mod dubins;
 pub mod longitudinal;
 pub mod lqr;
