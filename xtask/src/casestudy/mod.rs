@@ -3,6 +3,7 @@
 
 mod di;
 mod figures;
+mod lateral;
 mod longitudinal;
 
 use std::collections::BTreeMap;
@@ -105,7 +106,7 @@ pub const STUDIES: [&str; 4] = ["double-integrator", "longitudinal", "lateral", 
 
 /// Studies that run (with `--only`) but are not finished: no committed fixture yet, known
 /// failures documented in docs/CASESTUDIES.md.
-const IN_PROGRESS: [&str; 0] = [];
+const IN_PROGRESS: [&str; 1] = ["lateral"];
 
 pub fn out_dir() -> PathBuf {
     project_root().join("target").join("casestudy")
@@ -144,6 +145,7 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
         match *study {
             "double-integrator" => di::run(&mut all, figures, &out.join("figures"))?,
             "longitudinal" => longitudinal::run(&mut all, figures, &out.join("figures"))?,
+            "lateral" => lateral::run(&mut all, figures, &out.join("figures"))?,
             other => {
                 eprintln!("[casestudy] {other}: not implemented yet (arrives with its issue); skipped");
                 not_built.push(other.to_string());
