@@ -283,8 +283,25 @@ pub fn path(from: Pose, to: Pose, radius: f64, word: Word) -> Option<Path> {
 /// assert_eq!(p.word, Word::Lsl);
 /// ```
 pub fn shortest(from: Pose, to: Pose, radius: f64) -> Path {
+    shortest_of(from, to, radius, &Word::ALL).expect("LSL or RSR always joins two poses")
+}
+
+/// The turn-straight-turn words (`LSL`, `RSR`, `LSR`, `RSL`): the paths of
+/// the AFRL kinematic planner the thesis compares its coordination function
+/// with (section 4.5.3, Table 4.2, whose "Kinematic Pln." column this
+/// reproduces), which leaves out the three-arc words.
+pub const CSC: [Word; 4] = [Word::Lsl, Word::Rsr, Word::Lsr, Word::Rsl];
+
+/// The shortest turn-straight-turn path ([`CSC`]); never shorter than
+/// [`shortest`], longer when the optimum is a three-arc word (targets
+/// closer than about `2 R` with a large heading change).
+pub fn shortest_csc(from: Pose, to: Pose, radius: f64) -> Path {
+    shortest_of(from, to, radius, &CSC).expect("LSL or RSR always joins two poses")
+}
+
+fn shortest_of(from: Pose, to: Pose, radius: f64, words: &[Word]) -> Option<Path> {
     let mut best: Option<Path> = None;
-    for w in Word::ALL {
+    for &w in words {
         if let Some(p) = path(from, to, radius, w) {
             let shorter = match best {
                 Some(b) => p.length() < b.length() - 1e-12 * radius,
@@ -295,7 +312,7 @@ pub fn shortest(from: Pose, to: Pose, radius: f64) -> Path {
             }
         }
     }
-    best.expect("LSL or RSR always joins two poses")
+    best
 }
 
 /// Minimum time, s, of a Dubins car flying at `speed` (ft/s) with turn rate
@@ -512,6 +529,45 @@ mod tests {
             let a = shortest(from, to, R);
             let b = shortest(mv(from), mv(to), R);
             prop_assert!((a.length() - b.length()).abs() < 1e-6, "{a:?} vs {b:?}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod table_4_2 {
+    use super::*;
+
+    /// Thesis Table 4.2 ("Kinematic Pln." column, s): LOCAAS at 393.7 ft/s and
+    /// 13.269 deg/s (R = 1700 ft), vehicle at the origin heading +x, target
+    /// at (dx, dy) approached with heading dpsi (counter-clockwise). Trial 27
+    /// is reproduced with dx = +2500 (the table prints -2500; from -2500 no
+    /// path is shorter than 33.97 s, so the sign is a typo or another frame).
+    const TRIALS: [(u32, f64, f64, f64, f64); 11] = [
+        (1, 0.0, 100.0, 200.0, 27.699),
+        (4, 135.0, 100.0, 200.0, 44.717),
+        (7, -90.0, 100.0, 200.0, 40.223),
+        (10, 45.0, 1500.0, 1000.0, 31.628),
+        (13, 180.0, 1500.0, 1000.0, 47.884),
+        (16, -45.0, 1500.0, 1000.0, 30.721),
+        (18, 45.0, 2500.0, 100.0, 33.271),
+        (19, 90.0, 2500.0, 100.0, 32.080),
+        (22, -135.0, 2500.0, 100.0, 29.395),
+        (27, 0.0, 2500.0, 1000.0, 6.980),
+        (29, 180.0, -2500.0, -1000.0, 49.500),
+    ];
+
+    #[test]
+    fn the_kinematic_planner_is_the_shortest_turn_straight_turn_path() {
+        let (v, w) = (393.7, 13.269f64);
+        let r = v / w.to_radians();
+        for (n, dpsi, dx, dy, kin) in TRIALS {
+            let to = Pose::new(dx, dy, dpsi);
+            let t = shortest_csc(Pose::new(0.0, 0.0, 0.0), to, r).length() / v;
+            assert!((t - kin).abs() <= 0.002, "trial {n}: {t:.4} s vs {kin} s");
+            // The true optimum is never longer; in trials 4, 7, 13 and 29 a three-arc word is shorter.
+            let best = min_time(Pose::new(0.0, 0.0, 0.0), to, v, w);
+            assert!(best <= t + 1e-9);
+            assert_eq!(best < t - 1.0, [4, 7, 13, 29].contains(&n), "trial {n}: {best:.3} vs {t:.3}");
         }
     }
 }

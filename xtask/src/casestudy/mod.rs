@@ -1,6 +1,7 @@
 //! `cargo xtask casestudy`: the thesis case studies as regression fixtures
 //! (contract: DESIGN.md section 5.1, docs/CASESTUDIES.md).
 
+mod coordination;
 mod di;
 mod figures;
 mod lateral;
@@ -146,6 +147,7 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
             "double-integrator" => di::run(&mut all, figures, &out.join("figures"))?,
             "longitudinal" => longitudinal::run(&mut all, figures, &out.join("figures"))?,
             "lateral" => lateral::run(&mut all, figures, &out.join("figures"))?,
+            "coordination" => coordination::run(&mut all)?,
             other => {
                 eprintln!("[casestudy] {other}: not implemented yet (arrives with its issue); skipped");
                 not_built.push(other.to_string());
