@@ -36,6 +36,8 @@ pub enum Command {
     Solve(SolveArgs),
     /// Answer cost-to-go queries (JSON lines on stdin) from a value function.
     Query(QueryArgs),
+    /// Coordination function (thesis 4.5): cost from a vehicle pose to each target pose, for task allocation.
+    Coord(CoordArgs),
     /// Fly the guidance law from a start state and print the primitive sequence.
     Plan(PlanArgs),
     /// Edit an automaton (remove/add trims and maneuvers, change limits) into a new spec.
@@ -159,6 +161,33 @@ Exit codes: 0 all input read (even with error lines); 1 I/O failure; 2 bad .vf f
 pub struct QueryArgs {
     /// Value-function file written by `vfguide solve`.
     pub vf: PathBuf,
+}
+
+/// `vfguide coord`.
+#[derive(Args, Debug)]
+#[command(after_help = "The value function of a horizontal-plane automaton is a coordination function \
+(thesis 4.5, Eq. 4.1): the cost-to-go from the vehicle's pose to a target pose approached with a given heading is \
+the value at the vehicle's pose relative to the target, in the target's frame. Poses are x,y,psi in ft, ft and deg \
+(headings counter-clockwise from +x). One line per target, best first with --sort.\n\n\
+Exit codes: 0 success; 1 I/O failure; 2 bad input (file, pose, trim).")]
+pub struct CoordArgs {
+    /// Value-function file of a horizontal-plane automaton (written by `vfguide solve`).
+    pub vf: PathBuf,
+    /// Vehicle pose x,y,psi (ft, ft, deg).
+    #[arg(long, value_name = "X,Y,PSI", allow_hyphen_values = true)]
+    pub vehicle: String,
+    /// Target pose x,y,psi: position and approach heading (repeat for several targets).
+    #[arg(long = "target", value_name = "X,Y,PSI", required = true, allow_hyphen_values = true)]
+    pub targets: Vec<String>,
+    /// Trim the vehicle is in (default: the value function's goal trim).
+    #[arg(long)]
+    pub trim: Option<u32>,
+    /// List targets by cost, cheapest first.
+    #[arg(long)]
+    pub sort: bool,
+    /// Machine-readable JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Guidance strategies (thesis 3.1, 3.2.5).

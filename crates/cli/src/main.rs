@@ -3,6 +3,7 @@
 
 mod cli;
 mod cmd_check;
+mod cmd_coord;
 mod cmd_edit;
 mod cmd_inspect;
 mod cmd_plan;
@@ -33,6 +34,7 @@ fn main() -> ExitCode {
         Command::Synth(a) => cmd_synth::run(a),
         Command::Solve(a) => cmd_solve::run(a),
         Command::Query(a) => cmd_query::run(a),
+        Command::Coord(a) => cmd_coord::run(a),
         Command::Plan(a) => cmd_plan::run(a),
         Command::Reconfigure(a) => cmd_edit::reconfigure(a),
         Command::Diff(a) => cmd_edit::diff(a),

@@ -477,3 +477,38 @@ fn plan_lookahead_partition_recovers_a_lost_climb_trim() {
     let v = plan("reconfigured");
     assert_ne!(v["outcome"], "reached", "the greedy strategy is expected to run out of climb here: {v}");
 }
+
+#[test]
+fn coord_ranks_targets_by_cost_to_go() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("g.toml"),
+        "format = \"vfguide-grid/1\"\ncoast_s = 1.0\n\
+         [[axis]]\nkind = \"uniform\"\nmin = -1000.0\nmax = 1000.0\nn = 41\n\
+         [[axis]]\nkind = \"uniform\"\nmin = -1000.0\nmax = 1000.0\nn = 41\n\
+         [[axis]]\nkind = \"periodic\"\nmin = 0.0\nperiod = 360.0\nn = 36\n\
+         [goal]\nposition_tolerance_ft = 50.0\nheading_tolerance_deg = 10.0\n",
+    )
+    .unwrap();
+    let spec = fixture("lateral-nominal.toml");
+    let o =
+        vfguide(tmp.path(), &["solve", spec.to_str().unwrap(), "--grid", "g.toml", "--goal", "2", "-q", "-o", "l.vf"]);
+    assert_code(&o, 0);
+    // Target 1 straight ahead, approached heading east: a straight line of 600 ft (about 11-12 s
+    // to the 50 ft ball at 50 ft/s). Target 2 behind the vehicle, approached heading east: a loop.
+    let o = vfguide(
+        tmp.path(),
+        &["coord", "l.vf", "--vehicle", "0,0,0", "--target", "-600,0,0", "--target", "600,0,0", "--sort", "--json"],
+    );
+    assert_code(&o, 0);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let t = &v["targets"];
+    assert_eq!(t[0]["target"], 2, "{v}");
+    let ahead = t[0]["cost"].as_f64().unwrap();
+    assert!((10.0..=12.5).contains(&ahead), "{v}");
+    assert!(t[1]["cost"].as_f64().is_none_or(|c| c > ahead + 10.0), "{v}");
+    // A pose needs three components.
+    let o = vfguide(tmp.path(), &["coord", "l.vf", "--vehicle", "0,0", "--target", "1,1,1"]);
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("pose is x,y,psi"), "{}", stderr(&o));
+}
