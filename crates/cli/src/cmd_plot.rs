@@ -99,7 +99,18 @@ impl Layout {
         if self.rest.is_empty() {
             String::new()
         } else {
-            format!(" at {}", self.rest.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "))
+            // the fixed components are the state's third and later ones: psi in the horizontal plane
+            let labels = self.kinematics.state_labels();
+            let parts: Vec<String> = self
+                .rest
+                .iter()
+                .enumerate()
+                .map(|(k, v)| match labels.get(k + 2).and_then(|l| l.split_once(" [")) {
+                    Some((name, unit)) => format!("{name} = {v} {}", unit.trim_end_matches(']')),
+                    None => v.to_string(),
+                })
+                .collect();
+            format!(" at {}", parts.join(", "))
         }
     }
 }
