@@ -307,3 +307,27 @@ pub fn ma_figures(
     }
     Ok(())
 }
+
+/// Names of the strategies flown by the plane studies, in the order of their runs.
+pub const PLANE_STRATEGIES: [&str; 5] =
+    ["nominal", "reconfigured", "recalculated", "look-ahead", "partition look-ahead"];
+
+/// One series per run of a plane study (nominal, reconfigured, recalculated, look-ahead,
+/// partition look-ahead): the first two state components shifted by `offset` (the waypoint, so
+/// the plot is in the start's frame), labelled with the time to the goal.
+pub fn plane_series(runs: &[Run], offset: [f64; 2]) -> Vec<Series> {
+    let colors = [Rgb::BLUE, Rgb::BLACK, Rgb::RED, Rgb::GREEN, Rgb::from_hex(0xE6_7E_22)];
+    runs.iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let pts: Vec<(f64, f64)> =
+                r.samples.iter().map(|s| (s.state[0] + offset[0], s.state[1] + offset[1])).collect();
+            let time = r.time_to_goal().map_or("no solution".to_string(), |x| format!("{x:.2} s"));
+            let mut s = Series::new(format!("{} ({time})", PLANE_STRATEGIES[k % 5]), pts).color(colors[k % 5]);
+            if k >= 3 {
+                s = s.dash(LineDash::Dashed);
+            }
+            s
+        })
+        .collect()
+}

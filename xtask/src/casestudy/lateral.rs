@@ -19,7 +19,7 @@ use guidance::law::{Run, SimSettings};
 use guidance::lookahead::LookaheadSettings;
 use guidance::{CoastRule, Goal, MaProblem, ModeMap, Scenario, Strategy, ValueView};
 use models::dubins::{min_time, Pose};
-use plot::{DifferenceStyle, Field2, HeatmapStyle, LineDash, Rgb, Series, TrajectoryStyle};
+use plot::{DifferenceStyle, Field2, HeatmapStyle, TrajectoryStyle};
 
 use super::{load, row, solve, Results};
 
@@ -218,23 +218,8 @@ fn figures(
             },
         ),
     )?;
-    let names = ["nominal", "reconfigured", "recalculated", "look-ahead", "partition look-ahead"];
-    let colors = [Rgb::BLUE, Rgb::BLACK, Rgb::RED, Rgb::GREEN, Rgb::from_hex(0xE6_7E_22)];
     for (t, rs) in runs {
-        let series: Vec<Series> = rs
-            .iter()
-            .enumerate()
-            .map(|(k, r)| {
-                let pts: Vec<(f64, f64)> =
-                    r.samples.iter().map(|s| (s.state[0] + t.waypoint[0], s.state[1] + t.waypoint[1])).collect();
-                let time = r.time_to_goal().map_or("no solution".to_string(), |x| format!("{x:.2} s"));
-                let mut s = Series::new(format!("{} ({time})", names[k]), pts).color(colors[k]);
-                if k >= 3 {
-                    s = s.dash(LineDash::Dashed);
-                }
-                s
-            })
-            .collect();
+        let series = super::figures::plane_series(rs, t.waypoint);
         let style = TrajectoryStyle {
             title: format!(
                 "Table {} {}: waypoint ({}, {}) ft, heading East",
