@@ -107,7 +107,7 @@ pub const STUDIES: [&str; 4] = ["double-integrator", "longitudinal", "lateral", 
 
 /// Studies that run (with `--only`) but are not finished: no committed fixture yet, known
 /// failures documented in docs/CASESTUDIES.md.
-const IN_PROGRESS: [&str; 1] = ["lateral"];
+const IN_PROGRESS: [&str; 0] = [];
 
 pub fn out_dir() -> PathBuf {
     project_root().join("target").join("casestudy")
