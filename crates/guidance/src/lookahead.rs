@@ -117,6 +117,7 @@ fn candidates<V: ValueSource + ?Sized>(
     mode: usize,
     s: &[f64],
     settings: &LookaheadSettings,
+    allow_instant: bool,
 ) -> Vec<Cand> {
     let exact = |m: usize, x: &[f64], leaf: f64| leaf.is_finite() && valid.is_some_and(|v| v.valid(m, x));
     let a = problem.automaton();
@@ -145,7 +146,11 @@ fn candidates<V: ValueSource + ?Sized>(
         let m = &a.maneuvers()[mi];
         let to = a.target_index(mi);
         let offset = if k == Kinematics::Line { m.displacement[0] } else { 0.0 };
+        let instant = is_instant(m);
         for tau in coast_times(problem, mode, s, offset, settings) {
+            if instant && tau == 0.0 && !allow_instant {
+                continue;
+            }
             coast(k, trim, s, tau, &mut c[..d]);
             apply_maneuver(k, m, &c[..d], &mut l[..d]);
             let at_goal = problem.terminal(to, &l[..d]).is_some();
@@ -165,6 +170,18 @@ fn candidates<V: ValueSource + ?Sized>(
         }
     }
     out
+}
+
+/// A maneuver that takes no time and moves nothing: a free trim switch.
+fn is_instant(m: &automaton::Maneuver) -> bool {
+    m.duration_s == 0.0 && m.displacement.iter().all(|&d| d == 0.0) && m.heading_change_deg == 0.0
+}
+
+/// The candidate is an instantaneous switch with no coasting: the vehicle is where it was, in
+/// another trim. Switching again right away is never needed (switch directly instead) and
+/// lets plans that tie switch back and forth, so the next decision must move first.
+fn instant_step(problem: &MaProblem<'_>, c: &Cand) -> bool {
+    c.tau == 0.0 && crate::ma::label_maneuver(c.label).is_some_and(|k| is_instant(&problem.automaton().maneuvers()[k]))
 }
 
 /// Keep the `k` best candidates (by one-step score) of each label.
@@ -204,9 +221,12 @@ fn completion<V: ValueSource + ?Sized>(
     s: &[f64],
     depth: usize,
     settings: &LookaheadSettings,
+    allow_instant: bool,
 ) -> Score {
-    let cands: Vec<Cand> =
-        candidates(problem, values, valid, mode, s, settings).into_iter().filter(|c| reach[c.mode]).collect();
+    let cands: Vec<Cand> = candidates(problem, values, valid, mode, s, settings, allow_instant)
+        .into_iter()
+        .filter(|c| reach[c.mode])
+        .collect();
     let d = s.len();
     let mut best: Score = (false, f64::INFINITY);
     if let Some(g) = cands.iter().filter(|c| c.goal).map(|c| c.cost + c.leaf).reduce(f64::min) {
@@ -219,7 +239,8 @@ fn completion<V: ValueSource + ?Sized>(
         return best;
     }
     for c in best_per_label(cands.into_iter().filter(|c| !c.goal).collect(), settings.keep) {
-        let rest = completion(problem, values, valid, reach, c.mode, &c.state[..d], depth - 1, settings);
+        let allow = !instant_step(problem, &c);
+        let rest = completion(problem, values, valid, reach, c.mode, &c.state[..d], depth - 1, settings, allow);
         let total = (rest.0, c.cost + rest.1);
         if better(total, best) {
             best = total;
@@ -232,7 +253,9 @@ fn completion<V: ValueSource + ?Sized>(
 /// lowers the nominal cost-to-go and keeps the goal reachable. With `valid`
 /// (the partition function's achievable region, Lemma 3.4), sequences that
 /// end where the nominal value is valid are scored exactly, like those that
-/// reach the goal.
+/// reach the goal. With `allow_instant` false, plans may not start with an
+/// instantaneous switch at the current state (the pilot has just switched).
+#[allow(clippy::too_many_arguments)]
 pub fn plan<V: ValueSource + ?Sized>(
     problem: &MaProblem<'_>,
     values: &V,
@@ -241,10 +264,11 @@ pub fn plan<V: ValueSource + ?Sized>(
     mode: usize,
     s: &[f64],
     settings: &LookaheadSettings,
+    allow_instant: bool,
 ) -> Option<Plan> {
     let here = values.value(mode, s);
     let d = s.len();
-    let cands: Vec<Cand> = candidates(problem, values, valid, mode, s, settings)
+    let cands: Vec<Cand> = candidates(problem, values, valid, mode, s, settings, allow_instant)
         .into_iter()
         .filter(|c| reach[c.mode] && (c.goal || c.leaf < here))
         .collect();
@@ -255,7 +279,9 @@ pub fn plan<V: ValueSource + ?Sized>(
         } else if settings.depth <= 1 {
             (false, c.cost + c.leaf)
         } else {
-            let rest = completion(problem, values, valid, reach, c.mode, &c.state[..d], settings.depth - 1, settings);
+            let allow = !instant_step(problem, &c);
+            let rest =
+                completion(problem, values, valid, reach, c.mode, &c.state[..d], settings.depth - 1, settings, allow);
             (rest.0, c.cost + rest.1)
         };
         if score.1.is_finite() && best.is_none_or(|(b, _)| better(score, b)) {
@@ -275,6 +301,8 @@ pub struct LookaheadPilot<'p, 'a, V: ?Sized> {
     settings: LookaheadSettings,
     period: f64,
     pending: Option<(f64, u32)>,
+    /// The last decision was an instantaneous switch with no coasting (see [`instant_step`]).
+    just_switched: bool,
     /// Decisions for which no look-ahead plan passed the filters and the
     /// one-step law of Eq. 2.2 was used instead.
     pub fallbacks: usize,
@@ -285,7 +313,17 @@ impl<'p, 'a, V: ValueSource + ?Sized> LookaheadPilot<'p, 'a, V> {
     /// decision `period`) with `values` (the nominal value function).
     pub fn new(problem: &'p MaProblem<'a>, values: &'p V, settings: LookaheadSettings, period: f64) -> Self {
         let reach = goal_reachable(problem.automaton(), &problem.goal().trims);
-        Self { problem, values, valid: None, reach, settings, period, pending: None, fallbacks: 0 }
+        Self {
+            problem,
+            values,
+            valid: None,
+            reach,
+            settings,
+            period,
+            pending: None,
+            just_switched: false,
+            fallbacks: 0,
+        }
     }
 
     /// Score plans that reach the nominal value function's valid region
@@ -298,7 +336,8 @@ impl<'p, 'a, V: ValueSource + ?Sized> LookaheadPilot<'p, 'a, V> {
     /// The next decision (the `choose` argument of [`crate::law::simulate`]).
     pub fn choose(&mut self, mode: usize, s: &[f64], _t: f64) -> Option<Decision> {
         if self.pending.is_none() {
-            match plan(self.problem, self.values, self.valid, &self.reach, mode, s, &self.settings) {
+            let allow = !self.just_switched;
+            match plan(self.problem, self.values, self.valid, &self.reach, mode, s, &self.settings, allow) {
                 Some(p) => self.pending = Some((p.coast_s, p.label)),
                 None => {
                     self.fallbacks += 1;
@@ -307,6 +346,7 @@ impl<'p, 'a, V: ValueSource + ?Sized> LookaheadPilot<'p, 'a, V> {
             }
         }
         let (remaining, label) = self.pending.expect("set above");
+        self.just_switched = false;
         let a = self.problem.automaton();
         let k = a.kinematics();
         let d = s.len();
@@ -333,6 +373,7 @@ impl<'p, 'a, V: ValueSource + ?Sized> LookaheadPilot<'p, 'a, V> {
         self.pending = None;
         let mi = crate::ma::label_maneuver(label)?;
         let m = &a.maneuvers()[mi];
+        self.just_switched = is_instant(m);
         apply_maneuver(k, m, s, &mut to_state[..d]);
         let to = a.target_index(mi);
         let j = self.problem.terminal(to, &to_state[..d]).unwrap_or_else(|| self.values.value(to, &to_state[..d]));
