@@ -84,6 +84,9 @@ pub struct SynthArgs {
     /// No progress bar on stderr.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Also write every maneuver's time history (states and inputs per step) as CSV.
+    #[arg(long, value_name = "CSV")]
+    pub trajectories: Option<PathBuf>,
 }
 
 /// Storage precision of the values.

@@ -55,6 +55,9 @@ pub fn run(args: SynthArgs) -> CmdResult {
     let body = automaton::to_spec_toml(&automaton);
     write_atomic_bytes(&args.output, format!("{header}{body}").as_bytes())?;
 
+    if let Some(path) = &args.trajectories {
+        write_atomic_bytes(path, trajectories_csv(&model, &s).as_bytes())?;
+    }
     let unreachable: Vec<_> = s.unreachable().map(|p| json!([p.from, p.to])).collect();
     if args.json {
         let v = json!({
@@ -101,6 +104,36 @@ pub fn run(args: SynthArgs) -> CmdResult {
         }
     }
     Ok(EXIT_OK)
+}
+
+/// Every maneuver's time history: one row per sample `k = 0..N` with the time,
+/// the states and the inputs held over the next step (empty at `k = N`).
+fn trajectories_csv(model: &LinearModel, s: &Synthesis) -> String {
+    let mut out = String::from("from,to,step,t_s");
+    for n in model.state_names.iter().chain(&model.input_names) {
+        let _ = write!(out, ",{n}");
+    }
+    out.push('\n');
+    for p in &s.pairs {
+        let Some(lp) = &p.lp else { continue };
+        let tr = &lp.trajectory;
+        for (k, x) in tr.states.iter().enumerate() {
+            let _ = write!(out, "{},{},{k},{}", p.from, p.to, k as f64 * model.dt);
+            for v in x {
+                let _ = write!(out, ",{v}");
+            }
+            match tr.inputs.get(k) {
+                Some(u) => {
+                    for v in u {
+                        let _ = write!(out, ",{v}");
+                    }
+                }
+                None => out.push_str(&",".repeat(model.n_inputs())),
+            }
+            out.push('\n');
+        }
+    }
+    out
 }
 
 /// Comment block at the top of the written spec: where it came from and how

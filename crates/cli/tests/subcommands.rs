@@ -382,6 +382,20 @@ fn synth_writes_a_spec_that_matches_the_constant_acceleration_model() {
     let m = &a.maneuvers()[a.maneuver_between(1, 3).unwrap()];
     assert!((m.duration_s - 6.0).abs() < 1e-9 && m.displacement[0].abs() < 1e-6, "{m:?}");
     assert!(a.maneuver_between(3, 1).is_none(), "trim 3 lists `to = [2]` only");
+    // The time histories: -3 -> 0 ft/s decelerates at the +1 ft/s^2 limit for 30 steps of 0.1 s.
+    let o = vfguide(tmp.path(), &["synth", model.to_str().unwrap(), "-o", "out.toml", "-q", "--trajectories", "m.csv"]);
+    assert_code(&o, 0);
+    let csv = std::fs::read_to_string(tmp.path().join("m.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("from,to,step,t_s,x1,x2,u"));
+    let rows: Vec<Vec<&str>> =
+        lines.map(|l| l.split(',').collect()).filter(|r: &Vec<&str>| r[0] == "1" && r[1] == "2").collect();
+    assert_eq!(rows.len(), 31, "N + 1 samples");
+    assert!(rows[..30].iter().all(|r| (r[6].parse::<f64>().unwrap() - 1.0).abs() < 1e-6), "bang at +1");
+    assert_eq!(rows[30][6], "", "no input after the last sample");
+    assert!(
+        (rows[30][5].parse::<f64>().unwrap()).abs() < 1e-6 && (rows[30][4].parse::<f64>().unwrap() + 4.5).abs() < 1e-5
+    );
 }
 
 #[test]
