@@ -269,6 +269,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     }
     if with_figures {
         figures(fig_dir, &automata, &values, &files, &figure_runs)?;
+        maneuver_figures(fig_dir)?;
     }
     res.report.push((
         STUDY.into(),
@@ -346,6 +347,38 @@ fn figures(
             ..Default::default()
         };
         super::figures::save(dir, &format!("{}-traj", t.case), plot::trajectories(&series, &style))?;
+    }
+    Ok(())
+}
+
+/// Time histories of the LP-synthesised maneuvers out of trim 4 (300 ft/s level): speed and
+/// flight-path angle (the thesis shows none; its maneuvers come from reference [19]).
+fn maneuver_figures(dir: &Path) -> Result<(), String> {
+    let path = crate::project_root().join("examples/longitudinal-model.toml");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let model = synth::parse_model(&text, "examples/longitudinal-model.toml").map_err(|e| e.to_string())?;
+    let s = synth::synthesize_automaton(&model, &|| {}).map_err(|e| e.to_string())?;
+    let colors = [plot::Rgb::BLUE, plot::Rgb::RED, plot::Rgb::GREEN, plot::Rgb::BLACK, plot::Rgb::from_hex(0xE6_7E_22)];
+    for (state, file, label) in [(0, "long-maneuvers-speed", "v [ft/s]"), (2, "long-maneuvers-gamma", "gamma [deg]")] {
+        let series: Vec<plot::Series> = s
+            .pairs
+            .iter()
+            .filter(|p| p.from == 4 && [2, 5, 6, 7, 9].contains(&p.to))
+            .filter_map(|p| p.lp.as_ref().map(|lp| (p, lp)))
+            .enumerate()
+            .map(|(k, (p, lp))| {
+                let pts =
+                    lp.trajectory.states.iter().enumerate().map(|(i, x)| (i as f64 * model.dt, x[state])).collect();
+                plot::Series::new(format!("4 -> {} ({:.1} s)", p.to, lp.duration), pts).color(colors[k % colors.len()])
+            })
+            .collect();
+        let style = plot::TimeSeriesStyle {
+            title: format!("LP-synthesised maneuvers out of trim 4 (300 ft/s level): {label}"),
+            x_label: "t [s]".into(),
+            y_label: label.into(),
+            ..Default::default()
+        };
+        super::figures::save(dir, file, plot::time_series(&series, &style))?;
     }
     Ok(())
 }
