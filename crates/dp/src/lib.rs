@@ -350,6 +350,36 @@ pub struct Solution {
     pub wall: Duration,
 }
 
+/// `P` without its translation fast path: every method is forwarded except
+/// [`HybridProblem::shifts`], so the solver takes the generic action path.
+/// For comparing the two paths in tests and benchmarks.
+#[derive(Debug, Clone)]
+pub struct WithoutShifts<P>(pub P);
+
+impl<P: HybridProblem> HybridProblem for WithoutShifts<P> {
+    fn n_modes(&self) -> usize {
+        self.0.n_modes()
+    }
+    fn grid(&self) -> &Grid {
+        self.0.grid()
+    }
+    fn terminal(&self, mode: usize, state: &[f64]) -> Option<f64> {
+        self.0.terminal(mode, state)
+    }
+    fn admissible(&self, mode: usize, state: &[f64]) -> bool {
+        self.0.admissible(mode, state)
+    }
+    fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, state: &[f64], emit: F) {
+        self.0.actions(mode, state, emit)
+    }
+    fn sweep_key(&self, mode: usize, state: &[f64]) -> Option<f64> {
+        self.0.sweep_key(mode, state)
+    }
+    fn switches(&self, mode: usize) -> Vec<Switch> {
+        self.0.switches(mode)
+    }
+}
+
 /// Value-iteration solver.
 #[derive(Debug, Clone)]
 pub struct Solver {

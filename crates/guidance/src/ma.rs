@@ -472,27 +472,6 @@ mod tests {
         Automaton::fully_connected("test", Kinematics::Line, model, trims).unwrap()
     }
 
-    /// The same problem without the fast path.
-    struct Generic<'a>(MaProblem<'a>);
-
-    impl HybridProblem for Generic<'_> {
-        fn n_modes(&self) -> usize {
-            self.0.n_modes()
-        }
-        fn grid(&self) -> &Grid {
-            self.0.grid()
-        }
-        fn terminal(&self, mode: usize, state: &[f64]) -> Option<f64> {
-            self.0.terminal(mode, state)
-        }
-        fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, state: &[f64], emit: F) {
-            self.0.actions(mode, state, emit)
-        }
-        fn sweep_key(&self, mode: usize, state: &[f64]) -> Option<f64> {
-            self.0.sweep_key(mode, state)
-        }
-    }
-
     #[test]
     fn line_shifts_are_the_actions_from_every_node() {
         let a = line();
@@ -536,7 +515,7 @@ mod tests {
         };
         let solver = Solver::new(settings).unwrap();
         let fast = solver.solve(&p, &mut Silent).unwrap();
-        let slow = solver.solve(&Generic(p.clone()), &mut Silent).unwrap();
+        let slow = solver.solve(&dp::WithoutShifts(p.clone()), &mut Silent).unwrap();
         for (x, y) in fast.values.values().iter().zip(slow.values.values()) {
             assert!(x == y || (x - y).abs() < 1e-9, "{x} vs {y}");
         }

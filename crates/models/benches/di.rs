@@ -4,7 +4,7 @@
 //! `cargo bench -p vfguide-models --bench di`
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use dp::{Action, HybridProblem, InfinityRule, Silent, Solver, SolverSettings};
+use dp::{InfinityRule, Silent, Solver, SolverSettings};
 
 const INF: InfinityRule = InfinityRule::Renormalize { min_weight: 1e-6 };
 use grid::{Axis, Grid};
@@ -16,28 +16,6 @@ fn setup(nodes: usize) -> (automaton::Automaton, Grid, Goal) {
     let grid = Grid::new(vec![Axis::uniform(-20.0, 20.0, nodes).unwrap()]).unwrap();
     let goal = Goal { trims: vec![a.trim_index(12).unwrap()], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
     (a, grid, goal)
-}
-
-/// The problem without its shifts: the solver's generic action path, for
-/// comparison with the translation fast path (`HybridProblem::shifts`).
-struct Generic<'a>(MaProblem<'a>);
-
-impl HybridProblem for Generic<'_> {
-    fn n_modes(&self) -> usize {
-        self.0.n_modes()
-    }
-    fn grid(&self) -> &Grid {
-        self.0.grid()
-    }
-    fn terminal(&self, mode: usize, state: &[f64]) -> Option<f64> {
-        self.0.terminal(mode, state)
-    }
-    fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, state: &[f64], emit: F) {
-        self.0.actions(mode, state, emit)
-    }
-    fn sweep_key(&self, mode: usize, state: &[f64]) -> Option<f64> {
-        self.0.sweep_key(mode, state)
-    }
 }
 
 fn ma_solve(c: &mut Criterion) {
@@ -54,7 +32,7 @@ fn ma_solve(c: &mut Criterion) {
         }
     }
     let (a, grid, goal) = setup(4001);
-    let p = Generic(MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.0));
+    let p = dp::WithoutShifts(MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.0));
     let solver =
         Solver::new(SolverSettings { tolerance: 1e-7, parallel: false, infinity: INF, ..Default::default() }).unwrap();
     g.bench_function("4001-nodes-gauss-seidel-generic", |b| {
