@@ -1,0 +1,335 @@
+//! The value-iteration loop: [`Solver`], the [`Solution`] it returns and why
+//! it stopped ([`Termination`]). What stays fixed through a solve (node
+//! classification, sweep orders, switch graph, compiled shifts) is set up
+//! once in a [`SweepPlan`].
+
+use std::time::{Duration, Instant};
+
+use grid::{Grid, ValueTable};
+use rayon::prelude::*;
+
+use crate::bellman::sweep_mode;
+use crate::evaluate::{PolicyEvaluation, PolicyRecords};
+use crate::order::fast_sweep_orders;
+use crate::shift::CompiledShifts;
+use crate::store::{InPlaceStore, JacobiStore};
+use crate::switch::SwitchedModes;
+use crate::{DpError, HybridProblem, InfinityRule, Observer, Progress, SolverSettings, NO_ACTION};
+
+/// Why the solver stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Termination {
+    /// The residual fell below the tolerance.
+    Converged,
+    /// The iteration cap was reached first.
+    MaxIterations,
+    /// The observer asked to stop; the table holds the last full sweep
+    /// (an upper bound of the fixed point, usable to warm-start).
+    Cancelled,
+}
+
+/// Result of a solve.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// The value function `J(mode, node)`.
+    pub values: ValueTable,
+    /// Label of the minimising action per `(mode, node)`, mode-major;
+    /// [`NO_ACTION`] on goal and unreachable nodes.
+    pub policy: Vec<u32>,
+    /// Sweeps done.
+    pub iterations: usize,
+    /// Residual of the last sweep.
+    pub residual: f64,
+    /// Why it stopped.
+    pub termination: Termination,
+    /// Wall-clock time of the solve.
+    pub wall: Duration,
+}
+
+/// Value-iteration solver.
+#[derive(Debug, Clone)]
+pub struct Solver {
+    settings: SolverSettings,
+}
+
+impl Solver {
+    /// A solver with checked settings.
+    ///
+    /// # Errors
+    /// See [`SolverSettings::check`].
+    pub fn new(settings: SolverSettings) -> Result<Self, DpError> {
+        Ok(Self { settings: settings.check()? })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SolverSettings {
+        &self.settings
+    }
+
+    /// Solve from `J = inf` (terminal costs on goal nodes).
+    ///
+    /// # Errors
+    /// [`DpError`] if the problem has no modes or reports a bad cost.
+    pub fn solve<P: HybridProblem>(&self, problem: &P, observer: &mut dyn Observer) -> Result<Solution, DpError> {
+        self.solve_from(problem, None, observer)
+    }
+
+    /// Solve, warm-starting from `initial` (for example a cancelled run).
+    /// Any table that is pointwise >= the fixed point converges to it.
+    ///
+    /// # Errors
+    /// [`DpError`] if the table does not fit or a cost is bad.
+    pub fn solve_from<P: HybridProblem>(
+        &self,
+        problem: &P,
+        initial: Option<&ValueTable>,
+        observer: &mut dyn Observer,
+    ) -> Result<Solution, DpError> {
+        let start = Instant::now();
+        check_shape(problem, initial)?;
+        let plan = SweepPlan::new(problem, self.settings.infinity)?;
+        let (m, n) = (plan.m, plan.n);
+        let mut values = plan.initial_values(initial);
+        let mut policy = vec![NO_ACTION; m * n];
+        let mut next = values.clone();
+        let mut iterations = 0;
+        let mut residual = f64::INFINITY;
+        let mut termination = Termination::MaxIterations;
+        // modified policy iteration: between Bellman sweeps, cheap sweeps
+        // that apply only the minimising action of the last Bellman sweep
+        // finish the geometric tail (when the action records fit the budget).
+        // Not with switches: there a Bellman sweep interpolates about once
+        // per value, as an evaluation sweep does
+        let mut records = PolicyRecords::new(m, n, plan.switched.is_none(), &plan.shifts);
+
+        while iterations < self.settings.max_iterations {
+            let (sweep_residual, finite) =
+                self.bellman_sweep(problem, &plan, iterations, &values, &mut next, &mut policy, &mut records)?;
+            residual = sweep_residual;
+            std::mem::swap(&mut values, &mut next);
+            next.copy_from_slice(&values);
+            iterations += 1;
+            let progress = Progress { iteration: iterations, residual, finite, total: m * n, elapsed: start.elapsed() };
+            if residual < self.settings.tolerance {
+                termination = Termination::Converged;
+                let _ = observer.on_sweep(&progress);
+                break;
+            }
+            if observer.on_sweep(&progress).is_break() {
+                termination = Termination::Cancelled;
+                break;
+            }
+            if records.recording() && iterations < self.settings.max_iterations {
+                plan.evaluation(&records, self.settings.infinity).run(&mut values, residual, self.settings.tolerance);
+                next.copy_from_slice(&values);
+            }
+        }
+        let values = ValueTable::new(plan.grid.clone(), m, values).expect("solver keeps values finite or +inf");
+        Ok(Solution { values, policy, iterations, residual, termination, wall: start.elapsed() })
+    }
+
+    /// One Bellman sweep of every mode into `next`, from `values` (the last
+    /// sweep; `next` starts as a copy of it): block-Jacobi across modes in
+    /// parallel, Gauss-Seidel across modes, or node by node over all modes
+    /// with the switch closure. Returns (residual, finite count); the first
+    /// error in mode order.
+    #[allow(clippy::too_many_arguments)]
+    fn bellman_sweep<P: HybridProblem>(
+        &self,
+        problem: &P,
+        plan: &SweepPlan<'_>,
+        iteration: usize,
+        values: &[f64],
+        next: &mut [f64],
+        policy: &mut [u32],
+        records: &mut PolicyRecords,
+    ) -> Result<(f64, usize), DpError> {
+        let (m, n) = (plan.m, plan.n);
+        let rule = self.settings.infinity;
+        let reverse = iteration % 2 == 1;
+        let results: Vec<Result<(f64, usize), DpError>> = if let Some(sw) = &plan.switched {
+            vec![sw.sweep(problem, next, policy, &plan.fixed, plan.fast_order(iteration), reverse, rule)]
+        } else if self.settings.parallel {
+            let st_blocks = records.per_mode(m, n);
+            next.par_chunks_mut(n)
+                .zip(policy.par_chunks_mut(n))
+                .zip(st_blocks)
+                .enumerate()
+                .map(|(mode, ((block, pol), (st, sr)))| {
+                    let mut store = JacobiStore { old: values, block, mode, n, rule };
+                    let fx = &plan.fixed[mode * n..(mode + 1) * n];
+                    let sh = plan.shifts.mode(mode);
+                    sweep_mode(problem, mode, &mut store, pol, st, sr, fx, sh, plan.order(mode, iteration), reverse)
+                })
+                .collect()
+        } else {
+            let mut st_blocks = records.per_mode(m, n).into_iter();
+            (0..m)
+                .map(|mode| {
+                    let mut store = InPlaceStore { all: &mut *next, mode, n, rule };
+                    let fx = &plan.fixed[mode * n..(mode + 1) * n];
+                    let pol = &mut policy[mode * n..(mode + 1) * n];
+                    let (st, sr) = st_blocks.next().unwrap_or((None, None));
+                    let sh = plan.shifts.mode(mode);
+                    sweep_mode(problem, mode, &mut store, pol, st, sr, fx, sh, plan.order(mode, iteration), reverse)
+                })
+                .collect()
+        };
+        let mut finite = 0;
+        let mut residual: f64 = 0.0;
+        for r in results {
+            let (res, fin) = r?;
+            residual = residual.max(res);
+            finite += fin;
+        }
+        Ok((residual, finite))
+    }
+}
+
+/// Check that the problem has modes and that a warm-start table fits it.
+fn check_shape<P: HybridProblem>(problem: &P, initial: Option<&ValueTable>) -> Result<(), DpError> {
+    let m = problem.n_modes();
+    if m == 0 {
+        return Err(DpError::NoModes);
+    }
+    let n = problem.grid().len();
+    if let Some(t) = initial {
+        if t.modes() != m || t.grid().len() != n {
+            return Err(DpError::InitialMismatch {
+                got_modes: t.modes(),
+                got_nodes: t.grid().len(),
+                modes: m,
+                nodes: n,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// What stays fixed through a solve: the node classification, the sweep
+/// orders, the switch graph and the translation fast path.
+struct SweepPlan<'a> {
+    /// The problem's grid.
+    grid: &'a Grid,
+    /// Number of modes.
+    m: usize,
+    /// Nodes per mode.
+    n: usize,
+    /// Per `(mode, node)`, mode-major: the terminal cost of a goal node,
+    /// `inf` on an inadmissible node, `None` on the nodes the sweeps update.
+    fixed: Vec<Option<f64>>,
+    /// Per mode, its nodes by decreasing sweep key
+    /// ([`HybridProblem::sweep_key`]), `None` when it has no keys.
+    orders: Vec<Option<Vec<u32>>>,
+    /// The fast-sweeping orders ([`fast_sweep_orders`]) that unkeyed modes
+    /// and switched sweeps cycle through.
+    fast: Vec<Vec<u32>>,
+    /// The switch graph, `None` when no mode has switches.
+    switched: Option<SwitchedModes>,
+    /// The translation fast path (for no mode when there are switches).
+    shifts: CompiledShifts,
+}
+
+impl<'a> SweepPlan<'a> {
+    /// Classify the nodes, sort the sweep orders, check the switches and
+    /// compile the shifts.
+    fn new<P: HybridProblem>(problem: &'a P, rule: InfinityRule) -> Result<Self, DpError> {
+        let grid = problem.grid();
+        let (m, n) = (problem.n_modes(), grid.len());
+        let (fixed, orders) = classify_nodes(problem);
+        // instantaneous switches: node-by-node sweeps with the switch closure
+        let switched = SwitchedModes::new(problem)?;
+        // fast sweeping (Zhao 2005): unkeyed modes (and switched sweeps)
+        // cycle through the 2^d orderings that reverse a subset of the axes
+        let unkeyed = orders.iter().any(|o| o.is_none()) || switched.is_some();
+        let fast = fast_sweep_orders(grid, unkeyed);
+        let shifts = if switched.is_some() {
+            CompiledShifts::none(m, grid.dim(), rule)
+        } else {
+            CompiledShifts::compile(problem, grid, rule)
+        };
+        Ok(SweepPlan { grid, m, n, fixed, orders, fast, switched, shifts })
+    }
+
+    /// The starting table: `initial` (or `inf`) with the fixed values set.
+    fn initial_values(&self, initial: Option<&ValueTable>) -> Vec<f64> {
+        let mut values: Vec<f64> = match initial {
+            Some(t) => t.values().to_vec(),
+            None => vec![f64::INFINITY; self.m * self.n],
+        };
+        for (v, f) in values.iter_mut().zip(&self.fixed) {
+            if let Some(c) = f {
+                *v = *c;
+            }
+        }
+        values
+    }
+
+    /// The fast-sweeping order of sweep `iteration`, `None` if there are none.
+    fn fast_order(&self, iteration: usize) -> Option<&[u32]> {
+        if self.fast.is_empty() {
+            None
+        } else {
+            Some(self.fast[iteration % self.fast.len()].as_slice())
+        }
+    }
+
+    /// The node order of `mode` in sweep `iteration`: its sweep-key order,
+    /// else the fast-sweeping order, else `None` (natural order).
+    fn order(&self, mode: usize, iteration: usize) -> Option<&[u32]> {
+        match &self.orders[mode] {
+            Some(o) => Some(o.as_slice()),
+            None => self.fast_order(iteration),
+        }
+    }
+
+    /// The policy evaluation sweeps over `records`.
+    fn evaluation<'r>(&'r self, records: &'r PolicyRecords, rule: InfinityRule) -> PolicyEvaluation<'r> {
+        PolicyEvaluation {
+            grid: self.grid,
+            steps: &records.steps,
+            fixed: &self.fixed,
+            orders: &self.orders,
+            fast: &self.fast,
+            shifts: &self.shifts,
+            shift_steps: &records.shift_steps,
+            rule,
+            n: self.n,
+        }
+    }
+}
+
+/// Per `(mode, node)`, the fixed value of goal and inadmissible nodes; per
+/// mode, its nodes by decreasing sweep key if it has keys for all of them.
+fn classify_nodes<P: HybridProblem>(problem: &P) -> (Vec<Option<f64>>, Vec<Option<Vec<u32>>>) {
+    let grid = problem.grid();
+    let (m, n) = (problem.n_modes(), grid.len());
+    let mut fixed: Vec<Option<f64>> = vec![None; m * n]; // terminal or inadmissible value
+    let mut orders: Vec<Option<Vec<u32>>> = Vec::with_capacity(m);
+    let mut coords = vec![0.0; grid.dim()];
+    for mode in 0..m {
+        let mut keys: Vec<(f64, u32)> = Vec::new();
+        let mut keyed = true;
+        for node in 0..n {
+            grid.node_coords(node, &mut coords);
+            if let Some(c) = problem.terminal(mode, &coords) {
+                fixed[mode * n + node] = Some(c);
+            } else if !problem.admissible(mode, &coords) {
+                fixed[mode * n + node] = Some(f64::INFINITY);
+            }
+            if keyed {
+                match problem.sweep_key(mode, &coords) {
+                    Some(k) => keys.push((k, node as u32)),
+                    None => keyed = false,
+                }
+            }
+        }
+        orders.push(if keyed {
+            keys.sort_by(|a, b| b.0.total_cmp(&a.0));
+            Some(keys.into_iter().map(|(_, i)| i).collect())
+        } else {
+            None
+        });
+    }
+    (fixed, orders)
+}
