@@ -8,7 +8,12 @@
 //! * `cargo xtask fixtures [--check]`: regenerate the LP-synthesised
 //!   automaton fixtures (longitudinal Tables A.5-A.10) in `fixtures/automata/`
 //!   and `examples/`; `--check` fails if a committed file differs.
+//! * `cargo xtask bench lateral --grid GRID.toml [--grid ...] [--fly N]
+//!   [--json OUT] [--regen-poses]`: accuracy benchmark of horizontal-plane
+//!   value functions against exact Dubins times on the fixed pose set
+//!   `fixtures/bench/lateral-poses.csv` (docs/BENCH-LATERAL.md).
 
+mod bench;
 mod casestudy;
 mod fixtures;
 
@@ -47,6 +52,11 @@ enum Cmd {
         #[arg(long)]
         check: bool,
     },
+    /// Accuracy benchmarks (docs/BENCH-LATERAL.md).
+    Bench {
+        #[command(subcommand)]
+        which: bench::BenchCmd,
+    },
 }
 
 /// The workspace root.
@@ -66,6 +76,14 @@ fn main() -> ExitCode {
             }
         },
         Cmd::Fixtures { check } => match fixtures::run(check) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::FAILURE,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Cmd::Bench { which } => match bench::run(which) {
             Ok(true) => ExitCode::SUCCESS,
             Ok(false) => ExitCode::FAILURE,
             Err(e) => {
