@@ -133,9 +133,10 @@ pub struct SolveArgs {
     /// Iteration cap.
     #[arg(long, default_value_t = 10_000, value_name = "N")]
     pub max_iterations: usize,
-    /// Interpolation rule at the edge of the reached region.
-    #[arg(long, value_enum, default_value_t = InfinityArg::Renormalize)]
-    pub infinity: InfinityArg,
+    /// Interpolation rule at the edge of the reached region (default: the grid spec's
+    /// `infinity`, else renormalize).
+    #[arg(long, value_enum)]
+    pub infinity: Option<InfinityArg>,
     /// Least weight of reached nodes for --infinity renormalize, in (0, 1].
     #[arg(long, default_value_t = 1e-6, value_name = "W")]
     pub min_weight: f64,

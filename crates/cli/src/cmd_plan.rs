@@ -186,13 +186,16 @@ pub fn run(args: PlanArgs) -> CmdResult {
         None => meta_f64(&vf, META_GOAL_TOL).unwrap_or(0.0),
     };
     let heading_tol = meta_f64(&vf, META_HEADING_TOL).unwrap_or(0.0);
-    let stored_coast =
-        vf.metadata.solver_setting(META_COAST).and_then(|c| c.strip_prefix("fixed:")?.parse::<f64>().ok());
+    let stored_coast = vf.metadata.solver_setting(META_COAST).and_then(CoastRule::from_metadata);
     let coast = match args.period {
         Some(p) if p.is_finite() && p > 0.0 => CoastRule::Fixed(p),
         Some(p) => return Err(input(format!("--period {p}: expected a finite time > 0 s"))),
         None if flown.kinematics() == Kinematics::Line => CoastRule::ToNextNode,
-        None => CoastRule::Fixed(stored_coast.unwrap_or(0.1)),
+        // the coasting steps the value function was solved with
+        None => match stored_coast {
+            Some(r @ (CoastRule::Fixed(_) | CoastRule::Geometric { .. })) => r,
+            _ => CoastRule::Fixed(0.1),
+        },
     };
     if !(args.max_time.is_finite() && args.max_time > 0.0) {
         return Err(input(format!("--max-time {}: expected a finite time > 0 s", args.max_time)));
@@ -260,10 +263,7 @@ pub fn run(args: PlanArgs) -> CmdResult {
             simulate(|m, s, _| decide(&problem, &view, m, s), at_goal, mode0, &s0, COAST, &sim)
         }
         StrategyArg::LookaheadPartition => {
-            let period = match coast {
-                CoastRule::Fixed(p) => p,
-                CoastRule::ToNextNode => args.period.unwrap_or(0.1),
-            };
+            let period = coast.shortest().unwrap_or(args.period.unwrap_or(0.1));
             let usage = nominal_usage(&vf, &args.vf, &nominal, goal_id)?;
             let valid = Validity::new(&nominal, flown, &vf.table, &usage);
             let mut pilot =
@@ -273,10 +273,7 @@ pub fn run(args: PlanArgs) -> CmdResult {
             r
         }
         StrategyArg::Lookahead => {
-            let period = match coast {
-                CoastRule::Fixed(p) => p,
-                CoastRule::ToNextNode => args.period.unwrap_or(0.1),
-            };
+            let period = coast.shortest().unwrap_or(args.period.unwrap_or(0.1));
             let mut pilot = LookaheadPilot::new(&problem, &view, LookaheadSettings::default(), period);
             let r = simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, &s0, COAST, &sim);
             fallbacks = Some(pilot.fallbacks);
@@ -390,11 +387,8 @@ fn nominal_usage(vf: &VfFile, path: &std::path::Path, nominal: &Automaton, goal_
         .ok_or_else(|| input(format!("goal trim {goal_id} is not in the value function's automaton")))?;
     let tol = meta_f64(vf, META_GOAL_TOL).unwrap_or(0.0);
     let heading = meta_f64(vf, META_HEADING_TOL).unwrap_or(0.0);
-    let coast = match vf.metadata.solver_setting(META_COAST).and_then(|c| c.strip_prefix("fixed:")?.parse::<f64>().ok())
-    {
-        Some(t) => CoastRule::Fixed(t),
-        None => CoastRule::ToNextNode,
-    };
+    let coast =
+        vf.metadata.solver_setting(META_COAST).and_then(CoastRule::from_metadata).unwrap_or(CoastRule::ToNextNode);
     let problem = MaProblem::new(
         nominal,
         vf.table.grid(),

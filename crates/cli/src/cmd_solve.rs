@@ -17,7 +17,8 @@ use crate::cli::{InfinityArg, PrecisionArg, SolveArgs};
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, runtime, CmdResult};
 use crate::files::{
-    load_grid, load_spec, vf_error, META_COAST, META_GOAL, META_GOAL_TOL, META_HEADING_TOL, META_KINEMATICS, META_SPEC,
+    load_grid, load_spec, vf_error, GridSpec, META_COAST, META_GOAL, META_GOAL_TOL, META_HEADING_TOL, META_KINEMATICS,
+    META_SPEC,
 };
 
 /// Units recorded for an automaton's value function.
@@ -36,12 +37,16 @@ pub fn units(a: &Automaton) -> Vec<(String, String)> {
     u
 }
 
-/// The coasting rule for an automaton and an optional `coast_s`.
-pub fn coast_rule(a: &Automaton, coast_s: Option<f64>) -> Option<CoastRule> {
-    match (coast_s, a.kinematics()) {
-        (Some(t), _) => Some(CoastRule::Fixed(t)),
-        (None, Kinematics::Line) => Some(CoastRule::ToNextNode),
-        (None, _) => None,
+/// The coasting rule for an automaton and a grid spec's `coast_s`,
+/// `coast_max_s` and `coast_ratio`.
+pub fn coast_rule(a: &Automaton, spec: &GridSpec) -> Option<CoastRule> {
+    match (spec.coast_s, spec.coast_max_s, a.kinematics()) {
+        (Some(min_s), Some(max_s), _) => {
+            Some(CoastRule::Geometric { min_s, max_s, ratio: spec.coast_ratio.unwrap_or(2.0) })
+        }
+        (Some(t), None, _) => Some(CoastRule::Fixed(t)),
+        (None, _, Kinematics::Line) => Some(CoastRule::ToNextNode),
+        (None, _, _) => None,
     }
 }
 
@@ -62,7 +67,7 @@ pub fn run(args: SolveArgs) -> CmdResult {
         )));
     }
     let goal_idx = a.trim_index(args.goal).ok_or_else(|| unknown_trim(&a, "--goal", args.goal))?;
-    let coast = coast_rule(&a, g.spec.coast_s).ok_or_else(|| {
+    let coast = coast_rule(&a, &g.spec).ok_or_else(|| {
         input(format!(
             "{}: automaton `{}` has {} kinematics: set `coast_s` (coasting time of one DP step, s) in the grid \
              spec; only line automata can coast exactly from breakpoint to breakpoint",
@@ -71,7 +76,12 @@ pub fn run(args: SolveArgs) -> CmdResult {
             a.kinematics()
         ))
     })?;
-    let infinity = match args.infinity {
+    let from_spec = match g.spec.infinity.as_deref() {
+        Some("strict") => Some(InfinityArg::Strict),
+        Some(_) => Some(InfinityArg::Renormalize),
+        None => None,
+    };
+    let infinity = match args.infinity.or(from_spec).unwrap_or(InfinityArg::Renormalize) {
         InfinityArg::Strict => InfinityRule::Strict,
         InfinityArg::Renormalize => InfinityRule::Renormalize { min_weight: args.min_weight },
     };
@@ -164,10 +174,7 @@ pub fn run(args: SolveArgs) -> CmdResult {
         Termination::MaxIterations => "max-iterations",
         Termination::Cancelled => "cancelled",
     };
-    let coast_str = match coast {
-        CoastRule::ToNextNode => "to-next-node".to_string(),
-        CoastRule::Fixed(t) => format!("fixed:{t}"),
-    };
+    let coast_str = coast.to_metadata();
     let finite = sol.values.finite_count();
     let precision = match args.precision {
         PrecisionArg::F32 => Precision::F32,

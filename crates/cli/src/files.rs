@@ -131,6 +131,18 @@ pub struct GridSpec {
     /// exactly to the next breakpoint; required for plane automata.
     #[serde(default)]
     pub coast_s: Option<f64>,
+    /// Longest coasting step, s: with it, the DP coasts for each of
+    /// `coast_s * coast_ratio^k` up to this (a turning trim up to one full
+    /// turn), the coasting time being a decision (thesis 2.3).
+    #[serde(default)]
+    pub coast_max_s: Option<f64>,
+    /// Ratio of consecutive coasting steps with `coast_max_s` (default 2).
+    #[serde(default)]
+    pub coast_ratio: Option<f64>,
+    /// Interpolation rule at the edge of the reached region (`"strict"` or
+    /// `"renormalize"`); `vfguide solve --infinity` overrides it.
+    #[serde(default)]
+    pub infinity: Option<String>,
     /// Goal set.
     #[serde(default)]
     pub goal: GoalSpec,
@@ -178,6 +190,36 @@ pub fn parse_grid(text: &str, origin: &str) -> Result<LoadedGrid, CliError> {
     if let Some(c) = spec.coast_s {
         if !(c.is_finite() && c > 0.0) {
             return Err(input(format!("invalid grid spec {origin}: `coast_s` = {c}; expected a finite time > 0 s")));
+        }
+    }
+    match (spec.coast_s, spec.coast_max_s, spec.coast_ratio) {
+        (None, Some(_), _) | (None, _, Some(_)) => {
+            return Err(input(format!(
+                "invalid grid spec {origin}: `coast_max_s` and `coast_ratio` need `coast_s` (the shortest coasting step, s)"
+            )))
+        }
+        (Some(_), None, Some(_)) => {
+            return Err(input(format!("invalid grid spec {origin}: `coast_ratio` needs `coast_max_s` (the longest coasting step, s)")))
+        }
+        (Some(min), Some(max), ratio) => {
+            if !(max.is_finite() && max >= min) {
+                return Err(input(format!(
+                    "invalid grid spec {origin}: `coast_max_s` = {max}; expected a finite time >= coast_s = {min} s"
+                )));
+            }
+            if let Some(r) = ratio {
+                if !(r.is_finite() && r > 1.0) {
+                    return Err(input(format!("invalid grid spec {origin}: `coast_ratio` = {r}; expected a finite number > 1")));
+                }
+            }
+        }
+        _ => {}
+    }
+    if let Some(rule) = &spec.infinity {
+        if rule != "strict" && rule != "renormalize" {
+            return Err(input(format!(
+                "invalid grid spec {origin}: `infinity` = {rule:?}; expected \"strict\" or \"renormalize\""
+            )));
         }
     }
     for (k, v) in [

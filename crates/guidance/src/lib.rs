@@ -16,6 +16,7 @@
 //! No file IO and no printing here.
 #![warn(missing_docs)]
 
+pub mod capture;
 pub mod law;
 pub mod lookahead;
 pub mod ma;

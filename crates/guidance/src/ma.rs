@@ -5,6 +5,8 @@ use automaton::{Automaton, Kinematics};
 use dp::{Action, HybridProblem, Shift, Switch};
 use grid::{Grid, MAX_DIMS};
 
+use crate::capture::{first_entry, GoalSet};
+
 /// Action label of coasting; maneuver `k` has label `k + 1`.
 pub const COAST: u32 = 0;
 
@@ -33,6 +35,99 @@ pub enum CoastRule {
     ToNextNode,
     /// Coast for a fixed time, s (the guidance decision period).
     Fixed(f64),
+    /// Coast for each of `min_s, min_s * ratio, min_s * ratio^2, ...` up to
+    /// `max_s` (a turning trim in the horizontal plane stops at one full
+    /// turn): the coasting time is a decision variable of the hybrid control
+    /// `(tau_q, p)` (thesis 2.3), so one action can carry the value along a
+    /// whole straight or arc. Semi-Lagrangian reads are then few along an
+    /// optimal path (the interpolation error does not pile up step after
+    /// step) while the short steps still resolve a small goal.
+    Geometric {
+        /// Shortest coasting step, s (> 0).
+        min_s: f64,
+        /// Longest coasting step, s (>= `min_s`).
+        max_s: f64,
+        /// Ratio of consecutive steps (> 1).
+        ratio: f64,
+    },
+}
+
+impl CoastRule {
+    /// The coasting steps, s, of a trim turning at `turn_rate_deg_s` in
+    /// `kinematics` (ascending). Empty for `ToNextNode` (computed per state).
+    pub fn durations(&self, kinematics: Kinematics, turn_rate_deg_s: f64) -> Vec<f64> {
+        match *self {
+            CoastRule::ToNextNode => Vec::new(),
+            CoastRule::Fixed(t) => vec![t],
+            CoastRule::Geometric { min_s, max_s, ratio } => {
+                let turn = 360.0 / turn_rate_deg_s.abs();
+                let cap =
+                    if kinematics == Kinematics::HorizontalPlane && turn.is_finite() { max_s.min(turn) } else { max_s };
+                let mut out = Vec::new();
+                let mut t = min_s;
+                while t < cap * (1.0 - 1e-9) && out.len() < 64 {
+                    out.push(t);
+                    t *= ratio;
+                }
+                out.push(cap.max(min_s));
+                out
+            }
+        }
+    }
+
+    /// The rule as recorded in a `.vf` file's solver metadata (key `coast`):
+    /// `to-next-node`, `fixed:<s>` or `geometric:<min_s>,<max_s>,<ratio>`.
+    pub fn to_metadata(&self) -> String {
+        match *self {
+            CoastRule::ToNextNode => "to-next-node".into(),
+            CoastRule::Fixed(t) => format!("fixed:{t}"),
+            CoastRule::Geometric { min_s, max_s, ratio } => format!("geometric:{min_s},{max_s},{ratio}"),
+        }
+    }
+
+    /// Parse [`CoastRule::to_metadata`]; `None` for anything else.
+    pub fn from_metadata(text: &str) -> Option<CoastRule> {
+        let rule = if text == "to-next-node" {
+            CoastRule::ToNextNode
+        } else if let Some(t) = text.strip_prefix("fixed:") {
+            CoastRule::Fixed(t.parse().ok()?)
+        } else {
+            let mut it = text.strip_prefix("geometric:")?.split(',').map(|v| v.trim().parse::<f64>());
+            let (min_s, max_s, ratio) = (it.next()?.ok()?, it.next()?.ok()?, it.next()?.ok()?);
+            if it.next().is_some() {
+                return None;
+            }
+            CoastRule::Geometric { min_s, max_s, ratio }
+        };
+        rule.is_valid().then_some(rule)
+    }
+
+    /// The shortest coasting step, s (`None` for `ToNextNode`): the guidance
+    /// decision period that matches the rule.
+    pub fn shortest(&self) -> Option<f64> {
+        match *self {
+            CoastRule::ToNextNode => None,
+            CoastRule::Fixed(t) => Some(t),
+            CoastRule::Geometric { min_s, .. } => Some(min_s),
+        }
+    }
+
+    /// Whether the rule's parameters are usable: times finite and > 0,
+    /// `max_s >= min_s`, `ratio > 1`.
+    pub fn is_valid(&self) -> bool {
+        match *self {
+            CoastRule::ToNextNode => true,
+            CoastRule::Fixed(t) => t.is_finite() && t > 0.0,
+            CoastRule::Geometric { min_s, max_s, ratio } => {
+                min_s.is_finite()
+                    && min_s > 0.0
+                    && max_s.is_finite()
+                    && max_s >= min_s
+                    && ratio.is_finite()
+                    && ratio > 1.0
+            }
+        }
+    }
 }
 
 /// The goal: a set of trims and a continuous state with tolerances.
@@ -133,14 +228,21 @@ pub struct MaProblem<'a> {
     /// Whether some maneuver out of trim `q` has a displacement (and so
     /// needs the heading's sine and cosine in the horizontal plane).
     displaces: Vec<bool>,
+    /// Coasting steps of each trim, s (ascending; empty for
+    /// [`CoastRule::ToNextNode`], which computes one per state).
+    taus: Vec<Vec<f64>>,
     /// Horizontal-plane coasting from the grid's headings, precomputed.
     heading_table: Option<HeadingTable>,
+    /// Horizontal plane with a goal of positive size: coasting steps that
+    /// pass through it end there ([`crate::capture`]).
+    capture: Option<GoalSet>,
 }
 
 /// Horizontal-plane coasting displacements from every heading breakpoint of
-/// the grid, for every trim: the value-iteration sweeps coast from grid nodes
-/// only, and the trigonometry of [`coast`] dominated their cost. Computed by
-/// [`coast`] itself, so the successor states are the same bits.
+/// the grid, for every trim and coasting step: the value-iteration sweeps
+/// coast from grid nodes only, and the trigonometry of [`coast`] dominated
+/// their cost. Computed by [`coast`] itself, so the successor states are the
+/// same bits.
 #[derive(Debug, Clone)]
 struct HeadingTable {
     /// The heading breakpoints, deg.
@@ -148,44 +250,47 @@ struct HeadingTable {
     /// `psi[0]` and the inverse mean spacing, for the index guess.
     p0: f64,
     inv_step: f64,
-    /// `[dx, dy]` of one coasting step, trim-major (`trim * psi.len() + k`).
+    /// `[dx, dy]` of each coasting step of each trim from each heading:
+    /// trim `q` starts at `start[q]`, then heading-major, step-minor.
     d: Vec<[f64; 2]>,
+    start: Vec<usize>,
 }
 
 impl HeadingTable {
-    fn new(automaton: &Automaton, grid: &Grid, coast_rule: CoastRule) -> Option<Self> {
+    fn new(automaton: &Automaton, grid: &Grid, taus: &[Vec<f64>]) -> Option<Self> {
         if automaton.kinematics() != Kinematics::HorizontalPlane || grid.dim() != 3 {
             return None;
         }
-        let tau = match coast_rule {
-            CoastRule::Fixed(t) => t,
-            CoastRule::ToNextNode => 0.1,
-        };
         let psi = grid.axes()[2].points().to_vec();
         let n = psi.len();
         let span = psi[n - 1] - psi[0];
         let inv_step = if n >= 2 && span > 0.0 { (n - 1) as f64 / span } else { 0.0 };
-        let mut d = Vec::with_capacity(automaton.n_trims() * n);
+        let mut d = Vec::new();
+        let mut start = Vec::with_capacity(automaton.n_trims());
         let mut out = [0.0; 3];
-        for trim in automaton.trims() {
+        for (trim, steps) in automaton.trims().iter().zip(taus) {
+            start.push(d.len());
             for &h in &psi {
-                coast(Kinematics::HorizontalPlane, trim, &[0.0, 0.0, h], tau, &mut out);
-                d.push([out[0], out[1]]);
+                for &tau in steps {
+                    coast(Kinematics::HorizontalPlane, trim, &[0.0, 0.0, h], tau, &mut out);
+                    d.push([out[0], out[1]]);
+                }
             }
         }
-        Some(Self { p0: psi[0], psi, inv_step, d })
+        Some(Self { p0: psi[0], psi, inv_step, d, start })
     }
 
-    /// The displacement of coasting in `trim` from heading `h`, when `h` is
-    /// exactly a breakpoint.
+    /// The displacements of the coasting steps of `trim` (`steps` of them)
+    /// from heading `h`, when `h` is exactly a breakpoint.
     #[inline]
-    fn get(&self, trim: usize, h: f64) -> Option<[f64; 2]> {
+    fn get(&self, trim: usize, steps: usize, h: f64) -> Option<&[[f64; 2]]> {
         let g = ((h - self.p0) * self.inv_step).round();
         if !(g >= 0.0 && g < self.psi.len() as f64) {
             return None;
         }
         let k = g as usize;
-        (self.psi[k] == h).then(|| self.d[trim * self.psi.len() + k])
+        let at = self.start[trim] + k * steps;
+        (self.psi[k] == h).then(|| &self.d[at..at + steps])
     }
 }
 
@@ -236,8 +341,30 @@ impl<'a> MaProblem<'a> {
         let displaces = (0..automaton.n_trims())
             .map(|q| edges[edge_start[q]..edge_start[q + 1]].iter().any(|e| e.d != [0.0, 0.0]))
             .collect();
-        let heading_table = HeadingTable::new(automaton, grid, coast);
-        Self { automaton, grid, goal, coast, dp_goal, is_goal_trim, edges, edge_start, displaces, heading_table }
+        let taus = coast_steps(automaton, coast);
+        let heading_table = HeadingTable::new(automaton, grid, &taus);
+        let capture = (automaton.kinematics() == Kinematics::HorizontalPlane
+            && dp_goal_tolerance > 0.0
+            && goal.heading_tolerance_deg > 0.0)
+            .then_some(GoalSet {
+                // a hair inside, so that the captured pose is a goal state for `terminal` too
+                radius_ft: dp_goal_tolerance * (1.0 - 1e-9),
+                heading_deg: goal.heading_tolerance_deg * (1.0 - 1e-9),
+            });
+        Self {
+            automaton,
+            grid,
+            goal,
+            coast,
+            dp_goal,
+            is_goal_trim,
+            edges,
+            edge_start,
+            displaces,
+            taus,
+            heading_table,
+            capture,
+        }
     }
 
     /// The automaton.
@@ -252,13 +379,21 @@ impl<'a> MaProblem<'a> {
 
     /// The same problem with another coasting rule.
     pub fn with_coast(&self, coast: CoastRule) -> Self {
-        let heading_table = HeadingTable::new(self.automaton, self.grid, coast);
-        Self { coast, heading_table, ..self.clone() }
+        let taus = coast_steps(self.automaton, coast);
+        let heading_table = HeadingTable::new(self.automaton, self.grid, &taus);
+        Self { coast, taus, heading_table, ..self.clone() }
     }
 
-    fn coast_time(&self, trim: &automaton::Trim, s: &[f64]) -> Option<f64> {
+    /// The coasting steps of trim `trim`, s (empty for [`CoastRule::ToNextNode`]).
+    pub fn coast_steps(&self, trim: usize) -> &[f64] {
+        &self.taus[trim]
+    }
+
+    /// The coasting step of [`CoastRule::ToNextNode`] on a line from `s`.
+    fn next_node_time(&self, trim: &automaton::Trim, s: &[f64]) -> Option<f64> {
         match self.coast {
             CoastRule::Fixed(t) => Some(t),
+            CoastRule::Geometric { min_s, .. } => Some(min_s),
             CoastRule::ToNextNode => {
                 if self.automaton.kinematics() != Kinematics::Line {
                     return Some(0.1);
@@ -290,6 +425,71 @@ impl<'a> MaProblem<'a> {
     }
 }
 
+impl MaProblem<'_> {
+    /// Emit the coasting actions of `trim` from `state`: one per coasting
+    /// step, except that in the horizontal plane a step that passes through
+    /// the goal ends where it enters it (and longer steps are left out: they
+    /// cost more and end nowhere better).
+    #[inline]
+    fn coasts<F: FnMut(Action<'_>)>(&self, mode: usize, trim: &automaton::Trim, state: &[f64], emit: &mut F) {
+        let k = self.automaton.kinematics();
+        let d = k.state_dim();
+        let mut to = [0.0; 3];
+        let steps: &[f64] = &self.taus[mode];
+        if steps.is_empty() {
+            // to the next breakpoint
+            if let Some(tau) = self.next_node_time(trim, state).filter(|&t| t > 0.0) {
+                coast(k, trim, state, tau, &mut to[..d]);
+                let cost = trim.coast_cost_rate * tau;
+                emit(Action { label: COAST, cost, duration: tau, to_mode: mode, to_state: &to[..d] });
+            }
+            return;
+        }
+        let longest = steps[steps.len() - 1];
+        // (an entry at 0 is a goal pose: a goal trim is terminal there, another trim switches)
+        let entry = self
+            .capture
+            .and_then(|g| first_entry(g, state, trim.velocity, trim.turn_rate_deg_s, longest))
+            .filter(|&t| t > 0.0);
+        let table = self.heading_table.as_ref().and_then(|t| t.get(mode, steps.len(), state[2]));
+        for (j, &tau) in steps.iter().enumerate() {
+            if entry.is_some_and(|t| tau >= t) {
+                break;
+            }
+            match table {
+                // horizontal plane from a heading breakpoint: `coast` with its trigonometry precomputed
+                Some(dxy) => {
+                    to[0] = state[0] + dxy[j][0];
+                    to[1] = state[1] + dxy[j][1];
+                    to[2] = state[2] + trim.turn_rate_deg_s * tau;
+                }
+                None => coast(k, trim, state, tau, &mut to[..d]),
+            }
+            let cost = trim.coast_cost_rate * tau;
+            emit(Action { label: COAST, cost, duration: tau, to_mode: mode, to_state: &to[..d] });
+        }
+        if let Some(t) = entry {
+            coast(k, trim, state, t, &mut to[..d]);
+            let cost = trim.coast_cost_rate * t;
+            emit(Action { label: COAST, cost, duration: t, to_mode: mode, to_state: &to[..d] });
+        }
+    }
+}
+
+/// The coasting steps of every trim under `rule`.
+fn coast_steps(automaton: &Automaton, rule: CoastRule) -> Vec<Vec<f64>> {
+    let k = automaton.kinematics();
+    automaton
+        .trims()
+        .iter()
+        .map(|t| match (rule, k) {
+            (CoastRule::ToNextNode, Kinematics::Line) => Vec::new(),
+            (CoastRule::ToNextNode, _) => vec![0.1],
+            _ => rule.durations(k, t.turn_rate_deg_s),
+        })
+        .collect()
+}
+
 impl HybridProblem for MaProblem<'_> {
     fn n_modes(&self) -> usize {
         self.automaton.n_trims()
@@ -310,28 +510,9 @@ impl HybridProblem for MaProblem<'_> {
     fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, state: &[f64], mut emit: F) {
         let k = self.automaton.kinematics();
         let trim = &self.automaton.trims()[mode];
-        let mut to = [0.0; 3];
-        let d = k.state_dim();
-        if let Some(tau) = self.coast_time(trim, state) {
-            let moving = trim.velocity != 0.0 || trim.turn_rate_deg_s != 0.0;
-            if tau > 0.0 && moving {
-                match self.heading_table.as_ref().and_then(|t| t.get(mode, state[2])) {
-                    // horizontal plane from a heading breakpoint: `coast` with its trigonometry precomputed
-                    Some([dx, dy]) => {
-                        to[0] = state[0] + dx;
-                        to[1] = state[1] + dy;
-                        to[2] = state[2] + trim.turn_rate_deg_s * tau;
-                    }
-                    None => coast(k, trim, state, tau, &mut to[..d]),
-                }
-                emit(Action {
-                    label: COAST,
-                    cost: trim.coast_cost_rate * tau,
-                    duration: tau,
-                    to_mode: mode,
-                    to_state: &to[..d],
-                });
-            }
+        let moving = trim.velocity != 0.0 || trim.turn_rate_deg_s != 0.0;
+        if moving {
+            self.coasts(mode, trim, state, &mut emit);
         }
         let edges = &self.edges[self.edge_start[mode]..self.edge_start[mode + 1]];
         // the arithmetic of `apply_maneuver`, with the kinematics matched once
@@ -396,31 +577,22 @@ impl HybridProblem for MaProblem<'_> {
         let d = k.state_dim();
         let mut out = Vec::with_capacity(self.edge_start[mode + 1] - self.edge_start[mode] + 1);
         let moving = trim.velocity != 0.0 || trim.turn_rate_deg_s != 0.0;
-        // the coasting action of `actions` from a grid node
-        let coast_shift = match (self.coast, k) {
-            (CoastRule::ToNextNode, Kinematics::Line) => {
-                let h = self.grid.axes()[0].uniform_step()?;
-                let v = trim.velocity;
-                (v != 0.0).then(|| {
-                    let mut delta = [0.0; MAX_DIMS];
-                    delta[0] = h.copysign(v);
-                    (h / v.abs(), delta)
-                })
+        // the coasting actions of `actions` from a grid node
+        if let (CoastRule::ToNextNode, Kinematics::Line) = (self.coast, k) {
+            let h = self.grid.axes()[0].uniform_step()?;
+            let v = trim.velocity;
+            if v != 0.0 {
+                let mut delta = [0.0; MAX_DIMS];
+                delta[0] = h.copysign(v);
+                let tau = h / v.abs();
+                out.push(Shift { label: COAST, cost: trim.coast_cost_rate * tau, duration: tau, to_mode: mode, delta });
             }
-            (CoastRule::ToNextNode, _) | (CoastRule::Fixed(_), _) => {
-                let tau = match self.coast {
-                    CoastRule::Fixed(t) => t,
-                    CoastRule::ToNextNode => 0.1,
-                };
-                (tau > 0.0 && moving).then(|| {
-                    let mut delta = [0.0; MAX_DIMS];
-                    coast(k, trim, &[0.0; 3][..d], tau, &mut delta[..d]);
-                    (tau, delta)
-                })
+        } else if moving {
+            for &tau in self.taus[mode].iter().filter(|&&t| t > 0.0) {
+                let mut delta = [0.0; MAX_DIMS];
+                coast(k, trim, &[0.0; 3][..d], tau, &mut delta[..d]);
+                out.push(Shift { label: COAST, cost: trim.coast_cost_rate * tau, duration: tau, to_mode: mode, delta });
             }
-        };
-        if let Some((tau, delta)) = coast_shift {
-            out.push(Shift { label: COAST, cost: trim.coast_cost_rate * tau, duration: tau, to_mode: mode, delta });
         }
         for e in &self.edges[self.edge_start[mode]..self.edge_start[mode + 1]] {
             let mut delta = [0.0; MAX_DIMS];
@@ -579,32 +751,81 @@ mod tests {
         let a = lateral();
         let grid = lateral_grid(5, 36);
         let goal = Goal { trims: vec![1], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
-        for rule in [CoastRule::Fixed(1.0), CoastRule::Fixed(0.3), CoastRule::ToNextNode] {
-            let p = MaProblem::new(&a, &grid, goal.clone(), CoastRule::Fixed(7.0), 50.0).with_coast(rule);
-            let tau = match rule {
-                CoastRule::Fixed(t) => t,
-                CoastRule::ToNextNode => 0.1,
-            };
+        let geometric = CoastRule::Geometric { min_s: 0.5, max_s: 40.0, ratio: 2.0 };
+        for rule in [CoastRule::Fixed(1.0), CoastRule::Fixed(0.3), CoastRule::ToNextNode, geometric] {
+            // a DP goal tolerance of 0: no capture, every coasting step is emitted whole
+            let p = MaProblem::new(&a, &grid, goal.clone(), CoastRule::Fixed(7.0), 0.0).with_coast(rule);
             for q in 0..3 {
                 let trim = &a.trims()[q];
+                let taus = match rule {
+                    CoastRule::ToNextNode => vec![0.1],
+                    _ => p.coast_steps(q).to_vec(),
+                };
                 // breakpoints (table), between them and beyond the period (formula)
                 let headings = grid.axes()[2].points().iter().copied().chain([5.0, -30.0, 370.0, 359.999]);
                 for h in headings {
                     for (x, y) in [(0.0, 0.0), (-123.4, 56.7)] {
                         let s = [x, y, h];
-                        let mut want = [0.0; 3];
-                        coast(Kinematics::HorizontalPlane, trim, &s, tau, &mut want);
-                        let mut got = None;
+                        let want: Vec<(f64, [f64; 3])> = taus
+                            .iter()
+                            .map(|&tau| {
+                                let mut w = [0.0; 3];
+                                coast(Kinematics::HorizontalPlane, trim, &s, tau, &mut w);
+                                (tau, w)
+                            })
+                            .collect();
+                        let mut got = Vec::new();
                         p.actions(q, &s, |act| {
                             if act.label == COAST {
-                                got = Some([act.to_state[0], act.to_state[1], act.to_state[2]]);
+                                got.push((act.duration, [act.to_state[0], act.to_state[1], act.to_state[2]]));
                             }
                         });
-                        assert_eq!(got, Some(want), "{rule:?} trim {q} from {s:?}");
+                        assert_eq!(got, want, "{rule:?} trim {q} from {s:?}");
                     }
                 }
             }
         }
+    }
+
+    #[test]
+    fn geometric_steps_end_at_max_or_one_full_turn() {
+        let rule = CoastRule::Geometric { min_s: 0.5, max_s: 40.0, ratio: 2.0 };
+        assert_eq!(rule.durations(Kinematics::HorizontalPlane, 0.0), vec![0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 40.0]);
+        // 20 deg/s turns once around in 18 s
+        assert_eq!(rule.durations(Kinematics::HorizontalPlane, -20.0), vec![0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 18.0]);
+        assert_eq!(rule.durations(Kinematics::VerticalPlane, 20.0).last(), Some(&40.0));
+        assert!(rule.is_valid());
+        assert!(!CoastRule::Geometric { min_s: 0.5, max_s: 40.0, ratio: 1.0 }.is_valid());
+        assert!(!CoastRule::Geometric { min_s: 0.0, max_s: 40.0, ratio: 2.0 }.is_valid());
+        assert!(!CoastRule::Fixed(f64::NAN).is_valid());
+        for r in [rule, CoastRule::Fixed(0.25), CoastRule::ToNextNode] {
+            assert_eq!(CoastRule::from_metadata(&r.to_metadata()), Some(r));
+        }
+        for bad in ["fixed:-1", "geometric:1,2", "geometric:1,0.5,2", "geometric:1,2,3,4", "fixed", ""] {
+            assert_eq!(CoastRule::from_metadata(bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn a_coast_through_the_goal_ends_there() {
+        let a = lateral();
+        let grid = lateral_grid(5, 36);
+        let goal = Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+        let rule = CoastRule::Geometric { min_s: 0.5, max_s: 40.0, ratio: 2.0 };
+        let p = MaProblem::new(&a, &grid, goal, rule, 10.0);
+        // straight (trim index 1) from 1000 ft west heading East: in the goal after 990 ft
+        let mut coasts = Vec::new();
+        p.actions(1, &[-1000.0, 3.0, 0.0], |act| {
+            if act.label == COAST {
+                coasts.push((act.duration, act.to_state.to_vec()));
+            }
+        });
+        let (t, end) = coasts.last().unwrap();
+        assert!((t - (1000.0 - (100.0f64 - 9.0).sqrt()) / 50.0).abs() < 1e-6, "{t}");
+        assert_eq!(p.terminal(1, end), Some(0.0));
+        // the steps shorter than the entry come first, none longer
+        assert!(coasts[..coasts.len() - 1].iter().all(|(d, _)| d < t));
+        assert_eq!(coasts.len(), 7); // 0.5 .. 16 s, then the capture at 19.8 s
     }
 
     #[test]
