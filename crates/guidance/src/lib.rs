@@ -21,6 +21,7 @@ pub mod law;
 pub mod lookahead;
 pub mod ma;
 pub mod partition;
+pub mod plane;
 pub mod strategy;
 pub mod view;
 
