@@ -127,9 +127,10 @@ pub struct SolveArgs {
     /// Goal trim id (the goal is this trim at the origin, within the grid spec's tolerance).
     #[arg(long, value_name = "TRIM")]
     pub goal: u32,
-    /// Stop when the largest change of a value in one sweep is below this (cost units, s).
-    #[arg(long, default_value_t = 1e-9, value_name = "T")]
-    pub tolerance: f64,
+    /// Stop when the largest change of a value in one sweep is below this (cost units, s;
+    /// default: the grid spec's tolerance_s, else 1e-9).
+    #[arg(long, value_name = "T")]
+    pub tolerance: Option<f64>,
     /// Iteration cap.
     #[arg(long, default_value_t = 10_000, value_name = "N")]
     pub max_iterations: usize,

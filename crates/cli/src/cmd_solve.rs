@@ -76,6 +76,7 @@ pub fn run(args: SolveArgs) -> CmdResult {
             a.kinematics()
         ))
     })?;
+    let tolerance = args.tolerance.or(g.spec.tolerance_s).unwrap_or(1e-9);
     let from_spec = match g.spec.infinity.as_deref() {
         Some("strict") => Some(InfinityArg::Strict),
         Some(_) => Some(InfinityArg::Renormalize),
@@ -85,12 +86,8 @@ pub fn run(args: SolveArgs) -> CmdResult {
         InfinityArg::Strict => InfinityRule::Strict,
         InfinityArg::Renormalize => InfinityRule::Renormalize { min_weight: args.min_weight },
     };
-    let settings = SolverSettings {
-        tolerance: args.tolerance,
-        max_iterations: args.max_iterations,
-        infinity,
-        ..SolverSettings::default()
-    };
+    let settings =
+        SolverSettings { tolerance, max_iterations: args.max_iterations, infinity, ..SolverSettings::default() };
     let solver = Solver::new(settings.clone()).map_err(|e| input(format!("solver settings: {e}")))?;
     let tol = g.spec.goal.position_tolerance_ft;
     let goal = Goal {
@@ -126,7 +123,7 @@ pub fn run(args: SolveArgs) -> CmdResult {
             grid.len(),
             total,
             args.goal,
-            args.tolerance
+            tolerance
         );
     }
     let mut observer = |p: &Progress| {
@@ -143,7 +140,8 @@ pub fn run(args: SolveArgs) -> CmdResult {
         }
     };
     let t0 = Instant::now();
-    let sol = solver.solve(&problem, &mut observer).map_err(|e| runtime(format!("solve failed: {e}")))?;
+    let sol =
+        guidance::plane::solve(&problem, &solver, &mut observer).map_err(|e| runtime(format!("solve failed: {e}")))?;
     bar.finish_and_clear();
     if sol.termination == Termination::Cancelled || cancel.load(Ordering::SeqCst) {
         return Err(runtime(format!(
@@ -186,7 +184,7 @@ pub fn run(args: SolveArgs) -> CmdResult {
             "value iteration (vfguide-dp: Gauss-Seidel sweeps; instantaneous trim switches as a closure per node)"
                 .into(),
         ),
-        ("tolerance".into(), format!("{:e}", args.tolerance)),
+        ("tolerance".into(), format!("{tolerance:e}")),
         ("max_iterations".into(), args.max_iterations.to_string()),
         ("infinity_rule".into(), format!("{:?}", settings.infinity)),
         ("iterations".into(), sol.iterations.to_string()),
@@ -222,7 +220,7 @@ pub fn run(args: SolveArgs) -> CmdResult {
         eprintln!(
             "warning: not converged: the iteration cap {} was reached with residual {:.3e} > tolerance {:e}; \
              the values are an upper bound of the fixed point",
-            args.max_iterations, sol.residual, args.tolerance
+            args.max_iterations, sol.residual, tolerance
         );
     }
     for n in &notes {

@@ -139,6 +139,10 @@ pub struct GridSpec {
     /// Ratio of consecutive coasting steps with `coast_max_s` (default 2).
     #[serde(default)]
     pub coast_ratio: Option<f64>,
+    /// Stop when the largest change of a value in one sweep is below this,
+    /// s (`vfguide solve --tolerance` overrides it; default 1e-9).
+    #[serde(default)]
+    pub tolerance_s: Option<f64>,
     /// Interpolation rule at the edge of the reached region (`"strict"` or
     /// `"renormalize"`); `vfguide solve --infinity` overrides it.
     #[serde(default)]
@@ -214,6 +218,13 @@ pub fn parse_grid(text: &str, origin: &str) -> Result<LoadedGrid, CliError> {
             }
         }
         _ => {}
+    }
+    if let Some(t) = spec.tolerance_s {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(input(format!(
+                "invalid grid spec {origin}: `tolerance_s` = {t}; expected a finite time > 0 s"
+            )));
+        }
     }
     if let Some(rule) = &spec.infinity {
         if rule != "strict" && rule != "renormalize" {

@@ -296,14 +296,21 @@ impl HeadingTable {
 
 /// One maneuver as the hot loop of [`MaProblem::actions`] needs it.
 #[derive(Debug, Clone, Copy)]
-struct Edge {
-    label: u32,
-    cost: f64,
-    duration: f64,
-    to_mode: usize,
+pub(crate) struct Edge {
+    pub(crate) label: u32,
+    pub(crate) cost: f64,
+    pub(crate) duration: f64,
+    pub(crate) to_mode: usize,
     /// Displacement (`[dx]`, `[dx, dz]` or `[forward, left]`).
-    d: [f64; 2],
-    heading_change_deg: f64,
+    pub(crate) d: [f64; 2],
+    pub(crate) heading_change_deg: f64,
+}
+
+impl Edge {
+    /// An instantaneous trim switch (no duration, displacement or heading change).
+    pub(crate) fn is_switch(&self) -> bool {
+        self.duration == 0.0 && self.d == [0.0, 0.0] && self.heading_change_deg == 0.0
+    }
 }
 
 impl<'a> MaProblem<'a> {
@@ -382,6 +389,26 @@ impl<'a> MaProblem<'a> {
         let taus = coast_steps(self.automaton, coast);
         let heading_table = HeadingTable::new(self.automaton, self.grid, &taus);
         Self { coast, taus, heading_table, ..self.clone() }
+    }
+
+    /// The coasting rule.
+    pub fn coast_rule(&self) -> CoastRule {
+        self.coast
+    }
+
+    /// The goal set of the DP (the goal with the DP's position tolerance).
+    pub(crate) fn dp_goal(&self) -> &Goal {
+        &self.dp_goal
+    }
+
+    /// The goal set coasting steps are cut at, if any.
+    pub(crate) fn capture_set(&self) -> Option<GoalSet> {
+        self.capture
+    }
+
+    /// The maneuvers out of trim `q`, in emission order.
+    pub(crate) fn edges_from(&self, q: usize) -> &[Edge] {
+        &self.edges[self.edge_start[q]..self.edge_start[q + 1]]
     }
 
     /// The coasting steps of trim `trim`, s (empty for [`CoastRule::ToNextNode`]).
@@ -612,7 +639,7 @@ impl HybridProblem for MaProblem<'_> {
     fn switches(&self, mode: usize) -> Vec<Switch> {
         self.edges[self.edge_start[mode]..self.edge_start[mode + 1]]
             .iter()
-            .filter(|e| e.duration == 0.0 && e.d == [0.0, 0.0] && e.heading_change_deg == 0.0)
+            .filter(|e| e.is_switch())
             .map(|e| Switch { label: e.label, cost: e.cost, to_mode: e.to_mode })
             .collect()
     }

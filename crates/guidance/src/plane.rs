@@ -3,11 +3,43 @@
 //! [`solve`] is the entry point for any [`MaProblem`]: it runs the
 //! horizontal-plane kernel where it applies and the generic
 //! [`dp::Solver`] otherwise, with the same answers (the kernel is tested
-//! against the generic path).
+//! against the generic path in `tests/plane.rs`).
+//!
+//! # The kernel
+//! In the horizontal plane a coasting step or a maneuver from a grid node
+//! moves the pose by a displacement that depends only on the trim, the step
+//! and the node's heading, never on its position (the automaton is
+//! invariant to translation). So within one heading slice every node has
+//! the same successor offset, and on each position axis the cell and weight
+//! of `x_i + dx` depend only on `(i, dx)`: the kernel tabulates them once per
+//! axis, move and heading (a few MB), and a sweep reads each successor from
+//! two table entries and eight corners, with no trigonometry and no search
+//! (the axes may be non-uniform, e.g. geometric about the goal). The goal
+//! capture of every coasting step ([`crate::capture`]) does not change from
+//! sweep to sweep and is computed once. Sweeps are Gauss-Seidel in place,
+//! split over the threads by position rows (values shared as atomics, so a
+//! row reads its neighbours' latest values), alternating direction.
+//!
+//! It applies to a horizontal-plane problem on a 3-axis grid whose third
+//! axis is a periodic heading axis of period 360 deg, with a coasting rule
+//! of fixed steps ([`CoastRule::Fixed`] or [`CoastRule::Geometric`]) and the
+//! strict infinity rule. Anything else goes to the generic solver.
 
-use dp::{DpError, Observer, Solution, Solver};
+// a mode index addresses several tables at once (values, choices, moves)
+#![allow(clippy::needless_range_loop)]
 
-use crate::MaProblem;
+use std::sync::atomic::{AtomicU32, AtomicU64, AtomicUsize, Ordering};
+use std::time::Instant;
+
+use automaton::Kinematics;
+use dp::{
+    DpError, HybridProblem, InfinityRule, Observer, Progress, Solution, Solver, SolverSettings, Termination, NO_ACTION,
+};
+use grid::ValueTable;
+use rayon::prelude::*;
+
+use crate::capture::first_entry;
+use crate::ma::{coast, CoastRule, MaProblem, COAST};
 
 /// Solve `problem` with `solver`'s settings: the horizontal-plane kernel
 /// where it applies, the generic solver otherwise.
@@ -15,5 +47,559 @@ use crate::MaProblem;
 /// # Errors
 /// As [`Solver::solve`].
 pub fn solve(problem: &MaProblem<'_>, solver: &Solver, observer: &mut dyn Observer) -> Result<Solution, DpError> {
-    solver.solve(problem, observer)
+    match Kernel::new(problem, solver.settings()) {
+        Some(k) => k.run(solver.settings(), observer),
+        None => solver.solve(problem, observer),
+    }
+}
+
+/// Whether [`solve`] takes the horizontal-plane kernel for `problem` under `settings`.
+pub fn uses_kernel(problem: &MaProblem<'_>, settings: &SolverSettings) -> bool {
+    applies(problem, settings)
+}
+
+fn applies(problem: &MaProblem<'_>, settings: &SolverSettings) -> bool {
+    let g = problem.grid();
+    problem.automaton().kinematics() == Kinematics::HorizontalPlane
+        && g.dim() == 3
+        && g.axes()[2].period() == Some(360.0)
+        && g.axes()[0].period().is_none()
+        && g.axes()[1].period().is_none()
+        && matches!(problem.coast_rule(), CoastRule::Fixed(_) | CoastRule::Geometric { .. })
+        && settings.infinity == InfinityRule::Strict
+}
+
+/// Cell of `x_i + d` on a position axis: lower breakpoint and fraction, or
+/// `lo == OUT` outside the domain.
+#[derive(Clone, Copy)]
+struct Cell1 {
+    lo: u32,
+    hi: u32,
+    t: f64,
+}
+
+const OUT: u32 = u32::MAX;
+
+/// Stored choice of a node's mode: a move index, the capture, a switch
+/// (`SWITCH + index`) or none.
+const CAPTURE: u32 = 0xFFFF_0000;
+const SWITCH: u32 = 0xFFFE_0000;
+const NONE: u32 = u32::MAX;
+
+/// One move (a coasting step or a maneuver with a duration) out of a mode.
+struct Move {
+    label: u32,
+    cost: f64,
+    /// Coasting step length, s (coasts only: capture cuts the steps at or past the entry).
+    tau: Option<f64>,
+    to_mode: usize,
+    /// Row of this move's tables: `row * nk + k` for heading slice `k`.
+    row: usize,
+}
+
+/// An instantaneous switch `from -> to` at `cost`.
+#[derive(Clone, Copy)]
+struct Sw {
+    from: usize,
+    to: usize,
+    cost: f64,
+    label: u32,
+}
+
+struct Kernel<'p, 'a> {
+    problem: &'p MaProblem<'a>,
+    m: usize,
+    nx: usize,
+    ny: usize,
+    nk: usize,
+    n: usize,
+    moves: Vec<Vec<Move>>,
+    /// Per `(row, i, k)` and `(row, j, k)`: the cells on x and y (heading
+    /// innermost, the order of the sweep).
+    xs: Vec<Cell1>,
+    ys: Vec<Cell1>,
+    /// Per `(row, k)`: the heading cell.
+    hs: Vec<Cell1>,
+    /// Per `(row, k)`: the displacement and the heading after the move,
+    /// for the goal test of the landing.
+    disp: Vec<[f64; 3]>,
+    switches: Vec<Sw>,
+    /// Least switch cost from each mode into a goal trim (0 for a goal trim).
+    to_goal: Vec<f64>,
+    /// Capture time of the coasting steps per `(mode, node)` (inf: none).
+    entry: Vec<f64>,
+    /// Terminal value per `(mode, node)`.
+    fixed: Vec<Option<f64>>,
+    goal_r2: f64,
+    goal_h: f64,
+}
+
+impl<'p, 'a> Kernel<'p, 'a> {
+    fn new(problem: &'p MaProblem<'a>, settings: &SolverSettings) -> Option<Self> {
+        if !applies(problem, settings) {
+            return None;
+        }
+        let a = problem.automaton();
+        let g = problem.grid();
+        let (ax, ay, ah) = (&g.axes()[0], &g.axes()[1], &g.axes()[2]);
+        let (nx, ny, nk) = (ax.len(), ay.len(), ah.len());
+        let m = a.n_trims();
+        let n = g.len();
+        let mut moves: Vec<Vec<Move>> = (0..m).map(|_| Vec::new()).collect();
+        let mut disp_rows: Vec<Vec<[f64; 3]>> = Vec::new(); // per row: per k (dx, dy, heading after)
+        let psi = ah.points();
+        for (q, trim) in a.trims().iter().enumerate() {
+            if trim.velocity != 0.0 || trim.turn_rate_deg_s != 0.0 {
+                for &tau in problem.coast_steps(q) {
+                    let row = disp_rows.len();
+                    disp_rows.push(
+                        psi.iter()
+                            .map(|&h| {
+                                let mut out = [0.0; 3];
+                                coast(Kinematics::HorizontalPlane, trim, &[0.0, 0.0, h], tau, &mut out);
+                                [out[0], out[1], h + trim.turn_rate_deg_s * tau]
+                            })
+                            .collect(),
+                    );
+                    let cost = trim.coast_cost_rate * tau;
+                    moves[q].push(Move { label: COAST, cost, tau: Some(tau), to_mode: q, row });
+                }
+            }
+        }
+        let mut switches = Vec::new();
+        for q in 0..m {
+            for e in problem.edges_from(q) {
+                if e.is_switch() {
+                    switches.push(Sw { from: q, to: e.to_mode, cost: e.cost, label: e.label });
+                    continue;
+                }
+                let row = disp_rows.len();
+                disp_rows.push(
+                    psi.iter()
+                        .map(|&h| {
+                            let (sn, cs) = h.to_radians().sin_cos();
+                            let (f, l) = (e.d[0], e.d[1]);
+                            [f * cs - l * sn, f * sn + l * cs, h + e.heading_change_deg]
+                        })
+                        .collect(),
+                );
+                moves[q].push(Move { label: e.label, cost: e.cost, tau: None, to_mode: e.to_mode, row });
+            }
+        }
+        let good = |c: f64| c.is_finite() && c >= 0.0;
+        if !moves.iter().flatten().all(|mv| good(mv.cost)) || !switches.iter().all(|s| good(s.cost)) {
+            return None; // the generic solver reports bad costs
+        }
+        let rows = disp_rows.len();
+        let mut xs = vec![Cell1 { lo: OUT, hi: OUT, t: 0.0 }; rows * nk * nx];
+        let mut ys = vec![Cell1 { lo: OUT, hi: OUT, t: 0.0 }; rows * nk * ny];
+        let mut hs = vec![Cell1 { lo: OUT, hi: OUT, t: 0.0 }; rows * nk];
+        let mut disp = vec![[0.0; 3]; rows * nk];
+        let cell = |c: Option<(usize, usize, f64)>| match c {
+            Some((i, j, t)) => Cell1 { lo: i as u32, hi: j as u32, t },
+            None => Cell1 { lo: OUT, hi: OUT, t: 0.0 },
+        };
+        for (row, per_k) in disp_rows.iter().enumerate() {
+            for (k, d) in per_k.iter().enumerate() {
+                let rk = row * nk + k;
+                disp[rk] = *d;
+                hs[rk] = cell(ah.locate(d[2]));
+                for (i, &x) in ax.points().iter().enumerate() {
+                    xs[(row * nx + i) * nk + k] = cell(ax.locate(x + d[0]));
+                }
+                for (j, &y) in ay.points().iter().enumerate() {
+                    ys[(row * ny + j) * nk + k] = cell(ay.locate(y + d[1]));
+                }
+            }
+        }
+        // least switch cost into a goal trim
+        let goal = problem.goal();
+        let mut to_goal: Vec<f64> = (0..m).map(|q| if goal.trims.contains(&q) { 0.0 } else { f64::INFINITY }).collect();
+        for _ in 0..m {
+            for s in &switches {
+                let c = s.cost + to_goal[s.to];
+                if c < to_goal[s.from] {
+                    to_goal[s.from] = c;
+                }
+            }
+        }
+        let dp_goal = problem.dp_goal();
+        let capture = problem.capture_set();
+        let mut fixed = vec![None; m * n];
+        let mut entry = vec![f64::INFINITY; m * n];
+        fixed.par_chunks_mut(n).zip(entry.par_chunks_mut(n)).enumerate().for_each(|(q, (fx, en))| {
+            let trim = &a.trims()[q];
+            let longest = problem.coast_steps(q).last().copied().unwrap_or(0.0);
+            let mut c = [0.0; 3];
+            for node in 0..n {
+                g.node_coords(node, &mut c);
+                fx[node] = problem.terminal(q, &c);
+                if let Some(gs) = capture {
+                    if let Some(t) = first_entry(gs, &c, trim.velocity, trim.turn_rate_deg_s, longest) {
+                        if t > 0.0 {
+                            en[node] = t;
+                        }
+                    }
+                }
+            }
+        });
+        Some(Self {
+            problem,
+            m,
+            nx,
+            ny,
+            nk,
+            n,
+            moves,
+            xs,
+            ys,
+            hs,
+            disp,
+            switches,
+            to_goal,
+            entry,
+            fixed,
+            goal_r2: dp_goal.position_tolerance * dp_goal.position_tolerance,
+            goal_h: dp_goal.heading_tolerance_deg,
+        })
+    }
+
+    fn run(self, settings: &SolverSettings, observer: &mut dyn Observer) -> Result<Solution, DpError> {
+        let start = Instant::now();
+        let (m, n) = (self.m, self.n);
+        let values: Vec<AtomicU64> =
+            (0..m * n).map(|i| AtomicU64::new(self.fixed[i].unwrap_or(f64::INFINITY).to_bits())).collect();
+        let policy: Vec<AtomicU32> = (0..m * n).map(|_| AtomicU32::new(NO_ACTION)).collect();
+        let choice: Vec<AtomicU32> = (0..m * n).map(|_| AtomicU32::new(NONE)).collect();
+        let pe_max: usize = std::env::var("VFG_PLANE_PE").ok().and_then(|v| v.parse().ok()).unwrap_or(6);
+        let mut iterations = 0;
+        let mut residual = f64::INFINITY;
+        let termination = loop {
+            if iterations >= settings.max_iterations {
+                break Termination::MaxIterations;
+            }
+            iterations += 1;
+            residual = self.sweep(&values, &policy, &choice, iterations, settings.parallel, true);
+            // policy evaluation between Bellman sweeps: cheap sweeps that carry
+            // the values along the current policy
+            {
+                for e in 0..pe_max {
+                    let r = self.sweep(&values, &policy, &choice, iterations + e + 1, settings.parallel, false);
+                    if r < (0.1 * residual).max(settings.tolerance) {
+                        break;
+                    }
+                }
+            }
+            if std::env::var_os("VFG_DEBUG_PLANE").is_some() {
+                eprintln!("sweep {iterations}: residual {residual:.3e} at {:.2} s", start.elapsed().as_secs_f64());
+            }
+            let finite = values.iter().filter(|v| f64::from_bits(v.load(Ordering::Relaxed)).is_finite()).count();
+            let progress = Progress { iteration: iterations, residual, finite, total: m * n, elapsed: start.elapsed() };
+            if observer.on_sweep(&progress).is_break() {
+                break Termination::Cancelled;
+            }
+            if residual < settings.tolerance {
+                break Termination::Converged;
+            }
+        };
+        let vals: Vec<f64> = values.into_iter().map(|v| f64::from_bits(v.into_inner())).collect();
+        debug_assert!(vals.iter().all(|v| !v.is_nan()), "strict reads skip zero weights and costs are finite");
+        let policy = policy.into_iter().map(AtomicU32::into_inner).collect();
+        let values = ValueTable::new(self.problem.grid().clone(), m, vals).expect("shape checked");
+        Ok(Solution { values, policy, iterations, residual, termination, wall: start.elapsed() })
+    }
+
+    /// One Gauss-Seidel sweep over all nodes (rows of constant x in
+    /// parallel when `parallel`), every mode at each node, then the switch
+    /// closure; returns the largest change.
+    fn sweep(
+        &self,
+        values: &[AtomicU64],
+        policy: &[AtomicU32],
+        choice: &[AtomicU32],
+        order: usize,
+        parallel: bool,
+        bellman: bool,
+    ) -> f64 {
+        // four orders over (x, y), the heading with x: fast sweeping
+        let (rev_x, rev_y) = (order % 2 == 1, (order / 2) % 2 == 1);
+        // rows of constant x are the work units, the heading innermost (the
+        // storage order)
+        let rows = self.nx;
+        let next = AtomicUsize::new(0);
+        let worker = || {
+            let mut worst: f64 = 0.0;
+            let mut own = vec![0.0; self.m];
+            let mut lab = vec![NO_ACTION; self.m];
+            let mut ch = vec![NONE; self.m];
+            loop {
+                let r = next.fetch_add(1, Ordering::Relaxed);
+                if r >= rows {
+                    break;
+                }
+                let i = if rev_x { rows - 1 - r } else { r };
+                for jj in 0..self.ny {
+                    let j = if rev_y { self.ny - 1 - jj } else { jj };
+                    for kk in 0..self.nk {
+                        let k = if rev_x { self.nk - 1 - kk } else { kk };
+                        let node = (i * self.ny + j) * self.nk + k;
+                        let d = if bellman {
+                            self.update(values, policy, choice, node, (i, j, k), &mut own, &mut lab, &mut ch)
+                        } else {
+                            self.evaluate(values, choice, node, (i, j, k), &mut own)
+                        };
+                        worst = worst.max(d);
+                    }
+                }
+            }
+            worst
+        };
+        if parallel {
+            let threads = rayon::current_num_threads().max(1);
+            (0..threads).into_par_iter().map(|_| worker()).reduce(|| 0.0, f64::max)
+        } else {
+            worker()
+        }
+    }
+
+    /// Bellman update of every mode at one node; returns the largest change.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn update(
+        &self,
+        values: &[AtomicU64],
+        policy: &[AtomicU32],
+        choice: &[AtomicU32],
+        node: usize,
+        (i, j, k): (usize, usize, usize),
+        own: &mut [f64],
+        lab: &mut [u32],
+        ch: &mut [u32],
+    ) -> f64 {
+        let n = self.n;
+        for q in 0..self.m {
+            // the iteration descends from inf (T is monotone and T(inf) <= inf), so the
+            // current value bounds the update from above and prunes every move costing more
+            let at = q * n + node;
+            own[q] = f64::from_bits(values[at].load(Ordering::Relaxed));
+            lab[q] = policy[at].load(Ordering::Relaxed);
+            ch[q] = choice[at].load(Ordering::Relaxed);
+            if self.fixed[at].is_some() {
+                continue;
+            }
+            let entry = self.entry[q * n + node];
+            for (mi, mv) in self.moves[q].iter().enumerate() {
+                if let Some(tau) = mv.tau {
+                    if tau >= entry {
+                        continue;
+                    }
+                }
+                if mv.cost >= own[q] {
+                    continue;
+                }
+                let v = self.read(values, mv, (i, j, k));
+                let total = mv.cost + v;
+                if total < own[q] {
+                    if lab[q] == NO_ACTION || total < own[q] - dp::TIE {
+                        lab[q] = mv.label;
+                    }
+                    own[q] = total;
+                    ch[q] = mi as u32;
+                }
+            }
+            if entry.is_finite() {
+                let total = self.capture_value(values, q, node, entry);
+                if total < own[q] {
+                    if lab[q] == NO_ACTION || total < own[q] - dp::TIE {
+                        lab[q] = COAST;
+                    }
+                    own[q] = total;
+                    ch[q] = CAPTURE;
+                }
+            }
+        }
+        // the switch closure (Bellman-Ford over the few modes)
+        for _ in 0..self.m {
+            let mut changed = false;
+            for (si, s) in self.switches.iter().enumerate() {
+                if self.fixed[s.from * n + node].is_some() {
+                    continue;
+                }
+                let c = s.cost + own[s.to];
+                if c < own[s.from] {
+                    own[s.from] = c;
+                    lab[s.from] = s.label;
+                    ch[s.from] = SWITCH + si as u32;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let mut worst: f64 = 0.0;
+        for q in 0..self.m {
+            let at = q * n + node;
+            if self.fixed[at].is_some() {
+                continue;
+            }
+            let old = f64::from_bits(values[at].load(Ordering::Relaxed));
+            let new = own[q];
+            if old != new {
+                let d = if old.is_finite() && new.is_finite() { (old - new).abs() } else { f64::INFINITY };
+                worst = worst.max(d);
+                values[at].store(new.to_bits(), Ordering::Relaxed);
+                policy[at].store(lab[q], Ordering::Relaxed);
+            }
+            choice[at].store(ch[q], Ordering::Relaxed);
+        }
+        worst
+    }
+
+    /// Total of the coasting step of mode `q` cut at the goal entry `entry` s from `node`.
+    #[inline]
+    fn capture_value(&self, values: &[AtomicU64], q: usize, node: usize, entry: f64) -> f64 {
+        let trim = &self.problem.automaton().trims()[q];
+        let v = if self.to_goal[q].is_finite() {
+            self.to_goal[q]
+        } else {
+            let mut c = [0.0; 3];
+            self.problem.grid().node_coords(node, &mut c);
+            let mut to = [0.0; 3];
+            coast(Kinematics::HorizontalPlane, trim, &c, entry, &mut to);
+            self.read_at(values, q, &to)
+        };
+        trim.coast_cost_rate * entry + v
+    }
+
+    /// Policy evaluation at one node: every mode's value under its stored
+    /// choice (one read instead of all moves); returns the largest change.
+    #[inline]
+    fn evaluate(
+        &self,
+        values: &[AtomicU64],
+        choice: &[AtomicU32],
+        node: usize,
+        ijk: (usize, usize, usize),
+        own: &mut [f64],
+    ) -> f64 {
+        let n = self.n;
+        for q in 0..self.m {
+            let at = q * n + node;
+            own[q] = f64::from_bits(values[at].load(Ordering::Relaxed));
+            if self.fixed[at].is_some() {
+                continue;
+            }
+            let c = choice[at].load(Ordering::Relaxed);
+            if c == CAPTURE {
+                own[q] = self.capture_value(values, q, node, self.entry[at]);
+            } else if c < SWITCH {
+                let mv = &self.moves[q][c as usize];
+                own[q] = mv.cost + self.read(values, mv, ijk);
+            }
+        }
+        for _ in 0..self.m {
+            let mut changed = false;
+            for q in 0..self.m {
+                let c = choice[q * n + node].load(Ordering::Relaxed);
+                if (SWITCH..CAPTURE).contains(&c) {
+                    let s = self.switches[(c - SWITCH) as usize];
+                    let v = s.cost + own[s.to];
+                    if v != own[q] {
+                        own[q] = v;
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let mut worst: f64 = 0.0;
+        for q in 0..self.m {
+            let at = q * n + node;
+            if self.fixed[at].is_some() {
+                continue;
+            }
+            let old = f64::from_bits(values[at].load(Ordering::Relaxed));
+            // policy evaluation only ever lowers values here (from above)
+            if own[q] < old {
+                let d = if old.is_finite() { old - own[q] } else { f64::INFINITY };
+                worst = worst.max(d);
+                values[at].store(own[q].to_bits(), Ordering::Relaxed);
+            }
+        }
+        worst
+    }
+
+    /// The value after `mv` from node `(i, j, k)`: terminal in the goal,
+    /// else the strict trilinear read of the target mode.
+    #[inline(always)]
+    fn read(&self, values: &[AtomicU64], mv: &Move, (i, j, k): (usize, usize, usize)) -> f64 {
+        let rk = mv.row * self.nk + k;
+        let cx = self.xs[(mv.row * self.nx + i) * self.nk + k];
+        let cy = self.ys[(mv.row * self.ny + j) * self.nk + k];
+        let ch = self.hs[rk];
+        if cx.lo == OUT || cy.lo == OUT || ch.lo == OUT {
+            return f64::INFINITY;
+        }
+        // landing in the goal set: terminal (through switches into a goal trim);
+        // a coasting step is cut at the goal entry, but the entry is found a
+        // hair inside the goal, so a step can still end on its boundary
+        let g = self.problem.grid();
+        let d = self.disp[rk];
+        let x = g.axes()[0].points()[i] + d[0];
+        let y = g.axes()[1].points()[j] + d[1];
+        if x * x + y * y <= self.goal_r2 && heading_err(d[2]) <= self.goal_h && self.to_goal[mv.to_mode].is_finite() {
+            return self.to_goal[mv.to_mode];
+        }
+        self.corners(values, mv.to_mode, cx, cy, ch)
+    }
+
+    /// Strict trilinear read of `mode` over the cells `cx, cy, ch`: infinite
+    /// if a corner of non-zero weight is.
+    #[inline(always)]
+    fn corners(&self, values: &[AtomicU64], mode: usize, cx: Cell1, cy: Cell1, ch: Cell1) -> f64 {
+        let base = mode * self.n;
+        let sy = self.nk;
+        let sx = self.ny * self.nk;
+        let mut acc = 0.0;
+        for (xi, wx) in [(cx.lo, 1.0 - cx.t), (cx.hi, cx.t)] {
+            if wx == 0.0 {
+                continue;
+            }
+            for (yj, wy) in [(cy.lo, 1.0 - cy.t), (cy.hi, cy.t)] {
+                let w2 = wx * wy;
+                if w2 == 0.0 {
+                    continue;
+                }
+                for (hk, wh) in [(ch.lo, 1.0 - ch.t), (ch.hi, ch.t)] {
+                    let w = w2 * wh;
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let at = base + xi as usize * sx + yj as usize * sy + hk as usize;
+                    let v = f64::from_bits(values[at].load(Ordering::Relaxed));
+                    if v == f64::INFINITY {
+                        return f64::INFINITY;
+                    }
+                    acc += w * v;
+                }
+            }
+        }
+        acc
+    }
+
+    /// Strict read of `mode` at an arbitrary pose.
+    fn read_at(&self, values: &[AtomicU64], mode: usize, pose: &[f64; 3]) -> f64 {
+        let ax = self.problem.grid().axes();
+        let cell = |c: Option<(usize, usize, f64)>| c.map(|(i, j, t)| Cell1 { lo: i as u32, hi: j as u32, t });
+        match (cell(ax[0].locate(pose[0])), cell(ax[1].locate(pose[1])), cell(ax[2].locate(pose[2]))) {
+            (Some(cx), Some(cy), Some(ch)) => self.corners(values, mode, cx, cy, ch),
+            _ => f64::INFINITY,
+        }
+    }
+}
+fn heading_err(psi: f64) -> f64 {
+    ((psi + 180.0).rem_euclid(360.0) - 180.0).abs()
 }

@@ -1,0 +1,86 @@
+//! The horizontal-plane kernel ([`guidance::plane::solve`]) against the
+//! generic solver ([`dp::Solver::solve`]) on the same problems: the same
+//! fixed point, to the solver tolerance.
+
+use automaton::{parse_spec, Automaton};
+use dp::{InfinityRule, Silent, Solver, SolverSettings, WithoutShifts};
+use grid::{Axis, Grid};
+use vfguide_guidance::plane::{solve, uses_kernel};
+use vfguide_guidance::{CoastRule, Goal, MaProblem};
+
+/// The lateral automaton of thesis Table A.11 with instantaneous switches,
+/// or with timed maneuvers (duration, displacement and heading change).
+fn lateral(timed: bool) -> Automaton {
+    let (model, to1, to2, to3) = if timed {
+        ("", "", "", "")
+    } else {
+        ("[maneuver_model]\nkind = \"instantaneous\"\n", "to = [2]\n", "to = [1, 3]\n", "to = [2]\n")
+    };
+    let mut text = format!(
+        "format = \"vfguide-automaton/1\"\nname = \"lat\"\nkinematics = \"horizontal-plane\"\n{model}\
+         [[trim]]\nid = 1\nvelocity = 50.0\nturn_rate_deg_s = 20.0\n{to1}\
+         [[trim]]\nid = 2\nvelocity = 50.0\n{to2}\
+         [[trim]]\nid = 3\nvelocity = 50.0\nturn_rate_deg_s = -20.0\n{to3}"
+    );
+    if timed {
+        // roll-in / roll-out: 1 s, 49 ft forward, 3 ft to the side, 10 deg of turn
+        for (from, to, left, dpsi) in [(2, 1, 3.0, 10.0), (1, 2, 3.0, 10.0), (2, 3, -3.0, -10.0), (3, 2, -3.0, -10.0)] {
+            text.push_str(&format!(
+                "[[maneuver]]\nfrom = {from}\nto = {to}\nduration_s = 1.0\ndisplacement = [49.0, {left}]\nheading_change_deg = {dpsi}\n"
+            ));
+        }
+    }
+    parse_spec(&text, "lat.toml").unwrap()
+}
+
+fn grid() -> Grid {
+    let a = || Axis::geometric_capped(0.0, 5.0, 1.3, 60.0, 400.0).unwrap();
+    Grid::new(vec![a(), a(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap()
+}
+
+fn check(a: &Automaton, rule: CoastRule, min_finite: usize) {
+    let g = grid();
+    let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+    let p = MaProblem::new(a, &g, goal, rule, 10.0);
+    let settings =
+        SolverSettings { tolerance: 1e-8, max_iterations: 5000, parallel: true, infinity: InfinityRule::Strict };
+    assert!(uses_kernel(&p, &settings));
+    let solver = Solver::new(settings).unwrap();
+    let fast = solve(&p, &solver, &mut Silent).unwrap();
+    let slow = solver.solve(&WithoutShifts(p.clone()), &mut Silent).unwrap();
+    assert_eq!(fast.termination, dp::Termination::Converged);
+    assert_eq!(slow.termination, dp::Termination::Converged);
+    let (f, s) = (fast.values.values(), slow.values.values());
+    let finite = f.iter().filter(|v| v.is_finite()).count();
+    assert!(finite >= min_finite, "{finite} of {} finite", f.len());
+    for (i, (x, y)) in f.iter().zip(s).enumerate() {
+        let same = (x == y) || (x - y).abs() <= 1e-7 * x.abs().max(1.0);
+        assert!(same, "{rule:?}: value {i}: kernel {x}, generic {y}");
+    }
+}
+
+#[test]
+fn kernel_matches_the_generic_solver_with_switches_and_geometric_steps() {
+    check(&lateral(false), CoastRule::Geometric { min_s: 0.1, max_s: 40.0, ratio: 2.0 }, 30_000);
+}
+
+#[test]
+fn kernel_matches_the_generic_solver_with_other_steps() {
+    check(&lateral(false), CoastRule::Geometric { min_s: 0.1, max_s: 25.0, ratio: 1.7 }, 30_000);
+}
+
+#[test]
+fn kernel_matches_the_generic_solver_with_timed_maneuvers() {
+    // (timed switches reach a 5 deg goal from fewer states on this small grid)
+    check(&lateral(true), CoastRule::Geometric { min_s: 0.1, max_s: 40.0, ratio: 2.0 }, 100);
+}
+
+#[test]
+fn renormalised_problems_take_the_generic_solver() {
+    let a = lateral(false);
+    let g = grid();
+    let goal = Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 10.0 };
+    let p = MaProblem::new(&a, &g, goal, CoastRule::Fixed(1.0), 10.0);
+    let s = SolverSettings { infinity: InfinityRule::Renormalize { min_weight: 1e-6 }, ..SolverSettings::default() };
+    assert!(!uses_kernel(&p, &s));
+}
