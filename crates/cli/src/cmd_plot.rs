@@ -17,7 +17,7 @@ use serde_json::json;
 use crate::cli::PlotArgs;
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, runtime, CliError, CmdResult};
-use crate::files::{automaton_for_vf, load_vf, parse_state, read_text, write_atomic_bytes};
+use crate::files::{automaton_for_vf, load_vf, parse_state, read_text, stored_rule, write_atomic_bytes};
 
 /// Category of `(trim index, node)` in a partition map.
 type CategoryFn<'a> = Box<dyn Fn(usize, usize) -> Option<usize> + 'a>;
@@ -130,6 +130,13 @@ fn line_rows(a: &Automaton) -> (Vec<usize>, Vec<f64>, bool) {
 }
 
 /// A field of `value(trim index, state)` for the layout: line -> (x, trim velocity); plane -> one trim.
+/// `J(trim index, s)` of a value-function file, read with the infinity rule
+/// it was solved with (`vfguide plan` and `query` read it the same way).
+fn reader(vf: &grid::storage::VfFile) -> impl Fn(usize, &[f64]) -> f64 + '_ {
+    let rule = stored_rule(vf);
+    move |q, s| guidance::view::read(&vf.table, rule, q, s)
+}
+
 fn field(a: &Automaton, lay: &Layout, trim: Option<usize>, value: &dyn Fn(usize, &[f64]) -> f64) -> Field2 {
     let mut s = Vec::new();
     if lay.kinematics == Kinematics::Line && trim.is_none() {
@@ -261,7 +268,8 @@ pub fn run(args: PlotArgs) -> CmdResult {
     };
     let want_map = args.trim.is_some() || args.all_trims;
     let overlay = |line_map: bool| traj.as_ref().map(|tr| vec![traj_overlay(&a, tr, line_map)]).unwrap_or_default();
-    let node_value = |q: usize, s: &[f64]| t.interpolate(q, s);
+    // read with the infinity rule the table was solved with, as plan and query do
+    let node_value = reader(&vf);
     let kind;
     let svg = if let Some(other_path) = &args.diff {
         kind = "difference";
@@ -275,7 +283,7 @@ pub fn run(args: PlotArgs) -> CmdResult {
             )));
         }
         let map = ModeMap::between(&b, &a);
-        let view = ValueView::new(&other.table, &map);
+        let view = ValueView::new(&other.table, &map).with_rule(stored_rule(&other));
         let other_value = |q: usize, s: &[f64]| view.value(q, s);
         if !line && trim.is_none() {
             return Err(input("--diff on a plane automaton needs --trim ID"));
@@ -411,7 +419,7 @@ pub fn run(args: PlotArgs) -> CmdResult {
                         .iter()
                         .filter_map(|&x| {
                             lay.state(x, 0.0, &mut s);
-                            let j = t.interpolate(q, &s);
+                            let j = node_value(q, &s);
                             j.is_finite().then_some((x, j))
                         })
                         .collect();
@@ -504,4 +512,23 @@ pub fn run(args: PlotArgs) -> CmdResult {
         println!("wrote {} ({kind} figure, {} bytes)", args.output.display(), bytes.len());
     }
     Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use grid::storage::VfFile;
+    use grid::{Axis, Grid, ValueTable};
+
+    /// A renormalised table has values next to unreached nodes that a strict
+    /// read would call infinite; the plot must show what guidance sees.
+    #[test]
+    fn plots_read_renormalised_tables_renormalised() {
+        let grid = Grid::new(vec![Axis::uniform(0.0, 2.0, 3).unwrap()]).unwrap();
+        let table = ValueTable::new(grid, 1, vec![1.0, 2.0, f64::INFINITY]).unwrap();
+        let mut vf = VfFile::new(table);
+        let at = [1.5];
+        assert_eq!(super::reader(&vf)(0, &at), f64::INFINITY); // no rule recorded: strict
+        vf.metadata.solver.push(("infinity_rule".into(), "Renormalize { min_weight: 1e-6 }".into()));
+        assert_eq!(super::reader(&vf)(0, &at), 2.0);
+    }
 }
