@@ -437,21 +437,32 @@ impl<'p, 'a> Kernel<'p, 'a> {
                 break;
             }
         }
+        for q in 0..self.m {
+            choice[q * n + node].store(ch[q], Ordering::Relaxed);
+        }
+        self.lower(values, Some((policy, lab)), node, own)
+    }
+
+    /// Store the values of `own` at `node` that are below the stored ones
+    /// (and their policy labels); returns the largest change. The iteration
+    /// descends from `inf`, so a Bellman or evaluation update never raises a value.
+    #[inline]
+    fn lower(&self, values: &[AtomicU64], policy: Option<(&[AtomicU32], &[u32])>, node: usize, own: &[f64]) -> f64 {
         let mut worst: f64 = 0.0;
         for q in 0..self.m {
-            let at = q * n + node;
+            let at = q * self.n + node;
             if self.fixed[at].is_some() {
                 continue;
             }
             let old = f64::from_bits(values[at].load(Ordering::Relaxed));
-            let new = own[q];
-            if old != new {
-                let d = if old.is_finite() && new.is_finite() { (old - new).abs() } else { f64::INFINITY };
+            if own[q] < old {
+                let d = if old.is_finite() { old - own[q] } else { f64::INFINITY };
                 worst = worst.max(d);
-                values[at].store(new.to_bits(), Ordering::Relaxed);
-                policy[at].store(lab[q], Ordering::Relaxed);
+                values[at].store(own[q].to_bits(), Ordering::Relaxed);
+                if let Some((policy, lab)) = policy {
+                    policy[at].store(lab[q], Ordering::Relaxed);
+                }
             }
-            choice[at].store(ch[q], Ordering::Relaxed);
         }
         worst
     }
@@ -515,21 +526,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
                 break;
             }
         }
-        let mut worst: f64 = 0.0;
-        for q in 0..self.m {
-            let at = q * n + node;
-            if self.fixed[at].is_some() {
-                continue;
-            }
-            let old = f64::from_bits(values[at].load(Ordering::Relaxed));
-            // policy evaluation only ever lowers values here (from above)
-            if own[q] < old {
-                let d = if old.is_finite() { old - own[q] } else { f64::INFINITY };
-                worst = worst.max(d);
-                values[at].store(own[q].to_bits(), Ordering::Relaxed);
-            }
-        }
-        worst
+        self.lower(values, None, node, own)
     }
 
     /// The value after `mv` from node `(i, j, k)`: terminal in the goal,
