@@ -1,0 +1,75 @@
+//! Benchmarks of the horizontal-plane kernel on the lateral automaton
+//! (thesis Table A.11, a Dubins car of R = 143.24 ft) at a 10 ft / 5 deg
+//! goal: one Bellman sweep of the fine grid (1.05 M points per trim, the
+//! grid of `examples/lateral-fine-grid.toml`, table set-up included) and
+//! one guidance decision (Eq. 2.2) on the fast grid's value function.
+//!
+//! `cargo bench -p vfguide-guidance --bench plane`
+
+use automaton::{Automaton, Kinematics, ManeuverModel, Trim};
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use dp::{InfinityRule, Silent, Solver, SolverSettings};
+use grid::{Axis, Grid};
+use vfguide_guidance::law::Reader;
+use vfguide_guidance::{decide, plane, CoastRule, Goal, MaProblem};
+
+fn lateral() -> Automaton {
+    let trim = |id: u32, w: f64| Trim { turn_rate_deg_s: w, ..Trim::new(id, 50.0) };
+    Automaton::fully_connected(
+        "lateral",
+        Kinematics::HorizontalPlane,
+        ManeuverModel::Instantaneous,
+        vec![trim(1, 20.0), trim(2, 0.0), trim(3, -20.0)],
+    )
+    .unwrap()
+}
+
+fn grid(ratio: f64, max_step: f64) -> Grid {
+    let a = || Axis::geometric_capped(0.0, 5.0, ratio, max_step, 4000.0).unwrap();
+    Grid::new(vec![a(), a(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap()
+}
+
+const RULE: CoastRule = CoastRule::Geometric { min_s: 0.1, max_s: 200.0, ratio: 2.0 };
+
+fn goal() -> Goal {
+    Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 }
+}
+
+fn sweep(c: &mut Criterion) {
+    let a = lateral();
+    let g = grid(1.1, 110.0);
+    let p = MaProblem::new(&a, &g, goal(), RULE, 10.0);
+    let solver = Solver::new(SolverSettings {
+        tolerance: 1e-3,
+        max_iterations: 1,
+        parallel: true,
+        infinity: InfinityRule::Strict,
+    })
+    .unwrap();
+    let mut group = c.benchmark_group("lateral-fine-grid");
+    group.sample_size(10);
+    group.bench_function("set-up-and-one-sweep", |b| {
+        b.iter(|| plane::solve(black_box(&p), &solver, &mut Silent).unwrap())
+    });
+    group.finish();
+}
+
+fn decision(c: &mut Criterion) {
+    let a = lateral();
+    let g = grid(1.3, 800.0);
+    let p = MaProblem::new(&a, &g, goal(), RULE, 10.0);
+    let settings =
+        SolverSettings { tolerance: 1e-2, max_iterations: 100, parallel: true, infinity: InfinityRule::Strict };
+    let vf = plane::solve(&p, &Solver::new(settings).unwrap(), &mut Silent).unwrap();
+    let reader = Reader { table: &vf.values, rule: InfinityRule::Strict };
+    c.bench_function("lateral-decision-geometric-steps", |b| {
+        b.iter(|| decide(&p, &reader, 1, black_box(&[-1234.5, 321.0, 37.0])).unwrap())
+    });
+    let flown = p.with_coast(CoastRule::Fixed(0.5));
+    c.bench_function("lateral-decision-fixed-0.5s", |b| {
+        b.iter(|| decide(&flown, &reader, 1, black_box(&[-1234.5, 321.0, 37.0])).unwrap())
+    });
+}
+
+criterion_group!(benches, sweep, decision);
+criterion_main!(benches);
