@@ -331,3 +331,43 @@ pub fn plane_series(runs: &[Run], offset: [f64; 2]) -> Vec<Series> {
         })
         .collect()
 }
+
+/// The path of a horizontal-plane run, shifted by `offset`: every coasting step integrated
+/// (sampled every 0.25 s at most), so that a long coasting decision on an arc is drawn as the
+/// arc, not its chord; maneuvers are drawn as chords.
+pub fn horizontal_path(a: &Automaton, run: &Run, offset: [f64; 2]) -> Vec<(f64, f64)> {
+    let k = a.kinematics();
+    let mut pts = Vec::new();
+    let mut out = [0.0; 3];
+    for (i, s) in run.samples.iter().enumerate() {
+        pts.push((s.state[0] + offset[0], s.state[1] + offset[1]));
+        let Some(next) = run.samples.get(i + 1) else { break };
+        let dt = next.t - s.t;
+        if s.label == guidance::COAST && dt > 0.0 && s.state.len() == 3 {
+            let n = (dt / 0.25).ceil() as usize;
+            for j in 1..n {
+                guidance::ma::coast(k, &a.trims()[s.mode], &s.state, dt * j as f64 / n as f64, &mut out);
+                pts.push((out[0] + offset[0], out[1] + offset[1]));
+            }
+        }
+    }
+    pts
+}
+
+/// [`plane_series`] for horizontal-plane runs, each with the automaton it flew, drawn with
+/// [`horizontal_path`].
+pub fn horizontal_series(runs: &[(&Automaton, &Run)], offset: [f64; 2]) -> Vec<Series> {
+    let colors = [Rgb::BLUE, Rgb::BLACK, Rgb::RED, Rgb::GREEN, Rgb::from_hex(0xE6_7E_22)];
+    runs.iter()
+        .enumerate()
+        .map(|(k, (a, r))| {
+            let time = r.time_to_goal().map_or("no solution".to_string(), |x| format!("{x:.2} s"));
+            let mut s = Series::new(format!("{} ({time})", PLANE_STRATEGIES[k % 5]), horizontal_path(a, r, offset))
+                .color(colors[k % 5]);
+            if k >= 3 {
+                s = s.dash(LineDash::Dashed);
+            }
+            s
+        })
+        .collect()
+}

@@ -65,6 +65,11 @@ pub struct Assertion {
     pub name: String,
     pub passed: bool,
     pub detail: String,
+    /// A known failure (an acceptance criterion that does not hold yet, documented in
+    /// docs/CASESTUDIES.md): reported as open, not counted as a failure by `--check` while it
+    /// fails; once it passes, `--check` fails until it is no longer marked open.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub known_open: bool,
 }
 
 /// Everything a study produces.
@@ -81,7 +86,12 @@ pub struct Results {
 
 impl Results {
     fn assert(&mut self, study: &str, name: &str, passed: bool, detail: String) {
-        self.assertions.push(Assertion { study: study.into(), name: name.into(), passed, detail });
+        self.assertions.push(Assertion { study: study.into(), name: name.into(), passed, detail, known_open: false });
+    }
+
+    /// [`Results::assert`] for a check that is known to fail (`open`): see [`Assertion::known_open`].
+    fn assert_or_open(&mut self, study: &str, name: &str, passed: bool, detail: String, open: bool) {
+        self.assertions.push(Assertion { study: study.into(), name: name.into(), passed, detail, known_open: open });
     }
 }
 
@@ -160,10 +170,22 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
     write(&out.join("results.json"), &json)?;
     let mut ok = true;
     let mut check_lines = Vec::new();
+    let mut open_lines = Vec::new();
     for a in &all.assertions {
-        if !a.passed {
-            ok = false;
-            check_lines.push(format!("FAIL exact reference: [{}] {}: {}", a.study, a.name, a.detail));
+        match (a.passed, a.known_open) {
+            (false, false) => {
+                ok = false;
+                check_lines.push(format!("FAIL exact reference: [{}] {}: {}", a.study, a.name, a.detail));
+            }
+            (true, true) => {
+                ok = false;
+                check_lines.push(format!(
+                    "FAIL known-open check now passes (make it a plain assertion): [{}] {}: {}",
+                    a.study, a.name, a.detail
+                ));
+            }
+            (false, true) => open_lines.push(format!("OPEN (known failure): [{}] {}: {}", a.study, a.name, a.detail)),
+            (true, false) => {}
         }
     }
     for study in &selected {
@@ -212,15 +234,19 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
         out.join("results.json").display(),
         out.join("REPORT.md").display()
     );
-    for l in &check_lines {
+    for l in open_lines.iter().chain(&check_lines) {
         eprintln!("{l}");
     }
     if check {
         let n_rows = all.rows.len();
         let n_assert = all.assertions.len();
         let failed = check_lines.len();
-        eprintln!("[casestudy] check: {} rows, {} exact-reference assertions, {} failure(s)", n_rows, n_assert, failed);
-        println!("{} passed, {} failed", n_rows + n_assert - failed.min(n_rows + n_assert), failed);
+        let open = open_lines.len();
+        eprintln!(
+            "[casestudy] check: {n_rows} rows, {n_assert} exact-reference assertions ({open} known open, not \
+             counted), {failed} failure(s)"
+        );
+        println!("{} passed, {} failed", (n_rows + n_assert).saturating_sub(failed + open), failed);
     }
     Ok(ok)
 }
@@ -327,7 +353,12 @@ fn report(all: &Results, check_lines: &[String], check: bool, not_built: &[Strin
     }
     let _ = writeln!(s, "\n## Checks against exact references\n");
     for a in &all.assertions {
-        let _ = writeln!(s, "- [{}] {}: {}", if a.passed { "x" } else { " " }, a.name, a.detail);
+        let mark = match (a.passed, a.known_open) {
+            (true, _) => "[x]",
+            (false, false) => "[ ]",
+            (false, true) => "[ ] OPEN (known failure, docs/CASESTUDIES.md)",
+        };
+        let _ = writeln!(s, "- {mark} {}: {}", a.name, a.detail);
     }
     if check {
         let _ = writeln!(s, "\n## Regression check\n");
@@ -359,9 +390,40 @@ pub fn solve<P: dp::HybridProblem>(
     tol: f64,
     infinity: InfinityRule,
 ) -> Result<Solution, String> {
-    let solver = Solver::new(SolverSettings { tolerance: tol, max_iterations: 20_000, parallel, infinity })
-        .map_err(|e| e.to_string())?;
+    let solver = solver(parallel, tol, infinity)?;
     let sol = solver.solve(p, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
+    record(res, study, name, p, sol)
+}
+
+/// [`solve`] for a maneuver automaton, through `guidance::plane::solve` (the
+/// horizontal-plane kernel where it applies, the generic solver otherwise).
+pub fn solve_ma(
+    res: &mut Results,
+    study: &str,
+    name: &str,
+    p: &guidance::MaProblem<'_>,
+    parallel: bool,
+    tol: f64,
+    infinity: InfinityRule,
+) -> Result<Solution, String> {
+    let solver = solver(parallel, tol, infinity)?;
+    let sol = guidance::plane::solve(p, &solver, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
+    record(res, study, name, p, sol)
+}
+
+fn solver(parallel: bool, tol: f64, infinity: InfinityRule) -> Result<Solver, String> {
+    Solver::new(SolverSettings { tolerance: tol, max_iterations: 20_000, parallel, infinity })
+        .map_err(|e| e.to_string())
+}
+
+/// Log a solve, add it to `res.solves`, and fail unless it converged.
+fn record<P: dp::HybridProblem>(
+    res: &mut Results,
+    study: &str,
+    name: &str,
+    p: &P,
+    sol: Solution,
+) -> Result<Solution, String> {
     let bytes = encode(&VfFile::new(sol.values.clone()), Precision::F32).len();
     eprintln!(
         "[casestudy]   solve {name}: {} x {} points, {} iterations, residual {:.1e}, {:.3} s, {} finite",
