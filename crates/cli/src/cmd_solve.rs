@@ -174,6 +174,16 @@ pub fn run(args: SolveArgs) -> CmdResult {
     };
     let coast_str = coast.to_metadata();
     let finite = sol.values.finite_count();
+    if settings.infinity == InfinityRule::Strict && finite * 100 < total {
+        eprintln!(
+            "warning: only {finite} of {total} values are finite. With strict reads the reached region grows only \
+             through cells whose corners are all reached: the goal must span whole cells (at least two breakpoints \
+             per axis inside it) and short coasting steps must end near breakpoints (in the horizontal plane, a \
+             turn of coast_s * turn rate that is a fraction of the heading spacing keeps the values from spreading; \
+             examples/lateral-fine-grid.toml shows a working choice). Refine the grid at the goal, change coast_s, \
+             or use --infinity renormalize."
+        );
+    }
     let precision = match args.precision {
         PrecisionArg::F32 => Precision::F32,
         PrecisionArg::F64 => Precision::F64,
