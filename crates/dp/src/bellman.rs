@@ -36,11 +36,7 @@ impl<P: HybridProblem, S: Store> Minimiser<'_, P, S> {
     /// Take one action into the minimum.
     #[inline(always)]
     fn offer(&mut self, a: &Action<'_>) {
-        if !(a.cost >= 0.0 && a.cost.is_finite()) {
-            self.bad = Some((a.label, a.cost));
-            return;
-        }
-        if a.cost >= self.best {
+        if !worth_reading(a, self.best, &mut self.bad) {
             return;
         }
         let terminal = self.problem.terminal(a.to_mode, a.to_state);
@@ -62,6 +58,19 @@ impl<P: HybridProblem, S: Store> Minimiser<'_, P, S> {
             }
         }
     }
+}
+
+/// Whether action `a` can still lower a running minimum `best`: its cost is
+/// valid (finite, >= 0; otherwise it is recorded in `bad`) and below `best`
+/// (values are >= 0, so a cost at or above `best` cannot win). Shared by the
+/// generic and the switched minimisers.
+#[inline(always)]
+pub(crate) fn worth_reading(a: &Action<'_>, best: f64, bad: &mut Option<(u32, f64)>) -> bool {
+    if !(a.cost >= 0.0 && a.cost.is_finite()) {
+        *bad = Some((a.label, a.cost));
+        return false;
+    }
+    a.cost < best
 }
 
 /// One Gauss-Seidel sweep of one mode; returns (residual, finite count).

@@ -2,6 +2,7 @@
 //! graph of a problem ([`SwitchedModes`]) and its node-by-node sweep over all
 //! modes, with the switches applied as a closure at each node.
 
+use crate::bellman::worth_reading;
 use crate::order::for_each_node;
 use crate::store::interp;
 use crate::{Action, DpError, HybridProblem, InfinityRule, NO_ACTION, TIE};
@@ -276,11 +277,7 @@ impl<P: HybridProblem> SwitchedMinimiser<'_, P> {
     /// Take one action into the minimum.
     #[inline(always)]
     fn offer(&mut self, a: &Action<'_>) {
-        if !(a.cost >= 0.0 && a.cost.is_finite()) {
-            self.bad = Some((a.label, a.cost));
-            return;
-        }
-        if a.cost >= self.best {
+        if !worth_reading(a, self.best, &mut self.bad) {
             return;
         }
         let to = a.to_mode;
