@@ -7,7 +7,7 @@ use dp::usage::Usage;
 use dp::{Solution, Termination};
 use grid::storage::{ChannelData, VfFile};
 use guidance::law::{Reader, ValueSource};
-use guidance::lookahead::{LookaheadPilot, LookaheadSettings};
+use guidance::lookahead::{FlownPartition, LookaheadPilot, LookaheadSettings};
 use guidance::ma::label_maneuver;
 use guidance::partition::{primitive_usage, Validity};
 use guidance::{decide, simulate, CoastRule, Goal, MaProblem, ModeMap, Outcome, Run, SimSettings, ValueView, COAST};
@@ -263,18 +263,30 @@ pub fn run(args: PlanArgs) -> CmdResult {
             simulate(|m, s, _| decide(&problem, &view, m, s), at_goal, mode0, &s0, COAST, &sim)
         }
         StrategyArg::LookaheadPartition => {
-            let period = coast.shortest().unwrap_or(args.period.unwrap_or(0.1));
             let usage = nominal_usage(&vf, &args.vf, &nominal, goal_id)?;
-            let valid = Validity::new(&nominal, flown, &vf.table, &usage);
-            let mut pilot =
-                LookaheadPilot::new(&problem, &view, LookaheadSettings::default(), period).with_validity(&valid);
+            // the nominal policy flown from a state, for the flown partition test
+            let nominal_goal = nominal
+                .trim_index(goal_id)
+                .ok_or_else(|| input(format!("goal trim {goal_id} is not in the value function's automaton")))?;
+            let nominal_problem = MaProblem::new(
+                &nominal,
+                vf.table.grid(),
+                Goal { trims: vec![nominal_goal], ..goal.clone() },
+                coast,
+                tol,
+            );
+            let reader_nominal = Reader { table: &vf.table, rule: stored_rule(&vf) };
+            let valid = (
+                Validity::new(&nominal, flown, &vf.table, &usage),
+                FlownPartition::new(&nominal_problem, &reader_nominal, flown),
+            );
+            let mut pilot = LookaheadPilot::new(&problem, &view, LookaheadSettings::default()).with_validity(&valid);
             let r = simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, &s0, COAST, &sim);
             fallbacks = Some(pilot.fallbacks);
             r
         }
         StrategyArg::Lookahead => {
-            let period = coast.shortest().unwrap_or(args.period.unwrap_or(0.1));
-            let mut pilot = LookaheadPilot::new(&problem, &view, LookaheadSettings::default(), period);
+            let mut pilot = LookaheadPilot::new(&problem, &view, LookaheadSettings::default());
             let r = simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, &s0, COAST, &sim);
             fallbacks = Some(pilot.fallbacks);
             r

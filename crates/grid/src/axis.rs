@@ -132,6 +132,63 @@ pub struct Axis {
     period: Option<f64>,
     /// `Some((min, 1/step))` when the breakpoints are uniform: O(1) lookup.
     uniform: Option<(f64, f64)>,
+    /// Bucket index of explicit axes (built on first use): O(1) lookup too.
+    #[serde(skip)]
+    buckets: Buckets,
+}
+
+/// For explicit axes: buckets of one width no larger than the narrowest
+/// cell, each holding the cell its left end lies in, so [`Axis::locate`]
+/// finds a cell with one table read and at most one step instead of a
+/// binary search. Derived from the breakpoints (never serialised; equal
+/// for equal points, so it takes no part in equality).
+#[derive(Debug, Clone, Default)]
+struct Buckets(std::sync::OnceLock<BucketIndex>);
+
+#[derive(Debug, Clone)]
+struct BucketIndex {
+    /// 1 / bucket width
+    inv: f64,
+    /// first cell of each bucket
+    cell: Vec<u32>,
+}
+
+impl PartialEq for Buckets {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// Most buckets per breakpoint: axes whose narrowest cell is far below the
+/// mean keep the binary search.
+const MAX_BUCKETS_PER_POINT: usize = 64;
+
+impl BucketIndex {
+    fn build(points: &[f64]) -> Option<Self> {
+        let n = points.len();
+        if n < 2 || n > u32::MAX as usize {
+            return None;
+        }
+        let lo = points[0];
+        let span = points[n - 1] - lo;
+        let narrowest = points.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let count = (span / narrowest).ceil();
+        if !(count.is_finite() && count >= 1.0 && count <= (MAX_BUCKETS_PER_POINT * n) as f64) {
+            return None;
+        }
+        let count = count as usize;
+        let inv = count as f64 / span;
+        let mut cell = Vec::with_capacity(count + 1);
+        let mut i = 0;
+        for b in 0..=count {
+            let x = lo + b as f64 / inv;
+            while i + 2 < n && points[i + 1] <= x {
+                i += 1;
+            }
+            cell.push(i as u32);
+        }
+        Some(Self { inv, cell })
+    }
 }
 
 impl Axis {
@@ -148,7 +205,13 @@ impl Axis {
         }
         let step = (max - min) / (n - 1) as f64;
         let points: Vec<f64> = (0..n).map(|k| if k == n - 1 { max } else { min + step * k as f64 }).collect();
-        Ok(Self { name: String::new(), points, period: None, uniform: Some((min, 1.0 / step)) })
+        Ok(Self {
+            name: String::new(),
+            points,
+            period: None,
+            uniform: Some((min, 1.0 / step)),
+            buckets: Buckets::default(),
+        })
     }
 
     /// `n >= 2` geometrically spaced breakpoints from `min > 0` to `max`.
@@ -234,7 +297,7 @@ impl Axis {
                 return Err(GridError::NotIncreasing { axis: String::new(), index: i + 1, value: w[1] });
             }
         }
-        Ok(Self { name: String::new(), points, period: None, uniform: None })
+        Ok(Self { name: String::new(), points, period: None, uniform: None, buckets: Buckets::default() })
     }
 
     /// `n >= 2` breakpoints `min + k * period / n` of a periodic axis.
@@ -250,7 +313,13 @@ impl Axis {
         }
         let step = period / n as f64;
         let points = (0..n).map(|k| min + step * k as f64).collect();
-        Ok(Self { name: String::new(), points, period: Some(period), uniform: Some((min, 1.0 / step)) })
+        Ok(Self {
+            name: String::new(),
+            points,
+            period: Some(period),
+            uniform: Some((min, 1.0 / step)),
+            buckets: Buckets::default(),
+        })
     }
 
     /// Give the axis a name (shown in errors, headers and figures).
@@ -349,9 +418,34 @@ impl Axis {
             return None;
         }
         let x = x.clamp(lo, hi);
-        let i = self.points.partition_point(|&p| p <= x).saturating_sub(1).min(n - 2);
+        let i = match self.bucket_index() {
+            Some(b) => {
+                // the bucket's first cell, then at most a step or two (buckets are narrower than cells)
+                let k = (((x - lo) * b.inv) as usize).min(b.cell.len() - 1);
+                let mut i = b.cell[k] as usize;
+                // (rounding of the bucket edge: step back if needed)
+                while i > 0 && self.points[i] > x {
+                    i -= 1;
+                }
+                while i + 2 < n && self.points[i + 1] <= x {
+                    i += 1;
+                }
+                i
+            }
+            None => self.points.partition_point(|&p| p <= x).saturating_sub(1).min(n - 2),
+        };
         let (a, b) = (self.points[i], self.points[i + 1]);
         Some((i, i + 1, snap((x - a) / (b - a))))
+    }
+
+    /// The bucket index of an explicit axis, built on first use.
+    #[inline]
+    fn bucket_index(&self) -> Option<&BucketIndex> {
+        let b = self
+            .buckets
+            .0
+            .get_or_init(|| BucketIndex::build(&self.points).unwrap_or(BucketIndex { inv: 0.0, cell: Vec::new() }));
+        (!b.cell.is_empty()).then_some(b)
     }
 
     /// The spacing of a uniform, non-periodic axis (`None` otherwise).
@@ -483,6 +577,40 @@ mod tests {
         assert_eq!((i, j), (2, 3));
         assert!((t - 0.5).abs() < 1e-12);
         assert_eq!(a.locate(2.0).map(|l| (l.0, l.1)), Some((2, 3)));
+    }
+
+    /// The bucket index gives exactly the cell and fraction of a binary search,
+    /// at breakpoints, bucket edges and between them.
+    #[test]
+    fn bucket_locate_is_the_binary_search() {
+        let reference = |a: &Axis, x: f64| {
+            let p = a.points();
+            let n = p.len();
+            let (lo, hi) = (p[0], p[n - 1]);
+            let slack = 1e-9 * (hi - lo);
+            if !(x >= lo - slack && x <= hi + slack) {
+                return None;
+            }
+            let x = x.clamp(lo, hi);
+            let i = p.partition_point(|&q| q <= x).saturating_sub(1).min(n - 2);
+            Some((i, i + 1, snap((x - p[i]) / (p[i + 1] - p[i]))))
+        };
+        let axes = [
+            Axis::geometric_capped(0.0, 5.0, 1.1, 110.0, 4000.0).unwrap(),
+            Axis::geometric_capped(0.0, 5.0, 1.3, 800.0, 4000.0).unwrap(),
+            Axis::explicit(vec![-3.0, -2.9, 0.0, 0.001, 7.5, 1e3]).unwrap(),
+        ];
+        for a in &axes {
+            let p = a.points().to_vec();
+            let mut xs: Vec<f64> = p.clone();
+            xs.extend(p.windows(2).flat_map(|w| [0.5 * (w[0] + w[1]), w[0] + 1e-12, w[1] - 1e-12]));
+            let (lo, hi) = (p[0], p[p.len() - 1]);
+            // a deterministic scatter (Weyl sequence) over and just beyond the span
+            xs.extend((0..20_000).map(|k| lo - 1.0 + (hi - lo + 2.0) * ((k as f64 * 0.618_033_988_749_895) % 1.0)));
+            for &x in &xs {
+                assert_eq!(a.locate(x), reference(a, x), "x = {x}");
+            }
+        }
     }
 
     #[test]

@@ -1,68 +1,167 @@
 //! The look-ahead strategy (thesis 3.2.5 "Proposed Improvement", Table 3.6,
-//! and 3.5): plan over two or more hybrid decisions with the nominal value
-//! function, keeping only first moves that lower the nominal cost-to-go and
-//! from which the reconfigured automaton can still reach the goal.
+//! and 3.5): plan over several hybrid decisions of the *reconfigured*
+//! automaton with the nominal value function, instead of one (Eq. 2.2).
 //!
-//! A hybrid decision is a pair `(tau, p)`: coast `tau` seconds in the current
-//! trim, then fly maneuver `p` (thesis 2.3). The planner searches sequences
-//! of up to `depth` decisions of the *reconfigured* automaton. Following the
-//! thesis ("estimate how long it will take to reach the achievable
-//! destination region", Lemma 3.3), a sequence that ends in the goal is
-//! scored by its true cost and preferred to every sequence that does not;
-//! only when none reaches the goal are sequences scored by true cost plus
-//! the nominal `J` at their end. It flies the first decision and plans again. Candidate coasting times are those at which the landing point
-//! crosses a grid breakpoint (on a line, where the interpolated `J` is
-//! piecewise linear in `tau` and so takes its minimum) or, for other
-//! kinematics, multiples of the sampling period, up to a horizon.
+//! The thesis's recipe is: find the decision sequences that lead to lower
+//! nominal cost, estimate from each how long it takes to reach the
+//! achievable destination region (where the nominal value is valid for the
+//! reconfigured automaton, Lemmas 3.3-3.4), and fly the sequence with the
+//! best total. Made precise, that is a best-first (A*) search:
+//!
+//! * nodes are hybrid states `(trim, x)`, edges the decisions the DP itself
+//!   offers ([`MaProblem`]'s coasting steps and maneuvers of the reconfigured
+//!   automaton), with their true costs `g`;
+//! * a node is scored `f = g + J_nom(node)`. The reconfigured automaton is a
+//!   restriction of the nominal one, so `J_nom` never exceeds the true
+//!   reconfigured cost-to-go (it is an admissible heuristic), and because
+//!   `J_nom` satisfies Bellman's equation over a superset of the edges it is
+//!   consistent: nodes leave the queue in order of `f`, and the first goal
+//!   node to leave it ends an optimal plan (up to interpolation error and the
+//!   duplicate test below);
+//! * with an [`Achievable`] region (the partition function, Lemma 3.4), a
+//!   node inside it ends the search too: from there the nominal policy uses
+//!   only surviving primitives, so `J_nom` is the exact remaining cost and
+//!   the guidance law of Eq. 2.2 flies the rest.
+//!
+//! Two states in the same sub-cell of the grid (each grid cell split
+//! `subdivision` times per axis) with the same trim count as one (the
+//! duplicate test of hybrid A*, Dolgov et al. 2008): the search is finite.
+//! When a plan needs more than [`LookaheadSettings::budget`] expansions, the
+//! pilot flies the first decision towards the best open node and plans again
+//! (a receding horizon); when the search runs dry it falls back to Eq. 2.2.
 
-use automaton::{Automaton, Kinematics};
-use dp::HybridProblem;
+use std::cmp::Ordering;
+use std::collections::hash_map::Entry;
+use std::collections::{BinaryHeap, HashMap, VecDeque};
 
-use crate::law::{Decision, ValueSource, MAX_STATE};
-use crate::ma::{apply_maneuver, coast, maneuver_label, MaProblem, COAST};
-use crate::partition::Validity;
+use automaton::Automaton;
+use dp::{Action, HybridProblem};
+
+use crate::law::{decide, Decision, ValueSource, MAX_STATE};
+use crate::ma::{label_maneuver, MaProblem, COAST};
+use crate::view::ModeMap;
 
 /// Settings of the look-ahead planner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LookaheadSettings {
-    /// Decisions scored per plan (>= 1; the thesis uses two).
-    pub depth: usize,
-    /// Longest coasting time considered in one decision, s.
-    pub horizon_s: f64,
-    /// Coasting-time sampling period for non-line kinematics, s.
-    pub sample_period_s: f64,
-    /// Candidates (coasting times) kept per maneuver at each level.
-    pub keep: usize,
+    /// Most nodes expanded per plan. A plan that needs more flies one
+    /// decision towards the best open node and plans again.
+    pub budget: usize,
+    /// Duplicate-test cells per grid cell and axis (>= 1).
+    pub subdivision: u32,
 }
 
 impl Default for LookaheadSettings {
     fn default() -> Self {
-        Self { depth: 2, horizon_s: 60.0, sample_period_s: 0.1, keep: 3 }
+        Self { budget: 200_000, subdivision: 1 }
     }
 }
 
-/// One planned hybrid decision.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Plan {
-    /// Coasting time before the maneuver, s.
-    pub coast_s: f64,
-    /// Maneuver label ([`COAST`] for a coast-only plan).
-    pub label: u32,
-    /// Score of the best sequence that starts with this decision.
-    pub score: f64,
+/// Where the nominal value function is valid for the flown (reconfigured)
+/// automaton: from `(mode, s)` the nominal policy reaches the goal with
+/// surviving primitives only, so its cost-to-go is the nominal `J`
+/// (thesis Lemma 3.4, the achievable destination region).
+pub trait Achievable {
+    /// True when the nominal value at `(mode, s)` is valid for the flown automaton.
+    fn valid(&self, mode: usize, s: &[f64]) -> bool;
 }
 
-#[derive(Debug, Clone, Copy)]
-struct Cand {
-    tau: f64,
-    label: u32,
-    cost: f64,
-    mode: usize,
-    state: [f64; MAX_STATE],
-    leaf: f64,
-    /// The sequence's cost is exact from here: the goal (leaf 0) or a state
-    /// where the nominal value is valid for the flown automaton (leaf = J).
-    goal: bool,
+impl Achievable for crate::partition::Validity<'_> {
+    fn valid(&self, mode: usize, s: &[f64]) -> bool {
+        crate::partition::Validity::valid(self, mode, s)
+    }
+}
+
+/// Either test proves validity: the tabulated partition function first
+/// (cheap), the flown one when it does not decide.
+impl<A: Achievable, B: Achievable> Achievable for (A, B) {
+    fn valid(&self, mode: usize, s: &[f64]) -> bool {
+        self.0.valid(mode, s) || self.1.valid(mode, s)
+    }
+}
+
+/// The partition function evaluated along the flown nominal policy (thesis
+/// 4.2.2: "which trim states are used under the optimal policy to direct the
+/// vehicle to the goal"), at the exact state instead of at grid points:
+/// fly the guidance law of Eq. 2.2 with the nominal value function over the
+/// *nominal* automaton from the state, and call it valid when the run
+/// reaches the goal and uses no primitive the flown automaton lacks.
+///
+/// The tabulated [`crate::partition::Validity`] closes the policy over every
+/// interpolation corner and so is sound but can be nearly empty (a corner
+/// anywhere along the way that uses a lost primitive condemns the node);
+/// this test follows the one trajectory the law flies.
+pub struct FlownPartition<'p, 'a, V: ?Sized> {
+    nominal: &'p MaProblem<'a>,
+    values: &'p V,
+    /// flown trim -> nominal trim (exact matches only)
+    to_nominal: Vec<Option<usize>>,
+    /// [`crate::partition::removed_mask`] of nominal vs flown
+    lost: Vec<u64>,
+    n_trims: usize,
+    max_decisions: usize,
+}
+
+impl<'p, 'a, V: ValueSource + ?Sized> FlownPartition<'p, 'a, V> {
+    /// `nominal` is the problem the nominal value function `values` (read in
+    /// the nominal automaton's trims) was solved for; `flown` the automaton
+    /// actually flown.
+    pub fn new(nominal: &'p MaProblem<'a>, values: &'p V, flown: &Automaton) -> Self {
+        let na = nominal.automaton();
+        let map = ModeMap::between(na, flown);
+        let to_nominal = (0..flown.n_trims())
+            .map(|q| match map.entry(q) {
+                [(m, w)] if *w == 1.0 => Some(*m),
+                _ => None,
+            })
+            .collect();
+        Self {
+            nominal,
+            values,
+            to_nominal,
+            lost: crate::partition::removed_mask(na, flown),
+            n_trims: na.n_trims(),
+            max_decisions: 10_000,
+        }
+    }
+
+    fn lost_bit(&self, b: usize) -> bool {
+        self.lost[b / 64] >> (b % 64) & 1 == 1
+    }
+}
+
+impl<V: ValueSource + ?Sized> Achievable for FlownPartition<'_, '_, V> {
+    fn valid(&self, mode: usize, s: &[f64]) -> bool {
+        let Some(Some(mut m)) = self.to_nominal.get(mode).copied() else { return false };
+        let d = s.len();
+        let mut x = [0.0; MAX_STATE];
+        x[..d].copy_from_slice(s);
+        let j0 = self.values.value(m, s);
+        if !j0.is_finite() {
+            return false;
+        }
+        // the nominal law descends J (Definition 2.3); a run much longer than J is lost
+        let horizon = 2.0 * j0 + 10.0;
+        let kin = self.nominal.automaton().kinematics();
+        let goal = self.nominal.goal();
+        let mut t = 0.0;
+        for _ in 0..self.max_decisions {
+            if self.nominal.terminal(m, &x[..d]).is_some() || goal.contains(kin, m, &x[..d]) {
+                return true;
+            }
+            if self.lost_bit(m) || t > horizon {
+                return false;
+            }
+            let Some(dec) = decide(self.nominal, self.values, m, &x[..d]) else { return false };
+            if !dec.score.is_finite() || label_maneuver(dec.label).is_some_and(|k| self.lost_bit(self.n_trims + k)) {
+                return false;
+            }
+            t += dec.duration;
+            m = dec.to_mode;
+            x[..d].copy_from_slice(dec.next_state());
+        }
+        false
+    }
 }
 
 /// Trims of `a` from which the goal trims can be reached in the graph.
@@ -86,232 +185,278 @@ pub fn goal_reachable(a: &Automaton, goal_trims: &[usize]) -> Vec<bool> {
     }
 }
 
-fn coast_times(problem: &MaProblem<'_>, mode: usize, s: &[f64], offset: f64, settings: &LookaheadSettings) -> Vec<f64> {
-    let a = problem.automaton();
-    let trim = &a.trims()[mode];
-    let mut out = vec![0.0];
-    match a.kinematics() {
-        Kinematics::Line => {
-            let v = trim.velocity;
-            if v != 0.0 {
-                for &b in problem.grid().axes()[0].points() {
-                    let tau = (b - s[0] - offset) / v;
-                    if tau > 0.0 && tau <= settings.horizon_s {
-                        out.push(tau);
-                    }
-                }
-            }
-        }
-        _ => {
-            let n = (settings.horizon_s / settings.sample_period_s).floor() as usize;
-            out.extend((1..=n).map(|k| k as f64 * settings.sample_period_s));
-        }
-    }
-    out
+/// How a plan ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlanEnd {
+    /// In the goal set: the plan is the whole flight.
+    Goal,
+    /// In the achievable region: Eq. 2.2 with the nominal value flies the rest.
+    Achievable,
+    /// The expansion budget ran out: the plan leads to the best open node.
+    Budget,
 }
 
-fn candidates<V: ValueSource + ?Sized>(
+/// A planned sequence of decisions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The decisions, in order (empty when the start is already achievable).
+    pub steps: Vec<Decision>,
+    /// How the plan ends.
+    pub end: PlanEnd,
+    /// Cost of the steps plus the nominal `J` where they end (exact for
+    /// [`PlanEnd::Goal`] and [`PlanEnd::Achievable`]).
+    pub estimate: f64,
+    /// Nodes expanded to find it.
+    pub expanded: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    mode: usize,
+    state: [f64; MAX_STATE],
+    g: f64,
+    /// the decision that led here (unused at the root)
+    step: Option<Decision>,
+    parent: usize,
+    goal: bool,
+}
+
+/// Queue entry: smallest `f` first; among equal `f` the deeper node (larger
+/// `g`), so that plateaus of the heuristic are crossed, not flooded.
+#[derive(Debug, Clone, Copy)]
+struct Item {
+    f: f64,
+    g: f64,
+    node: usize,
+}
+
+impl PartialEq for Item {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Item {}
+impl PartialOrd for Item {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Item {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // BinaryHeap is a max-heap: reverse f, prefer larger g, then the older node
+        other.f.total_cmp(&self.f).then(self.g.total_cmp(&other.g)).then(other.node.cmp(&self.node))
+    }
+}
+
+type Key = (usize, [u32; MAX_STATE]);
+
+/// The duplicate-test cell of `(mode, s)`; `None` off the grid.
+fn key(problem: &MaProblem<'_>, sub: u32, mode: usize, s: &[f64]) -> Option<Key> {
+    let mut k = [0u32; MAX_STATE];
+    for (d, axis) in problem.grid().axes().iter().enumerate().take(s.len()) {
+        let (i, _, t) = axis.locate(s[d])?;
+        k[d] = i as u32 * sub + ((t * sub as f64) as u32).min(sub - 1);
+    }
+    Some((mode, k))
+}
+
+/// Most coasting steps chained into one search edge (see [`plan`]).
+const MAX_CHAIN: usize = 100_000;
+
+fn decision(a: &Action<'_>, d: usize) -> Decision {
+    let mut to_state = [0.0; MAX_STATE];
+    to_state[..d].copy_from_slice(a.to_state);
+    Decision {
+        label: a.label,
+        cost: a.cost,
+        duration: a.duration,
+        to_mode: a.to_mode,
+        to_state,
+        dim: d,
+        score: f64::INFINITY,
+    }
+}
+
+/// The coasting step of `duration` from `(mode, s)`, or the shorter one the
+/// goal capture cuts it to.
+fn same_coast(
     problem: &MaProblem<'_>,
-    values: &V,
-    valid: Option<&Validity<'_>>,
     mode: usize,
     s: &[f64],
-    settings: &LookaheadSettings,
-    allow_instant: bool,
-) -> Vec<Cand> {
-    let exact = |m: usize, x: &[f64], leaf: f64| leaf.is_finite() && valid.is_some_and(|v| v.valid(m, x));
-    let a = problem.automaton();
-    let k = a.kinematics();
-    let d = k.state_dim();
-    let trim = &a.trims()[mode];
-    let mut out = Vec::new();
-    let mut c = [0.0; MAX_STATE];
-    let mut l = [0.0; MAX_STATE];
-    // coast only (the trim itself may carry the vehicle into the goal)
-    if trim.velocity != 0.0 {
-        for tau in coast_times(problem, mode, s, 0.0, settings) {
-            if tau == 0.0 {
-                continue;
-            }
-            coast(k, trim, s, tau, &mut c[..d]);
-            let at_goal = problem.terminal(mode, &c[..d]).is_some();
-            let leaf = if at_goal { 0.0 } else { values.value(mode, &c[..d]) };
-            let goal = at_goal || exact(mode, &c[..d], leaf);
-            if leaf.is_finite() {
-                out.push(Cand { tau, label: COAST, cost: trim.coast_cost_rate * tau, mode, state: c, leaf, goal });
-            }
+    duration: f64,
+    at_goal: &impl Fn(usize, &[f64]) -> bool,
+) -> Option<Decision> {
+    let mut out = None;
+    problem.actions(mode, s, |a: Action<'_>| {
+        if out.is_none()
+            && a.label == COAST
+            && (a.duration == duration || (a.duration < duration && at_goal(a.to_mode, a.to_state)))
+        {
+            out = Some(decision(&a, s.len()));
         }
-    }
-    for &mi in a.maneuvers_from(mode) {
-        let m = &a.maneuvers()[mi];
-        let to = a.target_index(mi);
-        let offset = if k == Kinematics::Line { m.displacement[0] } else { 0.0 };
-        let instant = is_instant(m);
-        for tau in coast_times(problem, mode, s, offset, settings) {
-            if instant && tau == 0.0 && !allow_instant {
-                continue;
-            }
-            coast(k, trim, s, tau, &mut c[..d]);
-            apply_maneuver(k, m, &c[..d], &mut l[..d]);
-            let at_goal = problem.terminal(to, &l[..d]).is_some();
-            let leaf = if at_goal { 0.0 } else { values.value(to, &l[..d]) };
-            let goal = at_goal || exact(to, &l[..d], leaf);
-            if leaf.is_finite() {
-                out.push(Cand {
-                    tau,
-                    label: maneuver_label(mi),
-                    cost: trim.coast_cost_rate * tau + m.cost,
-                    mode: to,
-                    state: l,
-                    leaf,
-                    goal,
-                });
-            }
-        }
-    }
+    });
     out
 }
 
-/// A maneuver that takes no time and moves nothing: a free trim switch.
-fn is_instant(m: &automaton::Maneuver) -> bool {
-    m.duration_s == 0.0 && m.displacement.iter().all(|&d| d == 0.0) && m.heading_change_deg == 0.0
-}
-
-/// The candidate is an instantaneous switch with no coasting: the vehicle is where it was, in
-/// another trim. Switching again right away is never needed (switch directly instead) and
-/// lets plans that tie switch back and forth, so the next decision must move first.
-fn instant_step(problem: &MaProblem<'_>, c: &Cand) -> bool {
-    c.tau == 0.0 && crate::ma::label_maneuver(c.label).is_some_and(|k| is_instant(&problem.automaton().maneuvers()[k]))
-}
-
-/// Keep the `k` best candidates (by one-step score) of each label.
-fn best_per_label(mut cands: Vec<Cand>, k: usize) -> Vec<Cand> {
-    cands.sort_by(|a, b| a.label.cmp(&b.label).then((a.cost + a.leaf).total_cmp(&(b.cost + b.leaf))));
+fn path(nodes: &[Node], mut at: usize) -> Vec<Decision> {
     let mut out = Vec::new();
-    let mut run = 0;
-    for (i, c) in cands.iter().enumerate() {
-        run = if i > 0 && cands[i - 1].label == c.label { run + 1 } else { 0 };
-        if run < k {
-            out.push(*c);
-        }
+    while let Some(step) = nodes[at].step {
+        out.push(step);
+        at = nodes[at].parent;
     }
+    out.reverse();
     out
 }
 
-/// Score of a candidate sequence: `(reaches_goal, cost)`. Sequences that
-/// reach the goal are scored by their true cost alone and preferred to any
-/// that does not; the others by true cost plus the nominal `J` at the end.
-type Score = (bool, f64);
-
-fn better(a: Score, b: Score) -> bool {
-    match (a.0, b.0) {
-        (true, false) => true,
-        (false, true) => false,
-        _ => a.1 < b.1,
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn completion<V: ValueSource + ?Sized>(
-    problem: &MaProblem<'_>,
-    values: &V,
-    valid: Option<&Validity<'_>>,
-    reach: &[bool],
-    mode: usize,
-    s: &[f64],
-    depth: usize,
-    settings: &LookaheadSettings,
-    allow_instant: bool,
-) -> Score {
-    let cands: Vec<Cand> = candidates(problem, values, valid, mode, s, settings, allow_instant)
-        .into_iter()
-        .filter(|c| reach[c.mode])
-        .collect();
-    let d = s.len();
-    let mut best: Score = (false, f64::INFINITY);
-    if let Some(g) = cands.iter().filter(|c| c.goal).map(|c| c.cost + c.leaf).reduce(f64::min) {
-        best = (true, g);
-    }
-    if depth <= 1 {
-        if !best.0 {
-            best.1 = cands.iter().map(|c| c.cost + c.leaf).fold(f64::INFINITY, f64::min);
-        }
-        return best;
-    }
-    for c in best_per_label(cands.into_iter().filter(|c| !c.goal).collect(), settings.keep) {
-        let allow = !instant_step(problem, &c);
-        let rest = completion(problem, values, valid, reach, c.mode, &c.state[..d], depth - 1, settings, allow);
-        let total = (rest.0, c.cost + rest.1);
-        if better(total, best) {
-            best = total;
-        }
-    }
-    best
-}
-
-/// Plan one hybrid decision from `(mode, s)`; `None` when no first move both
-/// lowers the nominal cost-to-go and keeps the goal reachable. With `valid`
-/// (the partition function's achievable region, Lemma 3.4), sequences that
-/// end where the nominal value is valid are scored exactly, like those that
-/// reach the goal. With `allow_instant` false, plans may not start with an
-/// instantaneous switch at the current state (the pilot has just switched).
-#[allow(clippy::too_many_arguments)]
+/// Plan from `(mode, s)` over the decisions of `problem` (the flown,
+/// reconfigured automaton) with the nominal value function `values` (read
+/// in the flown automaton's trims, e.g. a [`crate::ValueView`]), stopping at
+/// the goal or, with `valid`, in the achievable region. `reach` (from
+/// [`goal_reachable`]) prunes trims that cannot reach the goal. `None` when
+/// no node with a finite nominal value can be reached.
 pub fn plan<V: ValueSource + ?Sized>(
     problem: &MaProblem<'_>,
     values: &V,
-    valid: Option<&Validity<'_>>,
+    valid: Option<&dyn Achievable>,
     reach: &[bool],
     mode: usize,
     s: &[f64],
     settings: &LookaheadSettings,
-    allow_instant: bool,
 ) -> Option<Plan> {
-    let here = values.value(mode, s);
     let d = s.len();
-    let cands: Vec<Cand> = candidates(problem, values, valid, mode, s, settings, allow_instant)
-        .into_iter()
-        .filter(|c| reach[c.mode] && (c.goal || c.leaf < here))
-        .collect();
-    let mut best: Option<(Score, Plan)> = None;
-    for c in best_per_label(cands, settings.keep.max(1)) {
-        let score: Score = if c.goal {
-            (true, c.cost + c.leaf)
-        } else if settings.depth <= 1 {
-            (false, c.cost + c.leaf)
+    let sub = settings.subdivision.max(1);
+    let kin = problem.automaton().kinematics();
+    // the goal of the flight (the DP's goal set may be a single node)
+    let at_goal = |m: usize, x: &[f64]| problem.terminal(m, x).is_some() || problem.goal().contains(kin, m, x);
+    let h0 = if at_goal(mode, s) { 0.0 } else { values.value(mode, s) };
+    if !h0.is_finite() || !reach.get(mode).copied().unwrap_or(false) {
+        return None;
+    }
+    let mut state = [0.0; MAX_STATE];
+    state[..d].copy_from_slice(s);
+    let root_goal = at_goal(mode, s);
+    let mut nodes = vec![Node { mode, state, g: 0.0, step: None, parent: 0, goal: root_goal }];
+    let mut heap = BinaryHeap::new();
+    heap.push(Item { f: h0, g: 0.0, node: 0 });
+    // best g seen per cell, and whether the cell has been expanded
+    let mut cells: HashMap<Key, (f64, bool)> = HashMap::new();
+    if let Some(k) = key(problem, sub, mode, s) {
+        cells.insert(k, (0.0, false));
+    }
+    let mut expanded = 0;
+    let mut succ: Vec<Decision> = Vec::new();
+    while let Some(item) = heap.pop() {
+        let n = nodes[item.node];
+        let k = key(problem, sub, n.mode, &n.state[..d]);
+        if let Some(k) = k {
+            match cells.get_mut(&k) {
+                Some((_, closed)) if *closed => continue,
+                Some(c) => c.1 = true,
+                None => {
+                    cells.insert(k, (n.g, true));
+                }
+            }
+        }
+        let end = if n.goal {
+            Some(PlanEnd::Goal)
+        } else if valid.is_some_and(|v| v.valid(n.mode, &n.state[..d])) {
+            Some(PlanEnd::Achievable)
         } else {
-            let allow = !instant_step(problem, &c);
-            let rest =
-                completion(problem, values, valid, reach, c.mode, &c.state[..d], settings.depth - 1, settings, allow);
-            (rest.0, c.cost + rest.1)
+            None
         };
-        if score.1.is_finite() && best.is_none_or(|(b, _)| better(score, b)) {
-            best = Some((score, Plan { coast_s: c.tau, label: c.label, score: score.1 }));
+        if let Some(end) = end {
+            return Some(Plan { steps: path(&nodes, item.node), end, estimate: item.f, expanded });
+        }
+        if expanded >= settings.budget {
+            // receding horizon: head for the best node still open (this one)
+            return Some(Plan { steps: path(&nodes, item.node), end: PlanEnd::Budget, estimate: item.f, expanded });
+        }
+        expanded += 1;
+        let parent_key = k;
+        succ.clear();
+        problem.actions(n.mode, &n.state[..d], |a: Action<'_>| {
+            if reach[a.to_mode] {
+                succ.push(decision(&a, d));
+            }
+        });
+        for &first in &succ {
+            let mut step = first;
+            let mut g = n.g + step.cost;
+            let mut parent = item.node;
+            // A coasting step that stays in its node's cell would be dropped by the duplicate
+            // test: keep coasting (the same step, flown decision by decision) until it leaves.
+            let mut chained = 0;
+            while step.label == COAST
+                && step.to_mode == n.mode
+                && chained < MAX_CHAIN
+                && !at_goal(step.to_mode, step.next_state())
+                && parent_key.is_some()
+                && key(problem, sub, step.to_mode, step.next_state()) == parent_key
+            {
+                step.score = step.cost + values.value(n.mode, step.next_state());
+                nodes.push(Node { mode: n.mode, state: step.to_state, g, step: Some(step), parent, goal: false });
+                parent = nodes.len() - 1;
+                let Some(next) = same_coast(problem, n.mode, step.next_state(), step.duration, &at_goal) else {
+                    break;
+                };
+                step = next;
+                g += step.cost;
+                chained += 1;
+            }
+            let to = step.next_state();
+            let goal = at_goal(step.to_mode, to);
+            let h = if goal { 0.0 } else { values.value(step.to_mode, to) };
+            if !h.is_finite() {
+                continue;
+            }
+            if let Some(k) = key(problem, sub, step.to_mode, to) {
+                match cells.entry(k) {
+                    Entry::Occupied(mut e) => {
+                        let (best, closed) = e.get_mut();
+                        if *closed || *best <= g {
+                            continue;
+                        }
+                        *best = g;
+                    }
+                    Entry::Vacant(e) => {
+                        e.insert((g, false));
+                    }
+                }
+            }
+            step.score = step.cost + h;
+            nodes.push(Node { mode: step.to_mode, state: step.to_state, g, step: Some(step), parent, goal });
+            heap.push(Item { f: g + h, g, node: nodes.len() - 1 });
         }
     }
-    best.map(|(_, p)| p)
+    None
 }
 
-/// A look-ahead pilot: plans, then feeds [`crate::law::simulate`] the
-/// coasting steps (at most `period` s each) and the maneuver of the plan.
+/// A look-ahead pilot (the `choose` argument of [`crate::law::simulate`]):
+/// plans with [`plan`], flies the plan's decisions, and plans again when
+/// the plan is used up. In the achievable region it flies Eq. 2.2, and so
+/// it does for the rest of the run once a search has found no way to the
+/// goal at all.
 pub struct LookaheadPilot<'p, 'a, V: ?Sized> {
     problem: &'p MaProblem<'a>,
     values: &'p V,
-    valid: Option<&'p Validity<'p>>,
+    valid: Option<&'p dyn Achievable>,
     reach: Vec<bool>,
     settings: LookaheadSettings,
-    period: f64,
-    pending: Option<(f64, u32)>,
-    /// The last decision was an instantaneous switch with no coasting (see [`instant_step`]).
-    just_switched: bool,
-    /// Decisions for which no look-ahead plan passed the filters and the
-    /// one-step law of Eq. 2.2 was used instead.
+    pending: VecDeque<Decision>,
+    /// A search ran dry: no plan reaches the goal, so Eq. 2.2 flies the rest.
+    gave_up: bool,
+    /// Decisions for which the search found nothing and Eq. 2.2 decided.
     pub fallbacks: usize,
+    /// Plans computed.
+    pub plans: usize,
+    /// Nodes expanded over all plans.
+    pub expanded: usize,
 }
 
 impl<'p, 'a, V: ValueSource + ?Sized> LookaheadPilot<'p, 'a, V> {
-    /// A pilot flying `problem` (the reconfigured automaton, coasting at the
-    /// decision `period`) with `values` (the nominal value function).
-    pub fn new(problem: &'p MaProblem<'a>, values: &'p V, settings: LookaheadSettings, period: f64) -> Self {
+    /// A pilot flying `problem` (the reconfigured automaton) with `values`
+    /// (the nominal value function read in its trims).
+    pub fn new(problem: &'p MaProblem<'a>, values: &'p V, settings: LookaheadSettings) -> Self {
         let reach = goal_reachable(problem.automaton(), &problem.goal().trims);
         Self {
             problem,
@@ -319,64 +464,48 @@ impl<'p, 'a, V: ValueSource + ?Sized> LookaheadPilot<'p, 'a, V> {
             valid: None,
             reach,
             settings,
-            period,
-            pending: None,
-            just_switched: false,
+            pending: VecDeque::new(),
+            gave_up: false,
             fallbacks: 0,
+            plans: 0,
+            expanded: 0,
         }
     }
 
-    /// Score plans that reach the nominal value function's valid region
-    /// exactly (partition-aware look-ahead, Lemma 3.4).
-    pub fn with_validity(mut self, valid: &'p Validity<'p>) -> Self {
+    /// End plans in the achievable region (partition-aware look-ahead, Lemma 3.4).
+    pub fn with_validity(mut self, valid: &'p dyn Achievable) -> Self {
         self.valid = Some(valid);
         self
     }
 
     /// The next decision (the `choose` argument of [`crate::law::simulate`]).
     pub fn choose(&mut self, mode: usize, s: &[f64], _t: f64) -> Option<Decision> {
-        if self.pending.is_none() {
-            let allow = !self.just_switched;
-            match plan(self.problem, self.values, self.valid, &self.reach, mode, s, &self.settings, allow) {
-                Some(p) => self.pending = Some((p.coast_s, p.label)),
-                None => {
-                    self.fallbacks += 1;
-                    return crate::law::decide(self.problem, self.values, mode, s);
-                }
-            }
+        if let Some(d) = self.pending.pop_front() {
+            return Some(d);
         }
-        let (remaining, label) = self.pending.expect("set above");
-        self.just_switched = false;
-        let a = self.problem.automaton();
-        let k = a.kinematics();
-        let d = s.len();
-        let mut to_state = [0.0; MAX_STATE];
-        if remaining > 1e-12 {
-            let tau = remaining.min(self.period);
-            let trim = &a.trims()[mode];
-            coast(k, trim, s, tau, &mut to_state[..d]);
-            self.pending =
-                if label == COAST && remaining - tau <= 1e-12 { None } else { Some((remaining - tau, label)) };
-            let cost = trim.coast_cost_rate * tau;
-            let j =
-                self.problem.terminal(mode, &to_state[..d]).unwrap_or_else(|| self.values.value(mode, &to_state[..d]));
-            return Some(Decision {
-                label: COAST,
-                cost,
-                duration: tau,
-                to_mode: mode,
-                to_state,
-                dim: d,
-                score: cost + j,
-            });
+        if self.gave_up {
+            self.fallbacks += 1;
+            return decide(self.problem, self.values, mode, s);
         }
-        self.pending = None;
-        let mi = crate::ma::label_maneuver(label)?;
-        let m = &a.maneuvers()[mi];
-        self.just_switched = is_instant(m);
-        apply_maneuver(k, m, s, &mut to_state[..d]);
-        let to = a.target_index(mi);
-        let j = self.problem.terminal(to, &to_state[..d]).unwrap_or_else(|| self.values.value(to, &to_state[..d]));
-        Some(Decision { label, cost: m.cost, duration: m.duration_s, to_mode: to, to_state, dim: d, score: m.cost + j })
+        let plan = plan(self.problem, self.values, self.valid, &self.reach, mode, s, &self.settings);
+        self.plans += 1;
+        let Some(plan) = plan else {
+            // every reachable cell searched without reaching the goal: searching again from
+            // the next state would repeat the work
+            self.gave_up = true;
+            self.fallbacks += 1;
+            return decide(self.problem, self.values, mode, s);
+        };
+        self.expanded += plan.expanded;
+
+        let mut steps = plan.steps.into_iter();
+        let Some(first) = steps.next() else {
+            // achievable here: the nominal policy flies the rest
+            return decide(self.problem, self.values, mode, s);
+        };
+        if plan.end != PlanEnd::Budget {
+            self.pending.extend(steps);
+        }
+        Some(first)
     }
 }

@@ -9,7 +9,7 @@ use automaton::{Automaton, TrimId};
 use grid::{Grid, ValueTable};
 
 use crate::law::{decide, simulate, Reader, Run, SimSettings};
-use crate::lookahead::{LookaheadPilot, LookaheadSettings};
+use crate::lookahead::{FlownPartition, LookaheadPilot, LookaheadSettings};
 use crate::ma::{CoastRule, Goal, MaProblem, COAST};
 use crate::partition::Validity;
 use crate::view::{ModeMap, ValueView};
@@ -153,15 +153,26 @@ impl Scenario<'_> {
             Strategy::Lookahead(settings) => {
                 let map = ModeMap::between(self.nominal, a);
                 let view = ValueView::new(self.nominal_vf, &map).with_rule(self.rule);
-                let mut pilot = LookaheadPilot::new(&problem, &view, settings, self.period);
+                let mut pilot = LookaheadPilot::new(&problem, &view, settings);
                 simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, s0, COAST, &self.sim)
             }
             Strategy::LookaheadPartition(settings) => {
                 let usage = self.nominal_usage.ok_or(GuidanceError::NoUsage)?;
                 let map = ModeMap::between(self.nominal, a);
                 let view = ValueView::new(self.nominal_vf, &map).with_rule(self.rule);
-                let valid = Validity::new(self.nominal, a, self.nominal_vf, usage);
-                let mut pilot = LookaheadPilot::new(&problem, &view, settings, self.period).with_validity(&valid);
+                let nominal_problem = MaProblem::new(
+                    self.nominal,
+                    self.grid,
+                    self.nominal_goal.clone(),
+                    CoastRule::Fixed(self.period),
+                    0.0,
+                );
+                let nominal_vf = Reader { table: self.nominal_vf, rule: self.rule };
+                let valid = (
+                    Validity::new(self.nominal, a, self.nominal_vf, usage),
+                    FlownPartition::new(&nominal_problem, &nominal_vf, a),
+                );
+                let mut pilot = LookaheadPilot::new(&problem, &view, settings).with_validity(&valid);
                 simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, s0, COAST, &self.sim)
             }
         };

@@ -381,6 +381,13 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
             ma_oracle(&nominal, nominal.trim_index(start).expect("start"), *x0, zero_trim(&nominal)?, 3, -MA_X, MA_X).0;
         let rstart = rcfg.trim_index(velocity_trim(rcfg, *v0)?).expect("start");
         let exact_rec = ma_oracle(rcfg, rstart, *x0, zero_trim(rcfg)?, 3, -MA_X, MA_X).0;
+        // Exact time to the goal *set* (|x| <= MA_TOL): for a fixed primitive sequence the
+        // coasting time is linear in the goal offset, so the minimum over the tolerance interval
+        // is at one of its ends (or the centre).
+        let exact_rec_set = [-MA_TOL, 0.0, MA_TOL]
+            .iter()
+            .map(|&off| ma_oracle(rcfg, rstart, *x0 - off, zero_trim(rcfg).expect("checked above"), 3, -MA_X, MA_X).0)
+            .fold(f64::INFINITY, f64::min);
         row(res, STUDY, table, case, "nominal", &r_nom, Some(thesis[0]), Some(exact_nom), 0.002);
         row(res, STUDY, table, case, "reconfigured", &r_rcf, Some(thesis[1]), None, 0.01);
         row(res, STUDY, table, case, "recalculated", &r_rec, Some(thesis[2]), Some(exact_rec), 0.002);
@@ -428,12 +435,16 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
         }
         for (name, r) in [("reconfigured", &r_rcf), ("look-ahead", &r_la)] {
             let ended = !matches!(r.outcome, guidance::Outcome::TimeLimit);
-            let not_faster = r.time_to_goal().is_none_or(|t| t >= exact_rec - 0.01);
+            let not_faster = r.time_to_goal().is_none_or(|t| t >= exact_rec_set - 1e-9);
             res.assert(
                 STUDY,
-                &format!("Table {table} {name}: reaches the goal or reports no solution, never faster than the recalculated optimum - 0.01 s"),
+                &format!("Table {table} {name}: reaches the goal or reports no solution, never faster than the exact time to the goal set"),
                 ended && not_faster,
-                format!("{:?} at {:.4} s, recalculated optimum {exact_rec:.4} s", r.outcome, r.time),
+                format!(
+                    "{:?} at {:.4} s; recalculated optimum {exact_rec:.4} s to the goal, {exact_rec_set:.4} s to the \
+                     {MA_TOL} ft goal set",
+                    r.outcome, r.time
+                ),
             );
         }
         traj_sets.push((case.to_string(), rcfg.clone(), vec![r_nom, r_rcf, r_rec, r_la]));

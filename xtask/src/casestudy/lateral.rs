@@ -29,7 +29,7 @@ use dp::usage::Usage;
 use dp::InfinityRule;
 use grid::{Axis, Grid, ValueTable};
 use guidance::law::{Reader, Run, SimSettings, ValueSource};
-use guidance::lookahead::{LookaheadPilot, LookaheadSettings};
+use guidance::lookahead::{Achievable, FlownPartition, LookaheadPilot, LookaheadSettings};
 use guidance::partition::Validity;
 use guidance::{decide, simulate, CoastRule, Goal, MaProblem, ModeMap, Strategy, ValueView, COAST};
 use models::dubins::{min_time, path, Pose, Word};
@@ -149,6 +149,14 @@ struct Fleet<'a> {
     sim: SimSettings,
 }
 
+/// What a look-ahead pilot did over a run.
+#[derive(Debug, Clone, Copy, Default)]
+struct PilotStats {
+    plans: usize,
+    expanded: usize,
+    fallbacks: usize,
+}
+
 /// Fly the guidance law of Eq. 2.2 over `problem`'s actions with `values`, from the straight trim.
 fn fly_law(problem: &MaProblem<'_>, values: &dyn ValueSource, s0: &[f64], sim: &SimSettings) -> Result<Run, String> {
     let a = problem.automaton();
@@ -161,15 +169,15 @@ fn fly_law(problem: &MaProblem<'_>, values: &dyn ValueSource, s0: &[f64], sim: &
 impl Fleet<'_> {
     /// The run, and for the look-aheads the decisions where no plan passed the planner's
     /// filters and Eq. 2.2 decided instead.
-    fn fly(&self, strategy: Strategy, s0: &[f64]) -> Result<(Run, usize), String> {
+    fn fly(&self, strategy: Strategy, s0: &[f64]) -> Result<(Run, PilotStats), String> {
         let (nominal, rcfg) = (self.nominal.automaton(), self.rcfg.automaton());
         let map = ModeMap::between(nominal, rcfg);
         let view = ValueView::new(self.nominal_vf, &map).with_rule(self.rule);
-        let pilot_run = |settings: LookaheadSettings, valid: Option<&Validity<'_>>| -> Result<(Run, usize), String> {
+        let pilot_run = |settings: LookaheadSettings,
+                         valid: Option<&dyn Achievable>|
+         -> Result<(Run, PilotStats), String> {
             let p = self.rcfg;
-            // the pilot coasts in steps of the plans' sampling period, checking the goal after each
-            // (0.1 s = 5 ft: no jump over the 10 ft goal)
-            let mut pilot = LookaheadPilot::new(p, &view, settings, settings.sample_period_s);
+            let mut pilot = LookaheadPilot::new(p, &view, settings);
             if let Some(v) = valid {
                 pilot = pilot.with_validity(v);
             }
@@ -178,16 +186,21 @@ impl Fleet<'_> {
             let kin = rcfg.kinematics();
             let run =
                 simulate(|m, s, t| pilot.choose(m, s, t), |m, s| goal.contains(kin, m, s), mode0, s0, COAST, &self.sim);
-            Ok((run, pilot.fallbacks))
+            Ok((run, PilotStats { plans: pilot.plans, expanded: pilot.expanded, fallbacks: pilot.fallbacks }))
         };
-        let law = |p: &MaProblem<'_>, v: &dyn ValueSource| fly_law(p, v, s0, &self.sim).map(|r| (r, 0));
+        let law =
+            |p: &MaProblem<'_>, v: &dyn ValueSource| fly_law(p, v, s0, &self.sim).map(|r| (r, PilotStats::default()));
         match strategy {
             Strategy::Nominal => law(self.nominal, &Reader { table: self.nominal_vf, rule: self.rule }),
             Strategy::Recalculated => law(self.rcfg, &Reader { table: self.recalculated_vf, rule: self.rule }),
             Strategy::Reconfigured => law(self.rcfg, &view),
             Strategy::Lookahead(settings) => pilot_run(settings, None),
             Strategy::LookaheadPartition(settings) => {
-                let valid = Validity::new(nominal, rcfg, self.nominal_vf, self.usage);
+                let nominal_vf = Reader { table: self.nominal_vf, rule: self.rule };
+                let valid = (
+                    Validity::new(nominal, rcfg, self.nominal_vf, self.usage),
+                    FlownPartition::new(self.nominal, &nominal_vf, rcfg),
+                );
                 pilot_run(settings, Some(&valid))
             }
         }
@@ -209,16 +222,11 @@ fn dubins_time(waypoint: [f64; 2]) -> f64 {
 
 /// Checks of this study that are known to fail (docs/CASESTUDIES.md, "Open"): recorded as open
 /// assertions, so `--check` passes while they fail and fails once they pass.
-const OPEN: [&str; 9] = [
+const OPEN: [&str; 1] = [
+    // Eq. 2.2 with the near-exact nominal value: past the point where the lost right turn was
+    // needed, coasting straight always scores a little better than turning left, and the run
+    // follows the edge of the grid (docs/CASESTUDIES.md)
     "Table 3.13 reconfigured: reaches the goal",
-    "Table 3.12 look-ahead: reaches the goal",
-    "Table 3.12 partition look-ahead: reaches the goal",
-    "Table 3.13 look-ahead: reaches the goal",
-    "Table 3.13 partition look-ahead: reaches the goal",
-    "Table 3.12 look-ahead: no slower than the greedy reconfigured run",
-    "Table 3.12 partition look-ahead: no slower than the greedy reconfigured run",
-    "Table 3.13 look-ahead: no slower than the greedy reconfigured run",
-    "Table 3.13 partition look-ahead: no slower than the greedy reconfigured run",
 ];
 
 fn check(res: &mut Results, name: String, passed: bool, detail: String) {
@@ -283,14 +291,11 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         let (r_rec, _) = fleet.fly(Strategy::Recalculated, &s0)?;
         let (r_la, f_la) = fleet.fly(Strategy::Lookahead(la), &s0)?;
         let (r_lp, f_lp) = fleet.fly(Strategy::LookaheadPartition(la), &s0)?;
-        fallbacks.push(if (f_la, r_la.decisions) == (f_lp, r_lp.decisions) {
-            format!("Table {}: {f_la} of {} decisions (both look-aheads)", t.table, r_la.decisions)
-        } else {
-            format!(
-                "Table {}: {f_la} of {} (look-ahead), {f_lp} of {} (partition look-ahead)",
-                t.table, r_la.decisions, r_lp.decisions
-            )
-        });
+        fallbacks.push(format!(
+            "Table {}: {} plans, {} expansions, {} fallbacks (look-ahead); {} plans, {} expansions, {} fallbacks \
+             (partition look-ahead)",
+            t.table, f_la.plans, f_la.expanded, f_la.fallbacks, f_lp.plans, f_lp.expanded, f_lp.fallbacks
+        ));
         let dubins = dubins_time(t.waypoint);
         let lsl = lsl_time(t.waypoint)?;
         let set = set_goal_time(&s0);
@@ -339,7 +344,21 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             );
         }
         for (name, r) in [("look-ahead", &r_la), ("partition look-ahead", &r_lp)] {
-            let ok = matches!((r.time_to_goal(), r_rcf.time_to_goal()), (Some(a), Some(b)) if a <= b + 1e-9);
+            within(
+                res,
+                STUDY,
+                &format!("Table {} {name} within {pct:.0} % of the LSL time", t.table),
+                r.time_to_goal(),
+                lsl,
+                EXACT_REL_TOL,
+                true,
+            );
+            // a greedy run that never arrives is slower than any that does
+            let ok = match (r.time_to_goal(), r_rcf.time_to_goal()) {
+                (Some(a), Some(b)) => a <= b + 1e-9,
+                (Some(_), None) => true,
+                (None, _) => false,
+            };
             check(
                 res,
                 format!("Table {} {name}: no slower than the greedy reconfigured run", t.table),
@@ -415,17 +434,17 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
              right turn {sr}. Start and goal head East; the waypoint is Delta-X East, Delta-Y North of the start. \
              Exact references: nominal = Dubins time to the goal pose (R = 143.24 ft), recalculated = the \
              left-straight-left (LSL) time; reaching the 10 ft / 5 deg goal set can be up to about 0.4 s faster \
-             (the checks use the exact time to the set as the lower bound). Look-aheads: thesis settings (depth \
-             {}, horizon {} s, coasting sampled every {} s); fallbacks to Eq. 2.2 (no plan passed the filters): \
-             {}. The nominal value is valid for the reconfigured automaton (partition function, straight trim) at \
+             (the checks use the exact time to the set as the lower bound). Look-aheads: best-first search over \
+             the reconfigured automaton's DP decisions scored by cost plus the nominal J (budget {} expansions per \
+             plan, {} duplicate cells per grid cell and axis); the partition look-ahead also stops where the nominal \
+             policy uses no lost primitive (tabulated partition, or the nominal law flown from the state): {}. The nominal value is valid for the reconfigured automaton (partition function, straight trim) at \
              {valid_nodes} of {} nodes. The row nominal-coarse-50ft-grid flies the set-up before (uniform 50 ft x 10 \
              deg grid, 1 s steps, 50 ft / 10 deg goal, renormalised reads; {sc}). Figures: \
              target/casestudy/figures/lat-*.svg.",
             360 / FINE_PSI_N,
             grid.len(),
-            la.depth,
-            la.horizon_s,
-            la.sample_period_s,
+            la.budget,
+            la.subdivision,
             fallbacks.join("; "),
             grid.len(),
         ),
