@@ -178,6 +178,13 @@ impl Automaton {
         self.trim_index(id).map(|i| &self.trims[i])
     }
 
+    /// Index of the first trim with the same parameters as `trim`
+    /// ([`Trim::same_parameters`]: speed, flight-path angle, turn rate), the
+    /// counterpart of a trim of another automaton.
+    pub fn matching_trim(&self, trim: &Trim) -> Option<usize> {
+        self.trims.iter().position(|t| t.same_parameters(trim))
+    }
+
     /// Indices (into [`Automaton::maneuvers`]) of the maneuvers leaving trim index `trim`.
     pub fn maneuvers_from(&self, trim: usize) -> &[usize] {
         &self.out[trim]
@@ -197,5 +204,20 @@ impl Automaton {
     pub fn maneuver_between(&self, from: TrimId, to: TrimId) -> Option<usize> {
         let i = self.trim_index(from)?;
         self.out[i].iter().copied().find(|&k| self.maneuvers[k].to == to)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matching_trim_finds_the_counterpart_by_parameters() {
+        let model = ManeuverModel::ConstantAcceleration { accel_min: -1.0, accel_max: 1.0 };
+        let a = Automaton::fully_connected("a", Kinematics::Line, model, vec![Trim::new(1, -10.0), Trim::new(2, 10.0)])
+            .unwrap();
+        // renumbered trims are found by velocity, not id
+        assert_eq!(a.matching_trim(&Trim::new(7, 10.0)), Some(1));
+        assert_eq!(a.matching_trim(&Trim::new(1, 0.0)), None);
     }
 }

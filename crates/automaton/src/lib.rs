@@ -16,7 +16,7 @@ mod validate;
 pub use automaton::{Automaton, AutomatonRepr};
 pub use edit::{apply_edits, diff, AutomatonDiff, Edit, ManeuverChange, TrimChange};
 pub use graph::{ControllabilityReport, CoreReason, Primitive, ReachCone, Unreachable};
-pub use model::{Kinematics, Maneuver, ManeuverModel, Trim, TrimId};
+pub use model::{Kinematics, Maneuver, ManeuverModel, Trim, TrimId, TRIM_MATCH_TOLERANCE};
 pub use spec::{parse_spec, to_spec_toml, SpecError, SPEC_FORMAT};
 
 /// Errors in an automaton: each names the item and what would be valid.

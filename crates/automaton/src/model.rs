@@ -69,6 +69,10 @@ impl std::fmt::Display for Kinematics {
     }
 }
 
+/// Largest difference (ft/s, deg, deg/s) at which two trims' parameters are
+/// the same for [`Trim::same_parameters`].
+pub const TRIM_MATCH_TOLERANCE: f64 = 1e-9;
+
 /// A trim trajectory (relative equilibrium), thesis 2.1.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trim {
@@ -95,6 +99,18 @@ impl Trim {
     /// coasting cost of 1 per second (minimum time).
     pub fn new(id: TrimId, velocity: f64) -> Self {
         Trim { id, name: String::new(), velocity, flight_path_deg: 0.0, turn_rate_deg_s: 0.0, coast_cost_rate: 1.0 }
+    }
+
+    /// Whether `other` is the same trim trajectory: speed, flight-path angle
+    /// and turn rate each within [`TRIM_MATCH_TOLERANCE`] (absolute). Ids,
+    /// names and coasting costs are not compared: reconfigured automata
+    /// renumber trims (thesis Table A.3), and this is the one rule by which
+    /// vfguide matches trims across automata (value-function views, mode maps,
+    /// start and goal trims of a reconfiguration).
+    pub fn same_parameters(&self, other: &Trim) -> bool {
+        (self.velocity - other.velocity).abs() < TRIM_MATCH_TOLERANCE
+            && (self.flight_path_deg - other.flight_path_deg).abs() < TRIM_MATCH_TOLERANCE
+            && (self.turn_rate_deg_s - other.turn_rate_deg_s).abs() < TRIM_MATCH_TOLERANCE
     }
 
     /// Short human-readable description: `trim 9 (300 ft/s, gamma +10 deg)`.
@@ -201,6 +217,28 @@ impl ManeuverModel {
                 heading_change_deg: 0.0,
                 derived: true,
             }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trims_match_by_parameters_within_the_tolerance() {
+        let a = Trim { name: "a".into(), coast_cost_rate: 2.0, flight_path_deg: 5.0, ..Trim::new(3, 300.0) };
+        // id, name and coasting cost do not matter
+        let b = Trim { flight_path_deg: 5.0, ..Trim::new(9, 300.0) };
+        assert!(a.same_parameters(&b) && b.same_parameters(&a));
+        let near = Trim { velocity: 300.0 + 0.5 * TRIM_MATCH_TOLERANCE, ..b.clone() };
+        assert!(a.same_parameters(&near));
+        for far in [
+            Trim { velocity: 300.0 + 2.0 * TRIM_MATCH_TOLERANCE, ..b.clone() },
+            Trim { flight_path_deg: 5.1, ..b.clone() },
+            Trim { turn_rate_deg_s: -3.0, ..b.clone() },
+        ] {
+            assert!(!a.same_parameters(&far), "{far:?}");
         }
     }
 }

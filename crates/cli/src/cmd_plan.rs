@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use automaton::{Automaton, Kinematics, Trim};
+use automaton::{Automaton, Kinematics};
 use dp::usage::Usage;
 use dp::{Solution, Termination};
 use grid::storage::{ChannelData, VfFile};
@@ -21,17 +21,11 @@ use crate::files::{
     META_GOAL, META_GOAL_TOL, META_HEADING_TOL,
 };
 
-fn same(a: &Trim, b: &Trim) -> bool {
-    (a.velocity - b.velocity).abs() < 1e-9
-        && (a.flight_path_deg - b.flight_path_deg).abs() < 1e-9
-        && (a.turn_rate_deg_s - b.turn_rate_deg_s).abs() < 1e-9
-}
-
 /// Index in `flown` of the trim of `nominal` with id `id`, matched by parameters.
 fn map_trim(nominal: &Automaton, flown: &Automaton, id: u32, what: &str) -> Result<usize, CliError> {
     let i = nominal.trim_index(id).ok_or_else(|| unknown_trim(nominal, what, id))?;
     let t = &nominal.trims()[i];
-    flown.trims().iter().position(|r| same(r, t)).ok_or_else(|| {
+    flown.matching_trim(t).ok_or_else(|| {
         input(format!(
             "{what} {id}: {} of `{}` has no counterpart (same speed, flight-path angle and turn rate) in the \
              flown automaton `{}`",

@@ -123,14 +123,7 @@ impl Scenario<'_> {
             Strategy::Nominal => nominal_start,
             _ => {
                 let t = &self.nominal.trims()[nominal_start];
-                a.trims()
-                    .iter()
-                    .position(|r| {
-                        r.velocity == t.velocity
-                            && r.flight_path_deg == t.flight_path_deg
-                            && r.turn_rate_deg_s == t.turn_rate_deg_s
-                    })
-                    .ok_or(GuidanceError::StartTrim(start, a.name().into()))?
+                a.matching_trim(t).ok_or(GuidanceError::StartTrim(start, a.name().into()))?
             }
         };
         let problem = MaProblem::new(a, self.grid, goal.clone(), CoastRule::Fixed(self.period), 0.0);

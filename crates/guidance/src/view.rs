@@ -1,6 +1,6 @@
 //! Reading a value function computed for one automaton while flying another.
 
-use automaton::{Automaton, Kinematics, Trim};
+use automaton::{Automaton, Kinematics};
 use dp::InfinityRule;
 use grid::ValueTable;
 
@@ -21,19 +21,13 @@ pub fn read(table: &ValueTable, rule: InfinityRule, mode: usize, s: &[f64]) -> f
 /// function: a weighted sum of stored modes (empty = no value, `J = inf`).
 ///
 /// Trims are matched by their physical parameters (speed, flight-path angle,
-/// turn rate), not by id: reconfigured automata renumber trims (thesis Table
+/// turn rate: [`automaton::Trim::same_parameters`]), not by id: reconfigured automata renumber trims (thesis Table
 /// A.3). On a line, a trim with no match reads the two stored trims whose
 /// velocities bracket it, interpolated linearly in velocity (what the thesis
 /// does with `interp2` for Test 2 of section 3.2.5); elsewhere it has no value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModeMap {
     entries: Vec<Vec<(usize, f64)>>,
-}
-
-fn same(a: &Trim, b: &Trim) -> bool {
-    (a.velocity - b.velocity).abs() < 1e-9
-        && (a.flight_path_deg - b.flight_path_deg).abs() < 1e-9
-        && (a.turn_rate_deg_s - b.turn_rate_deg_s).abs() < 1e-9
 }
 
 impl ModeMap {
@@ -48,7 +42,7 @@ impl ModeMap {
             .trims()
             .iter()
             .map(|t| {
-                if let Some(i) = stored.trims().iter().position(|s| same(s, t)) {
+                if let Some(i) = stored.matching_trim(t) {
                     return vec![(i, 1.0)];
                 }
                 if stored.kinematics() != Kinematics::Line {
