@@ -170,7 +170,7 @@ pub fn run(check: bool) -> Result<bool, String> {
                     }
                 }
             } else {
-                std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
+                grid::storage::write_bytes_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())?;
                 println!(
                     "wrote {} ({} trims, {} maneuvers)",
                     rel.display(),

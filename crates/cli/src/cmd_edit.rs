@@ -5,7 +5,7 @@ use serde_json::json;
 
 use crate::cli::{DiffArgs, ReconfigureArgs};
 use crate::error::{input, CliError, CmdResult};
-use crate::files::{load_spec, read_text, write_atomic_bytes};
+use crate::files::{load_spec, read_text, write_output};
 
 fn num(key: &str, v: &str, ctx: &str) -> Result<f64, CliError> {
     v.trim()
@@ -169,7 +169,7 @@ pub fn reconfigure(args: ReconfigureArgs) -> CmdResult {
     let check = automaton::parse_spec(&text, &args.output.display().to_string())
         .map_err(|e| input(format!("internal: the written spec does not read back: {e}")))?;
     debug_assert_eq!(check.fingerprint(), b.fingerprint());
-    write_atomic_bytes(&args.output, text.as_bytes())?;
+    write_output(&args.output, text.as_bytes())?;
     let d = automaton_diff(&a, &b);
     if args.json {
         let v = json!({

@@ -17,7 +17,7 @@ use crate::cli::{PlanArgs, StrategyArg};
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, CliError, CmdResult, EXIT_FAILURE};
 use crate::files::{
-    automaton_for_vf, check_fingerprint, load_spec, load_vf, parse_state, stored_rule, write_atomic_bytes, META_COAST,
+    automaton_for_vf, check_fingerprint, load_spec, load_vf, parse_state, stored_rule, write_output, META_COAST,
     META_GOAL, META_GOAL_TOL, META_HEADING_TOL,
 };
 
@@ -276,7 +276,7 @@ pub fn run(args: PlanArgs) -> CmdResult {
     };
     let segs = segments(flown, &run);
     if let Some(p) = &args.csv {
-        write_atomic_bytes(p, csv(flown, &run).as_bytes())?;
+        write_output(p, csv(flown, &run).as_bytes())?;
     }
     let strategy_name = match strategy {
         StrategyArg::Nominal => "nominal",

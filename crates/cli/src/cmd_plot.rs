@@ -17,7 +17,7 @@ use serde_json::json;
 use crate::cli::PlotArgs;
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, runtime, CliError, CmdResult};
-use crate::files::{automaton_for_vf, load_vf, parse_state, read_text, stored_rule, write_atomic_bytes};
+use crate::files::{automaton_for_vf, load_vf, parse_state, read_text, stored_rule, write_output};
 
 /// Category of `(trim index, node)` in a partition map.
 type CategoryFn<'a> = Box<dyn Fn(usize, usize) -> Option<usize> + 'a>;
@@ -505,7 +505,7 @@ pub fn run(args: PlotArgs) -> CmdResult {
         Some("png") => svg_to_png(&svg, 2.0).map_err(plot_err)?,
         _ => return Err(input(format!("{}: the output must end in .svg or .png", args.output.display()))),
     };
-    write_atomic_bytes(&args.output, &bytes)?;
+    write_output(&args.output, &bytes)?;
     if args.json {
         println!("{}", json!({"output": args.output.display().to_string(), "figure": kind, "bytes": bytes.len()}));
     } else {

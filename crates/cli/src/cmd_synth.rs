@@ -10,7 +10,7 @@ use synth::{parse_model, synthesize_automaton, LinearModel, Synthesis};
 
 use crate::cli::SynthArgs;
 use crate::error::{input, runtime, CmdResult, EXIT_OK};
-use crate::files::{read_text, write_atomic_bytes};
+use crate::files::{read_text, write_output};
 
 pub fn run(args: SynthArgs) -> CmdResult {
     let text = read_text(&args.model, "linear model")?;
@@ -53,10 +53,10 @@ pub fn run(args: SynthArgs) -> CmdResult {
     let automaton = s.automaton.clone().with_description(description);
     let header = header(&model, &s, &origin);
     let body = automaton::to_spec_toml(&automaton);
-    write_atomic_bytes(&args.output, format!("{header}{body}").as_bytes())?;
+    write_output(&args.output, format!("{header}{body}").as_bytes())?;
 
     if let Some(path) = &args.trajectories {
-        write_atomic_bytes(path, trajectories_csv(&model, &s).as_bytes())?;
+        write_output(path, trajectories_csv(&model, &s).as_bytes())?;
     }
     let unreachable: Vec<_> = s.unreachable().map(|p| json!([p.from, p.to])).collect();
     if args.json {

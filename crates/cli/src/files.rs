@@ -1,7 +1,6 @@
 //! Reading and writing the files the tool touches: automaton specs, grid
-//! specs, `.vf` value functions, and atomic writes of text outputs.
+//! specs, `.vf` value functions, and atomic writes of outputs.
 
-use std::io::Write;
 use std::path::Path;
 
 use automaton::{parse_spec, Automaton};
@@ -95,23 +94,11 @@ pub fn check_fingerprint(vf: &VfFile, vf_path: &Path, a: &Automaton, spec_path: 
     Ok(())
 }
 
-/// Write bytes to `path` atomically (temporary file in the same directory,
-/// then rename): a crash leaves the old file or the complete new one.
-pub fn write_atomic_bytes(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let fail = |op: &str, e: &dyn std::fmt::Display| runtime(format!("cannot {op} {}: {e}", path.display()));
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".vfguide-")
-        .suffix(".tmp")
-        .tempfile_in(&dir)
-        .map_err(|e| fail("create a temporary file for", &e))?;
-    tmp.write_all(bytes).map_err(|e| fail("write", &e))?;
-    tmp.as_file().sync_all().map_err(|e| fail("sync", &e))?;
-    tmp.persist(path).map_err(|e| fail("rename onto", &e.error))?;
-    Ok(())
+/// Write an output file atomically ([`grid::storage::write_bytes_atomic`]:
+/// temporary file in the same directory, `fsync`, rename, directory `fsync`);
+/// a failure is a runtime error naming the file and the operation.
+pub fn write_output(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    storage::write_bytes_atomic(path, bytes).map_err(|e| runtime(e.to_string()))
 }
 
 /// Format of grid spec files.

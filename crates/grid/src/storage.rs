@@ -682,20 +682,30 @@ fn io_err(op: &'static str, path: &Path) -> impl FnOnce(io::Error) -> StorageErr
 
 static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
-/// Validate, encode and write a `.vf` file atomically.
-///
-/// The bytes go to a temporary file `.NAME.tmp-PID-N` in the same directory,
-/// which is flushed to disk (`fsync`) and then renamed over `path`; on Unix
-/// the directory is synced too. A crash, power loss or Ctrl-C therefore
-/// leaves either the old file or the complete new one at `path`, never a
-/// half-written one (at worst a stray temporary file remains).
+/// Validate, encode and write a `.vf` file atomically
+/// ([`write_bytes_atomic`]).
 ///
 /// # Errors
 /// [`VfFile::validate`] errors (nothing is written), or
 /// [`StorageError::Io`] naming the file and the operation that failed.
 pub fn write_atomic(path: &Path, file: &VfFile, precision: Precision) -> Result<(), StorageError> {
     file.validate()?;
-    let bytes = encode(file, precision);
+    write_bytes_atomic(path, &encode(file, precision))
+}
+
+/// Write `bytes` to `path` atomically: every file vfguide writes goes
+/// through here.
+///
+/// The bytes go to a temporary file `.NAME.tmp-PID-N` in the same directory,
+/// which is flushed to disk (`fsync`) and then renamed over `path`; on Unix
+/// the directory is synced too, so the rename itself is durable. A crash,
+/// power loss or Ctrl-C therefore leaves either the old file or the complete
+/// new one at `path`, never a half-written one (at worst a stray temporary
+/// file remains; on an error the temporary file is removed).
+///
+/// # Errors
+/// [`StorageError::Io`] naming the file and the operation that failed.
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), StorageError> {
     let name = path.file_name().ok_or_else(|| StorageError::Io {
         op: "write",
         path: path.to_path_buf(),
@@ -709,7 +719,7 @@ pub fn write_atomic(path: &Path, file: &VfFile, precision: Precision) -> Result<
     let tmp = dir.join(format!(".{}.tmp-{}-{n}", name.to_string_lossy(), std::process::id()));
     let result = (|| {
         let mut f: File = OpenOptions::new().write(true).create_new(true).open(&tmp).map_err(io_err("create", &tmp))?;
-        f.write_all(&bytes).map_err(io_err("write", &tmp))?;
+        f.write_all(bytes).map_err(io_err("write", &tmp))?;
         f.sync_all().map_err(io_err("sync", &tmp))?;
         drop(f);
         fs::rename(&tmp, path).map_err(io_err("rename a temporary file onto", path))?;

@@ -4,8 +4,8 @@
 use proptest::prelude::*;
 use serde::{Deserialize, Serialize};
 use vfguide_grid::storage::{
-    decode, encode, read, read_header, write_atomic, ChannelData, NamedChannel, Precision, StorageError, StoredValues,
-    VfFile, VfHeader, VfMetadata, FORMAT_VERSION, HEADER_LEN, MAGIC,
+    decode, encode, read, read_header, write_atomic, write_bytes_atomic, ChannelData, NamedChannel, Precision,
+    StorageError, StoredValues, VfFile, VfHeader, VfMetadata, FORMAT_VERSION, HEADER_LEN, MAGIC,
 };
 use vfguide_grid::{Axis, Grid, ValueTable};
 
@@ -267,6 +267,31 @@ fn write_atomic_then_read() {
     // no temporary files left behind
     let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, vec![std::ffi::OsString::from("vf.vf")]);
+}
+
+#[test]
+fn write_bytes_atomic_replaces_and_cleans_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("out.csv");
+    write_bytes_atomic(&path, b"first\n").unwrap();
+    write_bytes_atomic(&path, b"second, longer\n").unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), b"second, longer\n");
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("out.csv")]);
+    // a path that names no file
+    let e = write_bytes_atomic(std::path::Path::new(""), b"x").unwrap_err();
+    assert!(e.to_string().contains("does not name a file"), "{e}");
+    // a failure names the file and leaves no temporary file
+    let missing = dir.path().join("no-such-dir").join("out.svg");
+    let e = write_bytes_atomic(&missing, b"x").unwrap_err();
+    assert!(matches!(e, StorageError::Io { op: "create", .. }) && e.to_string().contains("no-such-dir"), "{e}");
+    let blocked = dir.path().join("a-dir");
+    std::fs::create_dir(&blocked).unwrap();
+    let e = write_bytes_atomic(&blocked, b"x").unwrap_err();
+    assert!(e.to_string().contains("a-dir"), "{e}");
+    let mut names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    names.sort();
+    assert_eq!(names, vec![std::ffi::OsString::from("a-dir"), std::ffi::OsString::from("out.csv")]);
 }
 
 #[test]

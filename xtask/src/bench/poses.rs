@@ -250,7 +250,7 @@ pub fn write(path: &Path) -> Result<Vec<BenchPose>, String> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create the folder: {e}", dir.display()))?;
     }
-    std::fs::write(path, to_csv(&rows)).map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+    grid::storage::write_bytes_atomic(path, to_csv(&rows).as_bytes()).map_err(|e| e.to_string())?;
     Ok(rows)
 }
 

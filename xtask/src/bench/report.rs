@@ -183,5 +183,5 @@ pub fn write_json(path: &Path, records: &[GridRecord]) -> Result<(), String> {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create the folder: {e}", dir.display()))?;
     }
     let text = serde_json::to_string_pretty(records).map_err(|e| format!("JSON: {e}"))?;
-    std::fs::write(path, text + "\n").map_err(|e| format!("{}: cannot write: {e}", path.display()))
+    grid::storage::write_bytes_atomic(path, (text + "\n").as_bytes()).map_err(|e| e.to_string())
 }

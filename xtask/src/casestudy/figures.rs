@@ -18,7 +18,8 @@ pub(super) fn save(dir: &Path, name: &str, svg: Result<String, plot::PlotError>)
     write(&dir.join(format!("{name}.svg")), &svg)?;
     // PNG is a convenience (needs system fonts); the SVG is the figure
     match plot::svg_to_png(&svg, 1.0) {
-        Ok(png) => std::fs::write(dir.join(format!("{name}.png")), png).map_err(|e| format!("figure {name}: {e}")),
+        Ok(png) => grid::storage::write_bytes_atomic(&dir.join(format!("{name}.png")), &png)
+            .map_err(|e| format!("figure {name}: {e}")),
         Err(e) => {
             eprintln!("[casestudy] warning: {name}.png not written: {e}");
             Ok(())

@@ -376,7 +376,7 @@ pub fn write(path: &Path, text: &str) -> Result<(), String> {
     if let Some(p) = path.parent() {
         fs::create_dir_all(p).map_err(|e| format!("cannot create {}: {e}", p.display()))?;
     }
-    fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    grid::storage::write_bytes_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
 }
 
 // ---- shared by the studies ----
