@@ -2,6 +2,8 @@
 //! interpolation over unreached nodes, and the errors of a solve
 //! ([`DpError`]).
 
+use grid::Grid;
+
 /// How the value after an action is read when its interpolation stencil
 /// touches unreached (infinite) nodes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,6 +20,21 @@ pub enum InfinityRule {
         /// Least total weight of finite nodes, in (0, 1].
         min_weight: f64,
     },
+}
+
+impl InfinityRule {
+    /// One mode's `values` on `grid` interpolated at `x` under this rule:
+    /// [`Grid::interpolate`] (strict) or [`Grid::interpolate_finite`]
+    /// (renormalised). The one place the rule is applied: the solver's
+    /// Bellman reads and guidance's reads of a stored table
+    /// (`guidance::view::read`) both come here.
+    #[inline]
+    pub fn interpolate(self, grid: &Grid, values: &[f64], x: &[f64]) -> f64 {
+        match self {
+            InfinityRule::Strict => grid.interpolate(values, x),
+            InfinityRule::Renormalize { min_weight } => grid.interpolate_finite(values, x, min_weight),
+        }
+    }
 }
 
 /// Solver settings, validated by [`SolverSettings::check`].
@@ -115,5 +132,22 @@ impl SolverSettings {
             }
         }
         Ok(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rule_decides_how_an_unreached_corner_is_read() {
+        let grid = Grid::new(vec![grid::Axis::uniform(0.0, 2.0, 3).unwrap()]).unwrap();
+        let values = [1.0, 2.0, f64::INFINITY];
+        assert_eq!(InfinityRule::Strict.interpolate(&grid, &values, &[1.5]), f64::INFINITY);
+        let renormalise = InfinityRule::Renormalize { min_weight: 1e-6 };
+        assert_eq!(renormalise.interpolate(&grid, &values, &[1.5]), 2.0);
+        // both agree inside the reached region
+        assert_eq!(InfinityRule::Strict.interpolate(&grid, &values, &[0.5]), 1.5);
+        assert_eq!(renormalise.interpolate(&grid, &values, &[0.5]), 1.5);
     }
 }

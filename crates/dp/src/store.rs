@@ -9,10 +9,7 @@ use crate::InfinityRule;
 /// Interpolate `values` (one mode) at `x` under `rule`.
 #[inline]
 pub(crate) fn interp(grid: &Grid, values: &[f64], x: &[f64], rule: InfinityRule) -> f64 {
-    match rule {
-        InfinityRule::Strict => grid.interpolate(values, x),
-        InfinityRule::Renormalize { min_weight } => grid.interpolate_finite(values, x, min_weight),
-    }
+    rule.interpolate(grid, values, x)
 }
 
 /// Where a sweep reads and writes values.

@@ -11,10 +11,7 @@ use grid::ValueTable;
 /// region it flies in is not the one the DP proved reachable.
 #[inline]
 pub fn read(table: &ValueTable, rule: InfinityRule, mode: usize, s: &[f64]) -> f64 {
-    match rule {
-        InfinityRule::Strict => table.interpolate(mode, s),
-        InfinityRule::Renormalize { min_weight } => table.interpolate_finite(mode, s, min_weight),
-    }
+    rule.interpolate(table.grid(), table.mode(mode), s)
 }
 
 /// How each trim of the automaton being flown reads the stored value
