@@ -11,7 +11,11 @@
 //! * [`strategy`]: the nominal, reconfigured, recalculated and look-ahead
 //!   strategies of thesis 3.1 and 3.2.5;
 //! * [`partition`]: which trims the nominal policy relies on from each grid
-//!   point (the partition function, thesis 4.2.2).
+//!   point (the partition function, thesis 4.2.2);
+//! * [`stored`]: the `.vf` contract: the metadata keys and channels, the
+//!   problem a file was solved for ([`stored::SolvedFor`]), and the one
+//!   reader of its values ([`stored::ValueFile`], always with the infinity
+//!   rule the DP used).
 //!
 //! No file IO and no printing here.
 #![warn(missing_docs)]
@@ -22,10 +26,12 @@ pub mod lookahead;
 pub mod ma;
 pub mod partition;
 pub mod plane;
+pub mod stored;
 pub mod strategy;
 pub mod view;
 
 pub use law::{decide, simulate, Decision, Outcome, Run, Sample, SimSettings, ValueSource};
 pub use ma::{CoastRule, Goal, MaProblem, COAST};
+pub use stored::{SolvedFor, ValueFile};
 pub use strategy::{Scenario, Strategy};
 pub use view::{ModeMap, ValueView};
