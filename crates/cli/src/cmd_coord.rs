@@ -7,7 +7,7 @@ use serde_json::json;
 use crate::cli::CoordArgs;
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, CmdResult, EXIT_OK};
-use crate::files::{automaton_for_vf, load_vf, parse_state, stored_rule, META_GOAL};
+use crate::files::{automaton_for_vf, load_vf, parse_state, stored_error};
 
 /// Pose of `vehicle` relative to `target`, in the target's frame (x, y ft; psi deg in [0, 360)).
 pub fn relative(vehicle: [f64; 3], target: [f64; 3]) -> [f64; 3] {
@@ -26,7 +26,7 @@ fn pose(text: &str, what: &str) -> Result<[f64; 3], crate::error::CliError> {
 
 pub fn run(args: CoordArgs) -> CmdResult {
     let vf = load_vf(&args.vf)?;
-    let a = automaton_for_vf(&vf, &args.vf, None)?;
+    let a = automaton_for_vf(&vf, None)?;
     if a.kinematics() != Kinematics::HorizontalPlane {
         return Err(input(format!(
             "{}: automaton `{}` has {} kinematics; a coordination function needs a horizontal-plane value function",
@@ -38,20 +38,18 @@ pub fn run(args: CoordArgs) -> CmdResult {
     let trim_id = match args.trim {
         Some(t) => t,
         None => vf
-            .metadata
-            .solver_setting(META_GOAL)
-            .and_then(|v| v.parse().ok())
+            .goal_trim()
+            .map_err(stored_error)?
             .ok_or_else(|| input(format!("{} does not record its goal trim; give --trim", args.vf.display())))?,
     };
     let mode = a.trim_index(trim_id).ok_or_else(|| unknown_trim(&a, "--trim", trim_id))?;
     let vehicle = pose(&args.vehicle, "--vehicle")?;
-    let rule = stored_rule(&vf);
     let mut rows = Vec::with_capacity(args.targets.len());
     for (k, t) in args.targets.iter().enumerate() {
         let target = pose(t, "--target")?;
         let s = relative(vehicle, target);
-        let j = guidance::view::read(&vf.table, rule, mode, &s);
-        let inside = vf.table.grid().contains(&s);
+        let j = vf.value(mode, &s);
+        let inside = vf.table().grid().contains(&s);
         rows.push((k, target, s, j, inside));
     }
     if args.sort {

@@ -7,7 +7,9 @@ use serde_json::json;
 
 use crate::cli::InspectArgs;
 use crate::error::{input, CmdResult};
-use crate::files::{load_vf, META_SPEC};
+use guidance::stored::META_SPEC;
+
+use crate::files::read_vf;
 
 pub fn run(args: InspectArgs) -> CmdResult {
     let path = &args.vf;
@@ -17,7 +19,8 @@ pub fn run(args: InspectArgs) -> CmdResult {
         .and_then(|f| f.take(HEADER_LEN as u64).read_to_end(&mut head))
         .map_err(|e| input(format!("cannot read {}: {e}", path.display())))?;
     let h = read_header(&head).map_err(|e| input(format!("{}: {e}", path.display())))?;
-    let f = load_vf(path)?;
+    // the container only: inspect shows files whose contract keys are damaged too
+    let f = read_vf(path)?;
     let t = &f.table;
     let md = &f.metadata;
     let nodes = t.grid().len();

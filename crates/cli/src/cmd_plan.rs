@@ -5,21 +5,19 @@ use std::fmt::Write as _;
 use automaton::{Automaton, Kinematics};
 use dp::usage::Usage;
 use dp::{Solution, Termination};
-use grid::storage::{ChannelData, VfFile};
 use guidance::law::{Reader, ValueSource};
 use guidance::lookahead::{LookaheadPilot, LookaheadSettings};
 use guidance::ma::label_maneuver;
 use guidance::partition::{primitive_usage, Validity};
-use guidance::{decide, simulate, CoastRule, Goal, MaProblem, ModeMap, Outcome, Run, SimSettings, ValueView, COAST};
+use guidance::{
+    decide, simulate, CoastRule, Goal, MaProblem, ModeMap, Outcome, Run, SimSettings, ValueFile, ValueView, COAST,
+};
 use serde_json::json;
 
 use crate::cli::{PlanArgs, StrategyArg};
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, CliError, CmdResult, EXIT_FAILURE};
-use crate::files::{
-    automaton_for_vf, check_fingerprint, load_spec, load_vf, parse_state, stored_rule, write_output, META_COAST,
-    META_GOAL, META_GOAL_TOL, META_HEADING_TOL,
-};
+use crate::files::{automaton_for_vf, check_fingerprint, load_spec, load_vf, parse_state, stored_error, write_output};
 
 /// Index in `flown` of the trim of `nominal` with id `id`, matched by parameters.
 fn map_trim(nominal: &Automaton, flown: &Automaton, id: u32, what: &str) -> Result<usize, CliError> {
@@ -36,8 +34,16 @@ fn map_trim(nominal: &Automaton, flown: &Automaton, id: u32, what: &str) -> Resu
     })
 }
 
-fn meta_f64(vf: &VfFile, key: &str) -> Option<f64> {
-    vf.metadata.solver_setting(key).and_then(|v| v.parse().ok())
+/// The values `vfguide plan` flies with, each read with the infinity rule
+/// its file records: the nominal table through `map` (reconfigured and
+/// look-ahead strategies), and the table flown as it is (the recalculated
+/// one if given, else the nominal one).
+pub(crate) fn readers<'a>(
+    nominal: &'a ValueFile,
+    recalculated: Option<&'a ValueFile>,
+    map: &'a ModeMap,
+) -> (ValueView<'a>, Reader<'a>) {
+    (nominal.view(map), recalculated.unwrap_or(nominal).reader())
 }
 
 /// A segment of the flown primitive sequence.
@@ -102,7 +108,7 @@ fn csv(a: &Automaton, run: &Run) -> String {
 
 pub fn run(args: PlanArgs) -> CmdResult {
     let vf = load_vf(&args.vf)?;
-    let nominal = automaton_for_vf(&vf, &args.vf, args.spec.as_deref())?;
+    let nominal = automaton_for_vf(&vf, args.spec.as_deref())?;
     let spec_name =
         args.spec.as_ref().map_or_else(|| format!("{} (embedded)", args.vf.display()), |p| p.display().to_string());
     let new = match &args.new_spec {
@@ -139,7 +145,7 @@ pub fn run(args: PlanArgs) -> CmdResult {
     let recalculated = match (strategy, &args.recalculated) {
         (StrategyArg::Recalculated, Some(p)) => {
             let r = load_vf(p)?;
-            check_fingerprint(&r, p, flown, args.new_spec.as_deref().expect("checked above"))?;
+            check_fingerprint(&r, flown, args.new_spec.as_deref().expect("checked above"))?;
             Some(r)
         }
         (StrategyArg::Recalculated, None) => {
@@ -167,9 +173,8 @@ pub fn run(args: PlanArgs) -> CmdResult {
     let goal_id = match args.goal {
         Some(g) => g,
         None => vf
-            .metadata
-            .solver_setting(META_GOAL)
-            .and_then(|v| v.parse().ok())
+            .goal_trim()
+            .map_err(stored_error)?
             .ok_or_else(|| input(format!("{} does not record its goal trim; give --goal", args.vf.display())))?,
     };
     let mode0 = map_trim(&nominal, flown, args.trim, "--trim")?;
@@ -177,10 +182,10 @@ pub fn run(args: PlanArgs) -> CmdResult {
     let tol = match args.goal_tolerance {
         Some(t) if t.is_finite() && t >= 0.0 => t,
         Some(t) => return Err(input(format!("--goal-tolerance {t}: expected a finite number >= 0 ft"))),
-        None => meta_f64(&vf, META_GOAL_TOL).unwrap_or(0.0),
+        None => vf.goal_tolerance_ft().map_err(stored_error)?.unwrap_or(0.0),
     };
-    let heading_tol = meta_f64(&vf, META_HEADING_TOL).unwrap_or(0.0);
-    let stored_coast = vf.metadata.solver_setting(META_COAST).and_then(CoastRule::from_metadata);
+    let heading_tol = vf.heading_tolerance_deg().map_err(stored_error)?.unwrap_or(0.0);
+    let stored_coast = vf.coast_rule().map_err(stored_error)?;
     let coast = match args.period {
         Some(p) if p.is_finite() && p > 0.0 => CoastRule::Fixed(p),
         Some(p) => return Err(input(format!("--period {p}: expected a finite time > 0 s"))),
@@ -194,10 +199,7 @@ pub fn run(args: PlanArgs) -> CmdResult {
     if !(args.max_time.is_finite() && args.max_time > 0.0) {
         return Err(input(format!("--max-time {}: expected a finite time > 0 s", args.max_time)));
     }
-    let table = match &recalculated {
-        Some(r) => &r.table,
-        None => &vf.table,
-    };
+    let table = recalculated.as_ref().unwrap_or(&vf).table();
     if table.grid().dim() != dim {
         return Err(input(format!(
             "the value function has {} axes, the flown automaton a {dim}-dimensional state",
@@ -213,9 +215,7 @@ pub fn run(args: PlanArgs) -> CmdResult {
     let reconfiguration = !matches!(strategy, StrategyArg::Nominal | StrategyArg::Recalculated)
         && flown.fingerprint() != nominal.fingerprint();
     let map = if reconfiguration { ModeMap::between(&nominal, flown) } else { ModeMap::identity(flown.n_trims()) };
-    // Read each table with the infinity rule its DP used (recorded by `vfguide solve`).
-    let view = ValueView::new(&vf.table, &map).with_rule(stored_rule(&vf));
-    let reader = Reader { table, rule: stored_rule(recalculated.as_ref().unwrap_or(&vf)) };
+    let (view, reader) = readers(&vf, recalculated.as_ref(), &map);
     let mut recon_info = None;
     if reconfiguration {
         let interp = map.interpolated();
@@ -258,8 +258,8 @@ pub fn run(args: PlanArgs) -> CmdResult {
         }
         StrategyArg::LookaheadPartition => {
             let period = coast.shortest().unwrap_or(args.period.unwrap_or(0.1));
-            let usage = nominal_usage(&vf, &args.vf, &nominal, goal_id)?;
-            let valid = Validity::new(&nominal, flown, &vf.table, &usage);
+            let usage = nominal_usage(&vf, &nominal)?;
+            let valid = Validity::new(&nominal, flown, vf.table(), &usage);
             let mut pilot =
                 LookaheadPilot::new(&problem, &view, LookaheadSettings::default(), period).with_validity(&valid);
             let r = simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, &s0, COAST, &sim);
@@ -362,37 +362,20 @@ pub fn run(args: PlanArgs) -> CmdResult {
 }
 
 /// The nominal policy's primitive usage (partition function), rebuilt from the
-/// `.vf`'s `policy` channel and the DP settings it records.
-fn nominal_usage(vf: &VfFile, path: &std::path::Path, nominal: &Automaton, goal_id: u32) -> Result<Usage, CliError> {
-    let missing = || {
+/// `.vf`'s `policy` channel and the problem it records (`guidance::stored`).
+fn nominal_usage(vf: &ValueFile, nominal: &Automaton) -> Result<Usage, CliError> {
+    let policy = vf.policy().map_err(stored_error)?.ok_or_else(|| {
         input(format!(
             "{}: no `policy` channel (per-node optimal primitive); --strategy lookahead-partition needs a value \
              function written by `vfguide solve`",
-            path.display()
+            vf.origin()
         ))
-    };
-    let ch = vf.channel("policy").ok_or_else(missing)?;
-    let ChannelData::U32(policy) = &ch.data else { return Err(missing()) };
-    if policy.len() != vf.table.values().len() {
-        return Err(missing());
-    }
-    let goal = nominal
-        .trim_index(goal_id)
-        .ok_or_else(|| input(format!("goal trim {goal_id} is not in the value function's automaton")))?;
-    let tol = meta_f64(vf, META_GOAL_TOL).unwrap_or(0.0);
-    let heading = meta_f64(vf, META_HEADING_TOL).unwrap_or(0.0);
-    let coast =
-        vf.metadata.solver_setting(META_COAST).and_then(CoastRule::from_metadata).unwrap_or(CoastRule::ToNextNode);
-    let problem = MaProblem::new(
-        nominal,
-        vf.table.grid(),
-        Goal { trims: vec![goal], position_tolerance: tol, heading_tolerance_deg: heading },
-        coast,
-        tol,
-    );
+    })?;
+    let solved = vf.solved_for_automaton(nominal.clone()).map_err(stored_error)?;
+    let problem = solved.problem(vf.table().grid());
     let solution = Solution {
-        values: vf.table.clone(),
-        policy: policy.clone(),
+        values: vf.table().clone(),
+        policy: policy.to_vec(),
         iterations: 0,
         residual: 0.0,
         termination: Termination::Converged,

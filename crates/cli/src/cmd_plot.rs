@@ -4,10 +4,9 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use automaton::{Automaton, Kinematics};
-use grid::storage::ChannelData;
 use grid::ValueTable;
 use guidance::ma::label_maneuver;
-use guidance::{ModeMap, ValueView};
+use guidance::{ModeMap, ValueFile};
 use plot::{
     difference_map, heatmap, mode_slices, partition_map, svg_to_png, time_series, trajectories, CategoryField2, Curve,
     DifferenceStyle, Field2, HeatmapStyle, PartitionStyle, Rgb, Series, SlicesStyle, TimeSeriesStyle, TrajectoryStyle,
@@ -17,7 +16,7 @@ use serde_json::json;
 use crate::cli::PlotArgs;
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, runtime, CliError, CmdResult};
-use crate::files::{automaton_for_vf, load_vf, parse_state, read_text, stored_rule, write_output};
+use crate::files::{automaton_for_vf, load_vf, parse_state, read_text, stored_error, write_output};
 
 /// Category of `(trim index, node)` in a partition map.
 type CategoryFn<'a> = Box<dyn Fn(usize, usize) -> Option<usize> + 'a>;
@@ -129,14 +128,13 @@ fn line_rows(a: &Automaton) -> (Vec<usize>, Vec<f64>, bool) {
     }
 }
 
-/// A field of `value(trim index, state)` for the layout: line -> (x, trim velocity); plane -> one trim.
 /// `J(trim index, s)` of a value-function file, read with the infinity rule
 /// it was solved with (`vfguide plan` and `query` read it the same way).
-fn reader(vf: &grid::storage::VfFile) -> impl Fn(usize, &[f64]) -> f64 + '_ {
-    let rule = stored_rule(vf);
-    move |q, s| guidance::view::read(&vf.table, rule, q, s)
+fn reader(vf: &ValueFile) -> impl Fn(usize, &[f64]) -> f64 + '_ {
+    move |q, s| vf.value(q, s)
 }
 
+/// A field of `value(trim index, state)` for the layout: line -> (x, trim velocity); plane -> one trim.
 fn field(a: &Automaton, lay: &Layout, trim: Option<usize>, value: &dyn Fn(usize, &[f64]) -> f64) -> Field2 {
     let mut s = Vec::new();
     if lay.kinematics == Kinematics::Line && trim.is_none() {
@@ -243,8 +241,8 @@ pub fn run(args: PlotArgs) -> CmdResult {
         return Err(input(format!("{}: the output must end in .svg or .png", args.output.display())));
     }
     let vf = load_vf(&args.vf)?;
-    let a = automaton_for_vf(&vf, &args.vf, args.spec.as_deref())?;
-    let t = &vf.table;
+    let a = automaton_for_vf(&vf, args.spec.as_deref())?;
+    let t = vf.table();
     if t.modes() != a.n_trims() || t.grid().dim() != a.kinematics().state_dim() {
         return Err(input(format!(
             "{}: {} modes on a {}-D grid do not fit automaton `{}` ({} trims, {}-D state)",
@@ -274,8 +272,8 @@ pub fn run(args: PlotArgs) -> CmdResult {
     let svg = if let Some(other_path) = &args.diff {
         kind = "difference";
         let other = load_vf(other_path)?;
-        let b = automaton_for_vf(&other, other_path, None)?;
-        if other.table.grid().dim() != t.grid().dim() {
+        let b = automaton_for_vf(&other, None)?;
+        if other.table().grid().dim() != t.grid().dim() {
             return Err(input(format!(
                 "{} and {} have grids of different dimension",
                 args.vf.display(),
@@ -283,7 +281,7 @@ pub fn run(args: PlotArgs) -> CmdResult {
             )));
         }
         let map = ModeMap::between(&b, &a);
-        let view = ValueView::new(&other.table, &map).with_rule(stored_rule(&other));
+        let view = other.view(&map);
         let other_value = |q: usize, s: &[f64]| view.value(q, s);
         if !line && trim.is_none() {
             return Err(input("--diff on a plane automaton needs --trim ID"));
@@ -302,15 +300,12 @@ pub fn run(args: PlotArgs) -> CmdResult {
         }
         let nodes = t.grid().len();
         let (cat_of, names): (CategoryFn<'_>, Vec<String>) = if args.partition {
-            let ch = vf.channel("partition").ok_or_else(|| {
+            let bits = vf.partition().map_err(stored_error)?.ok_or_else(|| {
                 input(format!(
                     "{} has no `partition` channel (more than 64 trims, or not written by vfguide solve)",
                     args.vf.display()
                 ))
             })?;
-            let ChannelData::U64(bits) = &ch.data else {
-                return Err(input(format!("{}: the `partition` channel is not U64", args.vf.display())));
-            };
             let per_mode = bits.len() != nodes;
             let get = move |q: usize, n: usize| if per_mode { bits[q * nodes + n] } else { bits[n] };
             // categories: distinct trim sets, most frequent first, at most 20
@@ -345,14 +340,10 @@ pub fn run(args: PlotArgs) -> CmdResult {
                 names,
             )
         } else {
-            let ch =
-                vf.channel("policy").ok_or_else(|| input(format!("{} has no `policy` channel", args.vf.display())))?;
-            let ChannelData::U32(pol) = &ch.data else {
-                return Err(input(format!("{}: the `policy` channel is not U32", args.vf.display())));
-            };
-            if pol.len() != nodes * t.modes() {
-                return Err(input(format!("{}: the `policy` channel is not per (mode, node)", args.vf.display())));
-            }
+            let pol = vf
+                .policy()
+                .map_err(stored_error)?
+                .ok_or_else(|| input(format!("{} has no `policy` channel", args.vf.display())))?;
             let a2 = &a;
             let names = a.trims().iter().map(|tr| format!("next trim {}", tr.id)).collect();
             (
@@ -518,17 +509,43 @@ pub fn run(args: PlotArgs) -> CmdResult {
 mod tests {
     use grid::storage::VfFile;
     use grid::{Axis, Grid, ValueTable};
+    use guidance::{ModeMap, ValueFile, ValueSource};
 
     /// A renormalised table has values next to unreached nodes that a strict
-    /// read would call infinite; the plot must show what guidance sees.
+    /// read would call infinite; the plot must show what guidance flies.
     #[test]
-    fn plots_read_renormalised_tables_renormalised() {
+    fn plot_reads_what_plan_flies() {
         let grid = Grid::new(vec![Axis::uniform(0.0, 2.0, 3).unwrap()]).unwrap();
-        let table = ValueTable::new(grid, 1, vec![1.0, 2.0, f64::INFINITY]).unwrap();
-        let mut vf = VfFile::new(table);
-        let at = [1.5];
-        assert_eq!(super::reader(&vf)(0, &at), f64::INFINITY); // no rule recorded: strict
-        vf.metadata.solver.push(("infinity_rule".into(), "Renormalize { min_weight: 1e-6 }".into()));
-        assert_eq!(super::reader(&vf)(0, &at), 2.0);
+        let table = ValueTable::new(grid, 2, vec![1.0, 2.0, f64::INFINITY, 3.0, f64::INFINITY, f64::INFINITY]).unwrap();
+        let mut file = VfFile::new(table.clone());
+        file.metadata.solver.push(("infinity_rule".into(), "Renormalize { min_weight: 1e-6 }".into()));
+        let vf = ValueFile::new(file, "r.vf").unwrap();
+        let map = ModeMap::identity(2);
+        let (view, direct) = crate::cmd_plan::readers(&vf, None, &map);
+        let (_, recalculated) = crate::cmd_plan::readers(&vf, Some(&vf), &map);
+        let plot = super::reader(&vf);
+        let mut renormalised = 0;
+        for m in 0..2 {
+            for k in 0..=40 {
+                let s = [k as f64 * 0.05];
+                let j = plot(m, &s);
+                assert_eq!(j.to_bits(), view.value(m, &s).to_bits(), "mode {m} at {s:?}");
+                assert_eq!(j.to_bits(), direct.value(m, &s).to_bits(), "mode {m} at {s:?}");
+                assert_eq!(j.to_bits(), recalculated.value(m, &s).to_bits(), "mode {m} at {s:?}");
+                if j.is_finite() && table.interpolate(m, &s).is_infinite() {
+                    renormalised += 1;
+                }
+            }
+        }
+        // the comparison covers cells a strict read would leave empty
+        assert!(renormalised >= 10, "{renormalised}");
+        assert_eq!(plot(0, &[1.5]), 2.0);
+        assert_eq!(plot(1, &[0.5]), 3.0);
+
+        // without a recorded rule the file is read strictly, by both
+        let strict = ValueFile::new(VfFile::new(table.clone()), "s.vf").unwrap();
+        let (view, _) = crate::cmd_plan::readers(&strict, None, &map);
+        assert_eq!(super::reader(&strict)(0, &[1.5]), f64::INFINITY);
+        assert_eq!(view.value(0, &[1.5]), f64::INFINITY);
     }
 }

@@ -8,8 +8,8 @@
 use std::collections::HashMap;
 use std::io::{self, BufRead, BufReader, BufWriter, Write};
 
-use grid::storage::VfFile;
 use grid::MAX_DIMS;
+use guidance::ValueFile;
 
 use crate::cli::QueryArgs;
 use crate::error::{runtime, CmdResult};
@@ -202,9 +202,9 @@ struct Modes {
 }
 
 impl Modes {
-    fn new(vf: &VfFile) -> Self {
-        let m = vf.table.modes();
-        let ids: Vec<Option<u32>> = (0..m).map(|k| vf.metadata.trim_of(k)).collect();
+    fn new(vf: &ValueFile) -> Self {
+        let m = vf.table().modes();
+        let ids: Vec<Option<u32>> = (0..m).map(|k| vf.metadata().trim_of(k)).collect();
         let max = ids.iter().flatten().copied().max().unwrap_or(0) as usize;
         if max < 1 << 16 {
             let mut dense = vec![u32::MAX; max + 1];
@@ -235,14 +235,13 @@ fn json_escape(s: &str) -> String {
 }
 
 /// Answer every line of `input` on `out`.
-pub fn answer<R: BufRead, W: Write>(vf: &VfFile, mut input: R, out: &mut W) -> io::Result<usize> {
-    let table = &vf.table;
-    // read the table as its DP did (and as `vfguide plan` does)
-    let rule = crate::files::stored_rule(vf);
+pub fn answer<R: BufRead, W: Write>(vf: &ValueFile, mut input: R, out: &mut W) -> io::Result<usize> {
+    let table = vf.table();
     let grid = table.grid();
     let dim = grid.dim();
     let modes = Modes::new(vf);
-    let known: Vec<String> = (0..table.modes()).filter_map(|m| vf.metadata.trim_of(m)).map(|i| i.to_string()).collect();
+    let known: Vec<String> =
+        (0..table.modes()).filter_map(|m| vf.metadata().trim_of(m)).map(|i| i.to_string()).collect();
     let known = known.join(", ");
     let names: Vec<String> = grid
         .axes()
@@ -280,7 +279,8 @@ pub fn answer<R: BufRead, W: Write>(vf: &VfFile, mut input: R, out: &mut W) -> i
             continue;
         }
         let s = &q.state[..dim];
-        let j = guidance::view::read(table, rule, mode, s);
+        // read as the DP did (and as `vfguide plan` and `plot` do)
+        let j = vf.value(mode, s);
         if j.is_finite() {
             writeln!(out, "{{\"cost\": {j}}}")?;
         } else if grid.contains(s) {

@@ -5,37 +5,19 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-use automaton::{to_spec_toml, Automaton, Kinematics};
+use automaton::{Automaton, Kinematics};
 use dp::{InfinityRule, Progress, Solver, SolverSettings, Termination};
-use grid::storage::{write_atomic, ChannelData, NamedChannel, Precision, VfFile, VfMetadata};
+use grid::storage::{write_atomic, ChannelData, NamedChannel, Precision, VfFile};
 use guidance::partition::trim_usage;
-use guidance::{CoastRule, Goal, MaProblem};
+use guidance::stored::{self, termination_name, SolveRecord, SolvedFor, CHANNEL_PARTITION, CHANNEL_POLICY};
+use guidance::CoastRule;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
 use crate::cli::{InfinityArg, PrecisionArg, SolveArgs};
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, runtime, CmdResult};
-use crate::files::{
-    load_grid, load_spec, vf_error, GridSpec, META_COAST, META_GOAL, META_GOAL_TOL, META_HEADING_TOL, META_KINEMATICS,
-    META_SPEC,
-};
-
-/// Units recorded for an automaton's value function.
-pub fn units(a: &Automaton) -> Vec<(String, String)> {
-    let mut u: Vec<(String, String)> = match a.kinematics() {
-        Kinematics::Line => vec![("x".into(), "ft".into())],
-        Kinematics::VerticalPlane => vec![("dx".into(), "ft".into()), ("dz".into(), "ft".into())],
-        Kinematics::HorizontalPlane => {
-            vec![("x".into(), "ft".into()), ("y".into(), "ft".into()), ("psi".into(), "deg".into())]
-        }
-    };
-    let min_time =
-        a.trims().iter().all(|t| t.coast_cost_rate == 1.0) && a.maneuvers().iter().all(|m| m.cost == m.duration_s);
-    u.push(("cost".into(), if min_time { "s" } else { "cost" }.into()));
-    u.extend([("length".into(), "ft".into()), ("time".into(), "s".into()), ("angle".into(), "deg".into())]);
-    u
-}
+use crate::files::{load_grid, load_spec, vf_error, GridSpec};
 
 /// The coasting rule for an automaton and a grid spec's `coast_s`,
 /// `coast_max_s` and `coast_ratio`.
@@ -89,13 +71,17 @@ pub fn run(args: SolveArgs) -> CmdResult {
     let settings =
         SolverSettings { tolerance, max_iterations: args.max_iterations, infinity, ..SolverSettings::default() };
     let solver = Solver::new(settings.clone()).map_err(|e| input(format!("solver settings: {e}")))?;
-    let tol = g.spec.goal.position_tolerance_ft;
-    let goal = Goal {
-        trims: vec![goal_idx],
-        position_tolerance: tol,
+    // the problem, as the .vf will record it (guidance::stored)
+    let solved = SolvedFor {
+        automaton: a,
+        goal_trim: goal_idx,
+        position_tolerance_ft: g.spec.goal.position_tolerance_ft,
         heading_tolerance_deg: g.spec.goal.heading_tolerance_deg,
+        coast,
+        infinity: settings.infinity,
     };
-    let problem = MaProblem::new(&a, grid, goal, coast, tol);
+    let a = &solved.automaton;
+    let problem = solved.problem(grid);
 
     let cancel = Arc::new(AtomicBool::new(false));
     {
@@ -158,20 +144,16 @@ pub fn run(args: SolveArgs) -> CmdResult {
     let mut notes = Vec::new();
     if a.n_trims() <= 64 {
         let usage = trim_usage(&problem, &sol);
-        extra.push(NamedChannel { name: "partition".into(), data: ChannelData::U64(usage.raw().to_vec()) });
+        extra.push(NamedChannel { name: CHANNEL_PARTITION.into(), data: ChannelData::U64(usage.raw().to_vec()) });
     } else {
         notes.push(format!("no partition channel: {} trims exceed the 64 bits of the channel", a.n_trims()));
     }
-    extra.push(NamedChannel { name: "policy".into(), data: ChannelData::U32(sol.policy.clone()) });
+    extra.push(NamedChannel { name: CHANNEL_POLICY.into(), data: ChannelData::U32(sol.policy.clone()) });
     if cancel.load(Ordering::SeqCst) {
         return Err(runtime(format!("cancelled; nothing was written to {}", args.output.display())));
     }
 
-    let termination = match sol.termination {
-        Termination::Converged => "converged",
-        Termination::MaxIterations => "max-iterations",
-        Termination::Cancelled => "cancelled",
-    };
+    let termination = termination_name(sol.termination);
     let coast_str = coast.to_metadata();
     let finite = sol.values.finite_count();
     if settings.infinity == InfinityRule::Strict && finite * 100 < total {
@@ -188,37 +170,21 @@ pub fn run(args: SolveArgs) -> CmdResult {
         PrecisionArg::F32 => Precision::F32,
         PrecisionArg::F64 => Precision::F64,
     };
-    let solver_md: Vec<(String, String)> = vec![
-        (
-            "solver".into(),
-            "value iteration (vfguide-dp: Gauss-Seidel sweeps; instantaneous trim switches as a closure per node)"
-                .into(),
-        ),
-        ("tolerance".into(), format!("{tolerance:e}")),
-        ("max_iterations".into(), args.max_iterations.to_string()),
-        ("infinity_rule".into(), format!("{:?}", settings.infinity)),
-        ("iterations".into(), sol.iterations.to_string()),
-        ("residual".into(), format!("{:e}", sol.residual)),
-        ("termination".into(), termination.into()),
-        ("wall_s".into(), format!("{solve_wall:.3}")),
-        (META_GOAL.into(), args.goal.to_string()),
-        (META_GOAL_TOL.into(), tol.to_string()),
-        (META_HEADING_TOL.into(), g.spec.goal.heading_tolerance_deg.to_string()),
-        (META_COAST.into(), coast_str.clone()),
-        (META_KINEMATICS.into(), a.kinematics().as_str().into()),
-        ("precision".into(), format!("{precision:?}").to_lowercase()),
-        ("spec_file".into(), args.spec.display().to_string()),
-        ("grid_file".into(), args.grid.display().to_string()),
-        (META_SPEC.into(), to_spec_toml(&a)),
-    ];
-    let metadata = VfMetadata {
-        automaton_name: a.name().into(),
-        automaton_fingerprint: a.fingerprint(),
-        mode_ids: a.trims().iter().map(|t| t.id).collect(),
-        units: units(&a),
-        solver: solver_md,
+    let record = SolveRecord {
+        solver: "value iteration (vfguide-dp: Gauss-Seidel sweeps; instantaneous trim switches as a closure per node)"
+            .into(),
+        tolerance,
+        max_iterations: args.max_iterations,
+        iterations: sol.iterations,
+        residual: sol.residual,
+        termination: sol.termination,
+        wall_s: solve_wall,
+        precision,
+        spec_file: args.spec.display().to_string(),
+        grid_file: args.grid.display().to_string(),
         created_by: format!("vfguide {}", env!("CARGO_PKG_VERSION")),
     };
+    let metadata = stored::metadata(&solved, &record);
     let file = VfFile { metadata, table: sol.values, extra };
     write_atomic(&args.output, &file, precision).map_err(|e| match e {
         grid::storage::StorageError::Io { .. } => runtime(e.to_string()),

@@ -6,23 +6,10 @@ use std::path::Path;
 use automaton::{parse_spec, Automaton};
 use grid::storage::{self, StorageError, VfFile};
 use grid::{AxisSpec, Grid};
+use guidance::stored::{StoredError, ValueFile};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{input, runtime, CliError};
-
-/// Solver-metadata key under which `vfguide solve` embeds the canonical spec
-/// of the automaton a value function was computed for.
-pub const META_SPEC: &str = "automaton_spec";
-/// Solver-metadata key of the goal trim id.
-pub const META_GOAL: &str = "goal_trim";
-/// Solver-metadata key of the goal position tolerance, ft.
-pub const META_GOAL_TOL: &str = "goal_tolerance_ft";
-/// Solver-metadata key of the goal heading tolerance, deg.
-pub const META_HEADING_TOL: &str = "heading_tolerance_deg";
-/// Solver-metadata key of the coasting rule (`to-next-node` or `fixed:<s>`).
-pub const META_COAST: &str = "coast";
-/// Solver-metadata key of the kinematics.
-pub const META_KINEMATICS: &str = "kinematics";
 
 /// Read a text file, mapping failures to bad-input errors naming the path.
 pub fn read_text(path: &Path, what: &str) -> Result<String, CliError> {
@@ -35,10 +22,22 @@ pub fn load_spec(path: &Path) -> Result<Automaton, CliError> {
     parse_spec(&text, &path.display().to_string()).map_err(|e| input(format!("invalid automaton spec: {e}")))
 }
 
-/// Read a `.vf` file; every failure is a bad-input error with the storage
-/// codec's explanation (truncated, corrupt, foreign, newer version...).
-pub fn load_vf(path: &Path) -> Result<VfFile, CliError> {
+/// Read and decode a `.vf` file; every failure is a bad-input error with the
+/// storage codec's explanation (truncated, corrupt, foreign, newer version...).
+pub fn read_vf(path: &Path) -> Result<VfFile, CliError> {
     storage::read(path).map_err(|e| vf_error(path, e))
+}
+
+/// Read a `.vf` file for its values and the problem it records
+/// (`guidance::stored`): its values are read with the infinity rule its DP
+/// used, and a malformed contract key is a bad-input error naming the file.
+pub fn load_vf(path: &Path) -> Result<ValueFile, CliError> {
+    ValueFile::new(read_vf(path)?, path.display().to_string()).map_err(stored_error)
+}
+
+/// A `.vf` contract error as a bad-input error (it names the file and key).
+pub fn stored_error(e: StoredError) -> CliError {
+    input(e.to_string())
 }
 
 /// Format a storage error for `path`.
@@ -49,49 +48,43 @@ pub fn vf_error(path: &Path, e: StorageError) -> CliError {
     }
 }
 
-/// The automaton embedded in a `.vf` file by `vfguide solve`, if any.
-pub fn embedded_spec(vf: &VfFile, vf_path: &Path) -> Option<Result<Automaton, CliError>> {
-    let text = vf.metadata.solver_setting(META_SPEC)?;
-    let origin = format!("{} (embedded spec)", vf_path.display());
-    Some(parse_spec(text, &origin).map_err(|e| input(format!("invalid embedded automaton spec: {e}"))))
-}
-
-/// The automaton a value function belongs to: `spec` if given (it must have
-/// the fingerprint recorded in the file), else the spec embedded in the file.
-pub fn automaton_for_vf(vf: &VfFile, vf_path: &Path, spec: Option<&Path>) -> Result<Automaton, CliError> {
+/// The automaton a value function belongs to: `spec` if given (it must be
+/// the automaton recorded in the file), else the spec embedded in the file.
+pub fn automaton_for_vf(vf: &ValueFile, spec: Option<&Path>) -> Result<Automaton, CliError> {
     match spec {
         Some(p) => {
             let a = load_spec(p)?;
-            check_fingerprint(vf, vf_path, &a, p)?;
+            check_fingerprint(vf, &a, p)?;
             Ok(a)
         }
-        None => embedded_spec(vf, vf_path).unwrap_or_else(|| {
-            Err(input(format!(
+        None => vf.embedded_automaton().map_err(stored_error)?.ok_or_else(|| {
+            input(format!(
                 "{} does not embed its automaton spec (not written by vfguide solve); give it with --spec",
-                vf_path.display()
-            )))
+                vf.origin()
+            ))
         }),
     }
 }
 
 /// Error unless `a` is the automaton the value function was computed for.
-pub fn check_fingerprint(vf: &VfFile, vf_path: &Path, a: &Automaton, spec_path: &Path) -> Result<(), CliError> {
+pub fn check_fingerprint(vf: &ValueFile, a: &Automaton, spec_path: &Path) -> Result<(), CliError> {
     let fp = a.fingerprint();
-    if vf.metadata.automaton_fingerprint != fp {
+    let md = vf.metadata();
+    if md.automaton_fingerprint != fp {
         return Err(input(format!(
             "{} was computed for automaton `{}` (fingerprint {}), but {} is automaton `{}` (fingerprint {}). \
              A value function may be flown on another automaton only as an explicit reconfiguration: give the \
              automaton it was computed for as --spec and the one flown as --new-spec with --strategy \
              reconfigured or lookahead",
-            vf_path.display(),
-            vf.metadata.automaton_name,
-            vf.metadata.automaton_fingerprint,
+            vf.origin(),
+            md.automaton_name,
+            md.automaton_fingerprint,
             spec_path.display(),
             a.name(),
             fp
         )));
     }
-    Ok(())
+    vf.check_automaton(a).map_err(stored_error)
 }
 
 /// Write an output file atomically ([`grid::storage::write_bytes_atomic`]:
@@ -252,20 +245,4 @@ pub fn parse_state(s: &str) -> Result<Vec<f64>, CliError> {
             })
         })
         .collect()
-}
-
-/// The infinity rule a value function was computed with (`solver` metadata
-/// `infinity_rule`, written by `vfguide solve` as `Strict` or
-/// `Renormalize { min_weight: W }`); strict when not recorded.
-pub fn stored_rule(vf: &VfFile) -> dp::InfinityRule {
-    let Some(text) = vf.metadata.solver_setting("infinity_rule") else { return dp::InfinityRule::Strict };
-    match text.split_once("min_weight:") {
-        Some((_, w)) => w
-            .trim()
-            .trim_end_matches('}')
-            .trim()
-            .parse::<f64>()
-            .map_or(dp::InfinityRule::Strict, |min_weight| dp::InfinityRule::Renormalize { min_weight }),
-        None => dp::InfinityRule::Strict,
-    }
 }
