@@ -106,6 +106,40 @@ fn solve_inspect_query_roundtrip() {
 }
 
 #[test]
+fn damaged_contract_keys_are_bad_input_naming_file_and_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let vf = solve_small(tmp.path(), "di-nominal.toml", "di.vf");
+    let good = grid::storage::read(&vf).unwrap();
+    let damage = |name: &str, key: &str, value: &str| {
+        let mut f = good.clone();
+        for (k, v) in f.metadata.solver.iter_mut() {
+            if k == key {
+                *v = value.into();
+            }
+        }
+        grid::storage::write_atomic(&tmp.path().join(name), &f, grid::storage::Precision::F32).unwrap();
+    };
+    damage("rule.vf", "infinity_rule", "Renormalise");
+    damage("coast.vf", "coast", "fixed:never");
+    for cmd in [vec!["query", "rule.vf"], vec!["plot", "rule.vf", "--all-trims", "-o", "x.svg"]] {
+        let o = vfguide_stdin(tmp.path(), &cmd, b"{\"trim\": 12, \"state\": [0]}\n");
+        assert_code(&o, 2);
+        let e = stderr(&o);
+        assert!(e.contains("rule.vf: solver metadata `infinity_rule` = \"Renormalise\" is not valid"), "{cmd:?}: {e}");
+    }
+    // inspect still shows the container
+    assert_code(&vfguide(tmp.path(), &["inspect", "rule.vf"]), 0);
+    // a damaged key is an error even when an option would override it
+    for period in [None, Some("0.1")] {
+        let mut cmd = vec!["plan", "--vf", "coast.vf", "--from", "5", "--trim", "21"];
+        cmd.extend(period.map(|p| ["--period", p]).into_iter().flatten());
+        let o = vfguide(tmp.path(), &cmd);
+        assert_code(&o, 2);
+        assert!(stderr(&o).contains("coast.vf: solver metadata `coast` = \"fixed:never\""), "{}", stderr(&o));
+    }
+}
+
+#[test]
 fn truncated_and_bit_flipped_vf_are_rejected() {
     let tmp = tempfile::tempdir().unwrap();
     let vf = solve_small(tmp.path(), "di-nominal.toml", "di.vf");
