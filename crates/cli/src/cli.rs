@@ -204,10 +204,12 @@ pub enum StrategyArg {
     Reconfigured,
     /// Value function recomputed for the reconfigured automaton (--recalculated), flown on it.
     Recalculated,
-    /// Reconfigured, planning two decisions ahead (only moves that lower J and keep the goal reachable).
+    /// Reconfigured, planning many decisions ahead: best-first search over the reconfigured
+    /// automaton, each plan scored by its cost plus the nominal J, to the goal.
     Lookahead,
-    /// Look-ahead that scores plans reaching the region where the nominal policy uses no lost
-    /// primitive exactly (the partition function, thesis Lemma 3.4; needs the .vf's policy channel).
+    /// Look-ahead that may also stop where the nominal policy uses no lost primitive (the
+    /// partition function, thesis Lemma 3.4, tabulated and along the flown nominal law; needs the
+    /// .vf's policy channel).
     LookaheadPartition,
 }
 

@@ -2,6 +2,8 @@
 //! emits ([`Action`], [`Shift`], [`Switch`]), the policy labels
 //! ([`NO_ACTION`], [`TIE`]) and [`WithoutShifts`].
 
+use std::borrow::Cow;
+
 use grid::{Grid, MAX_DIMS};
 
 /// Label of "no action": the node is a goal node or unreachable.
@@ -135,8 +137,8 @@ pub trait HybridProblem: Sync {
     /// [`SolverSettings::parallel`](crate::SolverSettings::parallel) and
     /// [`HybridProblem::shifts`] are not used), so that the closure reads the
     /// values of this sweep.
-    fn switches(&self, _mode: usize) -> Vec<Switch> {
-        Vec::new()
+    fn switches(&self, _mode: usize) -> Cow<'_, [Switch]> {
+        Cow::Borrowed(&[])
     }
 }
 
@@ -164,7 +166,7 @@ impl<P: HybridProblem> HybridProblem for WithoutShifts<P> {
     fn sweep_key(&self, mode: usize, state: &[f64]) -> Option<f64> {
         self.0.sweep_key(mode, state)
     }
-    fn switches(&self, mode: usize) -> Vec<Switch> {
+    fn switches(&self, mode: usize) -> Cow<'_, [Switch]> {
         self.0.switches(mode)
     }
 }

@@ -27,7 +27,7 @@ impl SwitchedModes {
         let mut into = vec![Vec::new(); m];
         let mut any = false;
         for (mode, own) in labels.iter_mut().enumerate() {
-            for sw in problem.switches(mode) {
+            for sw in problem.switches(mode).iter() {
                 if !(sw.cost >= 0.0 && sw.cost.is_finite()) || sw.to_mode >= m {
                     return Err(DpError::BadSwitch { mode, label: sw.label, to_mode: sw.to_mode, cost: sw.cost });
                 }

@@ -38,11 +38,11 @@ impl HybridProblem for Switching {
             emit(Action { label: sw.label, cost: sw.cost, duration: 0.0, to_mode: sw.to_mode, to_state: s });
         }
     }
-    fn switches(&self, mode: usize) -> Vec<Switch> {
+    fn switches(&self, mode: usize) -> std::borrow::Cow<'_, [Switch]> {
         if self.closure {
-            self.switches[mode].clone()
+            std::borrow::Cow::Borrowed(&self.switches[mode])
         } else {
-            Vec::new()
+            std::borrow::Cow::Borrowed(&[])
         }
     }
 }

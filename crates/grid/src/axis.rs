@@ -151,6 +151,8 @@ struct BucketIndex {
     inv: f64,
     /// first cell of each bucket
     cell: Vec<u32>,
+    /// 1 / width of each cell
+    inv_width: Vec<f64>,
 }
 
 impl PartialEq for Buckets {
@@ -187,7 +189,8 @@ impl BucketIndex {
             }
             cell.push(i as u32);
         }
-        Some(Self { inv, cell })
+        let inv_width = points.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        Some(Self { inv, cell, inv_width })
     }
 }
 
@@ -364,12 +367,22 @@ impl Axis {
     }
 
     /// Wrap `x` into `[min, min + period)` on a periodic axis; identity otherwise.
-    #[inline]
+    #[inline(always)]
     pub fn wrap(&self, x: f64) -> f64 {
         match self.period {
             Some(p) => {
                 let m = self.points[0];
-                let r = (x - m).rem_euclid(p);
+                let a = x - m;
+                // within one period of the axis (the common case) without the division of
+                // `rem_euclid`, giving its bits: a % p is a there, and a + p below zero
+                #[allow(clippy::manual_range_contains)]
+                let r = if a >= 0.0 && a < p {
+                    a
+                } else if a < 0.0 && a >= -p {
+                    a + p
+                } else {
+                    a.rem_euclid(p)
+                };
                 // rem_euclid can return p for tiny negative inputs
                 if r >= p {
                     m
@@ -418,10 +431,22 @@ impl Axis {
             return None;
         }
         let x = x.clamp(lo, hi);
+        if let Some(b) = self.bucket_index() {
+            let k = (((x - lo) * b.inv) as i64 as usize).min(b.cell.len() - 1);
+            let mut i = b.cell[k] as usize;
+            while i > 0 && self.points[i] > x {
+                i -= 1;
+            }
+            while i + 2 < n && self.points[i + 1] <= x {
+                i += 1;
+            }
+            return Some((i, i + 1, snap((x - self.points[i]) * b.inv_width[i])));
+        }
         let i = match self.bucket_index() {
             Some(b) => {
                 // the bucket's first cell, then at most a step or two (buckets are narrower than cells)
-                let k = (((x - lo) * b.inv) as usize).min(b.cell.len() - 1);
+                // (x >= lo: the signed conversion is exact and cheaper than the saturating one)
+                let k = (((x - lo) * b.inv) as i64 as usize).min(b.cell.len() - 1);
                 let mut i = b.cell[k] as usize;
                 // (rounding of the bucket edge: step back if needed)
                 while i > 0 && self.points[i] > x {
@@ -441,10 +466,13 @@ impl Axis {
     /// The bucket index of an explicit axis, built on first use.
     #[inline]
     fn bucket_index(&self) -> Option<&BucketIndex> {
-        let b = self
-            .buckets
-            .0
-            .get_or_init(|| BucketIndex::build(&self.points).unwrap_or(BucketIndex { inv: 0.0, cell: Vec::new() }));
+        let b = self.buckets.0.get_or_init(|| {
+            BucketIndex::build(&self.points).unwrap_or(BucketIndex {
+                inv: 0.0,
+                cell: Vec::new(),
+                inv_width: Vec::new(),
+            })
+        });
         (!b.cell.is_empty()).then_some(b)
     }
 
@@ -579,8 +607,8 @@ mod tests {
         assert_eq!(a.locate(2.0).map(|l| (l.0, l.1)), Some((2, 3)));
     }
 
-    /// The bucket index gives exactly the cell and fraction of a binary search,
-    /// at breakpoints, bucket edges and between them.
+    /// The bucket index gives exactly the cell of a binary search and its
+    /// fraction to rounding, at breakpoints, bucket edges and between them.
     #[test]
     fn bucket_locate_is_the_binary_search() {
         let reference = |a: &Axis, x: f64| {
@@ -608,7 +636,12 @@ mod tests {
             // a deterministic scatter (Weyl sequence) over and just beyond the span
             xs.extend((0..20_000).map(|k| lo - 1.0 + (hi - lo + 2.0) * ((k as f64 * 0.618_033_988_749_895) % 1.0)));
             for &x in &xs {
-                assert_eq!(a.locate(x), reference(a, x), "x = {x}");
+                // the same cell; the fraction from a stored inverse width, to rounding
+                let (got, want) = (a.locate(x), reference(a, x));
+                assert_eq!(got.map(|g| (g.0, g.1)), want.map(|w| (w.0, w.1)), "x = {x}");
+                if let (Some(g), Some(w)) = (got, want) {
+                    assert!((g.2 - w.2).abs() <= 1e-12, "x = {x}: t {} vs {}", g.2, w.2);
+                }
             }
         }
     }

@@ -262,6 +262,9 @@ impl Grid {
                 None => f64::INFINITY,
             };
         }
+        if self.axes.len() == 3 {
+            return self.interpolate_3d(values, x);
+        }
         let Some(cell) = self.cell(x) else { return f64::INFINITY };
         let mut acc = 0.0;
         let complete = cell.for_each_corner(|node, w| {
@@ -277,6 +280,33 @@ impl Grid {
         } else {
             f64::INFINITY
         }
+    }
+
+    /// [`Grid::interpolate`] in three dimensions, unrolled: the same corners
+    /// in the same order with the same weights (the same bits), without the
+    /// general loop over dimensions.
+    #[inline(always)]
+    fn interpolate_3d(&self, values: &[f64], x: &[f64]) -> f64 {
+        let Some((i0, j0, t0)) = self.axes[0].locate(x[0]) else { return f64::INFINITY };
+        let Some((i1, j1, t1)) = self.axes[1].locate(x[1]) else { return f64::INFINITY };
+        let Some((i2, j2, t2)) = self.axes[2].locate(x[2]) else { return f64::INFINITY };
+        let (s0, s1, s2) = (self.strides[0], self.strides[1], self.strides[2]);
+        let node = [[i0 * s0, j0 * s0], [i1 * s1, j1 * s1], [i2 * s2, j2 * s2]];
+        let f = [[1.0 - t0, t0], [1.0 - t1, t1], [1.0 - t2, t2]];
+        let mut acc = 0.0;
+        // corner order of `Cell::for_each_corner`: bit k of the mask picks axis k's upper node
+        for mask in 0..8usize {
+            let (b0, b1, b2) = (mask & 1, mask >> 1 & 1, mask >> 2 & 1);
+            let w = f[0][b0] * f[1][b1] * f[2][b2];
+            if w > 0.0 {
+                let v = values[node[0][b0] + node[1][b1] + node[2][b2]];
+                if v == f64::INFINITY {
+                    return f64::INFINITY;
+                }
+                acc += w * v;
+            }
+        }
+        acc
     }
 
     /// Multilinear interpolation over the *finite* corners only: their

@@ -26,7 +26,12 @@ pub struct GoalSet {
 impl GoalSet {
     /// Whether `pose = [x, y, psi]` is inside.
     pub fn contains(&self, pose: &[f64]) -> bool {
-        pose[0].hypot(pose[1]) <= self.radius_ft && heading_error_deg(pose[2]) <= self.heading_deg
+        let r = self.radius_ft;
+        // (the square around the disc first: no square root far from the goal)
+        pose[0].abs() <= r
+            && pose[1].abs() <= r
+            && pose[0].hypot(pose[1]) <= r
+            && heading_error_deg(pose[2]) <= self.heading_deg
     }
 }
 
@@ -80,8 +85,14 @@ fn arc_entry(goal: GoalSet, pose: &[f64], speed: f64, turn_rate_deg_s: f64, tau:
     let cx = pose[0] - rs * sn;
     let cy = pose[1] + rs * cs;
     let r = goal.radius_ft;
-    // the circle never comes within r of the origin
-    if (cx.hypot(cy) - rs.abs()).abs() > r {
+    // the circle never comes within r of the origin: | |c| - R | > r, tested first on squares
+    // with a margin (no square root for the many states far from the goal), then exactly
+    let (d2, rr) = (cx * cx + cy * cy, rs.abs());
+    let (outer, inner) = (rr + r, (rr - r).max(0.0));
+    if d2 > outer * outer * (1.0 + 1e-9) || d2 < inner * inner * (1.0 - 1e-9) {
+        return None;
+    }
+    if (cx.hypot(cy) - rr).abs() > r {
         return None;
     }
     // position(psi) = c + rs (sin psi, -cos psi):

@@ -102,16 +102,13 @@ pub fn decide<P: HybridProblem, V: ValueSource + ?Sized>(
     if switches.is_empty() {
         return best_move(problem, values, mode, s, &[]);
     }
-    let skip: Vec<u32> = switches.iter().map(|w| w.label).collect();
-    let mut best = best_move(problem, values, mode, s, &skip);
+    let mut best = best_move(problem, values, mode, s, &switches[..]);
     let mut best_score = best.map_or(f64::INFINITY, |d| d.score);
-    for w in &switches {
+    for w in switches.iter() {
         let inner = match problem.terminal(w.to_mode, s) {
             Some(t) => t,
-            None => {
-                let skip_to: Vec<u32> = problem.switches(w.to_mode).iter().map(|x| x.label).collect();
-                best_move(problem, values, w.to_mode, s, &skip_to).map_or(f64::INFINITY, |d| d.score)
-            }
+            None => best_move(problem, values, w.to_mode, s, &problem.switches(w.to_mode)[..])
+                .map_or(f64::INFINITY, |d| d.score),
         };
         let score = w.cost + inner;
         if score < best_score - DECISION_TIE * best_score.abs().max(1.0) || (best.is_none() && score < best_score) {
@@ -133,20 +130,20 @@ pub fn decide<P: HybridProblem, V: ValueSource + ?Sized>(
     best
 }
 
-/// Eq. 2.2 over the actions whose label is not in `skip`.
+/// Eq. 2.2 over the actions that are not one of the switches `skip`.
 #[inline]
 fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
     problem: &P,
     values: &V,
     mode: usize,
     s: &[f64],
-    skip: &[u32],
+    skip: &[dp::Switch],
 ) -> Option<Decision> {
     let dim = s.len();
     let mut best: Option<Decision> = None;
     let mut best_score = f64::INFINITY;
     problem.actions(mode, s, |a: Action<'_>| {
-        if a.cost >= best_score || skip.contains(&a.label) {
+        if a.cost >= best_score || skip.iter().any(|w| w.label == a.label) {
             return;
         }
         let j = match problem.terminal(a.to_mode, a.to_state) {

@@ -19,9 +19,15 @@
 //!   node to leave it ends an optimal plan (up to interpolation error and the
 //!   duplicate test below);
 //! * with an [`Achievable`] region (the partition function, Lemma 3.4), a
-//!   node inside it ends the search too: from there the nominal policy uses
-//!   only surviving primitives, so `J_nom` is the exact remaining cost and
-//!   the guidance law of Eq. 2.2 flies the rest.
+//!   node inside it can end the search too: from there the nominal policy
+//!   uses only surviving primitives, so the guidance law of Eq. 2.2 flies the
+//!   rest. The node goes back into the queue at its exact cost (for
+//!   [`FlownPartition`] the flown cost of that tail, which can exceed the
+//!   interpolated `J_nom`) and ends the search when it leaves the queue first.
+//!
+//! A shortest coasting step that stays inside its node's duplicate cell is
+//! chained (flown again, decision by decision) until it leaves the cell, so
+//! that short steps on coarse cells are not lost to the duplicate test.
 //!
 //! Two states in the same sub-cell of the grid (each grid cell split
 //! `subdivision` times per axis) with the same trim count as one (the
@@ -62,21 +68,29 @@ impl Default for LookaheadSettings {
 /// surviving primitives only, so its cost-to-go is the nominal `J`
 /// (thesis Lemma 3.4, the achievable destination region).
 pub trait Achievable {
-    /// True when the nominal value at `(mode, s)` is valid for the flown automaton.
-    fn valid(&self, mode: usize, s: &[f64]) -> bool;
+    /// The cost of flying the nominal policy to the goal from `(mode, s)`
+    /// when it uses only surviving primitives, `None` when that is not
+    /// known. `nominal_j` is the nominal value there (what the tabulated
+    /// partition function, by Lemma 3.4, takes the cost to be).
+    fn valid_cost(&self, mode: usize, s: &[f64], nominal_j: f64) -> Option<f64>;
+
+    /// True when the nominal policy is known to use only surviving primitives from `(mode, s)`.
+    fn valid(&self, mode: usize, s: &[f64]) -> bool {
+        self.valid_cost(mode, s, 0.0).is_some()
+    }
 }
 
 impl Achievable for crate::partition::Validity<'_> {
-    fn valid(&self, mode: usize, s: &[f64]) -> bool {
-        crate::partition::Validity::valid(self, mode, s)
+    fn valid_cost(&self, mode: usize, s: &[f64], nominal_j: f64) -> Option<f64> {
+        crate::partition::Validity::valid(self, mode, s).then_some(nominal_j)
     }
 }
 
 /// Either test proves validity: the tabulated partition function first
 /// (cheap), the flown one when it does not decide.
 impl<A: Achievable, B: Achievable> Achievable for (A, B) {
-    fn valid(&self, mode: usize, s: &[f64]) -> bool {
-        self.0.valid(mode, s) || self.1.valid(mode, s)
+    fn valid_cost(&self, mode: usize, s: &[f64], nominal_j: f64) -> Option<f64> {
+        self.0.valid_cost(mode, s, nominal_j).or_else(|| self.1.valid_cost(mode, s, nominal_j))
     }
 }
 
@@ -131,36 +145,39 @@ impl<'p, 'a, V: ValueSource + ?Sized> FlownPartition<'p, 'a, V> {
 }
 
 impl<V: ValueSource + ?Sized> Achievable for FlownPartition<'_, '_, V> {
-    fn valid(&self, mode: usize, s: &[f64]) -> bool {
-        let Some(Some(mut m)) = self.to_nominal.get(mode).copied() else { return false };
+    /// The flown cost of the nominal policy (not `nominal_j`): exact for the
+    /// law that flies the rest.
+    fn valid_cost(&self, mode: usize, s: &[f64], _nominal_j: f64) -> Option<f64> {
+        let Some(Some(mut m)) = self.to_nominal.get(mode).copied() else { return None };
         let d = s.len();
         let mut x = [0.0; MAX_STATE];
         x[..d].copy_from_slice(s);
         let j0 = self.values.value(m, s);
         if !j0.is_finite() {
-            return false;
+            return None;
         }
         // the nominal law descends J (Definition 2.3); a run much longer than J is lost
         let horizon = 2.0 * j0 + 10.0;
         let kin = self.nominal.automaton().kinematics();
         let goal = self.nominal.goal();
-        let mut t = 0.0;
+        let (mut t, mut cost) = (0.0, 0.0);
         for _ in 0..self.max_decisions {
             if self.nominal.terminal(m, &x[..d]).is_some() || goal.contains(kin, m, &x[..d]) {
-                return true;
+                return Some(cost);
             }
             if self.lost_bit(m) || t > horizon {
-                return false;
+                return None;
             }
-            let Some(dec) = decide(self.nominal, self.values, m, &x[..d]) else { return false };
+            let dec = decide(self.nominal, self.values, m, &x[..d])?;
             if !dec.score.is_finite() || label_maneuver(dec.label).is_some_and(|k| self.lost_bit(self.n_trims + k)) {
-                return false;
+                return None;
             }
             t += dec.duration;
+            cost += dec.cost;
             m = dec.to_mode;
             x[..d].copy_from_slice(dec.next_state());
         }
-        false
+        None
     }
 }
 
@@ -228,6 +245,9 @@ struct Item {
     f: f64,
     g: f64,
     node: usize,
+    /// `f` is exact: the node is in the achievable region and `f - g` the
+    /// flown cost of the nominal policy from there
+    exact: bool,
 }
 
 impl PartialEq for Item {
@@ -243,8 +263,13 @@ impl PartialOrd for Item {
 }
 impl Ord for Item {
     fn cmp(&self, other: &Self) -> Ordering {
-        // BinaryHeap is a max-heap: reverse f, prefer larger g, then the older node
-        other.f.total_cmp(&self.f).then(self.g.total_cmp(&other.g)).then(other.node.cmp(&self.node))
+        // BinaryHeap is a max-heap: reverse f, prefer exact, then larger g, then the older node
+        other
+            .f
+            .total_cmp(&self.f)
+            .then(self.exact.cmp(&other.exact))
+            .then(self.g.total_cmp(&other.g))
+            .then(other.node.cmp(&self.node))
     }
 }
 
@@ -261,7 +286,7 @@ fn key(problem: &MaProblem<'_>, sub: u32, mode: usize, s: &[f64]) -> Option<Key>
 }
 
 /// Most coasting steps chained into one search edge (see [`plan`]).
-const MAX_CHAIN: usize = 100_000;
+const MAX_CHAIN: usize = 10_000;
 
 fn decision(a: &Action<'_>, d: usize) -> Decision {
     let mut to_state = [0.0; MAX_STATE];
@@ -337,7 +362,7 @@ pub fn plan<V: ValueSource + ?Sized>(
     let root_goal = at_goal(mode, s);
     let mut nodes = vec![Node { mode, state, g: 0.0, step: None, parent: 0, goal: root_goal }];
     let mut heap = BinaryHeap::new();
-    heap.push(Item { f: h0, g: 0.0, node: 0 });
+    heap.push(Item { f: h0, g: 0.0, node: 0, exact: false });
     // best g seen per cell, and whether the cell has been expanded
     let mut cells: HashMap<Key, (f64, bool)> = HashMap::new();
     if let Some(k) = key(problem, sub, mode, s) {
@@ -346,6 +371,10 @@ pub fn plan<V: ValueSource + ?Sized>(
     let mut expanded = 0;
     let mut succ: Vec<Decision> = Vec::new();
     while let Some(item) = heap.pop() {
+        if item.exact {
+            // no open node can do better than this achievable one
+            return Some(Plan { steps: path(&nodes, item.node), end: PlanEnd::Achievable, estimate: item.f, expanded });
+        }
         let n = nodes[item.node];
         let k = key(problem, sub, n.mode, &n.state[..d]);
         if let Some(k) = k {
@@ -357,15 +386,17 @@ pub fn plan<V: ValueSource + ?Sized>(
                 }
             }
         }
-        let end = if n.goal {
-            Some(PlanEnd::Goal)
-        } else if valid.is_some_and(|v| v.valid(n.mode, &n.state[..d])) {
-            Some(PlanEnd::Achievable)
-        } else {
-            None
-        };
-        if let Some(end) = end {
-            return Some(Plan { steps: path(&nodes, item.node), end, estimate: item.f, expanded });
+        if n.goal {
+            return Some(Plan { steps: path(&nodes, item.node), end: PlanEnd::Goal, estimate: item.f, expanded });
+        }
+        // in the achievable region: queue it again at its exact cost (the flown tail may cost
+        // more than the interpolated nominal value said), and expand it like any other node
+        if let Some(c) = valid.and_then(|v| v.valid_cost(n.mode, &n.state[..d], item.f - item.g)) {
+            let f = item.g + c;
+            if f <= item.f + 1e-9 * item.f.abs().max(1.0) {
+                return Some(Plan { steps: path(&nodes, item.node), end: PlanEnd::Achievable, estimate: f, expanded });
+            }
+            heap.push(Item { f, g: item.g, node: item.node, exact: true });
         }
         if expanded >= settings.budget {
             // receding horizon: head for the best node still open (this one)
@@ -373,6 +404,7 @@ pub fn plan<V: ValueSource + ?Sized>(
         }
         expanded += 1;
         let parent_key = k;
+        let shortest = problem.coast_steps(n.mode).first().copied();
         succ.clear();
         problem.actions(n.mode, &n.state[..d], |a: Action<'_>| {
             if reach[a.to_mode] {
@@ -383,11 +415,14 @@ pub fn plan<V: ValueSource + ?Sized>(
             let mut step = first;
             let mut g = n.g + step.cost;
             let mut parent = item.node;
-            // A coasting step that stays in its node's cell would be dropped by the duplicate
-            // test: keep coasting (the same step, flown decision by decision) until it leaves.
+            // A shortest coasting step that stays in its node's cell would be dropped by the
+            // duplicate test: keep coasting (the same step, flown decision by decision) until it
+            // leaves. (Longer steps that come back to the cell, such as one full turn, are
+            // dropped: they cost time and lead nowhere new.)
             let mut chained = 0;
             while step.label == COAST
                 && step.to_mode == n.mode
+                && shortest == Some(step.duration)
                 && chained < MAX_CHAIN
                 && !at_goal(step.to_mode, step.next_state())
                 && parent_key.is_some()
@@ -425,7 +460,7 @@ pub fn plan<V: ValueSource + ?Sized>(
             }
             step.score = step.cost + h;
             nodes.push(Node { mode: step.to_mode, state: step.to_state, g, step: Some(step), parent, goal });
-            heap.push(Item { f: g + h, g, node: nodes.len() - 1 });
+            heap.push(Item { f: g + h, g, node: nodes.len() - 1, exact: false });
         }
     }
     None

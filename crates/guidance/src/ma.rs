@@ -149,6 +149,8 @@ impl Goal {
         }
         let pos = match kinematics {
             Kinematics::Line => s[0].abs(),
+            // (a square around the disc first: most states are far from the goal)
+            _ if s[0].abs() > self.position_tolerance || s[1].abs() > self.position_tolerance => return false,
             Kinematics::VerticalPlane | Kinematics::HorizontalPlane => s[0].hypot(s[1]),
         };
         if pos > self.position_tolerance {
@@ -225,6 +227,8 @@ pub struct MaProblem<'a> {
     edges: Vec<Edge>,
     /// `edges[edge_start[q]..edge_start[q + 1]]` leave trim `q`.
     edge_start: Vec<usize>,
+    /// The instantaneous switches out of each trim ([`HybridProblem::switches`]).
+    switch_list: Vec<Vec<Switch>>,
     /// Whether some maneuver out of trim `q` has a displacement (and so
     /// needs the heading's sine and cosine in the horizontal plane).
     displaces: Vec<bool>,
@@ -233,6 +237,10 @@ pub struct MaProblem<'a> {
     taus: Vec<Vec<f64>>,
     /// Horizontal-plane coasting from the grid's headings, precomputed.
     heading_table: Option<HeadingTable>,
+    /// Horizontal plane: each trim's coasting steps as body-frame
+    /// displacements `[forward, left]`, ft, rotated by the heading from any
+    /// other heading (one sine and cosine per state instead of per step).
+    body_steps: Vec<Vec<[f64; 2]>>,
     /// Horizontal plane with a goal of positive size: coasting steps that
     /// pass through it end there ([`crate::capture`]).
     capture: Option<GoalSet>,
@@ -348,8 +356,18 @@ impl<'a> MaProblem<'a> {
         let displaces = (0..automaton.n_trims())
             .map(|q| edges[edge_start[q]..edge_start[q + 1]].iter().any(|e| e.d != [0.0, 0.0]))
             .collect();
+        let switch_list = (0..automaton.n_trims())
+            .map(|q| {
+                edges[edge_start[q]..edge_start[q + 1]]
+                    .iter()
+                    .filter(|e| e.is_switch())
+                    .map(|e| Switch { label: e.label, cost: e.cost, to_mode: e.to_mode })
+                    .collect()
+            })
+            .collect();
         let taus = coast_steps(automaton, coast);
         let heading_table = HeadingTable::new(automaton, grid, &taus);
+        let body_steps = body_steps(automaton, &taus);
         let capture = (automaton.kinematics() == Kinematics::HorizontalPlane
             && dp_goal_tolerance > 0.0
             && goal.heading_tolerance_deg > 0.0)
@@ -367,9 +385,11 @@ impl<'a> MaProblem<'a> {
             is_goal_trim,
             edges,
             edge_start,
+            switch_list,
             displaces,
             taus,
             heading_table,
+            body_steps,
             capture,
         }
     }
@@ -388,7 +408,8 @@ impl<'a> MaProblem<'a> {
     pub fn with_coast(&self, coast: CoastRule) -> Self {
         let taus = coast_steps(self.automaton, coast);
         let heading_table = HeadingTable::new(self.automaton, self.grid, &taus);
-        Self { coast, taus, heading_table, ..self.clone() }
+        let body_steps = body_steps(self.automaton, &taus);
+        Self { coast, taus, heading_table, body_steps, ..self.clone() }
     }
 
     /// The coasting rule.
@@ -479,18 +500,29 @@ impl MaProblem<'_> {
             .and_then(|g| first_entry(g, state, trim.velocity, trim.turn_rate_deg_s, longest))
             .filter(|&t| t > 0.0);
         let table = self.heading_table.as_ref().and_then(|t| t.get(mode, steps.len(), state[2]));
+        // elsewhere in the plane: the body-frame steps rotated by the heading
+        let body = match (table, self.body_steps.get(mode)) {
+            (None, Some(b)) if b.len() == steps.len() => Some((b, state[2].to_radians().sin_cos())),
+            _ => None,
+        };
         for (j, &tau) in steps.iter().enumerate() {
             if entry.is_some_and(|t| tau >= t) {
                 break;
             }
-            match table {
+            match (table, body) {
                 // horizontal plane from a heading breakpoint: `coast` with its trigonometry precomputed
-                Some(dxy) => {
+                (Some(dxy), _) => {
                     to[0] = state[0] + dxy[j][0];
                     to[1] = state[1] + dxy[j][1];
                     to[2] = state[2] + trim.turn_rate_deg_s * tau;
                 }
-                None => coast(k, trim, state, tau, &mut to[..d]),
+                (None, Some((b, (sn, cs)))) => {
+                    let [f, l] = b[j];
+                    to[0] = state[0] + f * cs - l * sn;
+                    to[1] = state[1] + f * sn + l * cs;
+                    to[2] = state[2] + trim.turn_rate_deg_s * tau;
+                }
+                (None, None) => coast(k, trim, state, tau, &mut to[..d]),
             }
             let cost = trim.coast_cost_rate * tau;
             emit(Action { label: COAST, cost, duration: tau, to_mode: mode, to_state: &to[..d] });
@@ -501,6 +533,29 @@ impl MaProblem<'_> {
             emit(Action { label: COAST, cost, duration: t, to_mode: mode, to_state: &to[..d] });
         }
     }
+}
+
+/// Horizontal plane: the coasting steps of each trim as `[forward, left]`
+/// displacements from heading 0 (empty otherwise).
+fn body_steps(automaton: &Automaton, taus: &[Vec<f64>]) -> Vec<Vec<[f64; 2]>> {
+    if automaton.kinematics() != Kinematics::HorizontalPlane {
+        return Vec::new();
+    }
+    automaton
+        .trims()
+        .iter()
+        .zip(taus)
+        .map(|(trim, steps)| {
+            steps
+                .iter()
+                .map(|&tau| {
+                    let mut out = [0.0; 3];
+                    coast(Kinematics::HorizontalPlane, trim, &[0.0, 0.0, 0.0], tau, &mut out);
+                    [out[0], out[1]]
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// The coasting steps of every trim under `rule`.
@@ -636,12 +691,8 @@ impl HybridProblem for MaProblem<'_> {
     /// (a zero-cost cycle such as straight -> turn -> straight would
     /// otherwise cost one sweep per switch along every path). They are
     /// still emitted by [`MaProblem::actions`] for the guidance law.
-    fn switches(&self, mode: usize) -> Vec<Switch> {
-        self.edges[self.edge_start[mode]..self.edge_start[mode + 1]]
-            .iter()
-            .filter(|e| e.is_switch())
-            .map(|e| Switch { label: e.label, cost: e.cost, to_mode: e.to_mode })
-            .collect()
+    fn switches(&self, mode: usize) -> std::borrow::Cow<'_, [Switch]> {
+        std::borrow::Cow::Borrowed(&self.switch_list[mode])
     }
 
     fn sweep_key(&self, mode: usize, state: &[f64]) -> Option<f64> {
@@ -774,7 +825,7 @@ mod tests {
     }
 
     #[test]
-    fn horizontal_coasting_from_heading_breakpoints_is_coast() {
+    fn horizontal_coasting_is_coast() {
         let a = lateral();
         let grid = lateral_grid(5, 36);
         let goal = Goal { trims: vec![1], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
@@ -807,7 +858,18 @@ mod tests {
                                 got.push((act.duration, [act.to_state[0], act.to_state[1], act.to_state[2]]));
                             }
                         });
-                        assert_eq!(got, want, "{rule:?} trim {q} from {s:?}");
+                        if grid.axes()[2].points().contains(&h) {
+                            assert_eq!(got, want, "{rule:?} trim {q} from {s:?}");
+                        } else {
+                            // rotated body-frame steps: the same to rounding
+                            assert_eq!(got.len(), want.len(), "{rule:?} trim {q} from {s:?}");
+                            for ((gt, g), (wt, w)) in got.iter().zip(&want) {
+                                assert_eq!(gt, wt);
+                                for c in 0..3 {
+                                    assert!((g[c] - w[c]).abs() <= 1e-9 * w[c].abs().max(1.0), "{g:?} vs {w:?}");
+                                }
+                            }
+                        }
                     }
                 }
             }
