@@ -432,8 +432,11 @@ impl Axis {
         }
         let x = x.clamp(lo, hi);
         if let Some(b) = self.bucket_index() {
+            // the bucket's first cell, then at most a step or two (buckets are narrower than
+            // cells); x >= lo, so the signed conversion is exact and cheaper than the saturating one
             let k = (((x - lo) * b.inv) as i64 as usize).min(b.cell.len() - 1);
             let mut i = b.cell[k] as usize;
+            // (rounding of the bucket edge: step back if needed)
             while i > 0 && self.points[i] > x {
                 i -= 1;
             }
@@ -442,23 +445,7 @@ impl Axis {
             }
             return Some((i, i + 1, snap((x - self.points[i]) * b.inv_width[i])));
         }
-        let i = match self.bucket_index() {
-            Some(b) => {
-                // the bucket's first cell, then at most a step or two (buckets are narrower than cells)
-                // (x >= lo: the signed conversion is exact and cheaper than the saturating one)
-                let k = (((x - lo) * b.inv) as i64 as usize).min(b.cell.len() - 1);
-                let mut i = b.cell[k] as usize;
-                // (rounding of the bucket edge: step back if needed)
-                while i > 0 && self.points[i] > x {
-                    i -= 1;
-                }
-                while i + 2 < n && self.points[i + 1] <= x {
-                    i += 1;
-                }
-                i
-            }
-            None => self.points.partition_point(|&p| p <= x).saturating_sub(1).min(n - 2),
-        };
+        let i = self.points.partition_point(|&p| p <= x).saturating_sub(1).min(n - 2);
         let (a, b) = (self.points[i], self.points[i + 1]);
         Some((i, i + 1, snap((x - a) / (b - a))))
     }
