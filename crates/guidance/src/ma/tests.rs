@@ -1,0 +1,245 @@
+//! Unit tests of [`super`]: actions, coasting steps, goal capture and solves.
+
+use super::*;
+use automaton::{ManeuverModel, Trim};
+use dp::{InfinityRule, Silent, Solver, SolverSettings};
+use grid::Axis;
+
+fn line() -> Automaton {
+    let trims: Vec<Trim> =
+        [-2.0, -1.0, 0.0, 1.0, 2.0].iter().enumerate().map(|(i, &v)| Trim::new(i as u32 + 1, v)).collect();
+    let model = ManeuverModel::ConstantAcceleration { accel_min: -1.0, accel_max: 1.0 };
+    Automaton::fully_connected("test", Kinematics::Line, model, trims).unwrap()
+}
+
+#[test]
+fn line_shifts_are_the_actions_from_every_node() {
+    let a = line();
+    let grid = Grid::new(vec![Axis::uniform(-5.0, 5.0, 101).unwrap()]).unwrap();
+    let goal = Goal { trims: vec![2], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
+    for coast in [CoastRule::ToNextNode, CoastRule::Fixed(0.25)] {
+        let p = MaProblem::new(&a, &grid, goal.clone(), coast, 0.0);
+        for mode in 0..p.n_modes() {
+            let shifts = p.shifts(mode).unwrap();
+            for &x in grid.axes()[0].points() {
+                let mut emitted = Vec::new();
+                p.actions(mode, &[x], |act| emitted.push((act.label, act.cost, act.to_mode, act.to_state[0])));
+                // actions leaving the domain may be left out
+                let expected: Vec<_> = shifts
+                    .iter()
+                    .filter(|s| grid.contains(&[x + s.delta[0]]) || emitted.iter().any(|e| e.0 == s.label))
+                    .collect();
+                assert_eq!(emitted.len(), expected.len(), "{coast:?} mode {mode} x {x}");
+                for (e, s) in emitted.iter().zip(&expected) {
+                    assert_eq!((e.0, e.2), (s.label, s.to_mode));
+                    assert!((e.1 - s.cost).abs() < 1e-12 && (e.3 - (x + s.delta[0])).abs() < 1e-12);
+                }
+            }
+        }
+        let loose = MaProblem::new(&a, &grid, goal.clone(), coast, 0.5);
+        assert!(loose.shifts(0).is_none());
+    }
+}
+
+#[test]
+fn fast_path_matches_the_generic_solve() {
+    let a = line();
+    let grid = Grid::new(vec![Axis::uniform(-5.0, 5.0, 201).unwrap()]).unwrap();
+    let goal = Goal { trims: vec![2], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
+    let p = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.0);
+    let settings = SolverSettings {
+        tolerance: 1e-9,
+        parallel: false,
+        infinity: InfinityRule::Renormalize { min_weight: 1e-6 },
+        ..Default::default()
+    };
+    let solver = Solver::new(settings).unwrap();
+    let fast = solver.solve(&p, &mut Silent).unwrap();
+    let slow = solver.solve(&dp::WithoutShifts(p.clone()), &mut Silent).unwrap();
+    for (x, y) in fast.values.values().iter().zip(slow.values.values()) {
+        assert!(x == y || (x - y).abs() < 1e-9, "{x} vs {y}");
+    }
+    assert_eq!(fast.policy, slow.policy);
+}
+
+/// A lateral automaton like the thesis's (Table A.11): 50 ft/s, turning
+/// at +20, 0, -20 deg/s, instantaneous switches between every pair.
+fn lateral() -> Automaton {
+    let trims: Vec<Trim> = [20.0, 0.0, -20.0]
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| Trim { turn_rate_deg_s: r, ..Trim::new(i as u32 + 1, 50.0) })
+        .collect();
+    Automaton::fully_connected("lateral", Kinematics::HorizontalPlane, ManeuverModel::Instantaneous, trims).unwrap()
+}
+
+fn lateral_grid(n: usize, npsi: usize) -> Grid {
+    Grid::new(vec![
+        Axis::uniform(-500.0, 500.0, n).unwrap(),
+        Axis::uniform(-500.0, 500.0, n).unwrap(),
+        Axis::periodic(0.0, 360.0, npsi).unwrap(),
+    ])
+    .unwrap()
+}
+
+#[test]
+fn instantaneous_maneuvers_are_switches() {
+    let a = lateral();
+    let grid = lateral_grid(5, 36);
+    let goal = Goal { trims: vec![1], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
+    let p = MaProblem::new(&a, &grid, goal, CoastRule::Fixed(1.0), 50.0);
+    for q in 0..3 {
+        let sw = p.switches(q);
+        let from: Vec<usize> = a.maneuvers_from(q).to_vec();
+        assert_eq!(sw.len(), from.len());
+        for (s, &mi) in sw.iter().zip(&from) {
+            assert_eq!((s.label, s.to_mode, s.cost), (maneuver_label(mi), a.target_index(mi), 0.0));
+        }
+        // still emitted as actions, to the same state
+        let x = [120.0, -40.0, 30.0];
+        let mut n = 0;
+        p.actions(q, &x, |act| {
+            if act.label != COAST {
+                n += 1;
+                assert_eq!(act.to_state, &x[..]);
+            }
+        });
+        assert_eq!(n, sw.len());
+    }
+    // maneuvers that take time are not switches
+    let di = line();
+    let g1 = Grid::new(vec![Axis::uniform(-5.0, 5.0, 11).unwrap()]).unwrap();
+    let goal = Goal { trims: vec![2], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
+    let p = MaProblem::new(&di, &g1, goal, CoastRule::ToNextNode, 0.0);
+    assert!((0..di.n_trims()).all(|q| p.switches(q).is_empty()));
+}
+
+#[test]
+fn horizontal_coasting_is_coast() {
+    let a = lateral();
+    let grid = lateral_grid(5, 36);
+    let goal = Goal { trims: vec![1], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
+    let geometric = CoastRule::Geometric { min_s: 0.5, max_s: 40.0, ratio: 2.0 };
+    for rule in [CoastRule::Fixed(1.0), CoastRule::Fixed(0.3), CoastRule::ToNextNode, geometric] {
+        // a DP goal tolerance of 0: no capture, every coasting step is emitted whole
+        let p = MaProblem::new(&a, &grid, goal.clone(), CoastRule::Fixed(7.0), 0.0).with_coast(rule);
+        for q in 0..3 {
+            let trim = &a.trims()[q];
+            let taus = match rule {
+                CoastRule::ToNextNode => vec![0.1],
+                _ => p.coast_steps(q).to_vec(),
+            };
+            // breakpoints (table), between them and beyond the period (formula)
+            let headings = grid.axes()[2].points().iter().copied().chain([5.0, -30.0, 370.0, 359.999]);
+            for h in headings {
+                for (x, y) in [(0.0, 0.0), (-123.4, 56.7)] {
+                    let s = [x, y, h];
+                    let want: Vec<(f64, [f64; 3])> = taus
+                        .iter()
+                        .map(|&tau| {
+                            let mut w = [0.0; 3];
+                            coast(Kinematics::HorizontalPlane, trim, &s, tau, &mut w);
+                            (tau, w)
+                        })
+                        .collect();
+                    let mut got = Vec::new();
+                    p.actions(q, &s, |act| {
+                        if act.label == COAST {
+                            got.push((act.duration, [act.to_state[0], act.to_state[1], act.to_state[2]]));
+                        }
+                    });
+                    if grid.axes()[2].points().contains(&h) {
+                        assert_eq!(got, want, "{rule:?} trim {q} from {s:?}");
+                    } else {
+                        // rotated body-frame steps: the same to rounding
+                        assert_eq!(got.len(), want.len(), "{rule:?} trim {q} from {s:?}");
+                        for ((gt, g), (wt, w)) in got.iter().zip(&want) {
+                            assert_eq!(gt, wt);
+                            for c in 0..3 {
+                                assert!((g[c] - w[c]).abs() <= 1e-9 * w[c].abs().max(1.0), "{g:?} vs {w:?}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn geometric_steps_end_at_max_or_one_full_turn() {
+    let rule = CoastRule::Geometric { min_s: 0.5, max_s: 40.0, ratio: 2.0 };
+    assert_eq!(rule.durations(Kinematics::HorizontalPlane, 0.0), vec![0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 40.0]);
+    // 20 deg/s turns once around in 18 s
+    assert_eq!(rule.durations(Kinematics::HorizontalPlane, -20.0), vec![0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 18.0]);
+    assert_eq!(rule.durations(Kinematics::VerticalPlane, 20.0).last(), Some(&40.0));
+    assert!(rule.is_valid());
+    assert!(!CoastRule::Geometric { min_s: 0.5, max_s: 40.0, ratio: 1.0 }.is_valid());
+    assert!(!CoastRule::Geometric { min_s: 0.0, max_s: 40.0, ratio: 2.0 }.is_valid());
+    assert!(!CoastRule::Fixed(f64::NAN).is_valid());
+    for r in [rule, CoastRule::Fixed(0.25), CoastRule::ToNextNode] {
+        assert_eq!(CoastRule::from_metadata(&r.to_metadata()), Some(r));
+    }
+    for bad in ["fixed:-1", "geometric:1,2", "geometric:1,0.5,2", "geometric:1,2,3,4", "fixed", ""] {
+        assert_eq!(CoastRule::from_metadata(bad), None, "{bad}");
+    }
+}
+
+#[test]
+fn a_coast_through_the_goal_ends_there() {
+    let a = lateral();
+    let grid = lateral_grid(5, 36);
+    let goal = Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+    let rule = CoastRule::Geometric { min_s: 0.5, max_s: 40.0, ratio: 2.0 };
+    let p = MaProblem::new(&a, &grid, goal, rule, 10.0);
+    // straight (trim index 1) from 1000 ft west heading East: in the goal after 990 ft
+    let mut coasts = Vec::new();
+    p.actions(1, &[-1000.0, 3.0, 0.0], |act| {
+        if act.label == COAST {
+            coasts.push((act.duration, act.to_state.to_vec()));
+        }
+    });
+    let (t, end) = coasts.last().unwrap();
+    assert!((t - (1000.0 - (100.0f64 - 9.0).sqrt()) / 50.0).abs() < 1e-6, "{t}");
+    assert_eq!(p.terminal(1, end), Some(0.0));
+    // the steps shorter than the entry come first, none longer
+    assert!(coasts[..coasts.len() - 1].iter().all(|(d, _)| d < t));
+    assert_eq!(coasts.len(), 7); // 0.5 .. 16 s, then the capture at 19.8 s
+}
+
+#[test]
+fn lateral_trims_agree_and_the_policy_has_no_switch_cycles() {
+    let a = lateral();
+    let grid = lateral_grid(21, 36);
+    let goal = Goal { trims: vec![1], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
+    let p = MaProblem::new(&a, &grid, goal, CoastRule::Fixed(1.0), 50.0);
+    let settings = SolverSettings {
+        tolerance: 1e-9,
+        infinity: InfinityRule::Renormalize { min_weight: 1e-6 },
+        ..Default::default()
+    };
+    let s = Solver::new(settings).unwrap().solve(&p, &mut Silent).unwrap();
+    assert_eq!(s.termination, dp::Termination::Converged);
+    let n = grid.len();
+    let mut finite = 0;
+    for node in 0..n {
+        let j = s.values.at(1, node);
+        finite += j.is_finite() as usize;
+        for q in 0..3 {
+            // switches are free: every trim has the same value
+            assert_eq!(s.values.at(q, node), j, "node {node}");
+            // a switch never leads to a trim that switches back
+            if let Some(mi) = label_maneuver(s.policy[q * n + node]) {
+                let to = a.target_index(mi);
+                if let Some(back) = label_maneuver(s.policy[to * n + node]) {
+                    assert_ne!(a.target_index(back), q, "node {node}: {q} -> {to} -> {q}");
+                }
+            }
+        }
+    }
+    assert!(finite > n / 2, "{finite} of {n}");
+    // straight ahead on the goal line: 50 ft per second
+    let ahead = grid.flat_index(&[5, 10, 0]); // (-250, 0, 0)
+    assert_eq!(grid.coords(ahead), vec![-250.0, 0.0, 0.0]);
+    assert!((s.values.at(1, ahead) - 4.0).abs() < 1e-9, "{}", s.values.at(1, ahead));
+}
