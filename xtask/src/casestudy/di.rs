@@ -307,6 +307,7 @@ fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(
             &[("fine grid", &run_f), ("fine grid, delayed command", &run_delay)],
             &[("nominal", &run1_n), ("reconfigured", &run1_r), ("recalculated", &run1_c)],
             &[("nominal", &run_f), ("reconfigured", &run2_r), ("recalculated", &run2_c)],
+            CT_INF,
         )?;
     }
     Ok(())
@@ -451,7 +452,7 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
         recalcs.push((case.to_string(), rcfg.clone(), rsol));
     }
     if with_figures {
-        figures::ma_figures(fig_dir, &grid, &nominal, &nominal_goal, &nominal_sol, &recalcs, &traj_sets)?;
+        figures::ma_figures(fig_dir, &nominal, &nominal_goal, &nominal_sol, &recalcs, &traj_sets, MA_INF)?;
     }
     Ok(())
 }

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use automaton::Automaton;
 use dp::Solution;
-use grid::{Grid, ValueTable};
+use grid::ValueTable;
 use guidance::{Goal, ModeMap, Run, ValueView};
 use plot::{
     CategoryField2, ContourStyle, Curve, DifferenceStyle, Field2, HeatmapStyle, LineDash, PartitionStyle, Rgb, Series,
@@ -33,11 +33,12 @@ fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 
 const STRATEGY_COLORS: [Rgb; 4] = [Rgb::BLUE, Rgb::BLACK, Rgb::RED, Rgb::GREEN];
 
-/// A 2-D value table resampled on a display grid.
-fn ct_field(t: &ValueTable, title: &str) -> Field2 {
+/// A 2-D value table resampled on a display grid, read with the infinity
+/// rule of the DP that computed it.
+fn ct_field(t: &ValueTable, rule: dp::InfinityRule, title: &str) -> Field2 {
     let x = linspace(-12.0, 12.0, 193);
     let y = linspace(-6.0, 6.0, 97);
-    Field2::from_fn(x, y, |a, b| t.interpolate(0, &[a, b])).with_labels(
+    Field2::from_fn(x, y, |a, b| guidance::view::read(t, rule, 0, &[a, b])).with_labels(
         title,
         "x1 position [ft]",
         "x2 velocity [ft/s]",
@@ -83,9 +84,10 @@ pub fn ct_figures(
     delayed: &[(&str, &Run)],
     runs1: &[(&str, &Run)],
     runs2: &[(&str, &Run)],
+    rule: dp::InfinityRule,
 ) -> Result<(), String> {
     let hm = |overlays: Vec<Curve>| HeatmapStyle { overlays, ..Default::default() };
-    let fc = ct_field(coarse, "Continuous double integrator: value function, coarse grid (Fig. 3-2)");
+    let fc = ct_field(coarse, rule, "Continuous double integrator: value function, coarse grid (Fig. 3-2)");
     save(dir, "di-ct-vf-coarse", plot::heatmap(&fc, &hm(vec![switching(-1.0, 1.0)])))?;
     let vf = VectorField::negative_gradient(&fc).map_err(|e| e.to_string())?;
     let mut fcc = fc.clone();
@@ -101,7 +103,7 @@ pub fn ct_figures(
             &ContourStyle { overlays: vec![sc], ..Default::default() },
         ),
     )?;
-    let ff = ct_field(fine, "Value function, fine grid (Fig. 3-7)");
+    let ff = ct_field(fine, rule, "Value function, fine grid (Fig. 3-7)");
     save(dir, "di-ct-vf-fine", plot::heatmap(&ff, &hm(vec![switching(-1.0, 1.0)])))?;
     let ds = |title: &str| DifferenceStyle {
         title: title.into(),
@@ -136,7 +138,7 @@ pub fn ct_figures(
         "di-ct-traj-delayed",
         plot::trajectories(&phase_series(delayed), &ts("Delayed command near the switching curve (Fig. 3-9)")),
     )?;
-    let f1 = ct_field(test1, "Test 1 (v >= -2 ft/s): recalculated value function (Fig. 3-12)");
+    let f1 = ct_field(test1, rule, "Test 1 (v >= -2 ft/s): recalculated value function (Fig. 3-12)");
     save(dir, "di-ct-test1-vf", plot::heatmap(&f1, &hm(vec![])))?;
     save(
         dir,
@@ -144,7 +146,7 @@ pub fn ct_figures(
         plot::difference_map(&ff, &f1, &ds("Test 1: recalculated minus nominal, fine grid (Fig. 3-12)")),
     )?;
     save(dir, "di-ct-test1-traj", plot::trajectories(&phase_series(runs1), &ts("Test 1 trajectories (Fig. 3-13)")))?;
-    let f2 = ct_field(test2, "Test 2 (-0.25 / 0.5 ft/s^2): recalculated value function (Fig. 3-14)");
+    let f2 = ct_field(test2, rule, "Test 2 (-0.25 / 0.5 ft/s^2): recalculated value function (Fig. 3-14)");
     save(dir, "di-ct-test2-vf", plot::heatmap(&f2, &hm(vec![switching(-0.25, 0.5)])))?;
     save(
         dir,
@@ -201,17 +203,20 @@ fn ma_path(a: &Automaton, run: &Run) -> Vec<(f64, f64)> {
 
 pub fn ma_figures(
     dir: &Path,
-    grid: &Grid,
     nominal: &Automaton,
     nominal_goal: &Goal,
     nominal_sol: &Solution,
     recalcs: &[(String, Automaton, Solution)],
     traj_sets: &[(String, Automaton, Vec<Run>)],
+    rule: dp::InfinityRule,
 ) -> Result<(), String> {
-    let _ = (grid, nominal_goal);
     let nv = &nominal_sol.values;
-    let fnom =
-        ma_field(nominal, &|q, x| nv.interpolate(q, &[x]), "MA double integrator: nominal value function (Fig. 3-16)");
+    // every table read with the infinity rule of the DP that computed it
+    let fnom = ma_field(
+        nominal,
+        &|q, x| guidance::view::read(nv, rule, q, &[x]),
+        "MA double integrator: nominal value function (Fig. 3-16)",
+    );
     save(dir, "di-ma-vf-nominal", plot::heatmap(&fnom, &HeatmapStyle::default()))?;
     // partition: next trim of the nominal policy (Fig. 4-2 in spirit)
     {
@@ -258,11 +263,11 @@ pub fn ma_figures(
     for (i, (case, rcfg, sol)) in recalcs.iter().enumerate() {
         let rv = &sol.values;
         let map = ModeMap::between(nominal, rcfg);
-        let view = ValueView::new(nv, &map);
+        let view = ValueView::new(nv, &map).with_rule(rule);
         let fn_r = ma_field(rcfg, &|q, x| view.value(q, &[x]), "nominal");
         let fr = ma_field(
             rcfg,
-            &|q, x| rv.interpolate(q, &[x]),
+            &|q, x| guidance::view::read(rv, rule, q, &[x]),
             &format!("{case}: recalculated value function (Fig. {})", figs[i].0),
         );
         save(dir, &format!("di-{case}-vf"), plot::heatmap(&fr, &HeatmapStyle::default()))?;

@@ -268,7 +268,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         figure_runs.push((t, ni, ri, [r_nom, r_rcf, r_rec, r_la, r_lp]));
     }
     if with_figures {
-        figures(fig_dir, &automata, &values, &files, &figure_runs)?;
+        figures(fig_dir, &automata, &values, &files, &figure_runs, rule)?;
         maneuver_figures(fig_dir)?;
     }
     res.report.push((
@@ -303,11 +303,14 @@ fn figures(
     values: &[ValueTable],
     files: &[&str],
     runs: &[FigureRun<'_>],
+    rule: dp::InfinityRule,
 ) -> Result<(), String> {
     let nominal = &automata[0];
     let q4 = nominal.trim_index(GOAL_TRIM).expect("trim 4");
     let vf = &values[0];
-    let f = field(&|x, z| vf.interpolate(q4, &[x, z]), "Nominal longitudinal value function, trim 4 (Fig. 3-25)");
+    // every table read with the infinity rule of the DP that computed it
+    let read = |t: &ValueTable, q: usize, s: &[f64]| guidance::view::read(t, rule, q, s);
+    let f = field(&|x, z| read(vf, q4, &[x, z]), "Nominal longitudinal value function, trim 4 (Fig. 3-25)");
     super::figures::save(dir, "long-vf-nominal", plot::heatmap(&f, &HeatmapStyle::default()))?;
     let figs = ["3-27", "3-30", "3-32", "3-34"];
     for (k, i) in (1..files.len()).enumerate() {
@@ -315,10 +318,10 @@ fn figures(
         let (base, base_vf) = if i == 4 { (&automata[3], &values[3]) } else { (nominal, vf) };
         let q = a.trim_index(GOAL_TRIM).expect("trim 4");
         let map = ModeMap::between(base, a);
-        let view = ValueView::new(base_vf, &map);
+        let view = ValueView::new(base_vf, &map).with_rule(rule);
         let name = files[i].trim_end_matches(".toml");
         let rv = &values[i];
-        let fr = field(&|x, z| rv.interpolate(q, &[x, z]), &format!("{name}: recalculated value function, trim 4"));
+        let fr = field(&|x, z| read(rv, q, &[x, z]), &format!("{name}: recalculated value function, trim 4"));
         let fnom = field(&|x, z| view.value(q, &[x, z]), "nominal");
         super::figures::save(dir, &format!("long-{name}-vf"), plot::heatmap(&fr, &HeatmapStyle::default()))?;
         super::figures::save(
