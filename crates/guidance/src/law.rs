@@ -74,6 +74,14 @@ pub struct Decision {
 }
 
 impl Decision {
+    /// The decision to take action `a` from a state of `dim` components, scored `score`.
+    #[inline]
+    pub fn from_action(a: &Action<'_>, dim: usize, score: f64) -> Self {
+        let mut to_state = [0.0; MAX_STATE];
+        to_state[..dim].copy_from_slice(a.to_state);
+        Self { label: a.label, cost: a.cost, duration: a.duration, to_mode: a.to_mode, to_state, dim, score }
+    }
+
     /// The state after the decision.
     pub fn next_state(&self) -> &[f64] {
         &self.to_state[..self.dim]
@@ -156,17 +164,7 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
         // of tables stored as f32
         if score < best_score - DECISION_TIE * best_score.abs().max(1.0) || (best.is_none() && score < best_score) {
             best_score = score;
-            let mut to_state = [0.0; MAX_STATE];
-            to_state[..dim].copy_from_slice(a.to_state);
-            best = Some(Decision {
-                label: a.label,
-                cost: a.cost,
-                duration: a.duration,
-                to_mode: a.to_mode,
-                to_state,
-                dim,
-                score,
-            });
+            best = Some(Decision::from_action(&a, dim, score));
         }
     });
     best

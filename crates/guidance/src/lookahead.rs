@@ -288,20 +288,6 @@ fn key(problem: &MaProblem<'_>, sub: u32, mode: usize, s: &[f64]) -> Option<Key>
 /// Most coasting steps chained into one search edge (see [`plan`]).
 const MAX_CHAIN: usize = 10_000;
 
-fn decision(a: &Action<'_>, d: usize) -> Decision {
-    let mut to_state = [0.0; MAX_STATE];
-    to_state[..d].copy_from_slice(a.to_state);
-    Decision {
-        label: a.label,
-        cost: a.cost,
-        duration: a.duration,
-        to_mode: a.to_mode,
-        to_state,
-        dim: d,
-        score: f64::INFINITY,
-    }
-}
-
 /// The coasting step of `duration` from `(mode, s)`, or the shorter one the
 /// goal capture cuts it to.
 fn same_coast(
@@ -317,7 +303,7 @@ fn same_coast(
             && a.label == COAST
             && (a.duration == duration || (a.duration < duration && at_goal(a.to_mode, a.to_state)))
         {
-            out = Some(decision(&a, s.len()));
+            out = Some(Decision::from_action(&a, s.len(), f64::INFINITY));
         }
     });
     out
@@ -408,7 +394,7 @@ pub fn plan<V: ValueSource + ?Sized>(
         succ.clear();
         problem.actions(n.mode, &n.state[..d], |a: Action<'_>| {
             if reach[a.to_mode] {
-                succ.push(decision(&a, d));
+                succ.push(Decision::from_action(&a, d, f64::INFINITY));
             }
         });
         for &first in &succ {
