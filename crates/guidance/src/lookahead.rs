@@ -323,8 +323,13 @@ fn path(nodes: &[Node], mut at: usize) -> Vec<Decision> {
 /// reconfigured automaton) with the nominal value function `values` (read
 /// in the flown automaton's trims, e.g. a [`crate::ValueView`]), stopping at
 /// the goal or, with `valid`, in the achievable region. `reach` (from
-/// [`goal_reachable`]) prunes trims that cannot reach the goal. `None` when
-/// no node with a finite nominal value can be reached.
+/// [`goal_reachable`]) prunes trims that cannot reach the goal.
+///
+/// The duplicate test is an approximation: two states in one cell may not
+/// have the same futures (near a small goal set only one of them may hit
+/// it). A search that runs dry is therefore repeated with cells split 4, 16
+/// and 64 times finer per axis, within the same expansion budget in all;
+/// `None` when even the finest search reaches no goal.
 pub fn plan<V: ValueSource + ?Sized>(
     problem: &MaProblem<'_>,
     values: &V,
@@ -334,14 +339,45 @@ pub fn plan<V: ValueSource + ?Sized>(
     s: &[f64],
     settings: &LookaheadSettings,
 ) -> Option<Plan> {
+    let mut spent = 0;
+    for refine in [1, 4, 16, 64] {
+        let sub = settings.subdivision.max(1).saturating_mul(refine);
+        let budget = settings.budget.saturating_sub(spent);
+        match search(problem, values, valid, reach, mode, s, sub, budget) {
+            Ok(mut p) => {
+                p.expanded += spent;
+                return Some(p);
+            }
+            Err(expanded) => spent += expanded,
+        }
+        if spent >= settings.budget {
+            break;
+        }
+    }
+    None
+}
+
+/// One best-first search with `sub` duplicate cells per grid cell and axis;
+/// `Err(expanded)` when it runs dry.
+#[allow(clippy::too_many_arguments)]
+fn search<V: ValueSource + ?Sized>(
+    problem: &MaProblem<'_>,
+    values: &V,
+    valid: Option<&dyn Achievable>,
+    reach: &[bool],
+    mode: usize,
+    s: &[f64],
+    sub: u32,
+    budget: usize,
+) -> Result<Plan, usize> {
     let d = s.len();
-    let sub = settings.subdivision.max(1);
     let kin = problem.automaton().kinematics();
     // the goal of the flight (the DP's goal set may be a single node)
     let at_goal = |m: usize, x: &[f64]| problem.terminal(m, x).is_some() || problem.goal().contains(kin, m, x);
     let h0 = if at_goal(mode, s) { 0.0 } else { values.value(mode, s) };
     if !h0.is_finite() || !reach.get(mode).copied().unwrap_or(false) {
-        return None;
+        // nothing a finer search could change
+        return Err(budget);
     }
     let mut state = [0.0; MAX_STATE];
     state[..d].copy_from_slice(s);
@@ -359,7 +395,7 @@ pub fn plan<V: ValueSource + ?Sized>(
     while let Some(item) = heap.pop() {
         if item.exact {
             // no open node can do better than this achievable one
-            return Some(Plan { steps: path(&nodes, item.node), end: PlanEnd::Achievable, estimate: item.f, expanded });
+            return Ok(Plan { steps: path(&nodes, item.node), end: PlanEnd::Achievable, estimate: item.f, expanded });
         }
         let n = nodes[item.node];
         let k = key(problem, sub, n.mode, &n.state[..d]);
@@ -373,20 +409,20 @@ pub fn plan<V: ValueSource + ?Sized>(
             }
         }
         if n.goal {
-            return Some(Plan { steps: path(&nodes, item.node), end: PlanEnd::Goal, estimate: item.f, expanded });
+            return Ok(Plan { steps: path(&nodes, item.node), end: PlanEnd::Goal, estimate: item.f, expanded });
         }
         // in the achievable region: queue it again at its exact cost (the flown tail may cost
         // more than the interpolated nominal value said), and expand it like any other node
         if let Some(c) = valid.and_then(|v| v.valid_cost(n.mode, &n.state[..d], item.f - item.g)) {
             let f = item.g + c;
             if f <= item.f + 1e-9 * item.f.abs().max(1.0) {
-                return Some(Plan { steps: path(&nodes, item.node), end: PlanEnd::Achievable, estimate: f, expanded });
+                return Ok(Plan { steps: path(&nodes, item.node), end: PlanEnd::Achievable, estimate: f, expanded });
             }
             heap.push(Item { f, g: item.g, node: item.node, exact: true });
         }
-        if expanded >= settings.budget {
+        if expanded >= budget {
             // receding horizon: head for the best node still open (this one)
-            return Some(Plan { steps: path(&nodes, item.node), end: PlanEnd::Budget, estimate: item.f, expanded });
+            return Ok(Plan { steps: path(&nodes, item.node), end: PlanEnd::Budget, estimate: item.f, expanded });
         }
         expanded += 1;
         let parent_key = k;
@@ -430,7 +466,9 @@ pub fn plan<V: ValueSource + ?Sized>(
             if !h.is_finite() {
                 continue;
             }
-            if let Some(k) = key(problem, sub, step.to_mode, to) {
+            // (goal states are never duplicates: a cell can hold a goal state and states just
+            // outside the goal set, and only the former ends a plan)
+            if let Some(k) = key(problem, sub, step.to_mode, to).filter(|_| !goal) {
                 match cells.entry(k) {
                     Entry::Occupied(mut e) => {
                         let (best, closed) = e.get_mut();
@@ -449,7 +487,7 @@ pub fn plan<V: ValueSource + ?Sized>(
             heap.push(Item { f: g + h, g, node: nodes.len() - 1, exact: false });
         }
     }
-    None
+    Err(expanded)
 }
 
 /// A look-ahead pilot (the `choose` argument of [`crate::law::simulate`]):

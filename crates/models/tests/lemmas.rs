@@ -1,11 +1,13 @@
-//! Lemma 3.1 of the thesis as properties of the DP on random
-//! double-integrator maneuver automata.
+//! Lemmas 3.1 and 3.3 of the thesis as properties of the DP and of the
+//! look-ahead strategy on random double-integrator maneuver automata.
 
 use automaton::{apply_edits, Automaton, Edit};
-use dp::{Silent, Solution, Solver, SolverSettings};
+use dp::{InfinityRule, Silent, Solution, Solver, SolverSettings};
 use grid::{Axis, Grid};
+use guidance::law::{decide, simulate, Reader, SimSettings};
+use guidance::lookahead::{LookaheadPilot, LookaheadSettings};
 use guidance::partition::{primitive_usage, removed_mask};
-use guidance::{CoastRule, Goal, MaProblem};
+use guidance::{CoastRule, Goal, MaProblem, ModeMap, ValueView, COAST};
 use proptest::prelude::*;
 use vfguide_models::di::ma_automaton;
 
@@ -16,10 +18,14 @@ fn grid() -> Grid {
 }
 
 fn solve(a: &Automaton, g: &Grid) -> Solution {
+    solve_with(a, g, SolverSettings::default().infinity)
+}
+
+fn solve_with(a: &Automaton, g: &Grid, infinity: InfinityRule) -> Solution {
     let zero = a.trims().iter().position(|t| t.velocity == 0.0).unwrap();
     let goal = Goal { trims: vec![zero], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
     let p = MaProblem::new(a, g, goal, CoastRule::ToNextNode, 0.0);
-    let s = Solver::new(SolverSettings { tolerance: 1e-10, parallel: false, ..Default::default() }).unwrap();
+    let s = Solver::new(SolverSettings { tolerance: 1e-10, parallel: false, infinity, ..Default::default() }).unwrap();
     s.solve(&p, &mut Silent).unwrap()
 }
 
@@ -128,5 +134,64 @@ proptest! {
         }
         // the property must be exercised, not vacuous
         prop_assert!(unchanged > 0);
+    }
+
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Lemma 3.3: from a state with a sequence of surviving primitives to
+    /// the goal (here: the recalculated guidance run reaches it), the
+    /// look-ahead strategy, flying the reconfigured automaton with the
+    /// *nominal* value function only, finds a path to the goal too.
+    #[test]
+    fn lemma_3_3_lookahead_reaches_the_goal_where_a_surviving_path_exists(
+        nom_mask in 1u16..(1 << 12),
+        drop_trim in 0usize..12,
+        amin in -2.0f64..-0.3,
+        amax in 0.3f64..2.0,
+        starts in proptest::collection::vec((0usize..14, -8.0f64..8.0), 3),
+    ) {
+        let vn = velocities(nom_mask);
+        let nom = ma_automaton("nominal", &vn, amin, amax).unwrap();
+        let droppable: Vec<&automaton::Trim> = nom.trims().iter().filter(|t| t.velocity != 0.0).collect();
+        let victim = droppable[drop_trim % droppable.len()];
+        let same_sign = droppable.iter().filter(|t| t.velocity.signum() == victim.velocity.signum()).count();
+        prop_assume!(same_sign > 1);
+        let rcfg = apply_edits(&nom, &[Edit::RemoveTrim(victim.id)]).unwrap();
+        let g = grid();
+        // renormalised reads: strict ones leave these tables unreached off the goal (maneuvers
+        // land between nodes)
+        let rule = InfinityRule::Renormalize { min_weight: 1e-6 };
+        let (jn, jr) = (solve_with(&nom, &g, rule), solve_with(&rcfg, &g, rule));
+        let zero = index_of(&rcfg, 0.0);
+        // flown to within 0.01 ft of the goal (the DP's goal is the node itself)
+        let goal = Goal { trims: vec![zero], position_tolerance: 0.01, heading_tolerance_deg: 0.0 };
+        let p = MaProblem::new(&rcfg, &g, goal.clone(), CoastRule::ToNextNode, 0.0);
+        let map = ModeMap::between(&nom, &rcfg);
+        let view = ValueView::new(&jn.values, &map).with_rule(rule);
+        let recalculated_vf = Reader { table: &jr.values, rule };
+        let at_goal = |m: usize, x: &[f64]| goal.contains(automaton::Kinematics::Line, m, x);
+        let sim = SimSettings { max_time: 200.0, max_decisions: 20_000, record_all: false };
+        let mut exercised = 0;
+        for (q, x) in starts {
+            let mode = q % rcfg.n_trims();
+            // start on a grid node, as the DP's values are exact there
+            let x0 = [g.axes()[0].points()[g.axes()[0].locate(x).unwrap().0]];
+            let recalculated = simulate(|m, s, _| decide(&p, &recalculated_vf, m, s), at_goal, mode, &x0, COAST, &sim);
+            if !recalculated.reached() {
+                continue;
+            }
+            exercised += 1;
+            let mut pilot = LookaheadPilot::new(&p, &view, LookaheadSettings::default());
+            let run = simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode, &x0, COAST, &sim);
+            prop_assert!(
+                run.reached(),
+                "from trim v = {} at x = {}: recalculated run reaches the goal at {:.3} s, look-ahead ends {:?} at {:.3} s",
+                rcfg.trims()[mode].velocity, x0[0], recalculated.time, run.outcome, run.time
+            );
+        }
+        prop_assume!(exercised > 0);
     }
 }
