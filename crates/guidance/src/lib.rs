@@ -10,6 +10,8 @@
 //!   (reconfiguration: trims matched by their parameters);
 //! * [`strategy`]: the nominal, reconfigured, recalculated and look-ahead
 //!   strategies of thesis 3.1 and 3.2.5;
+//! * [`inflight`]: recalculation in flight (the look-ahead flies while the
+//!   reconfigured value function is solved on another thread);
 //! * [`partition`]: which trims the nominal policy relies on from each grid
 //!   point (the partition function, thesis 4.2.2);
 //! * [`stored`]: the `.vf` contract: the metadata keys and channels, the
@@ -21,6 +23,7 @@
 #![warn(missing_docs)]
 
 pub mod capture;
+pub mod inflight;
 pub mod law;
 pub mod lookahead;
 pub mod ma;

@@ -7,6 +7,7 @@
 use automaton::{Automaton, Kinematics, ManeuverModel, Trim};
 use dp::{InfinityRule, Silent, Solver, SolverSettings};
 use grid::{Axis, Grid, ValueTable};
+use vfguide_guidance::inflight::{fly_recalculating, InFlightSettings};
 use vfguide_guidance::law::{simulate, Reader, SimSettings};
 use vfguide_guidance::lookahead::{
     goal_reachable, plan, Achievable, FlownPartition, LookaheadPilot, LookaheadSettings, PlanEnd,
@@ -104,7 +105,9 @@ fn lsl_time(s0: [f64; 3], speed: f64, rate: f64) -> f64 {
 /// A Dubins car that loses its right turn: the look-ahead flies the nominal
 /// value function to the goal about as fast as the recalculated one, the
 /// flown partition test tells a left-only approach from one that needs the
-/// lost turn, and the partition-aware pilot reaches the goal too.
+/// lost turn, the partition-aware pilot reaches the goal too, and so does a
+/// flight that switches to the recalculated value function once it has
+/// been solved in flight.
 #[test]
 fn lateral_lookahead_without_the_right_turn() {
     let nominal = dubins(&[20.0, 0.0, -20.0]);
@@ -133,6 +136,21 @@ fn lateral_lookahead_without_the_right_turn() {
     // heading North below the goal: the nominal policy turns right (lost)
     assert!(!flown.valid(straight, &[-300.0, -300.0, 90.0]));
     let g = goal(&rcfg);
+    // recalculation in flight: the look-ahead flies while the left-only value function is solved
+    let s0 = [-1200.0, 400.0, 0.0];
+    let inflight = InFlightSettings {
+        lookahead: LookaheadSettings::default(),
+        time_scale: 1.0,
+        sim: SimSettings { max_time: 600.0, ..SimSettings::default() },
+    };
+    let at_goal = |m: usize, s: &[f64]| g.contains(Kinematics::HorizontalPlane, m, s);
+    let r = fly_recalculating(&pr, &view, &solver, at_goal, straight, &s0, &inflight).unwrap();
+    let exact = lsl_time(s0, 50.0, 20.0);
+    assert_eq!(r.run.outcome, Outcome::Reached);
+    assert!(r.run.time >= exact - 0.9 && r.run.time <= exact * 1.03, "flown {} s, LSL {exact} s", r.run.time);
+    let t = r.switch_time_s.expect("the solve ends before the flight");
+    assert!(t <= r.run.time && r.solve_wall_s > 0.0, "switch at {t} s, solve {} s", r.solve_wall_s);
+    assert!(r.solution.values.interpolate(straight, &s0).is_finite());
     for s0 in [[-1200.0, 400.0, 0.0], [900.0, -700.0, 0.0], [300.0, 200.0, 180.0]] {
         let exact = lsl_time(s0, 50.0, 20.0);
         for partition in [false, true] {
