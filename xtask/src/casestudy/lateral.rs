@@ -28,6 +28,7 @@ use automaton::Automaton;
 use dp::usage::Usage;
 use dp::InfinityRule;
 use grid::{Axis, Grid, ValueTable};
+use guidance::inflight::{fly_recalculating, InFlightSettings};
 use guidance::law::{Reader, Run, SimSettings, ValueSource};
 use guidance::lookahead::{Achievable, FlownPartition, LookaheadPilot, LookaheadSettings};
 use guidance::partition::Validity;
@@ -60,6 +61,8 @@ const FINE_COAST: CoastRule = CoastRule::Geometric { min_s: 0.125, max_s: 200.0,
 const GOAL_TOL_FT: f64 = 10.0;
 const GOAL_TOL_DEG: f64 = 5.0;
 const FINE_RULE: InfinityRule = InfinityRule::Strict;
+/// Convergence tolerance of the value function recalculated in flight, s (the example grids' `tolerance_s`).
+const INFLIGHT_TOL: f64 = 0.01;
 /// Convergence tolerance of value iteration, s.
 const SOLVE_TOL: f64 = 1e-6;
 /// Simulated-time budget of a run, s.
@@ -284,6 +287,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     let mut figure_runs = Vec::new();
     let mut coarse_run = None;
     let mut fallbacks = Vec::new();
+    let mut inflight_notes = Vec::new();
     for t in &TESTS {
         let s0 = [-t.waypoint[0], -t.waypoint[1], 0.0];
         let (r_nom, _) = fleet.fly(Strategy::Nominal, &s0)?;
@@ -372,6 +376,40 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             row(res, STUDY, t.table, t.case, "nominal-coarse-50ft-grid", &r, None, Some(dubins), 0.05);
             coarse_run = Some(r);
         }
+        // recalculation in flight: the look-ahead flies (in real time) while the left-only value
+        // function is solved on another thread, then Eq. 2.2 with it
+        let inflight = {
+            let map = ModeMap::between(&nominal, &rcfg);
+            let view = ValueView::new(&sol_n.values, &map).with_rule(FINE_RULE);
+            let solver = dp::Solver::new(dp::SolverSettings {
+                tolerance: INFLIGHT_TOL,
+                max_iterations: 20_000,
+                parallel: true,
+                infinity: FINE_RULE,
+            })
+            .map_err(|e| e.to_string())?;
+            let settings = InFlightSettings { lookahead: la, time_scale: 1.0, sim };
+            let mode0 = rcfg.trim_index(STRAIGHT).ok_or(format!("{} has no trim {STRAIGHT}", rcfg.name()))?;
+            let (goal, kin) = (pr.goal().clone(), rcfg.kinematics());
+            fly_recalculating(&pr, &view, &solver, |m, s| goal.contains(kin, m, s), mode0, &s0, &settings)
+                .map_err(|e| format!("Table {} recalculation in flight: {e}", t.table))?
+        };
+        row(res, STUDY, t.table, t.case, "recalculated-in-flight", &inflight.run, None, Some(lsl), 0.5);
+        within(
+            res,
+            STUDY,
+            &format!("Table {} recalculated in flight within {pct:.0} % of the LSL time", t.table),
+            inflight.run.time_to_goal(),
+            lsl,
+            EXACT_REL_TOL,
+            true,
+        );
+        inflight_notes.push(format!(
+            "Table {}: solved in {:.1} s (wall), switched at {} (simulated)",
+            t.table,
+            inflight.solve_wall_s,
+            inflight.switch_time_s.map_or("never: the run ended first".into(), |t| format!("{t:.2} s")),
+        ));
         figure_runs.push((t, [r_nom, r_rcf, r_rec, r_la, r_lp]));
     }
     // Fig. 3-37: a nominal run from further away
@@ -437,7 +475,9 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
              (the checks use the exact time to the set as the lower bound). Look-aheads: best-first search over \
              the reconfigured automaton's DP decisions scored by cost plus the nominal J (budget {} expansions per \
              plan, {} duplicate cells per grid cell and axis); the partition look-ahead also stops where the nominal \
-             policy uses no lost primitive (tabulated partition, or the nominal law flown from the state): {}. The nominal value is valid for the reconfigured automaton (partition function, straight trim) at \
+             policy uses no lost primitive (tabulated partition, or the nominal law flown from the state): {}. \
+             Recalculated in flight (guidance::inflight; the look-ahead flies in real time while the left-only \
+             value function is solved to {INFLIGHT_TOL} s on another thread): {}. The nominal value is valid for the reconfigured automaton (partition function, straight trim) at \
              {valid_nodes} of {} nodes. The row nominal-coarse-50ft-grid flies the set-up before (uniform 50 ft x 10 \
              deg grid, 1 s steps, 50 ft / 10 deg goal, renormalised reads; {sc}). Figures: \
              target/casestudy/figures/lat-*.svg.",
@@ -446,6 +486,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             la.budget,
             la.subdivision,
             fallbacks.join("; "),
+            inflight_notes.join("; "),
             grid.len(),
         ),
     ));
