@@ -12,15 +12,24 @@
 //!   [--json OUT] [--regen-poses]`: accuracy benchmark of horizontal-plane
 //!   value functions against exact Dubins times on the fixed pose set
 //!   `fixtures/bench/lateral-poses.csv` (docs/BENCH-LATERAL.md).
+//! * `cargo xtask fuzz [--cases N] [--target NAME]... [--seed S]`: fuzz every
+//!   input path (specs, grids, models, query lines, edits, `.vf`) with
+//!   mutations of valid files; findings go to `target/fuzz/<target>/crash-N`
+//!   (docs/RELIABILITY.md).
 
 mod bench;
 mod casestudy;
 mod fixtures;
+mod fuzz;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+
+/// Every allocation goes through the fuzzer's watch (inert unless armed).
+#[global_allocator]
+static ALLOCATOR: fuzz::alloc::Tracking = fuzz::alloc::Tracking;
 
 #[derive(Parser)]
 #[command(name = "xtask", about = "vfguide repository automation")]
@@ -52,6 +61,18 @@ enum Cmd {
         #[arg(long)]
         check: bool,
     },
+    /// Fuzz every input path with mutations of valid files (docs/RELIABILITY.md).
+    Fuzz {
+        /// Inputs per target.
+        #[arg(long, default_value_t = 10_000)]
+        cases: u64,
+        /// Fuzz only these targets (spec, grid, model, query, edits, vf).
+        #[arg(long = "target", value_name = "NAME")]
+        targets: Vec<String>,
+        /// Seed of the input generator (runs are deterministic per seed).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Accuracy benchmarks (docs/BENCH-LATERAL.md).
     Bench {
         #[command(subcommand)]
@@ -76,6 +97,14 @@ fn main() -> ExitCode {
             }
         },
         Cmd::Fixtures { check } => match fixtures::run(check) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::FAILURE,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Cmd::Fuzz { cases, targets, seed } => match fuzz::run(cases, &targets, seed) {
             Ok(true) => ExitCode::SUCCESS,
             Ok(false) => ExitCode::FAILURE,
             Err(e) => {

@@ -22,6 +22,14 @@ pub(crate) fn validate(
         finite(&item, "velocity", t.velocity)?;
         finite(&item, "flight_path_deg", t.flight_path_deg)?;
         finite(&item, "turn_rate_deg_s", t.turn_rate_deg_s)?;
+        if kinematics != Kinematics::Line && (t.velocity.is_nan() || t.velocity <= 0.0) {
+            return Err(bad(
+                &item,
+                "velocity",
+                t.velocity,
+                &format!("a speed > 0 ft/s: {kinematics} kinematics flies forward along its heading, a trim at rest cannot climb or turn"),
+            ));
+        }
         if !(t.coast_cost_rate >= 0.0 && t.coast_cost_rate.is_finite()) {
             return Err(bad(&item, "coast_cost_rate", t.coast_cost_rate, "a finite number >= 0"));
         }
@@ -69,6 +77,20 @@ pub(crate) fn validate(
             finite(&item, "displacement", d)?;
         }
         finite(&item, "heading_change_deg", m.heading_change_deg)?;
+        if m.duration_s == 0.0 {
+            let moves = m.displacement.iter().find(|d| **d != 0.0).map(|d| format!("a displacement of {d} ft"));
+            let turns =
+                (m.heading_change_deg != 0.0).then(|| format!("a heading change of {} deg", m.heading_change_deg));
+            if let Some(what) = moves.or(turns) {
+                return Err(AutomatonError::Invalid {
+                    item,
+                    what: format!(
+                        "a maneuver of 0 s has {what}; give duration_s > 0, or no displacement and no heading \
+                         change (an instantaneous trim switch)"
+                    ),
+                });
+            }
+        }
     }
     Ok(())
 }

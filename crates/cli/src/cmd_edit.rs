@@ -5,7 +5,7 @@ use serde_json::json;
 
 use crate::cli::{DiffArgs, ReconfigureArgs};
 use crate::error::{input, CliError, CmdResult};
-use crate::files::{load_spec, read_text, write_output};
+use crate::files::{load_spec, parse_edits, read_text, write_output};
 
 fn num(key: &str, v: &str, ctx: &str) -> Result<f64, CliError> {
     v.trim()
@@ -109,15 +109,7 @@ pub fn collect_edits(a: &Automaton, args: &ReconfigureArgs) -> Result<Vec<Edit>,
     let mut edits = Vec::new();
     if let Some(p) = &args.edits {
         let text = read_text(p, "edits file")?;
-        let list: Vec<Edit> = serde_json::from_str(&text).map_err(|e| {
-            input(format!(
-                "invalid edits file {}:{}:{}: {e}; expected a JSON list such as \
-                 [{{\"remove-trim\": 3}}, {{\"remove-maneuver\": {{\"from\": 2, \"to\": 1}}}}]",
-                p.display(),
-                e.line(),
-                e.column()
-            ))
-        })?;
+        let list = parse_edits(&text, &p.display().to_string())?;
         edits.extend(list);
     }
     for s in &args.remove_maneuver {

@@ -81,6 +81,8 @@ pub fn run(args: SolveArgs) -> CmdResult {
         infinity: settings.infinity,
     };
     let a = &solved.automaton;
+    guidance::check_problem(a, grid, &solved.goal(), coast)
+        .map_err(|e| input(format!("{} with {}: {e}", args.spec.display(), args.grid.display())))?;
     let problem = solved.problem(grid);
 
     let cancel = Arc::new(AtomicBool::new(false));

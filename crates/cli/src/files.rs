@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use automaton::{parse_spec, Automaton};
+use automaton::{parse_spec, Automaton, Edit};
 use grid::storage::{self, StorageError, VfFile};
 use grid::{AxisSpec, Grid};
 use guidance::stored::{StoredError, ValueFile};
@@ -26,6 +26,27 @@ pub fn load_spec(path: &Path) -> Result<Automaton, CliError> {
 /// storage codec's explanation (truncated, corrupt, foreign, newer version...).
 pub fn read_vf(path: &Path) -> Result<VfFile, CliError> {
     storage::read(path).map_err(|e| vf_error(path, e))
+}
+
+/// Decode the bytes of a `.vf` file read from `origin` into a [`ValueFile`]:
+/// what [`load_vf`] does after reading. Every failure is a bad-input error
+/// naming `origin`; never a panic, whatever the bytes.
+pub fn decode_vf(bytes: &[u8], origin: &str) -> Result<ValueFile, CliError> {
+    let file = storage::decode(bytes).map_err(|e| input(format!("{origin}: {e}")))?;
+    ValueFile::new(file, origin).map_err(stored_error)
+}
+
+/// Parse an edits file (`vfguide reconfigure --edits`): a JSON list of
+/// [`Edit`]s; `origin` names the file in errors (with line and column).
+pub fn parse_edits(text: &str, origin: &str) -> Result<Vec<Edit>, CliError> {
+    serde_json::from_str(text).map_err(|e| {
+        input(format!(
+            "invalid edits file {origin}:{}:{}: {e}; expected a JSON list such as \
+             [{{\"remove-trim\": 3}}, {{\"remove-maneuver\": {{\"from\": 2, \"to\": 1}}}}]",
+            e.line(),
+            e.column()
+        ))
+    })
 }
 
 /// Read a `.vf` file for its values and the problem it records
@@ -105,7 +126,7 @@ pub struct GridSpec {
     /// Must be `"vfguide-grid/1"`.
     pub format: String,
     /// Axes in state order (`[[axis]]` tables, `grid::AxisSpec`).
-    #[serde(rename = "axis")]
+    #[serde(rename = "axis", default)]
     pub axes: Vec<AxisSpec>,
     /// Coasting time of one DP action, s. Omit on line automata to coast
     /// exactly to the next breakpoint; required for plane automata.

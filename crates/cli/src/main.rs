@@ -11,12 +11,11 @@ mod cmd_plot;
 mod cmd_query;
 mod cmd_solve;
 mod cmd_synth;
-mod error;
-mod files;
 
 use std::process::ExitCode;
 
 use clap::Parser;
+use vfguide_cli::{error, files};
 
 use crate::cli::{Cli, Command};
 

@@ -194,20 +194,63 @@ impl BucketIndex {
     }
 }
 
+/// Most breakpoints an axis may have (80 MB of `f64`): a spec or file asking
+/// for more is rejected before anything is allocated.
+pub const MAX_AXIS_POINTS: usize = 10_000_000;
+
+fn check_count(kind: &str, n: usize) -> Result<(), GridError> {
+    if n < 2 {
+        return Err(GridError::TooFewPoints { axis: String::new(), got: n });
+    }
+    if n > MAX_AXIS_POINTS {
+        return Err(bad(format!("{kind} axis asks for n = {n} points; at most {MAX_AXIS_POINTS} are allowed")));
+    }
+    Ok(())
+}
+
+/// Error unless `points` (built from a formula) are strictly increasing: a
+/// span or step at the edge of `f64` (`min = -1e308, max = 1e308`, a step
+/// below the spacing of the numbers) is rejected instead of giving an axis
+/// with repeated or infinite breakpoints.
+fn check_increasing(kind: &str, points: &[f64]) -> Result<(), GridError> {
+    match points.windows(2).position(|w| !(w[1] > w[0] && w[1].is_finite() && separated(w[0], w[1]))) {
+        None => Ok(()),
+        Some(i) => Err(bad(format!(
+            "{kind} axis: breakpoints {i} and {} ({} and {}) are not finite and strictly increasing \
+             (the span or step is at the limit of floating point)",
+            i + 1,
+            points[i],
+            points[i + 1]
+        ))),
+    }
+}
+
+/// Two breakpoints far enough apart for interpolation: their distance is a
+/// finite, normal `f64` (so its reciprocal, the fraction's scale, is finite).
+fn separated(a: f64, b: f64) -> bool {
+    let w = b - a;
+    w.is_finite() && w >= f64::MIN_POSITIVE
+}
+
 impl Axis {
     /// `n >= 2` equally spaced breakpoints from `min` to `max`.
     ///
     /// # Errors
-    /// Fewer than two points, `max <= min` or a non-finite bound.
+    /// Fewer than two or more than [`MAX_AXIS_POINTS`] points, `max <= min`,
+    /// a non-finite bound or span, or a step too small to separate the points.
     pub fn uniform(min: f64, max: f64, n: usize) -> Result<Self, GridError> {
-        if n < 2 {
-            return Err(GridError::TooFewPoints { axis: String::new(), got: n });
-        }
+        check_count("uniform", n)?;
         if !(min.is_finite() && max.is_finite() && max > min) {
             return Err(bad(format!("uniform axis needs finite min < max, got min = {min}, max = {max}")));
         }
         let step = (max - min) / (n - 1) as f64;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(bad(format!(
+                "uniform axis from {min} to {max} with {n} points: the step {step} is not a finite number > 0"
+            )));
+        }
         let points: Vec<f64> = (0..n).map(|k| if k == n - 1 { max } else { min + step * k as f64 }).collect();
+        check_increasing("uniform", &points)?;
         Ok(Self {
             name: String::new(),
             points,
@@ -220,11 +263,10 @@ impl Axis {
     /// `n >= 2` geometrically spaced breakpoints from `min > 0` to `max`.
     ///
     /// # Errors
-    /// `min <= 0`, `max <= min` or fewer than two points.
+    /// `min <= 0`, `max <= min`, fewer than two or more than
+    /// [`MAX_AXIS_POINTS`] points.
     pub fn logarithmic(min: f64, max: f64, n: usize) -> Result<Self, GridError> {
-        if n < 2 {
-            return Err(GridError::TooFewPoints { axis: String::new(), got: n });
-        }
+        check_count("logarithmic", n)?;
         if !(min > 0.0 && max.is_finite() && max > min) {
             return Err(bad(format!("logarithmic axis needs 0 < min < max, got min = {min}, max = {max}")));
         }
@@ -238,7 +280,7 @@ impl Axis {
     ///
     /// # Errors
     /// Non-positive `inner_step` or `half_width`, `ratio < 1`, or more than
-    /// ten million points.
+    /// [`MAX_AXIS_POINTS`] points.
     pub fn geometric(center: f64, inner_step: f64, ratio: f64, half_width: f64) -> Result<Self, GridError> {
         Self::geometric_capped(center, inner_step, ratio, f64::INFINITY, half_width)
     }
@@ -274,8 +316,8 @@ impl Axis {
             }
             offsets.push(at);
             step = (step * ratio).min(max_step);
-            if offsets.len() > 5_000_000 {
-                return Err(bad("geometric axis would have more than ten million points".into()));
+            if 2 * offsets.len() > MAX_AXIS_POINTS {
+                return Err(bad(format!("geometric axis would have more than {MAX_AXIS_POINTS} points")));
             }
         }
         let mut points: Vec<f64> = offsets.iter().rev().map(|o| center - o).collect();
@@ -286,8 +328,10 @@ impl Axis {
     /// Explicit, strictly increasing, finite breakpoints.
     ///
     /// # Errors
-    /// Fewer than two points, a non-finite point, or a point not greater than
-    /// its predecessor (the error gives its index).
+    /// Fewer than two points, a non-finite point, a point not greater than
+    /// its predecessor (the error gives its index), two points closer than
+    /// the smallest normal `f64` (`2.2e-308`), or a span beyond the `f64`
+    /// range (`max - min` infinite).
     pub fn explicit(points: Vec<f64>) -> Result<Self, GridError> {
         if points.len() < 2 {
             return Err(GridError::TooFewPoints { axis: String::new(), got: points.len() });
@@ -299,6 +343,18 @@ impl Axis {
             if !(w[1] > w[0]) || !w[1].is_finite() {
                 return Err(GridError::NotIncreasing { axis: String::new(), index: i + 1, value: w[1] });
             }
+            if !separated(w[0], w[1]) {
+                return Err(bad(format!(
+                    "breakpoints {i} and {} ({} and {}) are closer than 2.2e-308 or farther apart than 1.8e308",
+                    i + 1,
+                    w[0],
+                    w[1]
+                )));
+            }
+        }
+        let (lo, hi) = (points[0], points[points.len() - 1]);
+        if !(hi - lo).is_finite() {
+            return Err(bad(format!("the span from {lo} to {hi} is beyond the floating-point range")));
         }
         Ok(Self { name: String::new(), points, period: None, uniform: None, buckets: Buckets::default() })
     }
@@ -306,16 +362,19 @@ impl Axis {
     /// `n >= 2` breakpoints `min + k * period / n` of a periodic axis.
     ///
     /// # Errors
-    /// Fewer than two points or a non-positive period.
+    /// Fewer than two or more than [`MAX_AXIS_POINTS`] points, a
+    /// non-positive period, or a step too small to separate the points.
     pub fn periodic(min: f64, period: f64, n: usize) -> Result<Self, GridError> {
-        if n < 2 {
-            return Err(GridError::TooFewPoints { axis: String::new(), got: n });
-        }
+        check_count("periodic", n)?;
         if !(period > 0.0 && period.is_finite() && min.is_finite()) {
             return Err(bad(format!("periodic axis needs a finite period > 0, got {period}")));
         }
         let step = period / n as f64;
-        let points = (0..n).map(|k| min + step * k as f64).collect();
+        let points: Vec<f64> = (0..n).map(|k| min + step * k as f64).collect();
+        check_increasing("periodic", &points)?;
+        if !((min + period).is_finite() && min + period > points[n - 1]) {
+            return Err(bad(format!("periodic axis from {min} with period {period}: the wrap cell is empty")));
+        }
         Ok(Self {
             name: String::new(),
             points,
@@ -572,6 +631,40 @@ mod tests {
         assert!(matches!(Axis::explicit(vec![0.0]), Err(GridError::TooFewPoints { got: 1, .. })));
         assert!(Axis::explicit(vec![0.0, f64::NAN]).is_err());
         assert!(Axis::explicit(vec![f64::NEG_INFINITY, 0.0]).is_err());
+    }
+
+    #[test]
+    fn degenerate_axes_are_errors_not_panics() {
+        // empty and one-point axes
+        for n in [0, 1] {
+            assert!(matches!(Axis::uniform(0.0, 1.0, n), Err(GridError::TooFewPoints { got, .. }) if got == n));
+            assert!(matches!(Axis::periodic(0.0, 360.0, n), Err(GridError::TooFewPoints { .. })));
+            assert!(matches!(Axis::logarithmic(1.0, 2.0, n), Err(GridError::TooFewPoints { .. })));
+        }
+        assert!(matches!(Axis::explicit(vec![]), Err(GridError::TooFewPoints { got: 0, .. })));
+        assert!(matches!(Axis::explicit(vec![1.0]), Err(GridError::TooFewPoints { got: 1, .. })));
+        // a count that cannot be allocated is rejected before allocating
+        for n in [MAX_AXIS_POINTS + 1, 1 << 40, usize::MAX] {
+            let e = Axis::uniform(0.0, 1.0, n).unwrap_err();
+            assert!(e.to_string().contains("at most 10000000"), "{e}");
+            assert!(Axis::periodic(0.0, 360.0, n).is_err());
+            assert!(Axis::logarithmic(1.0, 2.0, n).is_err());
+        }
+        assert!(Axis::geometric(0.0, 1e-300, 1.0, 1.0).is_err());
+        // spans and steps at the edge of f64 (fuzz finding: a geometric axis
+        // with half_width = 1e-320 gave cells of 1e-320 ft, whose reciprocal
+        // is infinite, and locate() returned a NaN fraction)
+        assert!(Axis::uniform(-1e308, 1e308, 3).is_err());
+        assert!(Axis::uniform(0.0, 1e-320, 3).is_err());
+        assert!(Axis::uniform(1e300, 1e300 * (1.0 + 1e-15), 1000).is_err());
+        assert!(Axis::periodic(1e300, 1.0, 4).is_err());
+        assert!(Axis::explicit(vec![-1e308, 1e308]).is_err());
+        assert!(Axis::explicit(vec![0.0, 1e-320]).is_err());
+        assert!(Axis::geometric_capped(0.0, 5.0, 1.1, 110.0, 1e-320).is_err());
+        // still fine: the smallest normal spacing
+        let a = Axis::explicit(vec![0.0, f64::MIN_POSITIVE, 1.0]).unwrap();
+        let (i, j, t) = a.locate(0.5).unwrap();
+        assert!((i, j) == (1, 2) && (0.0..=1.0).contains(&t));
     }
 
     #[test]

@@ -690,7 +690,7 @@ static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 /// [`StorageError::Io`] naming the file and the operation that failed.
 pub fn write_atomic(path: &Path, file: &VfFile, precision: Precision) -> Result<(), StorageError> {
     file.validate()?;
-    write_bytes_atomic(path, &encode(file, precision))
+    write_raw(path, &encode(file, precision))
 }
 
 /// Write `bytes` to `path` atomically: every file vfguide writes goes
@@ -703,9 +703,24 @@ pub fn write_atomic(path: &Path, file: &VfFile, precision: Precision) -> Result<
 /// new one at `path`, never a half-written one (at worst a stray temporary
 /// file remains; on an error the temporary file is removed).
 ///
+/// Bytes that start with the `.vf` [`MAGIC`] are a value function: they are
+/// [`decode`]d first and refused unless valid, so no `NaN` (nor a `-inf`, a
+/// corrupt header or an inconsistent table) reaches a value-table file
+/// whichever way it was encoded; the error names the mode and node
+/// ([`StorageError::NanInData`]). [`write_atomic`] validates before encoding
+/// and skips this second check.
+///
 /// # Errors
-/// [`StorageError::Io`] naming the file and the operation that failed.
+/// [`StorageError::Io`] naming the file and the operation that failed, or
+/// the [`decode`] error of an invalid `.vf` (nothing is written).
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), StorageError> {
+    if bytes.starts_with(&MAGIC) {
+        decode(bytes)?;
+    }
+    write_raw(path, bytes)
+}
+
+fn write_raw(path: &Path, bytes: &[u8]) -> Result<(), StorageError> {
     let name = path.file_name().ok_or_else(|| StorageError::Io {
         op: "write",
         path: path.to_path_buf(),

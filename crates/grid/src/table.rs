@@ -28,13 +28,19 @@ impl ValueTable {
     /// [`GridError::SizeMismatch`] when `values.len() != modes * grid.len()`,
     /// [`GridError::BadParameter`] when a value is `NaN` or `-inf`.
     pub fn new(grid: Grid, modes: usize, values: Vec<f64>) -> Result<Self, GridError> {
-        if values.len() != modes * grid.len() || modes == 0 {
+        if modes == 0 || modes.checked_mul(grid.len()) != Some(values.len()) {
             return Err(GridError::SizeMismatch { got: values.len(), expected: grid.len(), modes });
         }
         if let Some(i) = values.iter().position(|v| v.is_nan() || *v == f64::NEG_INFINITY) {
+            let n = grid.len();
             return Err(GridError::BadParameter {
                 axis: "values".into(),
-                what: format!("entry {i} is {}, values must be finite or +inf", values[i]),
+                what: format!(
+                    "entry {i} (mode {}, node {}) is {}, values must be finite or +inf",
+                    i / n,
+                    i % n,
+                    values[i]
+                ),
             });
         }
         Ok(Self { grid, modes, values })

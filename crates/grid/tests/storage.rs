@@ -501,3 +501,72 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn nan_never_reaches_a_file_through_the_one_atomic_writer() {
+    // encode() does not validate; write_bytes_atomic refuses the bytes anyway
+    let mut f = small_file();
+    f.table.values_mut()[14] = f64::NAN; // mode 1, node 2 (12 nodes per mode)
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("nan.vf");
+    for p in [Precision::F32, Precision::F64] {
+        let e = write_bytes_atomic(&path, &encode(&f, p)).unwrap_err();
+        assert!(matches!(e, StorageError::NanInData { .. }), "{e}");
+        assert!(e.to_string().contains("mode 1, node 2"), "{e}");
+        assert!(!path.exists());
+    }
+    // a -inf and a corrupt .vf are refused too; other bytes are written as they are
+    f.table.values_mut()[14] = f64::NEG_INFINITY;
+    assert!(matches!(
+        write_bytes_atomic(&path, &encode(&f, Precision::F64)),
+        Err(StorageError::NegativeInfinity { .. })
+    ));
+    let mut bytes = encode(&small_file(), Precision::F64);
+    let last = bytes.len() - 1;
+    bytes[last] ^= 1;
+    assert!(matches!(write_bytes_atomic(&path, &bytes), Err(StorageError::ChecksumMismatch { .. })));
+    assert!(!path.exists());
+    write_bytes_atomic(&path, b"not a value function").unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), b"not a value function");
+}
+
+#[test]
+fn infinities_survive_storage_at_both_precisions() {
+    let grid = small_grid();
+    let n = grid.len();
+    // all infinite in mode 0, alternating in mode 1, and the largest finite f32 / f64
+    let mut values = vec![f64::INFINITY; 2 * n];
+    for (k, v) in values[n..].iter_mut().enumerate() {
+        if k % 2 == 0 {
+            *v = k as f64;
+        }
+    }
+    values[n + 2] = f32::MAX as f64;
+    let file = VfFile::new(ValueTable::new(grid.clone(), 2, values.clone()).unwrap());
+    for p in [Precision::F32, Precision::F64] {
+        let back = decode(&encode(&file, p)).unwrap();
+        for (i, (&a, &b)) in values.iter().zip(back.table.values()).enumerate() {
+            assert_eq!(a.is_infinite(), b.is_infinite(), "{p:?} entry {i}: {a} -> {b}");
+            assert!(b == f64::INFINITY || b.is_finite(), "{p:?} entry {i}: {b}");
+            if a.is_finite() {
+                assert!((a - b).abs() <= a.abs() * p.relative_error_bound(), "{p:?} entry {i}: {a} -> {b}");
+            }
+        }
+    }
+    // a finite value beyond f32 stays finite (stored as f64)
+    let mut big = values;
+    big[n + 4] = 1e300;
+    let file = VfFile::new(ValueTable::new(grid, 2, big).unwrap());
+    let back = decode(&encode(&file, Precision::F32)).unwrap();
+    assert_eq!(back.table.values()[n + 4], 1e300);
+    assert_eq!(back.table.values()[0], f64::INFINITY);
+}
+
+#[test]
+fn a_nan_table_names_its_mode_and_node() {
+    let grid = small_grid();
+    let mut v = vec![0.0; 24];
+    v[13] = f64::NAN;
+    let e = ValueTable::new(grid, 2, v).unwrap_err();
+    assert!(e.to_string().contains("mode 1, node 1"), "{e}");
+}

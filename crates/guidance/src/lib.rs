@@ -34,7 +34,7 @@ pub mod strategy;
 pub mod view;
 
 pub use law::{decide, simulate, Decision, Outcome, Run, Sample, SimSettings, ValueSource};
-pub use ma::{CoastRule, Goal, MaProblem, COAST};
+pub use ma::{check_problem, CoastRule, Goal, MaProblem, ProblemError, COAST};
 pub use stored::{SolvedFor, ValueFile};
 pub use strategy::{Scenario, Strategy};
 pub use view::{ModeMap, ValueView};

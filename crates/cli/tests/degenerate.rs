@@ -1,0 +1,46 @@
+//! Degenerate grid specs are clear errors naming the file and the axis
+//! (issue 9, numerical hygiene), through the library parser `vfguide solve` uses.
+
+use vfguide_cli::files::parse_grid;
+
+fn spec(axis: &str, extra: &str) -> String {
+    format!("format = \"vfguide-grid/1\"\n{extra}\n[[axis]]\n{axis}\n")
+}
+
+fn err(text: &str) -> String {
+    match parse_grid(text, "g.toml") {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn empty_and_one_point_axes_are_errors_naming_the_axis() {
+    for axis in [
+        "kind = \"uniform\"\nname = \"x [ft]\"\nmin = -1.0\nmax = 1.0\nn = 1",
+        "kind = \"uniform\"\nname = \"x [ft]\"\nmin = -1.0\nmax = 1.0\nn = 0",
+        "kind = \"explicit\"\nname = \"x [ft]\"\npoints = []",
+        "kind = \"explicit\"\nname = \"x [ft]\"\npoints = [0.0]",
+        "kind = \"periodic\"\nname = \"x [ft]\"\nmin = 0.0\nperiod = 360.0\nn = 1",
+    ] {
+        let e = err(&spec(axis, ""));
+        assert!(e.contains("g.toml") && e.contains("x [ft]") && e.contains("at least 2 points"), "{axis}: {e}");
+    }
+    let e = err("format = \"vfguide-grid/1\"\n");
+    assert!(e.contains("g.toml") && e.contains("no [[axis]]"), "{e}");
+}
+
+#[test]
+fn a_coasting_step_of_zero_is_an_error() {
+    let axis = "kind = \"uniform\"\nmin = -1.0\nmax = 1.0\nn = 3";
+    for c in ["coast_s = 0.0", "coast_s = -0.0", "coast_s = -1.0", "coast_s = nan", "coast_s = inf"] {
+        let e = err(&spec(axis, c));
+        assert!(e.contains("g.toml") && e.contains("coast_s") && e.contains("> 0 s"), "{c}: {e}");
+    }
+}
+
+#[test]
+fn an_axis_too_large_to_allocate_is_an_error() {
+    let e = err(&spec("kind = \"uniform\"\nname = \"x [ft]\"\nmin = -1.0\nmax = 1.0\nn = 4294967295", ""));
+    assert!(e.contains("g.toml") && e.contains("x [ft]") && e.contains("at most"), "{e}");
+}
