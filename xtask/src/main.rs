@@ -21,6 +21,7 @@ mod bench;
 mod casestudy;
 mod fixtures;
 mod fuzz;
+mod overrides;
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -41,6 +41,12 @@ use rayon::prelude::*;
 use crate::capture::first_entry;
 use crate::ma::{coast, CoastRule, MaProblem, COAST};
 
+/// Developer override: the number of policy-evaluation sweeps the kernel runs
+/// between Bellman sweeps (default 6). It changes how a solve converges, so
+/// `cargo xtask casestudy --bless` refuses to run while it is set (the one
+/// list of such overrides is `xtask/src/overrides.rs`).
+pub const PE_SWEEPS_ENV: &str = "VFG_PLANE_PE";
+
 /// Solve `problem` with `solver`'s settings: the horizontal-plane kernel
 /// where it applies, the generic solver otherwise.
 ///
@@ -271,7 +277,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
             (0..m * n).map(|i| AtomicU64::new(self.fixed[i].unwrap_or(f64::INFINITY).to_bits())).collect();
         let policy: Vec<AtomicU32> = (0..m * n).map(|_| AtomicU32::new(NO_ACTION)).collect();
         let choice: Vec<AtomicU32> = (0..m * n).map(|_| AtomicU32::new(NONE)).collect();
-        let pe_max: usize = std::env::var("VFG_PLANE_PE").ok().and_then(|v| v.parse().ok()).unwrap_or(6);
+        let pe_max: usize = std::env::var(PE_SWEEPS_ENV).ok().and_then(|v| v.parse().ok()).unwrap_or(6);
         let mut iterations = 0;
         let mut residual = f64::INFINITY;
         let termination = loop {

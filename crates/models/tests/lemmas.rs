@@ -1,12 +1,13 @@
-//! Lemmas 3.1 and 3.3 of the thesis as properties of the DP and of the
-//! look-ahead strategy on random double-integrator maneuver automata.
+//! Lemmas 3.1, 3.3 and 3.4, Theorem 3.1 and Definition 2.3 of the thesis as
+//! properties of the DP, the guidance law and the look-ahead strategy on
+//! random double-integrator maneuver automata.
 
 use automaton::{apply_edits, Automaton, Edit};
 use dp::{InfinityRule, Silent, Solution, Solver, SolverSettings};
 use grid::{Axis, Grid};
-use guidance::law::{decide, simulate, Reader, SimSettings};
+use guidance::law::{decide, simulate, Reader, SimSettings, ValueSource};
 use guidance::lookahead::{LookaheadPilot, LookaheadSettings};
-use guidance::partition::{primitive_usage, removed_mask};
+use guidance::partition::{primitive_usage, removed_mask, Validity};
 use guidance::{CoastRule, Goal, MaProblem, ModeMap, ValueView, COAST};
 use proptest::prelude::*;
 use vfguide_models::di::ma_automaton;
@@ -193,5 +194,200 @@ proptest! {
             );
         }
         prop_assume!(exercised > 0);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Lemma 3.4: where the partition function says the nominal policy
+    /// (closed over interpolation) uses only primitives the reconfigured
+    /// automaton still has, and every stencil node is reached
+    /// (`partition::Validity`, the achievable destination region), the
+    /// nominal value function is valid under U_rcfg: the reconfigured
+    /// automaton achieves it, `J_rcfg <= J_nom` (1e-7 relative), at grid
+    /// nodes and between them. With exact values Lemma 3.1 adds `J_rcfg >=
+    /// J_nom`, so they are equal; with the renormalised reads these small
+    /// grids need (strict reads leave them unreached off the goal), removing
+    /// primitives changes which corners are reached and `J_rcfg` can fall
+    /// below `J_nom` (measured: up to 1.1 % on this 0.1 ft grid), so only
+    /// the direction the lemma claims is asserted.
+        #[test]
+    fn lemma_3_4_nominal_value_is_valid_where_the_partition_avoids_lost_primitives(
+        nom_mask in 1u16..(1 << 12),
+        drop_trim in 0usize..12,
+        drop_pairs in proptest::collection::vec((0usize..14, 0usize..14), 0..4),
+        amin in -2.0f64..-0.3,
+        amax in 0.3f64..2.0,
+        probes in proptest::collection::vec((0usize..14, -10.0f64..10.0), 32),
+    ) {
+        let vn = velocities(nom_mask);
+        let nom = ma_automaton("nominal", &vn, amin, amax).unwrap();
+        let droppable: Vec<&automaton::Trim> = nom.trims().iter().filter(|t| t.velocity != 0.0).collect();
+        let victim = droppable[drop_trim % droppable.len()];
+        let same_sign = droppable.iter().filter(|t| t.velocity.signum() == victim.velocity.signum()).count();
+        let mut rcfg = if same_sign > 1 { apply_edits(&nom, &[Edit::RemoveTrim(victim.id)]).unwrap() } else { nom.clone() };
+        for (i, j) in drop_pairs {
+            let n = rcfg.n_trims();
+            let (a, b) = (rcfg.trims()[i % n].id, rcfg.trims()[j % n].id);
+            if a == b || rcfg.maneuver_between(a, b).is_none() {
+                continue;
+            }
+            let trial = apply_edits(&rcfg, &[Edit::RemoveManeuver { from: a, to: b }]).unwrap();
+            if trial.is_strongly_connected() {
+                rcfg = trial;
+            }
+        }
+        prop_assume!(rcfg.is_strongly_connected());
+        let g = Grid::new(vec![Axis::uniform(-10.0, 10.0, 201).unwrap()]).unwrap();
+        // renormalised reads: strict ones leave these tables unreached off the goal
+        // (maneuvers land between nodes), which would make the property nearly vacuous
+        let rule = InfinityRule::Renormalize { min_weight: 1e-6 };
+        let (jn, jr) = (solve_with(&nom, &g, rule), solve_with(&rcfg, &g, rule));
+        let zero = index_of(&nom, 0.0);
+        let goal = Goal { trims: vec![zero], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
+        let p = MaProblem::new(&nom, &g, goal, CoastRule::ToNextNode, 0.0);
+        let usage = primitive_usage(&p, &jn);
+        let validity = Validity::new(&nom, &rcfg, &jn.values, &usage);
+        let map = ModeMap::between(&nom, &rcfg);
+        let nominal = ValueView::new(&jn.values, &map).with_rule(rule);
+        let recalculated = Reader { table: &jr.values, rule };
+        let nodes = g.axes()[0].points().to_vec();
+        let mut valid = 0;
+        let points = (0..rcfg.n_trims()).flat_map(|r| nodes.iter().map(move |&x| (r, x)));
+        for (r, x) in points.chain(probes.into_iter().map(|(q, x)| (q % rcfg.n_trims(), x))) {
+            if !validity.valid(r, &[x]) {
+                continue;
+            }
+            valid += 1;
+            let (a, b) = (nominal.value(r, &[x]), recalculated.value(r, &[x]));
+            prop_assert!(a.is_finite(), "valid but infinite at trim v = {} x = {x}", rcfg.trims()[r].velocity);
+            // valid under U_rcfg: the nominal value is achieved by the reconfigured automaton
+            prop_assert!(b <= a + 1e-7 * a.max(1.0),
+                "trim v = {} x = {x}: valid region, but J_rcfg = {b} > J_nom = {a}", rcfg.trims()[r].velocity);
+
+        }
+        // the property must be exercised (the goal node is always valid)
+        prop_assert!(valid > 0);
+    }
+
+    /// Theorem 3.1 (principle of optimality): the tails of an optimal run
+    /// are optimal runs. A run flown by the guidance law (Eq. 2.2) from a
+    /// random state, of total time `T`, is compared at each of its maneuver
+    /// decisions `k` (time `t_k`, state `x_k`) with exact optima from the
+    /// enumeration oracle (not the DP): the tail's time `T - t_k`
+    ///
+    /// * exceeds the exact optimum `J*(x_k)` by at most what the whole run
+    ///   exceeds `J*(x_0)` (1e-6 s slack): a tail is never further from
+    ///   optimal than its run, so the tails of an optimal run are optimal;
+    /// * is not below the exact optimum from `x_k` to where the run ended
+    ///   (`x_end`, within the flown goal's 0.01 ft of the origin, at rest):
+    ///   the tail is such a path, so no tail beats the optimum.
+        #[test]
+    fn theorem_3_1_tails_of_optimal_runs_are_optimal(
+        nom_mask in 1u16..(1 << 12),
+        amin in -2.0f64..-0.3,
+        amax in 0.3f64..2.0,
+        starts in proptest::collection::vec((0usize..14, -8.0f64..8.0), 2),
+    ) {
+        let vn = velocities(nom_mask);
+        let a = ma_automaton("nominal", &vn, amin, amax).unwrap();
+        let g = Grid::new(vec![Axis::uniform(-10.0, 10.0, 201).unwrap()]).unwrap();
+        let rule = InfinityRule::Renormalize { min_weight: 1e-6 };
+        let j = solve_with(&a, &g, rule);
+        let zero = index_of(&a, 0.0);
+        let goal = Goal { trims: vec![zero], position_tolerance: 0.01, heading_tolerance_deg: 0.0 };
+        let p = MaProblem::new(&a, &g, goal.clone(), CoastRule::ToNextNode, 0.0);
+        let reader = Reader { table: &j.values, rule };
+        let at_goal = |m: usize, x: &[f64]| goal.contains(automaton::Kinematics::Line, m, x);
+        let sim = SimSettings { max_time: 200.0, max_decisions: 20_000, record_all: false };
+        let oracle = |q: usize, x: f64| vfguide_models::di::ma_oracle(&a, q, x, zero, 3, -10.0, 10.0);
+        let mut tails = 0;
+        for (q, x) in starts {
+            let q = q % a.n_trims();
+            let (best, inside) = oracle(q, x);
+            if !(inside && best.is_finite()) {
+                continue;
+            }
+            let run = simulate(|m, s, _| decide(&p, &reader, m, s), at_goal, q, &[x], COAST, &sim);
+            // the theorem is about runs that reach the goal (on this coarse grid the law
+            // can end in a decision cycle from a few states; guidance safety is another test)
+            if !run.reached() {
+                continue;
+            }
+            let e = run.time - best;
+            for s in &run.samples[..run.samples.len() - 1] {
+                let (opt, inside) = oracle(s.mode, s.state[0]);
+                if !inside {
+                    continue;
+                }
+                tails += 1;
+                let tail = run.time - s.t;
+                let what = format!(
+                    "tail from t = {:.4} s (trim v = {}, x = {:.4}): {tail:.4} s, exact optimum {opt:.4} s, run {:.4} s, excess {e:.4} s",
+                    s.t, a.trims()[s.mode].velocity, s.state[0], run.time
+                );
+                prop_assert!(tail <= opt + e + 1e-6, "tail further from optimal than its run: {what}");
+                // the optimum to the point where the run ended (the oracle's goal is the origin)
+                let x_end = run.samples[run.samples.len() - 1].state[0];
+                let floor = oracle(s.mode, s.state[0] - x_end).0;
+                prop_assert!(tail >= floor - 1e-6, "tail faster than the optimum to its end point ({floor:.4} s): {what}");
+            }
+        }
+        prop_assume!(tails > 0);
+    }
+
+    /// Definition 2.3 (Lyapunov-like function): along a nominal guidance run
+    /// the value function is non-increasing from decision to decision.
+    /// Stated bound, for every decision `k` taken at a grid node (coasting
+    /// goes from node to node, so most decisions are; the DP's values are
+    /// converged there): `V(x_{k+1}) + dt_k <= V(x_k) + 1e-6 max(1, V(x_k))`,
+    /// i.e. the value falls by at least the time flown. Decisions between
+    /// nodes (after a maneuver that lands inside a cell) are not covered:
+    /// there interpolation can under-read the value by far more than a
+    /// cell's spread (found: `V` = 1.92 -> 40.74 s on a trim at rest 0.015 ft
+    /// from the goal, between the goal node and its neighbour).
+        #[test]
+    fn definition_2_3_value_is_lyapunov_like_along_nominal_runs(
+        nom_mask in 1u16..(1 << 12),
+        amin in -2.0f64..-0.3,
+        amax in 0.3f64..2.0,
+        starts in proptest::collection::vec((0usize..14, -8.0f64..8.0), 2),
+    ) {
+        let vn = velocities(nom_mask);
+        let a = ma_automaton("nominal", &vn, amin, amax).unwrap();
+        let g = Grid::new(vec![Axis::uniform(-10.0, 10.0, 201).unwrap()]).unwrap();
+        let rule = InfinityRule::Renormalize { min_weight: 1e-6 };
+        let j = solve_with(&a, &g, rule);
+        let zero = index_of(&a, 0.0);
+        let goal = Goal { trims: vec![zero], position_tolerance: 0.01, heading_tolerance_deg: 0.0 };
+        let p = MaProblem::new(&a, &g, goal.clone(), CoastRule::ToNextNode, 0.0);
+        let reader = Reader { table: &j.values, rule };
+        let at_goal = |m: usize, x: &[f64]| goal.contains(automaton::Kinematics::Line, m, x);
+        let sim = SimSettings { max_time: 200.0, max_decisions: 20_000, record_all: true };
+        let mut steps = 0;
+        for (q, x) in starts {
+            let q = q % a.n_trims();
+            if !reader.value(q, &[x]).is_finite() {
+                continue;
+            }
+            // every decision of the run, reaching the goal or not (a run that ends in a
+            // decision cycle is non-increasing up to its end too)
+            let run = simulate(|m, s, _| decide(&p, &reader, m, s), at_goal, q, &[x], COAST, &sim);
+            let nodes = g.axes()[0].points();
+            for w in run.samples.windows(2) {
+                let (s0, s1) = (&w[0], &w[1]);
+                if !nodes.contains(&s0.state[0]) {
+                    continue;
+                }
+                let (v0, v1) = (reader.value(s0.mode, &s0.state), reader.value(s1.mode, &s1.state));
+                let eps = 1e-6 * v0.max(1.0);
+                steps += 1;
+                prop_assert!(v1 + (s1.t - s0.t) <= v0 + eps,
+                    "t = {:.4} -> {:.4} s: V = {v0:.6} -> {v1:.6} (trim v = {} -> {}, x = {:.4} -> {:.4})",
+                    s0.t, s1.t, a.trims()[s0.mode].velocity, a.trims()[s1.mode].velocity, s0.state[0], s1.state[0]);
+            }
+        }
+        prop_assume!(steps > 0);
     }
 }

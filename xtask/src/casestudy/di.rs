@@ -34,8 +34,8 @@ const CT_COARSE: CtGrid = CtGrid { inner1: 0.05, max1: 0.5, inner2: 0.025, max2:
 const CT_FINE: CtGrid = CtGrid { inner1: 0.01, max1: 0.1, inner2: 0.005, max2: 0.05, ratio: 1.15, step: 0.05 };
 
 fn ct_grid(default: CtGrid, var: &str) -> CtGrid {
-    // developer override for grid studies: VAR="inner1,max1,inner2,max2,ratio,step"
-    let Ok(v) = std::env::var(var) else { return default };
+    // developer override for grid studies: VAR="inner1,max1,inner2,max2,ratio,step" (crate::overrides)
+    let Some(v) = crate::overrides::var(var) else { return default };
     let p: Vec<f64> = v.split(',').filter_map(|x| x.trim().parse().ok()).collect();
     if p.len() != 6 {
         return default;
@@ -193,8 +193,8 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
              {MA_NODES} points over [-{MA_X}, {MA_X}] ft, coasting exactly from node to node in the DP, \
              guidance period {MA_PERIOD} s, goal tolerance {MA_TOL} ft; the exact column is the enumeration \
              oracle (coasting in closed form). Figures: target/casestudy/figures/di-*.svg (and .png).",
-            axes(&ct_grid(CT_COARSE, "VFG_CT_COARSE")),
-            axes(&ct_grid(CT_FINE, "VFG_CT_FINE"))
+            axes(&ct_grid(CT_COARSE, crate::overrides::VFG_CT_COARSE)),
+            axes(&ct_grid(CT_FINE, crate::overrides::VFG_CT_FINE))
         ),
     ));
     Ok(())
@@ -215,8 +215,8 @@ fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(
         format!("||K - K_exact|| = {kerr:.1e}"),
     );
 
-    let coarse = ct_grid(CT_COARSE, "VFG_CT_COARSE");
-    let fine = ct_grid(CT_FINE, "VFG_CT_FINE");
+    let coarse = ct_grid(CT_COARSE, crate::overrides::VFG_CT_COARSE);
+    let fine = ct_grid(CT_FINE, crate::overrides::VFG_CT_FINE);
     let nominal_c = ct_problem(&coarse, -1.0, 1.0, None);
     let nominal_f = ct_problem(&fine, -1.0, 1.0, None);
     // the reconfiguration tests fly the fine-grid value functions

@@ -116,9 +116,9 @@ const TESTS: [Test; 5] = [
 ];
 
 /// Developer override for setting studies: `VFG_LONG="min_weight,period_s"`
-/// (min_weight 1 = strict).
+/// (min_weight 1 = strict; `crate::overrides`).
 fn settings() -> (dp::InfinityRule, f64) {
-    let Ok(v) = std::env::var("VFG_LONG") else { return (INF, PERIOD) };
+    let Some(v) = crate::overrides::var(crate::overrides::VFG_LONG) else { return (INF, PERIOD) };
     let p: Vec<f64> = v.split(',').filter_map(|x| x.trim().parse().ok()).collect();
     if p.len() != 2 {
         return (INF, PERIOD);

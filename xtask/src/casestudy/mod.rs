@@ -79,6 +79,10 @@ pub struct Results {
     pub solves: Vec<Solve>,
     #[serde(default)]
     pub assertions: Vec<Assertion>,
+    /// Developer overrides in effect for this run (`crate::overrides`), name
+    /// -> value; empty for a run of the committed studies.
+    #[serde(default)]
+    pub overrides: BTreeMap<String, String>,
     /// Report sections (markdown), by study.
     #[serde(skip)]
     pub report: Vec<(String, String)>,
@@ -146,9 +150,19 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
             eprintln!("[casestudy] {s}: in progress, not part of the default run (try --only {s}); skipped");
         }
     }
+    let overrides = crate::overrides::active();
+    if bless {
+        crate::overrides::refuse_bless(&overrides)?;
+    }
+    for (k, v) in &overrides {
+        eprintln!("[casestudy] developer override {k}={v:?} in effect (recorded in results.json)");
+    }
+    for d in crate::overrides::diagnostics() {
+        eprintln!("[casestudy] {d} is set: diagnostics only, no number changes");
+    }
     let out = out_dir();
     fs::create_dir_all(out.join("figures")).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let mut all = Results::default();
+    let mut all = Results { overrides, ..Results::default() };
     let mut not_built = Vec::new();
     for study in &selected {
         let t0 = Instant::now();
@@ -310,6 +324,15 @@ fn report(all: &Results, check_lines: &[String], check: bool, not_built: &[Strin
     );
     if !not_built.is_empty() {
         let _ = writeln!(s, "Not yet implemented (later issues): {}.\n", not_built.join(", "));
+    }
+    if !all.overrides.is_empty() {
+        let set: Vec<String> = all.overrides.iter().map(|(k, v)| format!("`{k}={v}`")).collect();
+        let _ = writeln!(
+            s,
+            "**Developer overrides in effect: {}.** These numbers are not the committed studies (`--bless` \
+             refuses such a run).\n",
+            set.join(", ")
+        );
     }
     let mut tables: Vec<(&str, &str)> = Vec::new();
     for r in &all.rows {
