@@ -524,3 +524,32 @@ pub fn load(name: &str) -> Result<Automaton, String> {
     let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     parse_spec(&text, &path.display().to_string()).map_err(|e| e.to_string())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn results_json_records_the_overrides_in_effect() {
+        let mut r = Results::default();
+        let v = serde_json::to_value(&r).unwrap();
+        assert_eq!(v["overrides"], serde_json::json!({}), "a run of the committed studies says so");
+        r.overrides.insert("VFG_LONG".into(), "1,0.5".into());
+        let v = serde_json::to_value(&r).unwrap();
+        assert_eq!(v["overrides"]["VFG_LONG"], "1,0.5");
+        // the rest of the contract is unchanged
+        let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+        assert_eq!(keys, ["assertions", "overrides", "rows", "solves"]);
+        // a results.json written before the field existed still reads
+        let old: Results = serde_json::from_str(r#"{"rows": [], "solves": [], "assertions": []}"#).unwrap();
+        assert!(old.overrides.is_empty());
+    }
+
+    #[test]
+    fn report_names_the_overrides() {
+        let mut r = Results::default();
+        assert!(!report(&r, &[], false, &[]).contains("overrides in effect"));
+        r.overrides.insert("VFG_PLANE_PE".into(), "3".into());
+        assert!(report(&r, &[], false, &[]).contains("Developer overrides in effect: `VFG_PLANE_PE=3`"));
+    }
+}
