@@ -164,6 +164,11 @@ impl PartialEq for Buckets {
 /// Most buckets per breakpoint: axes whose narrowest cell is far below the
 /// mean keep the binary search.
 const MAX_BUCKETS_PER_POINT: usize = 64;
+/// Most buckets of one axis (16 MB of `u32`): past it the binary search is
+/// kept, so the lazily built index never costs more than that (fuzz finding:
+/// a logarithmic axis of 10^6 points asked for 57 million buckets, 229 MB,
+/// on its first lookup; at the 10^7-point axis limit it would have been 2.5 GB).
+const MAX_BUCKETS: usize = 1 << 22;
 
 impl BucketIndex {
     fn build(points: &[f64]) -> Option<Self> {
@@ -175,7 +180,7 @@ impl BucketIndex {
         let span = points[n - 1] - lo;
         let narrowest = points.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
         let count = (span / narrowest).ceil();
-        if !(count.is_finite() && count >= 1.0 && count <= (MAX_BUCKETS_PER_POINT * n) as f64) {
+        if !(count.is_finite() && count >= 1.0 && count <= (MAX_BUCKETS_PER_POINT * n).min(MAX_BUCKETS) as f64) {
             return None;
         }
         let count = count as usize;
@@ -631,6 +636,24 @@ mod tests {
         assert!(matches!(Axis::explicit(vec![0.0]), Err(GridError::TooFewPoints { got: 1, .. })));
         assert!(Axis::explicit(vec![0.0, f64::NAN]).is_err());
         assert!(Axis::explicit(vec![f64::NEG_INFINITY, 0.0]).is_err());
+    }
+
+    #[test]
+    fn the_bucket_index_stays_small_on_large_uneven_axes() {
+        // fuzz finding: a logarithmic axis of 10^6 points from 3 to 1000 ft wanted
+        // 57 million buckets (229 MB) on its first lookup
+        let a = Axis::logarithmic(3.0, 1000.0, 1_000_000).unwrap();
+        assert!(BucketIndex::build(a.points()).is_none());
+        // lookups fall back to the binary search and stay right
+        for x in [3.0, 3.5, 10.0, 999.9, 1000.0] {
+            let (i, j, t) = a.locate(x).unwrap();
+            assert!(j == i + 1 && (0.0..=1.0).contains(&t), "{x}: {i} {j} {t}");
+            assert!(a.points()[i] <= x && x <= a.points()[j], "{x}: {} {}", a.points()[i], a.points()[j]);
+        }
+        // small uneven axes keep their index
+        let b = Axis::logarithmic(3.0, 1000.0, 1000).unwrap();
+        let idx = BucketIndex::build(b.points()).unwrap();
+        assert!(idx.cell.len() <= MAX_BUCKETS + 1);
     }
 
     #[test]

@@ -146,17 +146,35 @@ pub struct Report {
     pub wall_s: f64,
 }
 
-/// Fuzz `t` with `cases` inputs; stop early after `max_findings`.
-pub fn fuzz_target(t: &Target, cases: u64, seed: u64, max_findings: usize, crash: &alloc::CrashPath) -> Report {
+/// Fuzz `t` with `cases` inputs; stop early after `max_findings`; with
+/// `progress`, a line on stderr every 30 s.
+pub fn fuzz_target(
+    t: &Target,
+    cases: u64,
+    seed: u64,
+    max_findings: usize,
+    crash: &alloc::CrashPath,
+    progress: bool,
+) -> Report {
     let start = Instant::now();
     let mut inputs = Inputs::new(t, seed);
     assert!(inputs.n_seeds() > 0, "fuzz target {} has no seeds", t.name);
     let mut findings = Vec::new();
     let mut n = 0;
     let mut accepted = 0;
+    let mut last = Instant::now();
     while n < cases {
         let input = inputs.next_input();
         n += 1;
+        if progress && n % 1024 == 0 && last.elapsed().as_secs() >= 30 {
+            last = Instant::now();
+            eprintln!(
+                "[fuzz] {}: {n} inputs, {} findings, {:.0} s",
+                t.name,
+                findings.len(),
+                start.elapsed().as_secs_f64()
+            );
+        }
         match run_one(t, &input, crash) {
             Ok(true) => accepted += 1,
             Ok(false) => {}
@@ -198,7 +216,7 @@ pub fn run(cases: u64, only: &[String], seed: u64) -> Result<bool, String> {
             }
         }
         let crash = alloc::CrashPath::new(&dir.join("crash-over-cap"));
-        let r = fuzz_target(t, cases, seed, 20, &crash);
+        let r = fuzz_target(t, cases, seed, 20, &crash, true);
         println!(
             "{:<8} {:>12} {:>10} {:>9} {:>10.1} {:>12.0}",
             r.name,
@@ -237,7 +255,7 @@ mod tests {
         let t = targets::all().into_iter().find(|t| t.name == name).expect("target");
         let dir = std::env::temp_dir();
         let crash = alloc::CrashPath::new(&dir.join(format!("vfguide-fuzz-test-{name}-over-cap")));
-        let r = fuzz_target(&t, CASES, 0x5eed, 5, &crash);
+        let r = fuzz_target(&t, CASES, 0x5eed, 5, &crash, false);
         assert_eq!(r.inputs, CASES);
         let shown: Vec<String> =
             r.findings.iter().map(|(i, f)| format!("{f}\ninput:\n{}", String::from_utf8_lossy(i))).collect();
@@ -323,6 +341,17 @@ mod tests {
             // rejected with an error naming the file, and no request beyond 1 MiB + 64 bytes/byte
             assert_eq!(run_one(&t, &bytes, &crash), Ok(false), "values = {values}");
         }
+    }
+
+    /// Regression: the first lookup on a logarithmic axis of 10^6 points
+    /// built a 229 MB bucket index (found by `cargo xtask fuzz --cases 1000000`).
+    #[test]
+    fn a_large_logarithmic_axis_allocates_within_bound() {
+        let t = targets::all().into_iter().find(|t| t.name == "grid").unwrap();
+        let crash = alloc::CrashPath::new(&std::env::temp_dir().join("vfguide-fuzz-log-axis"));
+        let spec = b"format = \"vfguide-grid/1\"\ninfinity = \"strict\"\n\n[[axis]]\nkind = \"logarithmic\"\n\
+                     name = \"r [ft]\"\nmin = 3\nmax = 1000.0\nn = 1000000\n";
+        assert_eq!(run_one(&t, spec, &crash), Ok(true));
     }
 
     #[test]
