@@ -42,6 +42,21 @@ fn over_cap(size: usize) -> ! {
     let (ptr, len) = INPUT.try_with(Cell::get).unwrap_or((std::ptr::null(), 0));
     let path = CRASH_PATH.try_with(Cell::get).unwrap_or(std::ptr::null());
     let mut msg = *b"\nfuzz: unbounded allocation (a request above the 1 GiB cap); the input is in the crash file\n";
+    // the requested size, in decimal, without allocating
+    let mut digits = [0u8; 24];
+    let mut at = digits.len();
+    digits[at - 1] = b'\n';
+    at -= 1;
+    let mut v = size;
+    loop {
+        at -= 1;
+        digits[at] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    let label = b"fuzz: bytes requested: ";
     // SAFETY: plain libc calls on buffers that outlive them; the input and
     // path pointers were set by `watch` from live borrows for its duration.
     unsafe {
@@ -53,7 +68,8 @@ fn over_cap(size: usize) -> ! {
             }
         }
         libc::write(2, msg.as_mut_ptr().cast(), msg.len());
-        let _ = size;
+        libc::write(2, label.as_ptr().cast(), label.len());
+        libc::write(2, digits[at..].as_ptr().cast(), digits.len() - at);
         libc::abort();
     }
 }
