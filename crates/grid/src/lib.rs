@@ -21,11 +21,13 @@
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 mod axis;
+mod bound;
 mod grid;
 pub mod storage;
 mod table;
 
 pub use axis::{Axis, AxisSpec, SNAP};
+pub use bound::RadialBound;
 pub use grid::{lerp_finite, Grid, Stencil, MAX_DIMS};
 pub use table::ValueTable;
 

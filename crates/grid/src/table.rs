@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Grid, GridError};
+use crate::{Grid, GridError, RadialBound};
 
 /// Values of a hybrid-state function on a grid: `modes` blocks of
 /// `grid.len()` values, mode-major (`values[mode * grid.len() + node]`).
@@ -13,13 +13,26 @@ pub struct ValueTable {
     grid: Grid,
     modes: usize,
     values: Vec<f64>,
+    #[serde(skip)]
+    bounds: Bounds,
+}
+
+/// The [`RadialBound`] of every mode, derived from the values on first use
+/// (never serialised, no part in equality, reset when the values change).
+#[derive(Debug, Clone, Default)]
+struct Bounds(std::sync::OnceLock<Vec<RadialBound>>);
+
+impl PartialEq for Bounds {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl ValueTable {
     /// A table filled with `fill`.
     pub fn filled(grid: Grid, modes: usize, fill: f64) -> Self {
         let values = vec![fill; grid.len() * modes];
-        Self { grid, modes, values }
+        Self { grid, modes, values, bounds: Bounds::default() }
     }
 
     /// A table from values laid out mode-major.
@@ -37,7 +50,7 @@ impl ValueTable {
                 what: format!("entry {i} is {}, values must be finite or +inf", values[i]),
             });
         }
-        Ok(Self { grid, modes, values })
+        Ok(Self { grid, modes, values, bounds: Bounds::default() })
     }
 
     /// The grid shared by all modes.
@@ -57,6 +70,7 @@ impl ValueTable {
 
     /// All values, mode-major, mutable.
     pub fn values_mut(&mut self) -> &mut [f64] {
+        self.bounds = Bounds::default();
         &mut self.values
     }
 
@@ -73,6 +87,17 @@ impl ValueTable {
     pub fn mode(&self, mode: usize) -> &[f64] {
         let n = self.grid.len();
         &self.values[mode * n..(mode + 1) * n]
+    }
+
+    /// A lower bound of every strict read of `mode` ([`ValueTable::interpolate`])
+    /// that costs a square root ([`RadialBound`]); computed from the values on
+    /// first use (a pass over the table).
+    ///
+    /// # Panics
+    /// If `mode >= self.modes()`.
+    #[inline]
+    pub fn radial_bound(&self, mode: usize) -> &RadialBound {
+        &self.bounds.0.get_or_init(|| (0..self.modes).map(|m| RadialBound::of(self, m)).collect())[mode]
     }
 
     /// Value at a node.

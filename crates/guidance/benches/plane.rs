@@ -65,6 +65,20 @@ fn decision(c: &mut Criterion) {
     c.bench_function("lateral-decision-geometric-steps", |b| {
         b.iter(|| decide(&p, &reader, 1, black_box(&[-1234.5, 321.0, 37.0])).unwrap())
     });
+    // the reads alone: every successor one decision looks at, in every trim
+    let mut succ: Vec<(usize, [f64; 3])> = Vec::new();
+    for m in 0..3 {
+        dp::HybridProblem::actions(&p, m, &[-1234.5, 321.0, 37.0], |a: dp::Action<'_>| {
+            if a.cost < 30.0 {
+                succ.push((a.to_mode, [a.to_state[0], a.to_state[1], a.to_state[2]]))
+            }
+        });
+    }
+    c.bench_function(&format!("lateral-decision-reads-only-{}", succ.len()), |b| {
+        b.iter(|| {
+            succ.iter().map(|(m, s)| vfguide_guidance::ValueSource::value(&reader, *m, black_box(s))).sum::<f64>()
+        })
+    });
     let flown = p.with_coast(CoastRule::Fixed(0.5));
     c.bench_function("lateral-decision-fixed-0.5s", |b| {
         b.iter(|| decide(&flown, &reader, 1, black_box(&[-1234.5, 321.0, 37.0])).unwrap())

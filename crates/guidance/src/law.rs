@@ -13,12 +13,26 @@ use crate::view::ValueView;
 pub trait ValueSource {
     /// Cost-to-go; `inf` where the goal is not reachable or off the grid.
     fn value(&self, mode: usize, s: &[f64]) -> f64;
+
+    /// A number never above [`ValueSource::value`] at the same point,
+    /// cheaper to compute: [`decide`] skips an option whose cost plus this
+    /// bound cannot beat the best option so far, without reading its value.
+    /// The default, `0`, says that values are not negative.
+    #[inline]
+    fn lower_bound(&self, _mode: usize, _s: &[f64]) -> f64 {
+        0.0
+    }
 }
 
 impl ValueSource for ValueTable {
     #[inline]
     fn value(&self, mode: usize, s: &[f64]) -> f64 {
         self.interpolate(mode, s)
+    }
+
+    #[inline]
+    fn lower_bound(&self, mode: usize, s: &[f64]) -> f64 {
+        self.radial_bound(mode).at(s)
     }
 }
 
@@ -37,12 +51,22 @@ impl ValueSource for Reader<'_> {
     fn value(&self, mode: usize, s: &[f64]) -> f64 {
         crate::view::read(self.table, self.rule, mode, s)
     }
+
+    #[inline]
+    fn lower_bound(&self, mode: usize, s: &[f64]) -> f64 {
+        crate::view::read_bound(self.table, self.rule, mode, s)
+    }
 }
 
 impl ValueSource for ValueView<'_> {
     #[inline]
     fn value(&self, mode: usize, s: &[f64]) -> f64 {
         ValueView::value(self, mode, s)
+    }
+
+    #[inline]
+    fn lower_bound(&self, mode: usize, s: &[f64]) -> f64 {
+        ValueView::lower_bound(self, mode, s)
     }
 }
 
@@ -154,15 +178,19 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
         if a.cost >= best_score || skip.iter().any(|w| w.label == a.label) {
             return;
         }
-        let j = match problem.terminal(a.to_mode, a.to_state) {
-            Some(t) => t,
-            None => values.value(a.to_mode, a.to_state),
-        };
-        let score = a.cost + j;
         // near-ties keep the action offered first, as the solver's policy
         // does: differences below DECISION_TIE (relative) are rounding, e.g.
         // of tables stored as f32
-        if score < best_score - DECISION_TIE * best_score.abs().max(1.0) || (best.is_none() && score < best_score) {
+        let to_beat = best_score - DECISION_TIE * best_score.abs().max(1.0);
+        let j = match problem.terminal(a.to_mode, a.to_state) {
+            Some(t) => t,
+            // an option whose cost plus a lower bound of its value cannot beat
+            // the best is left unread: the same decision, fewer reads
+            None if best.is_some() && a.cost + values.lower_bound(a.to_mode, a.to_state) >= to_beat => return,
+            None => values.value(a.to_mode, a.to_state),
+        };
+        let score = a.cost + j;
+        if score < to_beat || (best.is_none() && score < best_score) {
             best_score = score;
             best = Some(Decision::from_action(&a, dim, score));
         }

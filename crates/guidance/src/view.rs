@@ -14,6 +14,17 @@ pub fn read(table: &ValueTable, rule: InfinityRule, mode: usize, s: &[f64]) -> f
     rule.interpolate(table.grid(), table.mode(mode), s)
 }
 
+/// A lower bound of [`read`] at the same point ([`grid::RadialBound`]): the
+/// table's radial bound for strict reads, its floor for renormalised ones.
+#[inline]
+pub fn read_bound(table: &ValueTable, rule: InfinityRule, mode: usize, s: &[f64]) -> f64 {
+    let b = table.radial_bound(mode);
+    match rule {
+        InfinityRule::Strict => b.at(s),
+        InfinityRule::Renormalize { .. } => b.floor,
+    }
+}
+
 /// How each trim of the automaton being flown reads the stored value
 /// function: a weighted sum of stored modes (empty = no value, `J = inf`).
 ///
@@ -129,6 +140,18 @@ impl<'a> ValueView<'a> {
                 }
                 acc
             }
+        }
+    }
+
+    /// A lower bound of [`ValueView::value`] at the same point, without
+    /// reading the table ([`read_bound`] of each stored mode read).
+    #[inline]
+    pub fn lower_bound(&self, trim: usize, s: &[f64]) -> f64 {
+        let e = self.map.entry(trim);
+        match e.len() {
+            0 => f64::INFINITY,
+            1 => read_bound(self.table, self.rule, e[0].0, s),
+            _ => e.iter().map(|&(m, w)| w * read_bound(self.table, self.rule, m, s)).sum(),
         }
     }
 }

@@ -84,3 +84,48 @@ fn renormalised_problems_take_the_generic_solver() {
     let s = SolverSettings { infinity: InfinityRule::Renormalize { min_weight: 1e-6 }, ..SolverSettings::default() };
     assert!(!uses_kernel(&p, &s));
 }
+
+/// A value source without the lower bound: every option is read.
+struct Unbounded<'a>(vfguide_guidance::law::Reader<'a>);
+
+impl vfguide_guidance::ValueSource for Unbounded<'_> {
+    fn value(&self, mode: usize, s: &[f64]) -> f64 {
+        self.0.value(mode, s)
+    }
+}
+
+/// The table's radial bound ([`grid::RadialBound`]) is never above a read,
+/// and skipping the options it rules out leaves every decision of Eq. 2.2
+/// as it was, on the kernel's solution with switches and with timed
+/// maneuvers, from states all over the grid.
+#[test]
+fn lower_bound_prunes_without_changing_a_decision() {
+    use proptest::prelude::*;
+    use vfguide_guidance::ValueSource;
+    for timed in [false, true] {
+        let a = lateral(timed);
+        let g = grid();
+        let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+        let rule = CoastRule::Geometric { min_s: 0.125, max_s: 40.0, ratio: 2.0 };
+        let p = MaProblem::new(&a, &g, goal, rule, 10.0);
+        let settings =
+            SolverSettings { tolerance: 1e-6, max_iterations: 5000, parallel: true, infinity: InfinityRule::Strict };
+        let vf = solve(&p, &Solver::new(settings).unwrap(), &mut Silent).unwrap();
+        let reader = vfguide_guidance::law::Reader { table: &vf.values, rule: InfinityRule::Strict };
+        assert!(vf.values.radial_bound(0).slope > 0.0, "a bound that prunes nothing tests nothing");
+        let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(512));
+        runner
+            .run(&(-400.0..400.0f64, -400.0..400.0f64, 0.0..360.0f64, 0..3usize), |(x, y, psi, m)| {
+                let s = [x, y, psi];
+                let (v, lb) = (reader.value(m, &s), reader.lower_bound(m, &s));
+                prop_assert!(lb <= v, "bound {lb} above the value {v} at {s:?}, trim {m}");
+                let (with, without) = (
+                    vfguide_guidance::decide(&p, &reader, m, &s),
+                    vfguide_guidance::decide(&p, &Unbounded(reader), m, &s),
+                );
+                prop_assert_eq!(with, without);
+                Ok(())
+            })
+            .unwrap();
+    }
+}
