@@ -8,7 +8,7 @@ use grid::MAX_DIMS;
 
 use crate::evaluate::PolicyStep;
 use crate::order::for_each_node;
-use crate::shift::{update_node_shifts, CompiledShifts, ModeShifts};
+use crate::shift::{update_node_shifts, CompiledShifts, ModeShifts, NO_SHIFT};
 use crate::store::Store;
 use crate::{Action, DpError, HybridProblem, NO_ACTION, TIE};
 
@@ -101,7 +101,7 @@ pub(crate) fn sweep_mode<P: HybridProblem, S: Store>(
             }
             return Ok(());
         }
-        let (d, fin) = if let Some((sh, fm)) = shifts {
+        let fast = shifts.filter(|(_, fm)| {
             if line.is_some() {
                 idx[0] = node as isize;
             } else {
@@ -111,9 +111,18 @@ pub(crate) fn sweep_mode<P: HybridProblem, S: Store>(
                     rem %= stride;
                 }
             }
+            !fm.near_terminal(&idx, grid.dim())
+        });
+        let (d, fin) = if let Some((sh, fm)) = fast {
             let rec = shift_steps.as_deref_mut().map(|s| &mut s[node]);
             update_node_shifts(sh, fm, mode, node, &idx, store, &mut pol[node], rec)?
         } else {
+            if shifts.is_some() {
+                // a node of the fast path next to the goal: its record is a generic step
+                if let Some(s) = shift_steps.as_deref_mut() {
+                    s[node] = NO_SHIFT;
+                }
+            }
             let step = steps.as_deref_mut().map(|s| &mut s[node]);
             match line {
                 Some(p) => coords[0] = p[node],

@@ -5,7 +5,7 @@
 
 use grid::{Grid, MAX_DIMS};
 
-use crate::shift::{value_1d_finite, value_1d_strict, CompiledShift, CompiledShifts, NO_SHIFT};
+use crate::shift::{value_1d_finite, value_1d_strict, value_2d_strict, CompiledShift, CompiledShifts, NO_SHIFT};
 use crate::store::interp;
 use crate::{Action, InfinityRule};
 
@@ -162,6 +162,7 @@ impl PolicyEvaluation<'_> {
             (1, InfinityRule::Renormalize { min_weight }) => {
                 self.sweep_with(values, k, |sh, v, b| value_1d_finite(sh, v, b, min_weight))
             }
+            (2, InfinityRule::Strict) => self.sweep_with(values, k, value_2d_strict),
             _ => self.sweep_with(values, k, |sh, v, b| self.shifts.value(sh, v, b)),
         }
     }

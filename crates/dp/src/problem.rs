@@ -100,7 +100,9 @@ pub trait HybridProblem: Sync {
     /// the domain may be left out, its value is infinite either way), and
     /// [`HybridProblem::terminal`]`(to_mode, s + delta)` is `Some` only when
     /// `s + delta` is a goal grid node, so that reading the node value (which
-    /// holds the terminal cost) is the same as applying the terminal cost.
+    /// holds the terminal cost) is the same as applying the terminal cost,
+    /// or when `s + delta` lies in the box [`HybridProblem::terminal_box`]
+    /// gives for `to_mode`: nodes with such a successor take the generic path.
     ///
     /// When every axis of the grid is uniform and non-periodic, the solver
     /// then turns each shift once into an index offset and interpolation
@@ -109,6 +111,17 @@ pub trait HybridProblem: Sync {
     /// [`InfinityRule`](crate::InfinityRule) and cost check as the generic
     /// path; values agree with the generic path up to rounding.
     fn shifts(&self, _mode: usize) -> Option<Vec<Shift>> {
+        None
+    }
+
+    /// A box (per axis `[lo, hi]`, first `dim` entries) outside which
+    /// [`HybridProblem::terminal`]`(mode, s)` is `Some` only at grid nodes,
+    /// e.g. a goal disc around the origin. `None` (the default): terminal
+    /// states are grid nodes only. The translation fast path
+    /// ([`HybridProblem::shifts`]) updates the nodes whose successor may fall
+    /// into such a box by the generic path, which applies the terminal cost
+    /// there.
+    fn terminal_box(&self, _mode: usize) -> Option<[(f64, f64); MAX_DIMS]> {
         None
     }
 
@@ -168,5 +181,8 @@ impl<P: HybridProblem> HybridProblem for WithoutShifts<P> {
     }
     fn switches(&self, mode: usize) -> Cow<'_, [Switch]> {
         self.0.switches(mode)
+    }
+    fn terminal_box(&self, mode: usize) -> Option<[(f64, f64); MAX_DIMS]> {
+        self.0.terminal_box(mode)
     }
 }

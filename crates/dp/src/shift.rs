@@ -40,6 +40,22 @@ pub(crate) struct ModeShifts {
     lo0: isize,
     /// See `lo0`.
     hi0: isize,
+    /// Index boxes `(lo, hi)` of the nodes whose successor under some shift
+    /// may fall into its target mode's [`HybridProblem::terminal_box`]
+    /// (updated by the generic path), and the box around all of them.
+    near_terminal: Vec<([isize; MAX_DIMS], [isize; MAX_DIMS])>,
+    near_terminal_hull: ([isize; MAX_DIMS], [isize; MAX_DIMS]),
+}
+
+impl ModeShifts {
+    /// Whether the node with multi-index `idx` (of a `dim`-axis grid) must
+    /// take the generic path: a successor may be terminal off the nodes.
+    #[inline(always)]
+    pub(crate) fn near_terminal(&self, idx: &[isize; MAX_DIMS], dim: usize) -> bool {
+        let within =
+            |(lo, hi): &([isize; MAX_DIMS], [isize; MAX_DIMS])| (0..dim).all(|a| idx[a] >= lo[a] && idx[a] <= hi[a]);
+        !self.near_terminal.is_empty() && within(&self.near_terminal_hull) && self.near_terminal.iter().any(within)
+    }
 }
 
 /// One shift as index arithmetic. `repr(C)` keeps what the evaluation
@@ -62,6 +78,11 @@ pub(crate) struct CompiledShift {
     both_finite: BothFiniteRule,
     /// Range in [`CompiledShifts::corners`].
     corners: (u32, u32),
+    /// On two axes, the same corners inline: `(offset, weight)`, the first
+    /// `n_quad` of them used.
+    quad: [(u32, f64); 4],
+    /// See `quad`.
+    n_quad: u32,
     /// Label of the shift.
     label: u32,
     /// Mode after the shift.
@@ -114,7 +135,25 @@ impl CompiledShifts {
             let list = &out.list[start..];
             let lo0 = list.iter().map(|c| c.lo[0]).max().unwrap_or(0);
             let hi0 = list.iter().map(|c| c.hi[0]).min().unwrap_or(isize::MAX);
-            out.modes[mode] = Some(ModeShifts { range: start..out.list.len(), bad, lo0, hi0 });
+            let near_terminal: Vec<_> = shifts
+                .iter()
+                .filter_map(|sh| problem.terminal_box(sh.to_mode).and_then(|b| node_box(grid, &sh.delta, &b)))
+                .collect();
+            let mut hull = ([isize::MAX; MAX_DIMS], [isize::MIN; MAX_DIMS]);
+            for (lo, hi) in &near_terminal {
+                for a in 0..d {
+                    hull.0[a] = hull.0[a].min(lo[a]);
+                    hull.1[a] = hull.1[a].max(hi[a]);
+                }
+            }
+            out.modes[mode] = Some(ModeShifts {
+                range: start..out.list.len(),
+                bad,
+                lo0,
+                hi0,
+                near_terminal,
+                near_terminal_hull: hull,
+            });
         }
         out
     }
@@ -181,6 +220,30 @@ impl CompiledShifts {
     }
 }
 
+/// The index box of the nodes `s` of a grid of uniform axes with `s + delta`
+/// in `bounds` (widened by a thousandth of a cell against rounding), `None`
+/// if there are none.
+fn node_box(
+    grid: &Grid,
+    delta: &[f64; MAX_DIMS],
+    bounds: &[(f64, f64); MAX_DIMS],
+) -> Option<([isize; MAX_DIMS], [isize; MAX_DIMS])> {
+    let mut lo = [0isize; MAX_DIMS];
+    let mut hi = [0isize; MAX_DIMS];
+    for (a, axis) in grid.axes().iter().enumerate() {
+        let h = axis.uniform_step()?;
+        let (min, n) = (axis.min(), axis.len() as f64);
+        let (b0, b1) = bounds[a];
+        let first = ((b0 - delta[a] - min) / h - 1e-3).ceil().max(0.0);
+        let last = ((b1 - delta[a] - min) / h + 1e-3).floor().min(n - 1.0);
+        if first.is_nan() || last.is_nan() || first > last {
+            return None;
+        }
+        (lo[a], hi[a]) = (first as isize, last as isize);
+    }
+    Some((lo, hi))
+}
+
 impl CompiledShift {
     /// Compile one shift; its interpolation corners are appended to
     /// `corners` ([`CompiledShifts::corners`]).
@@ -199,6 +262,8 @@ impl CompiledShift {
             wsum: 1.0,
             both_finite: BothFiniteRule::Whole,
             corners: (0, 0),
+            quad: [(0, 0.0); 4],
+            n_quad: 0,
         };
         let mut t = [0.0; MAX_DIMS];
         let mut valid = true;
@@ -253,7 +318,19 @@ impl CompiledShift {
             }
         }
         c.corners = (c0, corners.len() as u32);
+        if d == 2 {
+            for (q, &(o, w)) in c.quad.iter_mut().zip(&corners[c0 as usize..]) {
+                *q = (o as u32, w);
+            }
+            c.n_quad = corners.len() as u32 - c0;
+        }
         c
+    }
+
+    /// [`CompiledShifts::inside`] on two axes.
+    #[inline(always)]
+    fn inside_2d(&self, idx: &[isize; MAX_DIMS]) -> bool {
+        (idx[0] >= self.lo[0]) & (idx[0] <= self.hi[0]) & (idx[1] >= self.lo[1]) & (idx[1] <= self.hi[1])
     }
 
     /// [`CompiledShifts::inside`] on one axis.
@@ -278,6 +355,21 @@ pub(crate) fn value_1d_strict(t: f64, vals: &[f64], base: usize) -> f64 {
             a + (b - a) * t
         }
     }
+}
+
+/// `Grid::interpolate` on two axes (the corners of [`CompiledShifts::value`],
+/// inline) at the shift's fractions of the cell whose lower node is `base`.
+#[inline(always)]
+pub(crate) fn value_2d_strict(sh: &CompiledShift, vals: &[f64], base: usize) -> f64 {
+    let mut acc = 0.0;
+    for &(o, w) in &sh.quad[..sh.n_quad as usize] {
+        let v = vals[base + o as usize];
+        if v == f64::INFINITY {
+            return f64::INFINITY;
+        }
+        acc += w * v;
+    }
+    acc
 }
 
 /// `Grid::interpolate_finite` on one axis (the same arithmetic) at the
@@ -347,6 +439,7 @@ pub(crate) fn update_node_shifts<S: Store>(
             |sh| sh.inside_1d(i0),
             |sh, vals, base| value_1d_finite(sh, vals, base, min_weight),
         ),
+        (2, InfinityRule::Strict) => best_shift(list, node, &*store, |sh| sh.inside_2d(idx), value_2d_strict),
         _ => {
             best_shift(list, node, &*store, |sh| shifts.inside(sh, idx), |sh, vals, base| shifts.value(sh, vals, base))
         }

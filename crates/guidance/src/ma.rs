@@ -646,13 +646,14 @@ impl HybridProblem for MaProblem<'_> {
     /// maneuver is a shift by its displacement, and so is coasting for
     /// [`CoastRule::Fixed`] and, on a uniform axis, for
     /// [`CoastRule::ToNextNode`] (one cell in the direction of motion; a
-    /// trim at rest has no coasting action). Offered only when the DP goal
-    /// tolerance is at most 1e-9, so that only goal nodes are terminal
-    /// successors. `None` in the horizontal plane (maneuvers rotate with the
+    /// trim at rest has no coasting action). With a DP goal tolerance above
+    /// 1e-9 the goal is a region, not a node: [`HybridProblem::terminal_box`]
+    /// bounds it, and nodes with a successor there take the solver's generic
+    /// path. `None` in the horizontal plane (maneuvers rotate with the
     /// heading).
     fn shifts(&self, mode: usize) -> Option<Vec<Shift>> {
         let k = self.automaton.kinematics();
-        if k == Kinematics::HorizontalPlane || self.dp_goal.position_tolerance > 1e-9 {
+        if k == Kinematics::HorizontalPlane {
             return None;
         }
         let trim = &self.automaton.trims()[mode];
@@ -682,6 +683,28 @@ impl HybridProblem for MaProblem<'_> {
             out.push(Shift { label: e.label, cost: e.cost, duration: e.duration, to_mode: e.to_mode, delta });
         }
         Some(out)
+    }
+
+    /// The DP goal of a goal trim, a disc (or interval) of the goal
+    /// tolerance around the origin, when it is more than a point.
+    fn terminal_box(&self, mode: usize) -> Option<[(f64, f64); MAX_DIMS]> {
+        let r = self.dp_goal.position_tolerance;
+        if !self.is_goal_trim[mode] || r <= 1e-9 {
+            return None;
+        }
+        let mut b = [(0.0, 0.0); MAX_DIMS];
+        let d = match self.automaton.kinematics() {
+            Kinematics::Line => 1,
+            _ => 2,
+        };
+        for a in b.iter_mut().take(d) {
+            *a = (-r, r);
+        }
+        // (a heading axis, if any, is not bounded)
+        for a in b.iter_mut().skip(d) {
+            *a = (f64::NEG_INFINITY, f64::INFINITY);
+        }
+        Some(b)
     }
 
     /// Instantaneous maneuvers (zero duration, displacement and heading

@@ -36,8 +36,12 @@ fn line_shifts_are_the_actions_from_every_node() {
                 }
             }
         }
+        // a goal region: shifts still, with the region boxed for the solver
         let loose = MaProblem::new(&a, &grid, goal.clone(), coast, 0.5);
-        assert!(loose.shifts(0).is_none());
+        assert!(loose.shifts(0).is_some());
+        assert_eq!(loose.terminal_box(2).map(|b| b[0]), Some((-0.5, 0.5)));
+        assert_eq!(loose.terminal_box(1), None);
+        assert_eq!(p.terminal_box(2), None);
     }
 }
 
@@ -60,6 +64,48 @@ fn fast_path_matches_the_generic_solve() {
         assert!(x == y || (x - y).abs() < 1e-9, "{x} vs {y}");
     }
     assert_eq!(fast.policy, slow.policy);
+}
+
+/// With a goal region larger than a node (line: 0.3 ft; vertical plane:
+/// the longitudinal automaton of thesis Table A.5 with a 100 ft goal), the
+/// fast path, which updates the nodes next to the goal generically, reaches
+/// the generic solve's values and policy.
+#[test]
+fn fast_path_with_a_goal_region_matches_the_generic_solve() {
+    let check = |p: &MaProblem<'_>, rule: InfinityRule| {
+        let settings = SolverSettings { tolerance: 1e-9, parallel: false, infinity: rule, ..Default::default() };
+        let solver = Solver::new(settings).unwrap();
+        let fast = solver.solve(p, &mut Silent).unwrap();
+        let slow = solver.solve(&dp::WithoutShifts(p.clone()), &mut Silent).unwrap();
+        let finite = fast.values.finite_count();
+        assert!(finite > fast.values.values().len() / 5, "{finite} finite");
+        assert_eq!(finite, slow.values.finite_count());
+        for (x, y) in fast.values.values().iter().zip(slow.values.values()) {
+            assert!(x == y || (x - y).abs() < 1e-7 * x.abs().max(1.0), "{x} vs {y}");
+        }
+        let same = fast.policy.iter().zip(&slow.policy).filter(|(a, b)| a == b).count();
+        assert!(
+            same as f64 >= 0.999 * fast.policy.len() as f64,
+            "{same} of {} policy entries agree",
+            fast.policy.len()
+        );
+    };
+    let a = line();
+    let grid = Grid::new(vec![Axis::uniform(-5.0, 5.0, 201).unwrap()]).unwrap();
+    let goal = Goal { trims: vec![2], position_tolerance: 0.3, heading_tolerance_deg: 0.0 };
+    for rule in [InfinityRule::Strict, InfinityRule::Renormalize { min_weight: 1e-6 }] {
+        check(&MaProblem::new(&a, &grid, goal.clone(), CoastRule::Fixed(0.25), 0.3), rule);
+    }
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/longitudinal-nominal.toml"))
+            .unwrap();
+    let a = automaton::parse_spec(&text, "longitudinal-nominal.toml").unwrap();
+    let grid =
+        Grid::new(vec![Axis::uniform(-4000.0, 500.0, 91).unwrap(), Axis::uniform(-600.0, 600.0, 61).unwrap()]).unwrap();
+    let goal = Goal { trims: vec![a.trim_index(4).unwrap()], position_tolerance: 100.0, heading_tolerance_deg: 0.0 };
+    let p = MaProblem::new(&a, &grid, goal, CoastRule::Fixed(0.5), 100.0);
+    assert!(p.shifts(0).is_some() && p.terminal_box(a.trim_index(4).unwrap()).is_some());
+    check(&p, InfinityRule::Strict);
 }
 
 /// A lateral automaton like the thesis's (Table A.11): 50 ft/s, turning
