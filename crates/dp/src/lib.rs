@@ -43,7 +43,8 @@
 //! - `switch`: the node-by-node sweep with the switch closure of
 //!   [`HybridProblem::switches`];
 //! - `evaluate`: the policy evaluation sweeps between Bellman sweeps;
-//! - [`usage`]: which actions the optimal policy relies on from each node.
+//! - [`usage`]: which actions the optimal policy relies on from each node;
+//! - `work`: the work of one sweep ([`work_per_sweep`]), for throughput figures.
 #![warn(missing_docs)]
 
 mod bellman;
@@ -57,8 +58,10 @@ mod solver;
 mod store;
 mod switch;
 pub mod usage;
+mod work;
 
 pub use observe::{Observer, Progress, Silent};
 pub use problem::{Action, HybridProblem, Shift, Switch, WithoutShifts, NO_ACTION, TIE};
 pub use settings::{DpError, InfinityRule, SolverSettings};
 pub use solver::{Solution, Solver, Termination};
+pub use work::{work_per_sweep, Work};

@@ -7,11 +7,15 @@
 //!   poses of `fixtures/bench/lateral-poses.csv` and compared with the
 //!   exact Dubins times; optionally the first N poses flown with `vfguide
 //!   plan`. `--regen-poses` rewrites the pose set from its generator.
+//! * `bench solvers [--threads 1,2] [--only NAME] [--json OUT]`: throughput
+//!   of the case-study solves (docs/PERFORMANCE.md), written to
+//!   `target/bench/results.json`.
 
 mod lateral;
 pub mod poses;
 mod process;
 mod report;
+mod solvers;
 
 use std::path::PathBuf;
 
@@ -22,6 +26,8 @@ use clap::{Args, Subcommand};
 pub enum BenchCmd {
     /// Horizontal-plane value functions against exact Dubins times (docs/BENCH-LATERAL.md).
     Lateral(LateralArgs),
+    /// Throughput of the case-study solves on 1 and 2 threads (docs/PERFORMANCE.md).
+    Solvers(solvers::SolversArgs),
 }
 
 /// `cargo xtask bench lateral`.
@@ -48,6 +54,7 @@ pub struct LateralArgs {
 pub fn run(cmd: BenchCmd) -> Result<bool, String> {
     match cmd {
         BenchCmd::Lateral(args) => lateral::run(&args),
+        BenchCmd::Solvers(args) => solvers::run(&args),
     }
 }
 

@@ -20,7 +20,7 @@ const STUDY: &str = "double-integrator";
 /// Axes refined geometrically at the goal: spacing `inner` next to 0,
 /// growing by `ratio` per cell up to `max`.
 #[derive(Debug, Clone, Copy)]
-struct CtGrid {
+pub(crate) struct CtGrid {
     inner1: f64,
     max1: f64,
     inner2: f64,
@@ -31,7 +31,8 @@ struct CtGrid {
 }
 
 const CT_COARSE: CtGrid = CtGrid { inner1: 0.05, max1: 0.5, inner2: 0.025, max2: 0.25, ratio: 1.15, step: 0.1 };
-const CT_FINE: CtGrid = CtGrid { inner1: 0.01, max1: 0.1, inner2: 0.005, max2: 0.05, ratio: 1.15, step: 0.05 };
+pub(crate) const CT_FINE: CtGrid =
+    CtGrid { inner1: 0.01, max1: 0.1, inner2: 0.005, max2: 0.05, ratio: 1.15, step: 0.05 };
 
 fn ct_grid(default: CtGrid, var: &str) -> CtGrid {
     // developer override for grid studies: VAR="inner1,max1,inner2,max2,ratio,step"
@@ -48,22 +49,22 @@ const X2: f64 = 6.0;
 /// Guidance decision period of the continuous model, s.
 const CT_PERIOD: f64 = 0.01;
 /// Unreached nodes in the continuous DP: a step moves less than a cell.
-const CT_INF: InfinityRule = InfinityRule::Renormalize { min_weight: 1e-6 };
+pub(crate) const CT_INF: InfinityRule = InfinityRule::Renormalize { min_weight: 1e-6 };
 /// Goal ball radius (thesis 3.2.2).
 const CT_GOAL: f64 = 0.1;
 
 /// Unreached nodes in the MA DP (robust to grids on which no maneuver lands
 /// exactly on a node; identical values where both rules converge).
-const MA_INF: InfinityRule = InfinityRule::Renormalize { min_weight: 1e-6 };
+pub(crate) const MA_INF: InfinityRule = InfinityRule::Renormalize { min_weight: 1e-6 };
 /// MA grid: x in [-20, 20] ft, uniform.
-const MA_NODES: usize = 4001;
-const MA_X: f64 = 20.0;
+pub(crate) const MA_NODES: usize = 4001;
+pub(crate) const MA_X: f64 = 20.0;
 /// MA guidance decision period (coasting step of Eq. 2.2), s.
 const MA_PERIOD: f64 = 0.001;
 /// MA goal tolerance in position, ft.
-const MA_TOL: f64 = 0.01;
+pub(crate) const MA_TOL: f64 = 0.01;
 
-fn ct_problem(g: &CtGrid, amin: f64, amax: f64, vmin: Option<f64>) -> ContinuousDi {
+pub(crate) fn ct_problem(g: &CtGrid, amin: f64, amax: f64, vmin: Option<f64>) -> ContinuousDi {
     let grid = Grid::new(vec![
         Axis::geometric_capped(0.0, g.inner1, g.ratio, g.max1, X1).expect("valid").named("x1 [ft]"),
         Axis::geometric_capped(0.0, g.inner2, g.ratio, g.max2, X2).expect("valid").named("x2 [ft/s]"),
@@ -313,7 +314,7 @@ fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(
     Ok(())
 }
 
-fn zero_trim(a: &Automaton) -> Result<usize, String> {
+pub(crate) fn zero_trim(a: &Automaton) -> Result<usize, String> {
     a.trims().iter().position(|t| t.velocity == 0.0).ok_or(format!("{} has no v = 0 trim", a.name()))
 }
 
@@ -321,7 +322,7 @@ fn velocity_trim(a: &Automaton, v: f64) -> Result<u32, String> {
     a.trims().iter().find(|t| t.velocity == v).map(|t| t.id).ok_or(format!("{} has no trim at {v} ft/s", a.name()))
 }
 
-fn dp_problem<'a>(a: &'a Automaton, grid: &'a Grid, g: &Goal) -> MaProblem<'a> {
+pub(crate) fn dp_problem<'a>(a: &'a Automaton, grid: &'a Grid, g: &Goal) -> MaProblem<'a> {
     MaProblem::new(a, grid, Goal { position_tolerance: 0.0, ..g.clone() }, CoastRule::ToNextNode, 0.0)
 }
 

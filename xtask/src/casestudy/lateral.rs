@@ -55,16 +55,16 @@ const FINE_PSI_N: usize = 72;
 /// of 266,256 values finite on examples/lateral-fast-grid.toml, against all reached with
 /// 0.125 s or 0.25 s (the nominal automaton reaches everything either way: its left and right
 /// turns fill both heading neighbours).
-const FINE_COAST: CoastRule = CoastRule::Geometric { min_s: 0.125, max_s: 200.0, ratio: 2.0 };
+pub(crate) const FINE_COAST: CoastRule = CoastRule::Geometric { min_s: 0.125, max_s: 200.0, ratio: 2.0 };
 /// Goal: the straight trim within this distance and heading of the goal pose (the DP's goal
 /// tolerance too).
-const GOAL_TOL_FT: f64 = 10.0;
-const GOAL_TOL_DEG: f64 = 5.0;
-const FINE_RULE: InfinityRule = InfinityRule::Strict;
+pub(crate) const GOAL_TOL_FT: f64 = 10.0;
+pub(crate) const GOAL_TOL_DEG: f64 = 5.0;
+pub(crate) const FINE_RULE: InfinityRule = InfinityRule::Strict;
 /// Convergence tolerance of the value function recalculated in flight, s (the example grids' `tolerance_s`).
 const INFLIGHT_TOL: f64 = 0.01;
 /// Convergence tolerance of value iteration, s.
-const SOLVE_TOL: f64 = 1e-6;
+pub(crate) const SOLVE_TOL: f64 = 1e-6;
 /// Simulated-time budget of a run, s.
 const MAX_TIME_S: f64 = 600.0;
 
@@ -110,7 +110,7 @@ const TESTS: [Test; 2] = [
 /// (start 3500 ft East, 1000 ft North of the goal), heading East; Dubins 88.52 s.
 const FIG_3_37: [f64; 2] = [-3500.0, -1000.0];
 
-fn fine_grid() -> Result<Grid, String> {
+pub(crate) fn fine_grid() -> Result<Grid, String> {
     let (h, r, m, w) = FINE_XY;
     let e = |e: grid::GridError| e.to_string();
     Grid::new(vec![
@@ -136,7 +136,12 @@ fn goal_of(a: &Automaton, tol_ft: f64, tol_deg: f64) -> Result<Goal, String> {
     Ok(Goal { trims: vec![q], position_tolerance: tol_ft, heading_tolerance_deg: tol_deg })
 }
 
-fn problem<'a>(a: &'a Automaton, grid: &'a Grid, coast: CoastRule, tol: (f64, f64)) -> Result<MaProblem<'a>, String> {
+pub(crate) fn problem<'a>(
+    a: &'a Automaton,
+    grid: &'a Grid,
+    coast: CoastRule,
+    tol: (f64, f64),
+) -> Result<MaProblem<'a>, String> {
     Ok(MaProblem::new(a, grid, goal_of(a, tol.0, tol.1)?, coast, tol.0))
 }
 

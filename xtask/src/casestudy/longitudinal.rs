@@ -37,14 +37,14 @@ const PERIOD: f64 = COAST_S;
 /// rule): strict. Time-optimal climbs ride the edge of the reachable set;
 /// renormalised reading lets that edge creep outwards by up to a cell, and
 /// guidance then flies into states from which the goal cannot be reached.
-const INF: dp::InfinityRule = dp::InfinityRule::Strict;
+pub(crate) const INF: dp::InfinityRule = dp::InfinityRule::Strict;
 /// Depth of the oracle's sequence enumeration (maneuvers).
 const ORACLE_DEPTH: usize = 5;
 /// The DP's value at the start may differ from the oracle by this fraction
 /// (interpolation on a 25 ft x 10 ft grid, 0.5 s coasting steps).
 const VF_REL_TOL: f64 = 0.03;
 
-fn grid() -> Result<Grid, String> {
+pub(crate) fn grid() -> Result<Grid, String> {
     Grid::new(vec![
         Axis::uniform(DX.0, DX.1, DX.2).map_err(|e| e.to_string())?.named("dx [ft]"),
         Axis::uniform(DZ.0, DZ.1, DZ.2).map_err(|e| e.to_string())?.named("dz [ft]"),
@@ -57,7 +57,7 @@ fn goal_of(a: &Automaton) -> Result<Goal, String> {
     Ok(Goal { trims: vec![q], position_tolerance: GOAL_TOL, heading_tolerance_deg: 0.0 })
 }
 
-fn problem<'a>(a: &'a Automaton, grid: &'a Grid) -> Result<MaProblem<'a>, String> {
+pub(crate) fn problem<'a>(a: &'a Automaton, grid: &'a Grid) -> Result<MaProblem<'a>, String> {
     Ok(MaProblem::new(a, grid, goal_of(a)?, CoastRule::Fixed(COAST_S), GOAL_TOL))
 }
 

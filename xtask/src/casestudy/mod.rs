@@ -2,10 +2,10 @@
 //! (contract: DESIGN.md section 5.1, docs/CASESTUDIES.md).
 
 mod coordination;
-mod di;
+pub(crate) mod di;
 mod figures;
-mod lateral;
-mod longitudinal;
+pub(crate) mod lateral;
+pub(crate) mod longitudinal;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
