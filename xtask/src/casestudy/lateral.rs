@@ -64,7 +64,7 @@ pub(crate) const FINE_RULE: InfinityRule = InfinityRule::Strict;
 /// Convergence tolerance of the value function recalculated in flight, s (the example grids' `tolerance_s`).
 const INFLIGHT_TOL: f64 = 0.01;
 /// Convergence tolerance of value iteration, s.
-pub(crate) const SOLVE_TOL: f64 = 1e-6;
+pub(crate) const SOLVE_TOL: f64 = 1e-3;
 /// Simulated-time budget of a run, s.
 const MAX_TIME_S: f64 = 600.0;
 
