@@ -30,6 +30,12 @@ const COAST_S: f64 = 0.5;
 const GOAL_TOL: f64 = 100.0;
 const GOAL_TRIM: u32 = 4;
 const START_TRIM: u32 = 4;
+/// The 15-trim automaton (examples/longitudinal-15-model.toml): its level
+/// 300 ft/s trim is the goal and the start.
+const LEVEL_300_15: u32 = 6;
+/// Depth of the oracle's enumeration for the 15-trim automaton (14
+/// maneuvers out of every trim: depth 5 would be 14^5 sequences per start).
+const ORACLE_DEPTH_15: usize = 4;
 /// Guidance decision period (coasting step of Eq. 2.2), s: the DP's coasting
 /// step, so guidance offers the options the DP priced.
 const PERIOD: f64 = COAST_S;
@@ -267,6 +273,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         }
         figure_runs.push((t, ni, ri, [r_nom, r_rcf, r_rec, r_la, r_lp]));
     }
+    fifteen_trims(res, &grid, rule, period, sim)?;
     if with_figures {
         figures(fig_dir, &automata, &values, &files, &figure_runs, rule)?;
         maneuver_figures(fig_dir)?;
@@ -286,6 +293,58 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             DX.0, DX.1, DZ.0, DZ.1, DX.2, DZ.2
         ),
     ));
+    Ok(())
+}
+
+/// The 15-trim automaton (thesis section 3.3 mentions one of 15 trims and
+/// about 200 maneuvers, without its tables): its value function on the same
+/// grid, flown from the waypoints of Tables 3.7-3.11, against the oracle.
+fn fifteen_trims(res: &mut Results, grid: &Grid, rule: dp::InfinityRule, period: f64, sim: SimSettings) -> Result<(), String> {
+    let a = load("longitudinal-15.toml")?;
+    let q = a.trim_index(LEVEL_300_15).ok_or(format!("{} has no trim {LEVEL_300_15}", a.name()))?;
+    let goal = Goal { trims: vec![q], position_tolerance: GOAL_TOL, heading_tolerance_deg: 0.0 };
+    let p = MaProblem::new(&a, grid, goal.clone(), CoastRule::Fixed(COAST_S), GOAL_TOL);
+    let sol = solve(res, STUDY, "longitudinal-15-trim", &p, true, 1e-6, rule)?;
+    let sc = Scenario {
+        grid,
+        nominal: &a,
+        nominal_goal: goal.clone(),
+        nominal_vf: &sol.values,
+        reconfigured: &a,
+        reconfigured_goal: goal,
+        recalculated_vf: None,
+        period,
+        sim,
+        rule,
+        nominal_usage: None,
+    };
+    for waypoint in [[14000.0, 800.0], [14000.0, 1000.0]] {
+        let s0 = [-waypoint[0], -waypoint[1]];
+        let case = format!("15-trim-waypoint-{}-{}", waypoint[0], waypoint[1]);
+        let run = sc.fly(Strategy::Nominal, LEVEL_300_15, &s0).map_err(|e| e.to_string())?;
+        let exact = ma_oracle(&a, q, s0, q, GOAL_TOL, ORACLE_DEPTH_15).map(|o| o.cost);
+        row(res, STUDY, "15-trim", &case, "nominal", &run, None, exact, 0.05);
+        let Some(exact) = exact else {
+            res.assert(STUDY, &format!("15-trim {case}: the oracle finds a path"), false, "none".into());
+            continue;
+        };
+        let j = guidance::view::read(&sol.values, rule, q, &s0);
+        res.assert(
+            STUDY,
+            &format!("15-trim {case}: value function at the start within {:.0} % of the oracle", VF_REL_TOL * 100.0),
+            (j - exact).abs() <= VF_REL_TOL * exact,
+            format!("J = {j:.3} s, oracle (at most {ORACLE_DEPTH_15} maneuvers) {exact:.3} s"),
+        );
+        within(
+            res,
+            STUDY,
+            &format!("15-trim {case}: flown time within {:.0} % of the oracle", VF_REL_TOL * 100.0),
+            run.time_to_goal(),
+            exact,
+            VF_REL_TOL,
+            true,
+        );
+    }
     Ok(())
 }
 
