@@ -124,6 +124,8 @@ pub fn run(args: &SolversArgs) -> Result<bool, String> {
     let long_grid = longitudinal::grid()?;
     let long_a = load("longitudinal-nominal.toml")?;
     let long_p = longitudinal::problem(&long_a, &long_grid)?;
+    let long15_a = load("longitudinal-15.toml")?;
+    let long15_p = longitudinal::problem_15(&long15_a, &long_grid)?;
     // lateral 3-trim automaton (thesis Table A.11) on the case-study grid
     let lat_grid = lateral::fine_grid()?;
     let lat_a = load("lateral-nominal.toml")?;
@@ -142,9 +144,15 @@ pub fn run(args: &SolversArgs) -> Result<bool, String> {
                 s.solve(p, &mut Silent).map_err(|e| e.to_string())
             })?);
         }
-        if wanted("longitudinal") {
+        if wanted("longitudinal-nominal") {
             let s = settings(1e-6, longitudinal::INF)?;
             push(measure("longitudinal-nominal (9 trims)", &long_p, t, |p| {
+                guidance::plane::solve(p, &s, &mut Silent).map_err(|e| e.to_string())
+            })?);
+        }
+        if wanted("longitudinal-15") {
+            let s = settings(1e-6, longitudinal::INF)?;
+            push(measure("longitudinal-15-trim", &long15_p, t, |p| {
                 guidance::plane::solve(p, &s, &mut Silent).map_err(|e| e.to_string())
             })?);
         }

@@ -296,14 +296,28 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     Ok(())
 }
 
+/// The DP problem of the 15-trim automaton: goal trim 6 (300 ft/s level),
+/// otherwise as [`problem`].
+pub(crate) fn problem_15<'a>(a: &'a Automaton, grid: &'a Grid) -> Result<MaProblem<'a>, String> {
+    let q = a.trim_index(LEVEL_300_15).ok_or(format!("{} has no trim {LEVEL_300_15}", a.name()))?;
+    let goal = Goal { trims: vec![q], position_tolerance: GOAL_TOL, heading_tolerance_deg: 0.0 };
+    Ok(MaProblem::new(a, grid, goal, CoastRule::Fixed(COAST_S), GOAL_TOL))
+}
+
 /// The 15-trim automaton (thesis section 3.3 mentions one of 15 trims and
 /// about 200 maneuvers, without its tables): its value function on the same
 /// grid, flown from the waypoints of Tables 3.7-3.11, against the oracle.
-fn fifteen_trims(res: &mut Results, grid: &Grid, rule: dp::InfinityRule, period: f64, sim: SimSettings) -> Result<(), String> {
+fn fifteen_trims(
+    res: &mut Results,
+    grid: &Grid,
+    rule: dp::InfinityRule,
+    period: f64,
+    sim: SimSettings,
+) -> Result<(), String> {
     let a = load("longitudinal-15.toml")?;
-    let q = a.trim_index(LEVEL_300_15).ok_or(format!("{} has no trim {LEVEL_300_15}", a.name()))?;
-    let goal = Goal { trims: vec![q], position_tolerance: GOAL_TOL, heading_tolerance_deg: 0.0 };
-    let p = MaProblem::new(&a, grid, goal.clone(), CoastRule::Fixed(COAST_S), GOAL_TOL);
+    let p = problem_15(&a, grid)?;
+    let goal = p.goal().clone();
+    let q = goal.trims[0];
     let sol = solve(res, STUDY, "longitudinal-15-trim", &p, true, 1e-6, rule)?;
     let sc = Scenario {
         grid,
