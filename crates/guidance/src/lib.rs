@@ -12,6 +12,8 @@
 //!   strategies of thesis 3.1 and 3.2.5;
 //! * [`inflight`]: recalculation in flight (the look-ahead flies while the
 //!   reconfigured value function is solved on another thread);
+//! * [`coord`]: coordination queries with sensor geometry (thesis 4.5): the best
+//!   approach over heading cones and standoffs as a minimum of value lookups;
 //! * [`partition`]: which trims the nominal policy relies on from each grid
 //!   point (the partition function, thesis 4.2.2);
 //! * [`stored`]: the `.vf` contract: the metadata keys and channels, the
@@ -23,6 +25,7 @@
 #![warn(missing_docs)]
 
 pub mod capture;
+pub mod coord;
 pub mod inflight;
 pub mod law;
 pub mod lookahead;

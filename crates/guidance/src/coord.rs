@@ -1,0 +1,292 @@
+//! Coordination queries with sensor geometry (thesis 4.5.1-4.5.2).
+//!
+//! A task allocator asks each vehicle "how long to reach this target, approaching it within a
+//! few degrees of one of its cardinal headings, at one of several sensor standoff distances?".
+//! With a horizontal-plane value function `J(x, y, psi)` over the vehicle pose relative to a goal
+//! pose (in the goal frame) the answer is a minimum of lookups, without planning a path
+//! (thesis Advantage 2 of 4.5.2, Fig. 4-6): every candidate approach (heading `h`, standoff `d`)
+//! is a goal pose, the point `d` ft short of the target along `h`, with heading `h`; the vehicle
+//! pose is transformed into that goal's frame ([`relative`]) and the value read there.
+//!
+//! [`best_approach`] takes the cost as a closure of the relative pose, so the same sweep runs on
+//! a value function (`|s| guidance::view::read(table, rule, mode, s)`), on a planner, or on an
+//! exact reference. Units: ft, deg (counter-clockwise from +x), and the cost's (s for
+//! minimum-time automata).
+
+use std::fmt;
+
+/// Pose of `vehicle` relative to `goal`, in the goal's frame: `[x ft, y ft, psi deg]` with `x`
+/// along the goal heading, `y` to its left, `psi` in `[0, 360)`. This is the state of a
+/// horizontal-plane value function (`MaProblem`: the goal is the origin heading 0).
+pub fn relative(vehicle: [f64; 3], goal: [f64; 3]) -> [f64; 3] {
+    let (s, c) = goal[2].to_radians().sin_cos();
+    let (px, py) = (vehicle[0] - goal[0], vehicle[1] - goal[1]);
+    [c * px + s * py, -s * px + c * py, (vehicle[2] - goal[2]).rem_euclid(360.0)]
+}
+
+/// The goal pose of approaching the point `target` (x, y ft) with heading `heading_deg` at
+/// `standoff_ft`: the point `standoff_ft` short of the target along that heading, with that
+/// heading (the vehicle is then pointed at the target, `standoff_ft` from it).
+pub fn approach_pose(target: [f64; 2], heading_deg: f64, standoff_ft: f64) -> [f64; 3] {
+    let (s, c) = heading_deg.to_radians().sin_cos();
+    [target[0] - standoff_ft * c, target[1] - standoff_ft * s, heading_deg.rem_euclid(360.0)]
+}
+
+/// The sensor geometry of a task: approach headings in cones about `centres_deg` (relative to
+/// the target's heading), `half_width_deg` either side, sampled at `headings_per_cone` evenly
+/// spaced headings (both edges included; one sample is the centre alone), at each of
+/// `standoffs_ft`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ApproachSet {
+    /// Centre of each cone, deg, relative to the target's heading (classify: the four cardinal
+    /// headings 0, 90, 180, 270).
+    pub centres_deg: Vec<f64>,
+    /// Half width of each cone, deg (thesis 4.5.1: 5 to 10 deg).
+    pub half_width_deg: f64,
+    /// Sampled headings per cone (>= 1).
+    pub headings_per_cone: usize,
+    /// Standoff distances, ft (>= 0).
+    pub standoffs_ft: Vec<f64>,
+}
+
+/// Why an [`ApproachSet`] is not usable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ApproachError(pub String);
+
+impl fmt::Display for ApproachError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ApproachError {}
+
+impl ApproachSet {
+    /// Cones about the four cardinal headings of the target (0, 90, 180, 270 deg): the classify
+    /// task of thesis 4.5.1 (Fig. 4-5).
+    pub fn cardinal(half_width_deg: f64, headings_per_cone: usize, standoffs_ft: Vec<f64>) -> Self {
+        Self { centres_deg: vec![0.0, 90.0, 180.0, 270.0], half_width_deg, headings_per_cone, standoffs_ft }
+    }
+
+    /// Any heading: `n` headings every `360 / n` deg (a task that does not fix the approach,
+    /// e.g. an attack or BDA), at each of `standoffs_ft`.
+    pub fn any_heading(n: usize, standoffs_ft: Vec<f64>) -> Self {
+        let step = 360.0 / n.max(1) as f64;
+        Self {
+            centres_deg: (0..n).map(|k| k as f64 * step).collect(),
+            half_width_deg: 0.0,
+            headings_per_cone: 1,
+            standoffs_ft,
+        }
+    }
+
+    /// One approach: heading `heading_deg` (relative to the target's heading) at `standoff_ft`.
+    pub fn single(heading_deg: f64, standoff_ft: f64) -> Self {
+        Self {
+            centres_deg: vec![heading_deg],
+            half_width_deg: 0.0,
+            headings_per_cone: 1,
+            standoffs_ft: vec![standoff_ft],
+        }
+    }
+
+    /// Check the set: at least one cone, heading and standoff; finite values, a half width in
+    /// `[0, 90]` deg and standoffs `>= 0` ft.
+    ///
+    /// # Errors
+    /// An [`ApproachError`] naming the offending field.
+    pub fn validate(&self) -> Result<(), ApproachError> {
+        let err = |m: String| Err(ApproachError(m));
+        if self.centres_deg.is_empty() {
+            return err("no approach headings (centres_deg is empty)".into());
+        }
+        if let Some(c) = self.centres_deg.iter().find(|c| !c.is_finite()) {
+            return err(format!("approach heading {c} deg is not a finite number"));
+        }
+        if !(self.half_width_deg.is_finite() && (0.0..=90.0).contains(&self.half_width_deg)) {
+            return err(format!("cone half width {} deg must be in [0, 90]", self.half_width_deg));
+        }
+        if self.headings_per_cone == 0 {
+            return err("headings_per_cone must be at least 1".into());
+        }
+        if self.standoffs_ft.is_empty() {
+            return err("no standoff distances (standoffs_ft is empty)".into());
+        }
+        if let Some(d) = self.standoffs_ft.iter().find(|d| !(d.is_finite() && **d >= 0.0)) {
+            return err(format!("standoff {d} ft must be a finite number >= 0"));
+        }
+        Ok(())
+    }
+
+    /// The sampled headings of one cone about `centre_deg` (relative to the target).
+    fn cone(&self, centre_deg: f64) -> impl Iterator<Item = f64> + '_ {
+        let n = self.headings_per_cone;
+        let w = self.half_width_deg;
+        (0..n).map(move |k| if n == 1 { centre_deg } else { centre_deg - w + 2.0 * w * k as f64 / (n - 1) as f64 })
+    }
+
+    /// Every candidate `(heading deg relative to the target, standoff ft)`, cone by cone, in
+    /// the order [`best_approach`] tries them.
+    pub fn candidates(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.centres_deg
+            .iter()
+            .flat_map(move |&c| self.cone(c))
+            .flat_map(move |h| self.standoffs_ft.iter().map(move |&d| (h, d)))
+    }
+
+    /// Number of candidates (lookups per query).
+    pub fn len(&self) -> usize {
+        self.centres_deg.len() * self.headings_per_cone * self.standoffs_ft.len()
+    }
+
+    /// No candidates.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The best candidate approach of a query.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Best {
+    /// Least cost over the candidates (s for minimum-time automata).
+    pub cost: f64,
+    /// Its approach heading, deg in `[0, 360)`, in the world frame.
+    pub heading_deg: f64,
+    /// Its approach heading relative to the target's heading, deg (as sampled).
+    pub relative_heading_deg: f64,
+    /// Its standoff, ft.
+    pub standoff_ft: f64,
+    /// Its goal pose in the world frame, `[x ft, y ft, psi deg]` ([`approach_pose`]).
+    pub goal: [f64; 3],
+    /// The vehicle pose in that goal's frame, where the cost was read ([`relative`]).
+    pub relative: [f64; 3],
+    /// Candidates tried (lookups).
+    pub lookups: usize,
+}
+
+/// The least `cost(relative pose)` over the approaches of `set` to `target`
+/// (`[x ft, y ft, psi deg]`: position and the heading the cones are relative to), for a vehicle
+/// at `vehicle` (`[x ft, y ft, psi deg]`); `None` when no candidate has a finite cost (e.g. every
+/// relative pose outside the value function's grid). On a tie the earlier candidate
+/// ([`ApproachSet::candidates`]) wins. No path is planned: one `cost` call per candidate.
+pub fn best_approach(
+    mut cost: impl FnMut(&[f64; 3]) -> f64,
+    vehicle: [f64; 3],
+    target: [f64; 3],
+    set: &ApproachSet,
+) -> Option<Best> {
+    let mut best: Option<Best> = None;
+    let mut lookups = 0;
+    for (h_rel, d) in set.candidates() {
+        let h = target[2] + h_rel;
+        let goal = approach_pose([target[0], target[1]], h, d);
+        let s = relative(vehicle, goal);
+        let c = cost(&s);
+        lookups += 1;
+        if c.is_finite() && best.is_none_or(|b| c < b.cost) {
+            best = Some(Best {
+                cost: c,
+                heading_deg: goal[2],
+                relative_heading_deg: h_rel,
+                standoff_ft: d,
+                goal,
+                relative: s,
+                lookups: 0,
+            });
+        }
+    }
+    best.map(|b| Best { lookups, ..b })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relative_pose_is_in_the_goal_frame() {
+        // Goal at (100, 0) heading north: the vehicle at the origin heading east is 100 ft to
+        // the goal's left (x = 0, y = 100) and heads -90 = 270 deg in the goal frame.
+        let s = relative([0.0, 0.0, 0.0], [100.0, 0.0, 90.0]);
+        assert!(s[0].abs() < 1e-12 && (s[1] - 100.0).abs() < 1e-12 && (s[2] - 270.0).abs() < 1e-12, "{s:?}");
+        assert_eq!(relative([5.0, 6.0, 30.0], [5.0, 6.0, 30.0]), [0.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn approach_pose_is_short_of_the_target_along_the_heading() {
+        let g = approach_pose([1000.0, 0.0], 90.0, 500.0);
+        assert!((g[0] - 1000.0).abs() < 1e-9 && (g[1] + 500.0).abs() < 1e-9 && (g[2] - 90.0).abs() < 1e-12, "{g:?}");
+        let g = approach_pose([0.0, 0.0], -180.0, 0.0);
+        assert_eq!(g, [0.0, 0.0, 180.0]);
+    }
+
+    #[test]
+    fn cones_are_sampled_edge_to_edge() {
+        let set = ApproachSet::cardinal(10.0, 5, vec![0.0, 500.0]);
+        assert!(set.validate().is_ok());
+        let c: Vec<_> = set.candidates().collect();
+        assert_eq!(c.len(), set.len());
+        assert_eq!(c.len(), 4 * 5 * 2);
+        assert_eq!(c[0], (-10.0, 0.0));
+        assert_eq!(c[1], (-10.0, 500.0));
+        assert_eq!(c[2], (-5.0, 0.0));
+        assert_eq!(c[9], (10.0, 500.0));
+        assert_eq!(c[10], (80.0, 0.0));
+        let one = ApproachSet::single(45.0, 100.0);
+        assert_eq!(one.candidates().collect::<Vec<_>>(), vec![(45.0, 100.0)]);
+        let any = ApproachSet::any_heading(8, vec![0.0]);
+        assert_eq!(
+            any.candidates().map(|c| c.0).collect::<Vec<_>>(),
+            vec![0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0]
+        );
+    }
+
+    #[test]
+    fn bad_sets_are_named() {
+        let mut s = ApproachSet::cardinal(10.0, 5, vec![0.0]);
+        s.half_width_deg = 120.0;
+        assert!(s.validate().unwrap_err().0.contains("half width"));
+        let s = ApproachSet::cardinal(10.0, 0, vec![0.0]);
+        assert!(s.validate().unwrap_err().0.contains("headings_per_cone"));
+        let s = ApproachSet::cardinal(10.0, 3, vec![-1.0]);
+        assert!(s.validate().unwrap_err().0.contains("standoff"));
+        let s = ApproachSet { centres_deg: vec![], ..ApproachSet::single(0.0, 0.0) };
+        assert!(s.validate().is_err());
+    }
+
+    /// A cost with a known minimiser: the straight-line distance from the vehicle to the goal
+    /// (the relative pose's x, y), plus a penalty on the relative heading.
+    #[test]
+    fn best_is_the_least_candidate_and_reports_its_geometry() {
+        let set = ApproachSet::cardinal(10.0, 5, vec![0.0, 300.0, 600.0]);
+        let vehicle = [-2000.0, 100.0, 0.0];
+        let target = [0.0, 0.0, 0.0];
+        let cost = |s: &[f64; 3]| s[0].hypot(s[1]);
+        let b = best_approach(cost, vehicle, target, &set).unwrap();
+        // brute force in the world frame
+        let mut want = f64::INFINITY;
+        for (h, d) in set.candidates() {
+            let g = approach_pose([0.0, 0.0], h, d);
+            want = want.min((vehicle[0] - g[0]).hypot(vehicle[1] - g[1]));
+        }
+        assert!((b.cost - want).abs() < 1e-9, "{b:?} vs {want}");
+        // the nearest goal is 600 ft short of the target on the west side: heading ~0 (east)
+        assert_eq!(b.standoff_ft, 600.0);
+        assert!(b.relative_heading_deg.abs() <= 10.0, "{b:?}");
+        assert_eq!(b.lookups, set.len());
+        assert_eq!(b.relative, relative(vehicle, b.goal));
+        // no finite candidate: none
+        assert!(best_approach(|_| f64::INFINITY, vehicle, target, &set).is_none());
+    }
+
+    #[test]
+    fn cones_turn_with_the_target() {
+        // the same query with the target rotated by 90 deg (and the vehicle about it) costs the same
+        let set = ApproachSet::cardinal(7.5, 4, vec![0.0, 250.0]);
+        let cost = |s: &[f64; 3]| s[0].abs() + 2.0 * s[1].abs() + s[2];
+        let a = best_approach(cost, [-1500.0, 400.0, 20.0], [0.0, 0.0, 0.0], &set).unwrap();
+        let b = best_approach(cost, [-400.0, -1500.0, 110.0], [0.0, 0.0, 90.0], &set).unwrap();
+        assert!((a.cost - b.cost).abs() < 1e-6, "{a:?} {b:?}");
+        assert_eq!(a.relative_heading_deg, b.relative_heading_deg);
+        assert!(((b.heading_deg - a.heading_deg).rem_euclid(360.0) - 90.0).abs() < 1e-9);
+    }
+}
