@@ -174,15 +174,23 @@ pub struct QueryArgs {
 (thesis 4.5, Eq. 4.1): the cost-to-go from the vehicle's pose to a target pose approached with a given heading is \
 the value at the vehicle's pose relative to the target, in the target's frame. Poses are x,y,psi in ft, ft and deg \
 (headings counter-clockwise from +x). One line per target, best first with --sort.\n\n\
-Exit codes: 0 success; 1 I/O failure; 2 bad input (file, pose, trim).")]
+With --queries: JSON lines on stdin, one query with sensor geometry per line (thesis 4.5.1), \
+{\"vehicle\": [x, y, psi], \"target\": [x, y, psi], \"approach_deg\": [0, 90, 180, 270], \"cone_deg\": 10, \
+\"headings\": 5, \"standoff_ft\": [500, 1000]} (approach headings relative to the target's heading; optional \
+\"trim\"); one line out per query: {\"cost\": J, \"heading_deg\": .., \"approach_deg\": .., \"standoff_ft\": .., \
+\"goal\": [x, y, psi], \"relative\": [x, y, psi], \"lookups\": N}, the least value over the candidate approaches \
+(no path is planned), {\"cost\": null, ...} when no candidate is reachable inside the grid, {\"error\": \"...\"} for \
+a bad line. Fields and units: docs/FORMATS.md, \"Coordination query lines\".\n\n\
+Exit codes: 0 success (with --queries: all input read, even with error lines); 1 I/O failure; 2 bad input (file, \
+pose, trim).")]
 pub struct CoordArgs {
     /// Value-function file of a horizontal-plane automaton (written by `vfguide solve`).
     pub vf: PathBuf,
     /// Vehicle pose x,y,psi (ft, ft, deg).
-    #[arg(long, value_name = "X,Y,PSI", allow_hyphen_values = true)]
-    pub vehicle: String,
+    #[arg(long, value_name = "X,Y,PSI", allow_hyphen_values = true, required_unless_present = "queries")]
+    pub vehicle: Option<String>,
     /// Target pose x,y,psi: position and approach heading (repeat for several targets).
-    #[arg(long = "target", value_name = "X,Y,PSI", required = true, allow_hyphen_values = true)]
+    #[arg(long = "target", value_name = "X,Y,PSI", required_unless_present = "queries", allow_hyphen_values = true)]
     pub targets: Vec<String>,
     /// Trim the vehicle is in (default: the value function's goal trim).
     #[arg(long)]
@@ -193,6 +201,9 @@ pub struct CoordArgs {
     /// Machine-readable JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Answer queries with sensor geometry, JSON lines on stdin (instead of --vehicle/--target).
+    #[arg(long, conflicts_with_all = ["vehicle", "targets", "sort", "json"])]
+    pub queries: bool,
 }
 
 /// Guidance strategies (thesis 3.1, 3.2.5).

@@ -1,19 +1,24 @@
 //! `vfguide coord`: a horizontal-plane value function as the coordination
-//! function of task allocation (thesis 4.5, Eq. 4.1).
+//! function of task allocation (thesis 4.5, Eq. 4.1); with `--queries`, JSON lines of queries
+//! with sensor geometry (thesis 4.5.1: approach cones and standoffs,
+//! `guidance::coord::best_approach`).
+
+use std::io::{self, BufRead, BufWriter, Write};
 
 use automaton::Kinematics;
+use guidance::coord::{best_approach, ApproachSet};
+use guidance::ValueFile;
+use serde::Deserialize;
 use serde_json::json;
 
 use crate::cli::CoordArgs;
 use crate::cmd_check::unknown_trim;
-use crate::error::{input, CmdResult, EXIT_OK};
+use crate::error::{input, runtime, CmdResult, EXIT_OK};
 use crate::files::{automaton_for_vf, load_vf, parse_state, stored_error};
 
 /// Pose of `vehicle` relative to `target`, in the target's frame (x, y ft; psi deg in [0, 360)).
 pub fn relative(vehicle: [f64; 3], target: [f64; 3]) -> [f64; 3] {
-    let (s, c) = target[2].to_radians().sin_cos();
-    let (px, py) = (vehicle[0] - target[0], vehicle[1] - target[1]);
-    [c * px + s * py, -s * px + c * py, (vehicle[2] - target[2]).rem_euclid(360.0)]
+    guidance::coord::relative(vehicle, target)
 }
 
 fn pose(text: &str, what: &str) -> Result<[f64; 3], crate::error::CliError> {
@@ -43,7 +48,18 @@ pub fn run(args: CoordArgs) -> CmdResult {
             .ok_or_else(|| input(format!("{} does not record its goal trim; give --trim", args.vf.display())))?,
     };
     let mode = a.trim_index(trim_id).ok_or_else(|| unknown_trim(&a, "--trim", trim_id))?;
-    let vehicle = pose(&args.vehicle, "--vehicle")?;
+    if args.queries {
+        let stdin = io::stdin();
+        let stdout = io::stdout();
+        let mut out = BufWriter::new(stdout.lock());
+        let r = answer(&vf, &a, mode, stdin.lock(), &mut out).and_then(|_| out.flush());
+        return match r {
+            Ok(()) => Ok(EXIT_OK),
+            Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(EXIT_OK),
+            Err(e) => Err(runtime(format!("coord I/O failed: {e}"))),
+        };
+    }
+    let vehicle = pose(args.vehicle.as_deref().unwrap_or_default(), "--vehicle")?;
     let mut rows = Vec::with_capacity(args.targets.len());
     for (k, t) in args.targets.iter().enumerate() {
         let target = pose(t, "--target")?;
@@ -96,6 +112,107 @@ pub fn run(args: CoordArgs) -> CmdResult {
         }
     }
     Ok(EXIT_OK)
+}
+
+/// One query line of `vfguide coord --queries` (docs/FORMATS.md, "Coordination query lines").
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct QueryLine {
+    /// Vehicle pose, [x ft, y ft, psi deg].
+    vehicle: [f64; 3],
+    /// Target pose, [x ft, y ft, psi deg]: the approach headings are relative to its psi.
+    target: [f64; 3],
+    /// Cone centres, deg relative to the target heading (default: [0]).
+    #[serde(default = "zero_list")]
+    approach_deg: Vec<f64>,
+    /// Half width of each cone, deg (default 0).
+    #[serde(default)]
+    cone_deg: f64,
+    /// Sampled headings per cone (default 1, or 5 with a cone).
+    #[serde(default)]
+    headings: Option<usize>,
+    /// Standoff distances, ft (default: [0]).
+    #[serde(default = "zero_list")]
+    standoff_ft: Vec<f64>,
+    /// Trim id of the vehicle (default: the value function's goal trim or --trim).
+    #[serde(default)]
+    trim: Option<u32>,
+}
+
+fn zero_list() -> Vec<f64> {
+    vec![0.0]
+}
+
+/// The answer to one query line, as a JSON value (`{"error": ..}` for a bad line).
+fn answer_line(vf: &ValueFile, a: &automaton::Automaton, default_mode: usize, line: &str) -> serde_json::Value {
+    let q: QueryLine = match serde_json::from_str(line) {
+        Ok(q) => q,
+        Err(e) => return json!({"error": format!("not a coordination query: {e}")}),
+    };
+    let mode = match q.trim {
+        None => default_mode,
+        Some(t) => match a.trim_index(t) {
+            Some(m) => m,
+            None => {
+                let ids: Vec<String> = a.trims().iter().map(|t| t.id.to_string()).collect();
+                return json!({"error": format!("unknown trim {t}; the value function has trims {}", ids.join(", "))});
+            }
+        },
+    };
+    let set = ApproachSet {
+        centres_deg: q.approach_deg,
+        half_width_deg: q.cone_deg,
+        headings_per_cone: q.headings.unwrap_or(if q.cone_deg > 0.0 { 5 } else { 1 }),
+        standoffs_ft: q.standoff_ft,
+    };
+    if let Err(e) = set.validate() {
+        return json!({"error": e.to_string()});
+    }
+    if let Some(v) = q.vehicle.iter().chain(&q.target).find(|v| !v.is_finite()) {
+        return json!({"error": format!("pose component {v} is not a finite number")});
+    }
+    let grid = vf.table().grid();
+    match best_approach(|s| vf.value(mode, s), q.vehicle, q.target, &set) {
+        Some(b) => json!({
+            "cost": b.cost,
+            "heading_deg": b.heading_deg,
+            "approach_deg": b.relative_heading_deg,
+            "standoff_ft": b.standoff_ft,
+            "goal": b.goal,
+            "relative": b.relative,
+            "lookups": b.lookups,
+        }),
+        None => {
+            let inside = set.candidates().any(|(h, d)| {
+                let g = guidance::coord::approach_pose([q.target[0], q.target[1]], q.target[2] + h, d);
+                grid.contains(&guidance::coord::relative(q.vehicle, g))
+            });
+            let note = if inside {
+                "goal not reachable from the vehicle for any candidate approach"
+            } else {
+                "every candidate approach puts the vehicle outside the grid"
+            };
+            json!({"cost": null, "note": note, "lookups": set.len()})
+        }
+    }
+}
+
+/// Answer every line of `input` (blank lines skipped) on `out`.
+fn answer(
+    vf: &ValueFile,
+    a: &automaton::Automaton,
+    mode: usize,
+    input: impl BufRead,
+    out: &mut impl Write,
+) -> io::Result<()> {
+    for line in input.lines() {
+        let line = line?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        writeln!(out, "{}", answer_line(vf, a, mode, &line))?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
