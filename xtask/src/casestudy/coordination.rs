@@ -21,12 +21,14 @@
 //!
 //! The exact column is the true Dubins optimum (`models::dubins::min_time`).
 
+use std::path::Path;
 use std::time::Instant;
 
 use grid::{Axis, Grid, ValueTable};
 use guidance::{CoastRule, Goal, MaProblem};
 use models::dubins::{min_time, shortest_csc, Pose};
 
+use super::coord_queries::{self, Coord, QUERY_HALF_WIDTH_FT};
 use super::{load, solve_ma, within, Results, Row};
 use crate::bench::poses::{goal_poses, GoalSet, SAMPLING};
 
@@ -42,8 +44,11 @@ const TAB_PSI: usize = 72; // 5 deg
 /// capture, strict reads) scaled to R = 1700 ft. x and y geometric about the target (inner step,
 /// ratio, largest step, half width, ft): cells of R/60 at the target, so that the goal disc spans
 /// whole cells as in the lateral study (5 ft cells, 10 ft goal), growing by 1.2 per cell up to
-/// 100 ft, out to +-4000 ft (the farthest trial is 2693 ft from the target).
-const VF_XY: (f64, f64, f64, f64) = (28.0, 1.2, 100.0, 4000.0);
+/// 100 ft, out to +-6000 ft: the farthest trial is 2693 ft from the target, and the 10,000
+/// random queries (coord_queries.rs) reach 4000 ft in x and y: 49 % of their exact optimal paths
+/// leave +-4000 ft (a turn away from the target first), which a grid to +-4000 ft cannot answer,
+/// and 15 % still leave +-6000 ft (outward headings in the corners; measured, in the report).
+const VF_XY: (f64, f64, f64, f64) = (28.0, 1.2, 100.0, 6000.0);
 /// Headings every 5 deg.
 const VF_PSI_N: usize = 72;
 /// Shortest coasting step, s: 1.25 deg of a turn, 37 ft (below the goal radius); 2^2 of it is a
@@ -122,7 +127,7 @@ fn numeric_row(res: &mut Results, case: &str, strategy: &str, time: f64, thesis:
     });
 }
 
-pub fn run(res: &mut Results) -> Result<(), String> {
+pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), String> {
     // Eq. 4.1: the planner's cost, tabulated off-line.
     let t0 = Instant::now();
     let tab_grid = Grid::new(vec![
@@ -249,7 +254,61 @@ pub fn run(res: &mut Results) -> Result<(), String> {
         worst_vf_3arc.1
     );
     eprintln!("[casestudy]   coordination-vf: {summary}");
-    res.report.push((STUDY.into(), report_text(&solve_note, n_axis, &summary)));
+
+    // What the coordination function is for: many queries (thesis 4.5.1-4.5.2, Fig. 4-4).
+    let c = Coord { values: &values, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE };
+    let q = coord_queries::random_queries(res, &c);
+    let alloc = coord_queries::allocation(res, &c)?;
+    if figures {
+        coord_queries::figures(&c, dir)?;
+    }
+    let mut text = report_text(&solve_note, n_axis, &summary);
+    text.push_str(&format!(
+        "\n\n**{} random queries** (seed fixed; uniform in |x|, |y| <= {QUERY_HALF_WIDTH_FT} ft about the target, \
+         farther than 2R = {:.0} ft from it, any heading) read from the value function ({:.2} us per lookup) against \
+         the exact Dubins time: |relative error| median {:.3} % (signed {:+.3} %), p95 {:.3} %, {:.1} % of the \
+         queries within 1 %, {} not finite. The grid reaches +-6000 ft so that these queries' paths fit: \
+         {:.1} % of their exact optimal paths leave +-4000 ft, {:.2} % leave +-6000 ft. The largest 1 % of the differences sit near path discontinuities (the \
+         exact time jumps by more than 5 s within 100 ft): {:.0} % of them against {:.1} % of all queries. \
+         Largest: {}. Figures `coord-error-psi000`, `coord-error-psi180`: value function minus exact time over the \
+         start x-y plane.\n\n**Allocation example** (Fig. 4-4): three vehicles V1-V3 at {:?}, two targets T1, T2 at \
+         {:?} (x ft, y ft, heading deg). Tasks: classify each target (approach within 10 deg of one of its four \
+         cardinal headings, 5 headings per cone, standoff 500, 1000 or 1500 ft: `guidance::coord::best_approach`) \
+         and then attack it (any heading every 10 deg, onto the target). Each vehicle classifies at most one \
+         target and attacks at most one; an attack completes on arrival (after the vehicle's own classify leg, if \
+         any) but not before the target is classified; the objective is the sum of the four completion times. \
+         Exact method: exhaustive search over all 36 assignments (3 x 2 classify pairs times 3 x 2 attack pairs; \
+         tiny, exact for the two stages jointly, no dependency). Costs from the coordination function, from the \
+         kinematic planner, and from exact Dubins times; each assignment also flown exactly (exact Dubins time \
+         to the goal poses its costs chose).\n\n{}",
+        q.n,
+        2.0 * radius(),
+        q.wall_s / q.n as f64 * 1e6,
+        q.median_abs * 100.0,
+        q.median_signed * 100.0,
+        q.p95_abs * 100.0,
+        q.within_1pct * 100.0,
+        q.not_finite,
+        q.leaves[0] * 100.0,
+        q.leaves[1] * 100.0,
+        q.near_disc_worst * 100.0,
+        q.near_disc_all * 100.0,
+        q.worst
+            .iter()
+            .map(|(e, s, j, t)| format!(
+                "({:.0}, {:.0}, {:.0} deg): {j:.2} s vs {t:.2} s ({:+.1} %)",
+                s[0],
+                s[1],
+                s[2],
+                e * 100.0
+            ))
+            .collect::<Vec<_>>()
+            .join("; "),
+        coord_queries::VEHICLES,
+        coord_queries::TARGETS,
+        alloc.lines.join("\n"),
+    ));
+    res.report.push((STUDY.into(), text));
     Ok(())
 }
 

@@ -1,6 +1,7 @@
 //! `cargo xtask casestudy`: the thesis case studies as regression fixtures
 //! (contract: DESIGN.md section 5.1, docs/CASESTUDIES.md).
 
+mod coord_queries;
 mod coordination;
 mod di;
 mod figures;
@@ -157,7 +158,7 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
             "double-integrator" => di::run(&mut all, figures, &out.join("figures"))?,
             "longitudinal" => longitudinal::run(&mut all, figures, &out.join("figures"))?,
             "lateral" => lateral::run(&mut all, figures, &out.join("figures"))?,
-            "coordination" => coordination::run(&mut all)?,
+            "coordination" => coordination::run(&mut all, figures, &out.join("figures"))?,
             other => {
                 eprintln!("[casestudy] {other}: not implemented yet (arrives with its issue); skipped");
                 not_built.push(other.to_string());

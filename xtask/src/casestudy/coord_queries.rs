@@ -1,0 +1,525 @@
+//! What the coordination function is for (thesis 4.5.1-4.5.2, Fig. 4-4): many cheap queries.
+//!
+//! * 10,000 random queries (fixed seed) farther than 2R from the target, any heading, answered
+//!   by the LOCAAS value function and compared with the exact Dubins time; a figure of the
+//!   difference over the start x-y plane (the thesis sees the largest differences near path
+//!   discontinuities, and so do we: see the report);
+//! * queries with sensor geometry (`guidance::coord::best_approach`) against brute force (the
+//!   exact Dubins time minimised over the same samples);
+//! * the allocation example of Fig. 4-4: three vehicles, two targets, classify (four cardinal
+//!   approaches) and attack tasks, assigned exactly on costs from the coordination function and
+//!   from the kinematic planner.
+
+use std::path::Path;
+use std::time::Instant;
+
+use grid::ValueTable;
+use guidance::coord::{best_approach, ApproachSet, Best};
+use models::dubins::{min_time, shortest, shortest_csc, Pose};
+use plot::{Curve, DifferenceStyle, Field2, LineDash, Rgb};
+
+use super::{Results, Row};
+
+const STUDY: &str = "coordination";
+
+/// The LOCAAS value function as a cost of the relative pose, and the vehicle's speed and turn
+/// rate (ft/s, deg/s) for the exact references.
+pub struct Coord<'a> {
+    pub values: &'a ValueTable,
+    pub rule: dp::InfinityRule,
+    pub mode: usize,
+    pub speed: f64,
+    pub turn_rate: f64,
+}
+
+impl Coord<'_> {
+    fn radius(&self) -> f64 {
+        self.speed / self.turn_rate.to_radians()
+    }
+    /// Coordination function: the value at the relative pose, s.
+    fn vf(&self, s: &[f64; 3]) -> f64 {
+        guidance::view::read(self.values, self.rule, self.mode, s)
+    }
+    /// Kinematic planner (shortest turn-straight-turn path), s.
+    fn planner(&self, s: &[f64; 3]) -> f64 {
+        shortest_csc(Pose::new(s[0], s[1], s[2]), Pose::new(0.0, 0.0, 0.0), self.radius()).length() / self.speed
+    }
+    /// Exact Dubins time from the relative pose to the goal pose, s.
+    fn exact(&self, s: &[f64; 3]) -> f64 {
+        min_time(Pose::new(s[0], s[1], s[2]), Pose::new(0.0, 0.0, 0.0), self.speed, self.turn_rate)
+    }
+    /// Exact Dubins time between two world poses, s.
+    fn exact_world(&self, from: [f64; 3], to: [f64; 3]) -> f64 {
+        min_time(Pose::new(from[0], from[1], from[2]), Pose::new(to[0], to[1], to[2]), self.speed, self.turn_rate)
+    }
+}
+
+// ---------------------------------------------------------------- random queries
+
+/// Random queries: how many, the seed, the half width of the square they are drawn in (ft; the
+/// Table 4.2 region) and the least distance from the target in turn radii.
+const N_QUERIES: usize = 10_000;
+const QUERY_SEED: u64 = 0x5EED_C00D_2024_0405;
+pub const QUERY_HALF_WIDTH_FT: f64 = 4000.0;
+const QUERY_MIN_RADII: f64 = 2.0;
+/// Acceptance (issue 10): median relative error within 1 %.
+const MEDIAN_TOL: f64 = 0.01;
+/// A query is "near a path discontinuity" when the exact time changes by more than this, s,
+/// somewhere within [`DISC_PROBE_FT`] of it (8 probes at the same heading).
+const DISC_JUMP_S: f64 = 5.0;
+const DISC_PROBE_FT: f64 = 100.0;
+
+fn xorshift(state: &mut u64) -> f64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    (*state >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    crate::bench::quantile(sorted, q)
+}
+
+/// Statistics of the random queries (also used by the report).
+pub struct QueryStats {
+    pub n: usize,
+    pub median_abs: f64,
+    pub p95_abs: f64,
+    pub median_signed: f64,
+    pub within_1pct: f64,
+    pub not_finite: usize,
+    pub worst: Vec<(f64, [f64; 3], f64, f64)>,
+    pub near_disc_all: f64,
+    pub near_disc_worst: f64,
+    pub wall_s: f64,
+    /// Share of the queries whose exact optimal path leaves the square of half width 4000 ft
+    /// and 6000 ft about the target (the domain of the value function: it cannot answer those
+    /// beyond its grid).
+    pub leaves: [f64; 2],
+}
+
+/// The exact optimal path from relative pose `s` leaves the square of half width `w` ft.
+fn path_leaves(c: &Coord<'_>, s: &[f64; 3], w: f64) -> bool {
+    let from = Pose::new(s[0], s[1], s[2]);
+    let p = shortest(from, Pose::new(0.0, 0.0, 0.0), c.radius());
+    (0..=200).any(|k| {
+        let q = p.sample(from, p.length() * k as f64 / 200.0);
+        q.x.abs() > w || q.y.abs() > w
+    })
+}
+
+fn near_discontinuity(c: &Coord<'_>, s: &[f64; 3], t: f64) -> bool {
+    (0..8).any(|k| {
+        let a = (k as f64 * 45.0).to_radians();
+        let p = [s[0] + DISC_PROBE_FT * a.cos(), s[1] + DISC_PROBE_FT * a.sin(), s[2]];
+        (c.exact(&p) - t).abs() > DISC_JUMP_S
+    })
+}
+
+pub fn random_queries(res: &mut Results, c: &Coord<'_>) -> QueryStats {
+    let r = c.radius();
+    let mut rng = QUERY_SEED;
+    let mut queries = Vec::with_capacity(N_QUERIES);
+    while queries.len() < N_QUERIES {
+        let x = QUERY_HALF_WIDTH_FT * (2.0 * xorshift(&mut rng) - 1.0);
+        let y = QUERY_HALF_WIDTH_FT * (2.0 * xorshift(&mut rng) - 1.0);
+        let psi = 360.0 * xorshift(&mut rng);
+        if x.hypot(y) > QUERY_MIN_RADII * r {
+            queries.push([x, y, psi]);
+        }
+    }
+    let t0 = Instant::now();
+    let vf: Vec<f64> = queries.iter().map(|s| c.vf(s)).collect();
+    let wall_s = t0.elapsed().as_secs_f64();
+    // (relative error, pose, value, exact)
+    let mut errs: Vec<(f64, [f64; 3], f64, f64)> = queries
+        .iter()
+        .zip(&vf)
+        .map(|(s, &j)| {
+            let t = c.exact(s);
+            ((j - t) / t, *s, j, t)
+        })
+        .collect();
+    let not_finite = errs.iter().filter(|e| !e.0.is_finite()).count();
+    let mut abs: Vec<f64> = errs.iter().map(|e| if e.0.is_finite() { e.0.abs() } else { f64::INFINITY }).collect();
+    abs.sort_by(f64::total_cmp);
+    let mut signed: Vec<f64> = errs.iter().map(|e| e.0).filter(|e| e.is_finite()).collect();
+    signed.sort_by(f64::total_cmp);
+    let within = abs.iter().filter(|&&e| e <= 0.01).count() as f64 / abs.len() as f64;
+    errs.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
+    let n_worst = N_QUERIES / 100;
+    let near_all = errs.iter().filter(|e| near_discontinuity(c, &e.1, e.3)).count() as f64 / errs.len() as f64;
+    let near_worst =
+        errs[..n_worst].iter().filter(|e| near_discontinuity(c, &e.1, e.3)).count() as f64 / n_worst as f64;
+    let st = QueryStats {
+        n: N_QUERIES,
+        median_abs: quantile(&abs, 0.5),
+        p95_abs: quantile(&abs, 0.95),
+        median_signed: quantile(&signed, 0.5),
+        within_1pct: within,
+        not_finite,
+        worst: errs[..5].to_vec(),
+        near_disc_all: near_all,
+        near_disc_worst: near_worst,
+        wall_s,
+        leaves: [4000.0, 6000.0]
+            .map(|w| queries.iter().filter(|s| path_leaves(c, s, w)).count() as f64 / queries.len() as f64),
+    };
+    eprintln!(
+        "[casestudy]   {} random queries (> {QUERY_MIN_RADII} R, |x|, |y| <= {QUERY_HALF_WIDTH_FT} ft): |error| median \
+         {:.3} %, p95 {:.3} %, {:.1} % within 1 %, {} not finite; {:.2} us per lookup; exact paths leaving \
+         +-4000 ft: {:.1} %, +-6000 ft: {:.2} %",
+        st.n,
+        st.median_abs * 100.0,
+        st.p95_abs * 100.0,
+        st.within_1pct * 100.0,
+        st.not_finite,
+        st.wall_s / st.n as f64 * 1e6,
+        st.leaves[0] * 100.0,
+        st.leaves[1] * 100.0
+    );
+    res.assert(
+        STUDY,
+        &format!(
+            "{N_QUERIES} random queries farther than {QUERY_MIN_RADII} R from the target (seed {QUERY_SEED:#x}): median \
+             relative error of the value function against the exact Dubins time within {} %",
+            MEDIAN_TOL * 100.0
+        ),
+        st.median_abs <= MEDIAN_TOL,
+        format!(
+            "median |error| {:.3} % (signed {:+.3} %), p95 {:.3} %, {:.1} % of the queries within 1 %, {} not finite",
+            st.median_abs * 100.0,
+            st.median_signed * 100.0,
+            st.p95_abs * 100.0,
+            st.within_1pct * 100.0,
+            st.not_finite
+        ),
+    );
+    res.assert(
+        STUDY,
+        &format!(
+            "{N_QUERIES} random queries: the largest 1 % of the differences sit near path discontinuities more often \
+             than the queries do (exact time jumps by > {DISC_JUMP_S} s within {DISC_PROBE_FT} ft)"
+        ),
+        st.near_disc_worst > st.near_disc_all,
+        format!(
+            "{:.0} % of the {n_worst} largest differences against {:.1} % of all queries",
+            st.near_disc_worst * 100.0,
+            st.near_disc_all * 100.0
+        ),
+    );
+    st
+}
+
+fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect()
+}
+
+/// Difference maps (value function minus exact Dubins time) over the start x-y plane for fixed
+/// relative headings, with the 2R circle.
+pub fn figures(c: &Coord<'_>, dir: &Path) -> Result<(), String> {
+    let w = QUERY_HALF_WIDTH_FT;
+    let r2 = QUERY_MIN_RADII * c.radius();
+    for psi in [0.0, 180.0] {
+        let x = linspace(-w, w, 201);
+        let y = linspace(-w, w, 201);
+        let lab = |f: Field2, t: &str| f.with_labels(t, "x: along the approach [ft]", "y: left of it [ft]", "J [s]");
+        let exact = lab(Field2::from_fn(x.clone(), y.clone(), |a, b| c.exact(&[a, b, psi])), "exact Dubins time");
+        let vf = lab(Field2::from_fn(x, y, |a, b| c.vf(&[a, b, psi])), "value function");
+        let pts = (0..=180).map(|i| i as f64 / 180.0 * std::f64::consts::TAU).map(|t| (r2 * t.cos(), r2 * t.sin()));
+        let circle = Curve::new("2R from the target", pts.collect()).color(Rgb::BLACK).dash(LineDash::Dashed);
+        let style = DifferenceStyle {
+            title: format!("Coordination function minus exact Dubins time, relative heading {psi} deg"),
+            value_label: "J - T_Dubins [s]".into(),
+            limit: Some(3.0),
+            overlays: vec![circle],
+            equal_aspect: true,
+            ..Default::default()
+        };
+        super::figures::save(dir, &format!("coord-error-psi{psi:03.0}"), plot::difference_map(&exact, &vf, &style))?;
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------- sensor geometry
+
+/// Sensor geometry of the classify task: the four cardinal approaches +- 10 deg (thesis 4.5.1),
+/// every 5 deg, at these standoffs (ft).
+fn classify_set() -> ApproachSet {
+    ApproachSet::cardinal(10.0, 5, vec![500.0, 1000.0, 1500.0])
+}
+
+/// The attack task: any approach heading (every 10 deg), onto the target.
+fn attack_set() -> ApproachSet {
+    ApproachSet::any_heading(36, vec![0.0])
+}
+
+/// Exact reference of a sensor-geometry query: the exact Dubins time from the vehicle to each
+/// candidate goal pose, computed in the world frame, minimised.
+fn brute_force(c: &Coord<'_>, vehicle: [f64; 3], target: [f64; 3], set: &ApproachSet) -> f64 {
+    set.candidates()
+        .map(|(h, d)| {
+            let g = guidance::coord::approach_pose([target[0], target[1]], target[2] + h, d);
+            c.exact_world(vehicle, g)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+// ---------------------------------------------------------------- allocation (Fig. 4-4)
+
+/// Vehicles and targets of the allocation example (x ft, y ft, heading deg).
+pub const VEHICLES: [[f64; 3]; 3] = [[-3000.0, -2000.0, 30.0], [4000.0, -2500.0, 120.0], [1000.0, 3500.0, 200.0]];
+pub const TARGETS: [[f64; 3]; 2] = [[0.0, 0.0, 0.0], [3000.0, 1000.0, 45.0]];
+/// Tolerance of one leg (a sensor-geometry query) of the value function against the exact
+/// Dubins time, s: the value function's accuracy is additive, about the size of its goal set
+/// (Table 4.2: 0.25 s worst on the planner-optimal trials; the 60 ft / 2.5 deg goal set alone is
+/// 0.16-0.56 s faster than the pose), so a relative tolerance is meaningless on the short legs
+/// of the example (6-16 s; 1 % was tried first and fails at +6.5 %, 0.46 s on a 7.1 s leg).
+const LEG_TOL_S: f64 = 0.5;
+/// Tolerance of the sum of the four completion times against the same assignment flown with
+/// exact Dubins times, s: [`LEG_TOL_S`] per task.
+const ALLOC_TOL_S: f64 = 4.0 * LEG_TOL_S;
+/// The assignment chosen on a cost flown exactly may be this much (relative) above the exact
+/// optimum.
+const OPT_TOL: f64 = 0.01;
+/// Repetitions of each cost-matrix build for its wall time.
+const BUILD_REPS: usize = 200;
+
+/// Costs of the allocation: classify legs from the start, attack legs from the start, and
+/// attack legs from the end of each classify leg of the same vehicle.
+struct Costs {
+    classify: [[Option<Best>; 2]; 3],
+    attack: [[Option<Best>; 2]; 3],
+    /// `after[v][tc][ta]`: attack target `ta` after classifying `tc`.
+    after: [[[Option<Best>; 2]; 2]; 3],
+}
+
+fn build(cost: &dyn Fn(&[f64; 3]) -> f64) -> Costs {
+    let (cs, at) = (classify_set(), attack_set());
+    let mut k = Costs { classify: [[None; 2]; 3], attack: [[None; 2]; 3], after: [[[None; 2]; 2]; 3] };
+    for (v, veh) in VEHICLES.iter().enumerate() {
+        for (t, tg) in TARGETS.iter().enumerate() {
+            k.classify[v][t] = best_approach(cost, *veh, *tg, &cs);
+            k.attack[v][t] = best_approach(cost, *veh, *tg, &at);
+        }
+        for tc in 0..2 {
+            if let Some(b) = k.classify[v][tc] {
+                for (ta, tg) in TARGETS.iter().enumerate() {
+                    k.after[v][tc][ta] = best_approach(cost, b.goal, *tg, &at);
+                }
+            }
+        }
+    }
+    k
+}
+
+/// An assignment: the vehicle classifying and the vehicle attacking each target (each vehicle
+/// at most one classify and at most one attack); times are the planning costs.
+#[derive(Clone, Copy, Debug)]
+struct Assignment {
+    classify: [usize; 2],
+    attack: [usize; 2],
+    total: f64,
+}
+
+/// Completion times of the four tasks under `legs`: classify as planned, attack at arrival
+/// (after the vehicle's own classify leg if it had one) but not before the target's
+/// classification.
+fn completion(
+    a: &Assignment,
+    leg_classify: &dyn Fn(usize, usize) -> f64,
+    leg_attack: &dyn Fn(usize, usize) -> f64,
+) -> [f64; 4] {
+    let tc = [leg_classify(a.classify[0], 0), leg_classify(a.classify[1], 1)];
+    let ta = [0, 1].map(|t| leg_attack(a.attack[t], t).max(tc[t]));
+    [tc[0], tc[1], ta[0], ta[1]]
+}
+
+/// The exact optimum over all 36 assignments (exhaustive: 3 x 2 ways to pick the classifying
+/// vehicles, 3 x 2 the attacking ones), minimising the sum of the four completion times.
+fn assign(k: &Costs) -> Option<Assignment> {
+    let cl = |v: usize, t: usize| k.classify[v][t].map_or(f64::INFINITY, |b| b.cost);
+    let mut best: Option<Assignment> = None;
+    for c0 in 0..3 {
+        for c1 in (0..3).filter(|&c| c != c0) {
+            for a0 in 0..3 {
+                for a1 in (0..3).filter(|&a| a != a0) {
+                    let classify = [c0, c1];
+                    let att = |v: usize, t: usize| match classify.iter().position(|&c| c == v) {
+                        Some(tc) => cl(v, tc) + k.after[v][tc][t].map_or(f64::INFINITY, |b| b.cost),
+                        None => k.attack[v][t].map_or(f64::INFINITY, |b| b.cost),
+                    };
+                    let mut a = Assignment { classify, attack: [a0, a1], total: 0.0 };
+                    a.total = completion(&a, &cl, &att).iter().sum();
+                    if a.total.is_finite() && best.is_none_or(|b| a.total < b.total) {
+                        best = Some(a);
+                    }
+                }
+            }
+        }
+    }
+    best
+}
+
+/// The same assignment with each leg flown exactly: the exact Dubins time to the goal pose the
+/// planning cost chose (from the vehicle's start, or from its classify goal pose).
+fn exact_total(c: &Coord<'_>, k: &Costs, a: &Assignment) -> f64 {
+    let goal = |b: &Option<Best>| b.expect("assigned leg has a cost").goal;
+    let cl = |v: usize, t: usize| c.exact_world(VEHICLES[v], goal(&k.classify[v][t]));
+    let att = |v: usize, t: usize| match a.classify.iter().position(|&x| x == v) {
+        Some(tc) => cl(v, tc) + c.exact_world(goal(&k.classify[v][tc]), goal(&k.after[v][tc][t])),
+        None => c.exact_world(VEHICLES[v], goal(&k.attack[v][t])),
+    };
+    completion(a, &cl, &att).iter().sum()
+}
+
+fn valid(a: &Assignment) -> bool {
+    a.classify[0] != a.classify[1] && a.attack[0] != a.attack[1] && a.classify.iter().chain(&a.attack).all(|&v| v < 3)
+}
+
+fn describe(k: &Costs, a: &Assignment) -> String {
+    let b = |x: &Option<Best>| x.map_or("-".into(), |b| format!("{:.0} deg at {:.0} ft", b.heading_deg, b.standoff_ft));
+    let mut parts = Vec::new();
+    for t in 0..2 {
+        let v = a.classify[t];
+        parts.push(format!("classify T{} by V{} ({})", t + 1, v + 1, b(&k.classify[v][t])));
+    }
+    for t in 0..2 {
+        let v = a.attack[t];
+        let leg = match a.classify.iter().position(|&x| x == v) {
+            Some(tc) => format!("after classifying T{}, {}", tc + 1, b(&k.after[v][tc][t])),
+            None => b(&k.attack[v][t]),
+        };
+        parts.push(format!("attack T{} by V{} ({leg})", t + 1, v + 1));
+    }
+    parts.join("; ")
+}
+
+/// Results of the allocation example for the report.
+pub struct AllocationReport {
+    pub lines: Vec<String>,
+}
+
+pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, String> {
+    let vf = |s: &[f64; 3]| c.vf(s);
+    let pl = |s: &[f64; 3]| c.planner(s);
+    let ex = |s: &[f64; 3]| c.exact(s);
+    let timed = |f: &dyn Fn(&[f64; 3]) -> f64| {
+        let t0 = Instant::now();
+        let mut k = build(f);
+        for _ in 1..BUILD_REPS {
+            k = build(f);
+        }
+        (k, t0.elapsed().as_secs_f64() / BUILD_REPS as f64)
+    };
+    let (k_vf, wall_vf) = timed(&vf);
+    let (k_pl, wall_pl) = timed(&pl);
+    let k_ex = build(&ex);
+    let lookups = {
+        let (cs, at) = (classify_set().len(), attack_set().len());
+        3 * 2 * (cs + at) + 3 * 2 * 2 * at
+    };
+
+    // Sensor-geometry queries of the example against brute force (exact Dubins time over the
+    // same samples, computed in the world frame): the classify legs from the start.
+    let mut worst = (0.0f64, 0.0f64, String::new());
+    for (v, veh) in VEHICLES.iter().enumerate() {
+        for (t, tg) in TARGETS.iter().enumerate() {
+            let got = k_vf.classify[v][t].map_or(f64::INFINITY, |b| b.cost);
+            let want = brute_force(c, *veh, *tg, &classify_set());
+            let ex_lib = k_ex.classify[v][t].map_or(f64::INFINITY, |b| b.cost);
+            res.assert(
+                STUDY,
+                &format!(
+                    "Fig. 4-4 classify query V{} -> T{}: best_approach on exact costs equals brute force in the world frame",
+                    v + 1,
+                    t + 1
+                ),
+                (ex_lib - want).abs() <= 1e-6,
+                format!("{ex_lib:.6} s vs {want:.6} s"),
+            );
+            let e = got - want;
+            if e.abs() >= worst.0.abs() {
+                worst = (e, e / want, format!("V{} -> T{}: {got:.3} s vs {want:.3} s", v + 1, t + 1));
+            }
+        }
+    }
+    res.assert(
+        STUDY,
+        &format!(
+            "Fig. 4-4 classify queries ({} candidates each): value function within {LEG_TOL_S} s of the brute-force \
+             exact minimum over the same samples",
+            classify_set().len(),
+        ),
+        worst.0.abs() <= LEG_TOL_S,
+        format!("largest {:+.3} s ({:+.2} %, {})", worst.0, worst.1 * 100.0, worst.2),
+    );
+
+    let a_vf = assign(&k_vf).ok_or("allocation: no finite assignment on the coordination function")?;
+    let a_pl = assign(&k_pl).ok_or("allocation: no finite assignment on the planner")?;
+    let a_ex = assign(&k_ex).ok_or("allocation: no finite assignment on the exact costs")?;
+    let mut lines = Vec::new();
+    for (strategy, k, a, wall, what) in [
+        ("coordination-vf", &k_vf, &a_vf, Some(wall_vf), "LOCAAS value function lookups"),
+        ("kinematic", &k_pl, &a_pl, Some(wall_pl), "kinematic planner calls (turn-straight-turn)"),
+        ("exact", &k_ex, &a_ex, None, "exact Dubins times (reference)"),
+    ] {
+        let exact = exact_total(c, k, a);
+        let matrix = match wall {
+            Some(w) => format!("; cost matrix ({lookups} {what}) built in {:.1} us", w * 1e6),
+            None => String::new(),
+        };
+        let outcome = format!(
+            "{}; sum of the four completion times {:.3} s, flown exactly {exact:.3} s{matrix}",
+            describe(k, a),
+            a.total
+        );
+        eprintln!("[casestudy]   allocation {strategy}: {outcome}");
+        lines.push(format!("* `{strategy}`: {outcome}."));
+        res.rows.push(Row {
+            study: STUDY.into(),
+            table: "Fig. 4-4".into(),
+            case: "allocation-3v-2t".into(),
+            strategy: strategy.into(),
+            time_s: Some(a.total),
+            reached_goal: true,
+            thesis_time_s: None,
+            exact_time_s: Some(exact),
+            outcome,
+            tolerance_s: 0.05,
+        });
+        res.assert(
+            STUDY,
+            &format!("Fig. 4-4 allocation on {strategy} costs: valid (each target classified and attacked once, no vehicle twice in a stage)"),
+            valid(a),
+            format!("classify {:?}, attack {:?} (vehicle indices)", a.classify, a.attack),
+        );
+        res.assert(
+            STUDY,
+            &format!(
+                "Fig. 4-4 allocation on {strategy} costs: total within {ALLOC_TOL_S} s of the same assignment flown \
+                 with exact Dubins times"
+            ),
+            (a.total - exact).abs() <= ALLOC_TOL_S,
+            format!("{:.3} s vs {exact:.3} s", a.total),
+        );
+        res.assert(
+            STUDY,
+            &format!(
+                "Fig. 4-4 allocation on {strategy} costs: flown exactly, not better than the exact optimum and within \
+                 {} % of it",
+                OPT_TOL * 100.0
+            ),
+            exact >= a_ex.total - 1e-6 && exact <= a_ex.total * (1.0 + OPT_TOL),
+            format!("{exact:.3} s vs exact optimum {:.3} s", a_ex.total),
+        );
+    }
+    lines.push(format!(
+        "* Cost-matrix build (mean of {BUILD_REPS} builds, {lookups} cost evaluations each): value function {:.1} us, \
+         planner {:.1} us ({:.2} x).",
+        wall_vf * 1e6,
+        wall_pl * 1e6,
+        wall_pl / wall_vf
+    ));
+    Ok(AllocationReport { lines })
+}
