@@ -1,0 +1,88 @@
+//! Coordination queries (thesis 4.5, issue 10): one coordination lookup with the sweep over
+//! approach headings and standoffs (`guidance::coord::best_approach` on a value table) against
+//! the kinematic planner (the shortest turn-straight-turn path, `dubins::shortest_csc`) on the
+//! same queries, and one single lookup against one single planner call.
+//!
+//! The table has the layout of the case study's LOCAAS coordination function
+//! (xtask/src/casestudy/coordination.rs: x and y geometric about the target, 28 ft x1.2 up to
+//! 100 ft cells, out to +-6000 ft, 72 headings; trilinear reads, strict rule), filled with the
+//! exact Dubins time at its nodes instead of being solved (the lookup cost does not depend on
+//! the values, and the bench starts in a second instead of a minute). Queries: 256 random
+//! vehicle poses within 4000 ft of a target (fixed seed), classify geometry of the case study
+//! (four cardinal cones +- 10 deg, 5 headings each, standoffs 500, 1000, 1500 ft: 60
+//! candidates). Throughput is in queries per second.
+//!
+//! `cargo bench -p vfguide-models --bench coord`
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
+use dp::InfinityRule;
+use grid::{Axis, Grid, ValueTable};
+use guidance::coord::{best_approach, ApproachSet};
+use vfguide_models::dubins::{shortest_csc, Pose};
+
+const SPEED: f64 = 393.7;
+const TURN_RATE: f64 = 13.269;
+const N: usize = 256;
+
+fn radius() -> f64 {
+    SPEED / TURN_RATE.to_radians()
+}
+
+fn planner(s: &[f64; 3]) -> f64 {
+    shortest_csc(Pose::new(s[0], s[1], s[2]), Pose::new(0.0, 0.0, 0.0), radius()).length() / SPEED
+}
+
+fn table() -> ValueTable {
+    let a = || Axis::geometric_capped(0.0, 28.0, 1.2, 100.0, 6000.0).unwrap();
+    let g = Grid::new(vec![a(), a(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap();
+    let mut v = vec![0.0; g.len()];
+    let mut c = [0.0; 3];
+    for (k, x) in v.iter_mut().enumerate() {
+        g.node_coords(k, &mut c);
+        *x = vfguide_models::dubins::min_time(Pose::new(c[0], c[1], c[2]), Pose::new(0.0, 0.0, 0.0), SPEED, TURN_RATE);
+    }
+    ValueTable::new(g, 1, v).unwrap()
+}
+
+fn queries() -> Vec<[f64; 3]> {
+    let mut s = 0x00C0_0D5E_EDu64;
+    let mut u = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..N)
+        .map(|_| {
+            let (r, b) = (4000.0 * u().sqrt(), 360.0 * u());
+            let (sb, cb) = b.to_radians().sin_cos();
+            [r * cb, r * sb, 360.0 * u()]
+        })
+        .collect()
+}
+
+fn coord(c: &mut Criterion) {
+    let t = table();
+    let qs = queries();
+    let target = [0.0, 0.0, 0.0];
+    let set = ApproachSet::cardinal(10.0, 5, vec![500.0, 1000.0, 1500.0]);
+    let vf = |s: &[f64; 3]| guidance::view::read(&t, InfinityRule::Strict, 0, s);
+    let mut g = c.benchmark_group("coord-query");
+    g.throughput(Throughput::Elements(N as u64));
+    g.bench_function("value-function-sweep-60", |b| {
+        b.iter(|| {
+            qs.iter().map(|q| best_approach(vf, black_box(*q), target, &set).map_or(0.0, |x| x.cost)).sum::<f64>()
+        })
+    });
+    g.bench_function("planner-sweep-60", |b| {
+        b.iter(|| {
+            qs.iter().map(|q| best_approach(planner, black_box(*q), target, &set).map_or(0.0, |x| x.cost)).sum::<f64>()
+        })
+    });
+    g.bench_function("value-function-single", |b| b.iter(|| qs.iter().map(|q| vf(black_box(q))).sum::<f64>()));
+    g.bench_function("planner-single", |b| b.iter(|| qs.iter().map(|q| planner(black_box(q))).sum::<f64>()));
+    g.finish();
+}
+
+criterion_group!(benches, coord);
+criterion_main!(benches);

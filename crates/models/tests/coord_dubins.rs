@@ -1,0 +1,103 @@
+//! Coordination queries with sensor geometry (`guidance::coord::best_approach`, thesis 4.5.1)
+//! on a solved value function against brute force: the exact Dubins time from the vehicle to
+//! every candidate goal pose (computed in the world frame, no goal-frame transform), minimised.
+//!
+//! Value function: the lateral automaton (`fixtures/automata/lateral-nominal.toml`, a Dubins
+//! car of R = 143.24 ft at 50 ft/s) solved with the lateral study's machinery on a small grid
+//! (x, y geometric about the goal: 10 ft x1.2 up to 60 ft cells, out to +-1500 ft; 72
+//! headings; geometric coasting steps with goal capture; 20 ft / 5 deg goal; strict reads).
+//! Queries: 40 random vehicle poses 3R to 1000 ft from a target with a random heading; the
+//! classify geometry (four cardinal cones +- 10 deg, 5 headings each, standoffs 50, 100, 150 ft).
+
+use dp::{InfinityRule, Silent, Solver, SolverSettings, Termination};
+use grid::{Axis, Grid};
+use guidance::coord::{approach_pose, best_approach, relative, ApproachSet};
+use guidance::{plane, CoastRule, Goal, MaProblem};
+use vfguide_models::dubins::{min_time, Pose};
+
+const V: f64 = 50.0;
+const RATE: f64 = 20.0;
+/// Tolerance of a query, s: about the size of the goal set (20 ft at 50 ft/s is 0.4 s; 5 deg of
+/// heading at 20 deg/s is 0.25 s) plus interpolation (measured: -0.40 to +0.19 s).
+const TOL_S: f64 = 0.6;
+
+fn xorshift(state: &mut u64) -> f64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    (*state >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn exact(from: [f64; 3], to: [f64; 3]) -> f64 {
+    min_time(Pose::new(from[0], from[1], from[2]), Pose::new(to[0], to[1], to[2]), V, RATE)
+}
+
+#[test]
+fn sensor_geometry_queries_match_brute_force_dubins() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/automata/lateral-nominal.toml");
+    let a = automaton::parse_spec(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+    let straight = a.trim_index(2).unwrap();
+    let ax = || Axis::geometric_capped(0.0, 10.0, 1.2, 60.0, 1500.0).unwrap();
+    let grid = Grid::new(vec![ax(), ax(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap();
+    let goal = Goal { trims: vec![straight], position_tolerance: 20.0, heading_tolerance_deg: 5.0 };
+    let coast = CoastRule::Geometric { min_s: 0.25, max_s: 100.0, ratio: 2.0 };
+    let p = MaProblem::new(&a, &grid, goal, coast, 20.0);
+    let solver = Solver::new(SolverSettings {
+        tolerance: 1e-6,
+        max_iterations: 2000,
+        parallel: true,
+        infinity: InfinityRule::Strict,
+    })
+    .unwrap();
+    let sol = plane::solve(&p, &solver, &mut Silent).unwrap();
+    assert_eq!(sol.termination, Termination::Converged);
+    let vf = |s: &[f64; 3]| guidance::view::read(&sol.values, InfinityRule::Strict, straight, s);
+
+    let r = V / RATE.to_radians();
+    let set = ApproachSet::cardinal(10.0, 5, vec![50.0, 100.0, 150.0]);
+    let mut rng = 0xC0FF_EE00_1234_5678u64;
+    let mut errs = Vec::new();
+    let mut n = 0;
+    while n < 40 {
+        let target = [
+            200.0 * (2.0 * xorshift(&mut rng) - 1.0),
+            200.0 * (2.0 * xorshift(&mut rng) - 1.0),
+            360.0 * xorshift(&mut rng),
+        ];
+        let (d, b) = (3.0 * r + (1000.0 - 3.0 * r) * xorshift(&mut rng), 360.0 * xorshift(&mut rng));
+        let (sb, cb) = b.to_radians().sin_cos();
+        let vehicle = [target[0] + d * cb, target[1] + d * sb, 360.0 * xorshift(&mut rng)];
+        n += 1;
+        // brute force in the world frame
+        let (mut want, mut arg) = (f64::INFINITY, (0.0, 0.0));
+        for (h, s) in set.candidates() {
+            let t = exact(vehicle, approach_pose([target[0], target[1]], target[2] + h, s));
+            if t < want {
+                (want, arg) = (t, (h, s));
+            }
+        }
+        // the sweep on exact costs (read in the goal frame) is the brute force
+        let e = best_approach(|s| exact(*s, [0.0, 0.0, 0.0]), vehicle, target, &set).unwrap();
+        assert!((e.cost - want).abs() < 1e-9, "{vehicle:?} -> {target:?}: {} vs {want}", e.cost);
+        assert_eq!((e.relative_heading_deg, e.standoff_ft), arg);
+        // the sweep on the value function: the least lookup, reported with its geometry
+        let got = best_approach(vf, vehicle, target, &set).expect("inside the grid");
+        assert_eq!(got.lookups, set.len());
+        assert_eq!(got.relative, relative(vehicle, got.goal));
+        assert_eq!(got.cost, vf(&got.relative));
+        assert!(set.candidates().any(|c| c == (got.relative_heading_deg, got.standoff_ft)));
+        // and close to the exact optimum over the same samples
+        assert!((got.cost - want).abs() <= TOL_S, "{vehicle:?} -> {target:?}: value {} vs exact {want}", got.cost);
+        errs.push(got.cost - want);
+    }
+    errs.sort_by(f64::total_cmp);
+    eprintln!(
+        "{} sweeps, {:?}; value minus brute-force exact over {} queries: min {:.3} s, median {:.3} s, max {:.3} s",
+        sol.iterations,
+        sol.wall,
+        errs.len(),
+        errs[0],
+        errs[errs.len() / 2],
+        errs[errs.len() - 1]
+    );
+}
