@@ -20,7 +20,7 @@ fn example(doc: &str) -> Vec<(String, Value)> {
     let start = doc[at..].find("```text\n").map(|i| at + i + "```text\n".len()).expect("a text block");
     let end = doc[start..].find("```").map(|i| start + i).expect("closed block");
     let lines: Vec<&str> = doc[start..end].lines().collect();
-    assert!(lines.len() % 2 == 0 && !lines.is_empty(), "input/answer pairs");
+    assert!(lines.chunks_exact(2).remainder().is_empty() && !lines.is_empty(), "input/answer pairs");
     lines
         .chunks(2)
         .map(|p| {

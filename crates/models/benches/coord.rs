@@ -45,7 +45,7 @@ fn table() -> ValueTable {
 }
 
 fn queries() -> Vec<[f64; 3]> {
-    let mut s = 0x00C0_0D5E_EDu64;
+    let mut s = 0x0000_C00D_5EED_u64;
     let mut u = || {
         s ^= s << 13;
         s ^= s >> 7;
