@@ -324,7 +324,9 @@ fn report(all: &Results, check_lines: &[String], check: bool, not_built: &[Strin
             if st != study {
                 continue;
             }
-            let _ = writeln!(s, "### Table {t}\n");
+            // figure-based rows (`Fig. 4-4`) are not a table of the thesis
+            let head = if t.starts_with("Fig.") { t.to_string() } else { format!("Table {t}") };
+            let _ = writeln!(s, "### {head}\n");
             let _ = writeln!(s, "| case | strategy | vfguide (s) | thesis (s) | exact (s) | outcome |");
             let _ = writeln!(s, "|---|---|---|---|---|---|");
             for r in all.rows.iter().filter(|r| r.study == *st && r.table == *t) {
