@@ -1,11 +1,12 @@
 //! `cargo xtask casestudy`: the thesis case studies as regression fixtures
 //! (contract: DESIGN.md section 5.1, docs/CASESTUDIES.md).
 
+mod coord_queries;
 mod coordination;
-mod di;
+pub(crate) mod di;
 mod figures;
-mod lateral;
-mod longitudinal;
+pub(crate) mod lateral;
+pub(crate) mod longitudinal;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -171,7 +172,7 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
             "double-integrator" => di::run(&mut all, figures, &out.join("figures"))?,
             "longitudinal" => longitudinal::run(&mut all, figures, &out.join("figures"))?,
             "lateral" => lateral::run(&mut all, figures, &out.join("figures"))?,
-            "coordination" => coordination::run(&mut all)?,
+            "coordination" => coordination::run(&mut all, figures, &out.join("figures"))?,
             other => {
                 eprintln!("[casestudy] {other}: not implemented yet (arrives with its issue); skipped");
                 not_built.push(other.to_string());
@@ -346,7 +347,9 @@ fn report(all: &Results, check_lines: &[String], check: bool, not_built: &[Strin
             if st != study {
                 continue;
             }
-            let _ = writeln!(s, "### Table {t}\n");
+            // figure-based rows (`Fig. 4-4`) are not a table of the thesis
+            let head = if t.starts_with("Fig.") { t.to_string() } else { format!("Table {t}") };
+            let _ = writeln!(s, "### {head}\n");
             let _ = writeln!(s, "| case | strategy | vfguide (s) | thesis (s) | exact (s) | outcome |");
             let _ = writeln!(s, "|---|---|---|---|---|---|");
             for r in all.rows.iter().filter(|r| r.study == *st && r.table == *t) {
