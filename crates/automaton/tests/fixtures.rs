@@ -37,7 +37,7 @@ fn every_fixture_loads_and_round_trips() {
         .filter(|n| n.ends_with(".toml"))
         .collect();
     names.sort();
-    assert_eq!(names.len(), 12, "{names:?}");
+    assert_eq!(names.len(), 13, "{names:?}");
     let mut fingerprints = Vec::new();
     for name in &names {
         let a = load(name);
