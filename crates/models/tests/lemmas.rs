@@ -44,6 +44,28 @@ fn velocities(mask: u16) -> Vec<f64> {
     v
 }
 
+/// A random double-integrator automaton solved on a 0.1 ft line grid for
+/// flying runs: its value function, the trim at rest and the flown goal
+/// (0.01 ft of the origin, at rest).
+struct NominalRun {
+    a: Automaton,
+    g: Grid,
+    rule: InfinityRule,
+    j: Solution,
+    zero: usize,
+    goal: Goal,
+}
+
+fn nominal_run(nom_mask: u16, amin: f64, amax: f64) -> NominalRun {
+    let a = ma_automaton("nominal", &velocities(nom_mask), amin, amax).unwrap();
+    let g = Grid::new(vec![Axis::uniform(-10.0, 10.0, 201).unwrap()]).unwrap();
+    let rule = InfinityRule::Renormalize { min_weight: 1e-6 };
+    let j = solve_with(&a, &g, rule);
+    let zero = index_of(&a, 0.0);
+    let goal = Goal { trims: vec![zero], position_tolerance: 0.01, heading_tolerance_deg: 0.0 };
+    NominalRun { a, g, rule, j, zero, goal }
+}
+
 fn index_of(a: &Automaton, v: f64) -> usize {
     a.trims().iter().position(|t| t.velocity == v).unwrap()
 }
@@ -212,7 +234,7 @@ proptest! {
     /// primitives changes which corners are reached and `J_rcfg` can fall
     /// below `J_nom` (measured: up to 1.1 % on this 0.1 ft grid), so only
     /// the direction the lemma claims is asserted.
-        #[test]
+    #[test]
     fn lemma_3_4_nominal_value_is_valid_where_the_partition_avoids_lost_primitives(
         nom_mask in 1u16..(1 << 12),
         drop_trim in 0usize..12,
@@ -283,20 +305,14 @@ proptest! {
     /// * is not below the exact optimum from `x_k` to where the run ended
     ///   (`x_end`, within the flown goal's 0.01 ft of the origin, at rest):
     ///   the tail is such a path, so no tail beats the optimum.
-        #[test]
+    #[test]
     fn theorem_3_1_tails_of_optimal_runs_are_optimal(
         nom_mask in 1u16..(1 << 12),
         amin in -2.0f64..-0.3,
         amax in 0.3f64..2.0,
         starts in proptest::collection::vec((0usize..14, -8.0f64..8.0), 2),
     ) {
-        let vn = velocities(nom_mask);
-        let a = ma_automaton("nominal", &vn, amin, amax).unwrap();
-        let g = Grid::new(vec![Axis::uniform(-10.0, 10.0, 201).unwrap()]).unwrap();
-        let rule = InfinityRule::Renormalize { min_weight: 1e-6 };
-        let j = solve_with(&a, &g, rule);
-        let zero = index_of(&a, 0.0);
-        let goal = Goal { trims: vec![zero], position_tolerance: 0.01, heading_tolerance_deg: 0.0 };
+        let NominalRun { a, g, rule, j, zero, goal } = nominal_run(nom_mask, amin, amax);
         let p = MaProblem::new(&a, &g, goal.clone(), CoastRule::ToNextNode, 0.0);
         let reader = Reader { table: &j.values, rule };
         let at_goal = |m: usize, x: &[f64]| goal.contains(automaton::Kinematics::Line, m, x);
@@ -347,20 +363,14 @@ proptest! {
     /// there interpolation can under-read the value by far more than a
     /// cell's spread (found: `V` = 1.92 -> 40.74 s on a trim at rest 0.015 ft
     /// from the goal, between the goal node and its neighbour).
-        #[test]
+    #[test]
     fn definition_2_3_value_is_lyapunov_like_along_nominal_runs(
         nom_mask in 1u16..(1 << 12),
         amin in -2.0f64..-0.3,
         amax in 0.3f64..2.0,
         starts in proptest::collection::vec((0usize..14, -8.0f64..8.0), 2),
     ) {
-        let vn = velocities(nom_mask);
-        let a = ma_automaton("nominal", &vn, amin, amax).unwrap();
-        let g = Grid::new(vec![Axis::uniform(-10.0, 10.0, 201).unwrap()]).unwrap();
-        let rule = InfinityRule::Renormalize { min_weight: 1e-6 };
-        let j = solve_with(&a, &g, rule);
-        let zero = index_of(&a, 0.0);
-        let goal = Goal { trims: vec![zero], position_tolerance: 0.01, heading_tolerance_deg: 0.0 };
+        let NominalRun { a, g, rule, j, goal, .. } = nominal_run(nom_mask, amin, amax);
         let p = MaProblem::new(&a, &g, goal.clone(), CoastRule::ToNextNode, 0.0);
         let reader = Reader { table: &j.values, rule };
         let at_goal = |m: usize, x: &[f64]| goal.contains(automaton::Kinematics::Line, m, x);
