@@ -66,6 +66,16 @@ fn nominal_run(nom_mask: u16, amin: f64, amax: f64) -> NominalRun {
     NominalRun { a, g, rule, j, zero, goal }
 }
 
+/// The moving trim picked by `pick` (modulo their number) if another moving
+/// trim of the same sign remains once it is removed (the automaton stays
+/// controllable), else `None`.
+fn droppable_trim(nom: &Automaton, pick: usize) -> Option<automaton::TrimId> {
+    let moving: Vec<&automaton::Trim> = nom.trims().iter().filter(|t| t.velocity != 0.0).collect();
+    let victim = moving[pick % moving.len()];
+    let same_sign = moving.iter().filter(|t| t.velocity.signum() == victim.velocity.signum()).count();
+    (same_sign > 1).then_some(victim.id)
+}
+
 fn index_of(a: &Automaton, v: f64) -> usize {
     a.trims().iter().position(|t| t.velocity == v).unwrap()
 }
@@ -178,11 +188,9 @@ proptest! {
     ) {
         let vn = velocities(nom_mask);
         let nom = ma_automaton("nominal", &vn, amin, amax).unwrap();
-        let droppable: Vec<&automaton::Trim> = nom.trims().iter().filter(|t| t.velocity != 0.0).collect();
-        let victim = droppable[drop_trim % droppable.len()];
-        let same_sign = droppable.iter().filter(|t| t.velocity.signum() == victim.velocity.signum()).count();
-        prop_assume!(same_sign > 1);
-        let rcfg = apply_edits(&nom, &[Edit::RemoveTrim(victim.id)]).unwrap();
+        let victim = droppable_trim(&nom, drop_trim);
+        prop_assume!(victim.is_some());
+        let rcfg = apply_edits(&nom, &[Edit::RemoveTrim(victim.unwrap())]).unwrap();
         let g = grid();
         // renormalised reads: strict ones leave these tables unreached off the goal (maneuvers
         // land between nodes)
@@ -245,10 +253,10 @@ proptest! {
     ) {
         let vn = velocities(nom_mask);
         let nom = ma_automaton("nominal", &vn, amin, amax).unwrap();
-        let droppable: Vec<&automaton::Trim> = nom.trims().iter().filter(|t| t.velocity != 0.0).collect();
-        let victim = droppable[drop_trim % droppable.len()];
-        let same_sign = droppable.iter().filter(|t| t.velocity.signum() == victim.velocity.signum()).count();
-        let mut rcfg = if same_sign > 1 { apply_edits(&nom, &[Edit::RemoveTrim(victim.id)]).unwrap() } else { nom.clone() };
+        let mut rcfg = match droppable_trim(&nom, drop_trim) {
+            Some(id) => apply_edits(&nom, &[Edit::RemoveTrim(id)]).unwrap(),
+            None => nom.clone(),
+        };
         for (i, j) in drop_pairs {
             let n = rcfg.n_trims();
             let (a, b) = (rcfg.trims()[i % n].id, rcfg.trims()[j % n].id);
