@@ -147,6 +147,12 @@ pub struct SolveArgs {
     /// Output value-function file (written atomically).
     #[arg(short, long, value_name = "FILE.vf")]
     pub output: PathBuf,
+    /// Recalculate from this value function of another automaton on the same grid and goal (for
+    /// example the nominal one, SPEC being a reconfigured automaton): values where its policy
+    /// uses no primitive SPEC lacks are kept (thesis Lemmas 3.1 and 3.4), the rest is solved;
+    /// the result is the cold solve's to the tolerance, in fewer sweeps. Needs its policy channel.
+    #[arg(long, value_name = "NOMINAL.vf")]
+    pub warm_start: Option<PathBuf>,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,

@@ -1,41 +1,37 @@
-//! `vfguide solve SPEC --grid GRID --goal TRIM -o FILE.vf`.
+//! `vfguide solve SPEC --grid GRID --goal TRIM -o FILE.vf [--warm-start NOMINAL.vf]`.
 
 use std::ops::ControlFlow;
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-use automaton::{Automaton, Kinematics};
-use dp::{InfinityRule, Progress, Solver, SolverSettings, Termination};
+use dp::{HybridProblem, InfinityRule, Progress, Solution, Solver, SolverSettings, Termination};
 use grid::storage::{write_atomic, ChannelData, NamedChannel, Precision, VfFile};
+use grid::{Grid, ValueTable};
 use guidance::partition::trim_usage;
 use guidance::stored::{self, termination_name, SolveRecord, SolvedFor, CHANNEL_PARTITION, CHANNEL_POLICY};
-use guidance::CoastRule;
+use guidance::MaProblem;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
 use crate::cli::{InfinityArg, PrecisionArg, SolveArgs};
 use crate::cmd_check::unknown_trim;
-use crate::error::{input, runtime, CmdResult};
-use crate::files::{load_grid, load_spec, vf_error, GridSpec};
+use crate::error::{input, runtime, CliError, CmdResult};
+use crate::files::{load_grid, load_spec, load_vf, stored_error, vf_error, LoadedGrid};
 
-/// The coasting rule for an automaton and a grid spec's `coast_s`,
-/// `coast_max_s` and `coast_ratio`.
-pub fn coast_rule(a: &Automaton, spec: &GridSpec) -> Option<CoastRule> {
-    match (spec.coast_s, spec.coast_max_s, a.kinematics()) {
-        (Some(min_s), Some(max_s), _) => {
-            Some(CoastRule::Geometric { min_s, max_s, ratio: spec.coast_ratio.unwrap_or(2.0) })
-        }
-        (Some(t), None, _) => Some(CoastRule::Fixed(t)),
-        (None, _, Kinematics::Line) => Some(CoastRule::ToNextNode),
-        (None, _, _) => None,
-    }
+/// What a solve is set up from: the problem as the `.vf` will record it,
+/// its grid and the solver settings.
+struct Setup {
+    solved: SolvedFor,
+    grid: Grid,
+    settings: SolverSettings,
 }
 
-pub fn run(args: SolveArgs) -> CmdResult {
+/// Read the spec and grid spec and check that they make a problem.
+fn setup(args: &SolveArgs) -> Result<Setup, CliError> {
     let a = load_spec(&args.spec)?;
-    let g = load_grid(&args.grid)?;
-    let grid = &g.grid;
+    let LoadedGrid { grid, spec } = load_grid(&args.grid)?;
     let dim = a.kinematics().state_dim();
     if grid.dim() != dim {
         return Err(input(format!(
@@ -48,8 +44,8 @@ pub fn run(args: SolveArgs) -> CmdResult {
             a.kinematics().state_labels().join(", ")
         )));
     }
-    let goal_idx = a.trim_index(args.goal).ok_or_else(|| unknown_trim(&a, "--goal", args.goal))?;
-    let coast = coast_rule(&a, &g.spec).ok_or_else(|| {
+    let goal_trim = a.trim_index(args.goal).ok_or_else(|| unknown_trim(&a, "--goal", args.goal))?;
+    let coast = spec.coast_rule(&a).ok_or_else(|| {
         input(format!(
             "{}: automaton `{}` has {} kinematics: set `coast_s` (coasting time of one DP step, s) in the grid \
              spec; only line automata can coast exactly from breakpoint to breakpoint",
@@ -58,8 +54,8 @@ pub fn run(args: SolveArgs) -> CmdResult {
             a.kinematics()
         ))
     })?;
-    let tolerance = args.tolerance.or(g.spec.tolerance_s).unwrap_or(1e-9);
-    let from_spec = match g.spec.infinity.as_deref() {
+    let tolerance = args.tolerance.or(spec.tolerance_s).unwrap_or(1e-9);
+    let from_spec = match spec.infinity.as_deref() {
         Some("strict") => Some(InfinityArg::Strict),
         Some(_) => Some(InfinityArg::Renormalize),
         None => None,
@@ -70,50 +66,87 @@ pub fn run(args: SolveArgs) -> CmdResult {
     };
     let settings =
         SolverSettings { tolerance, max_iterations: args.max_iterations, infinity, ..SolverSettings::default() };
-    let solver = Solver::new(settings.clone()).map_err(|e| input(format!("solver settings: {e}")))?;
-    // the problem, as the .vf will record it (guidance::stored)
     let solved = SolvedFor {
         automaton: a,
-        goal_trim: goal_idx,
-        position_tolerance_ft: g.spec.goal.position_tolerance_ft,
-        heading_tolerance_deg: g.spec.goal.heading_tolerance_deg,
+        goal_trim,
+        position_tolerance_ft: spec.goal.position_tolerance_ft,
+        heading_tolerance_deg: spec.goal.heading_tolerance_deg,
         coast,
-        infinity: settings.infinity,
+        infinity,
     };
-    let a = &solved.automaton;
-    guidance::check_problem(a, grid, &solved.goal(), coast)
+    guidance::check_problem(&solved.automaton, &grid, &solved.goal(), coast)
         .map_err(|e| input(format!("{} with {}: {e}", args.spec.display(), args.grid.display())))?;
-    let problem = solved.problem(grid);
+    Ok(Setup { solved, grid, settings })
+}
 
-    let cancel = Arc::new(AtomicBool::new(false));
-    {
-        let c = cancel.clone();
-        // a second handler cannot be installed in the same process; ignore that case
-        let _ = ctrlc::set_handler(move || c.store(true, Ordering::SeqCst));
+/// The warm-start table from `path` for `problem` ([`guidance::recalc::warm_start`]),
+/// and the share of the values it seeds.
+fn warm_start(path: &Path, problem: &MaProblem<'_>, grid_file: &Path) -> Result<(ValueTable, f64), CliError> {
+    let vf = load_vf(path)?;
+    let nominal = vf.solved_for().map_err(stored_error)?;
+    if vf.table().grid() != problem.grid() {
+        return Err(input(format!(
+            "--warm-start {}: its table is on another grid than {} (a warm start needs the same breakpoints)",
+            path.display(),
+            grid_file.display()
+        )));
     }
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::with_draw_target(Some(args.max_iterations as u64), ProgressDrawTarget::stderr());
-        b.set_style(
-            ProgressStyle::with_template("{spinner} sweep {pos}/{len} [{elapsed_precise}] {msg}")
-                .expect("template")
-                .tick_chars("-\\|/ "),
-        );
-        b
+    let policy = vf.policy().map_err(stored_error)?.ok_or_else(|| {
+        input(format!(
+            "--warm-start {}: no `{CHANNEL_POLICY}` channel (written by vfguide solve since the warm start exists); \
+             solve the nominal value function again",
+            path.display()
+        ))
+    })?;
+    let pn = nominal.problem(vf.table().grid());
+    let sol = Solution {
+        values: vf.table().clone(),
+        policy: policy.to_vec(),
+        iterations: 0,
+        residual: 0.0,
+        termination: Termination::Converged,
+        wall: std::time::Duration::ZERO,
     };
-    let total = a.n_trims() * grid.len();
-    if !args.quiet {
-        eprintln!(
-            "solving `{}`: {} trims x {} nodes = {} values, goal trim {}, tolerance {:e}",
-            a.name(),
-            a.n_trims(),
-            grid.len(),
-            total,
-            args.goal,
-            tolerance
-        );
+    let usage = guidance::partition::primitive_usage(&pn, &sol);
+    let (table, seeded) = guidance::recalc::warm_start(&pn, vf.table(), &usage, problem)
+        .map_err(|e| input(format!("--warm-start {}: {e}", path.display())))?;
+    let share = seeded as f64 / table.values().len().max(1) as f64;
+    Ok((table, share))
+}
+
+/// A Ctrl-C flag (a second handler cannot be installed in the same process;
+/// that case is ignored).
+fn cancel_flag() -> Arc<AtomicBool> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    let c = cancel.clone();
+    let _ = ctrlc::set_handler(move || c.store(true, Ordering::SeqCst));
+    cancel
+}
+
+fn progress_bar(quiet: bool, max_iterations: usize) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
     }
+    let b = ProgressBar::with_draw_target(Some(max_iterations as u64), ProgressDrawTarget::stderr());
+    b.set_style(
+        ProgressStyle::with_template("{spinner} sweep {pos}/{len} [{elapsed_precise}] {msg}")
+            .expect("template")
+            .tick_chars("-\\|/ "),
+    );
+    b
+}
+
+/// Solve with a progress bar, from `initial` if given; Ctrl-C cancels and
+/// nothing is written.
+fn solve(
+    problem: &MaProblem<'_>,
+    settings: &SolverSettings,
+    initial: Option<&ValueTable>,
+    args: &SolveArgs,
+    cancel: &AtomicBool,
+) -> Result<Solution, CliError> {
+    let solver = Solver::new(settings.clone()).map_err(|e| input(format!("solver settings: {e}")))?;
+    let bar = progress_bar(args.quiet, args.max_iterations);
     let mut observer = |p: &Progress| {
         bar.set_position(p.iteration as u64);
         bar.set_message(format!(
@@ -127,9 +160,8 @@ pub fn run(args: SolveArgs) -> CmdResult {
             ControlFlow::Continue(())
         }
     };
-    let t0 = Instant::now();
-    let sol =
-        guidance::plane::solve(&problem, &solver, &mut observer).map_err(|e| runtime(format!("solve failed: {e}")))?;
+    let sol = guidance::plane::solve_from(problem, &solver, initial, &mut observer)
+        .map_err(|e| runtime(format!("solve failed: {e}")))?;
     bar.finish_and_clear();
     if sol.termination == Termination::Cancelled || cancel.load(Ordering::SeqCst) {
         return Err(runtime(format!(
@@ -139,26 +171,28 @@ pub fn run(args: SolveArgs) -> CmdResult {
             args.output.display()
         )));
     }
-    let solve_wall = sol.wall.as_secs_f64();
+    Ok(sol)
+}
 
-    // partition function (trim bit masks) and policy
+/// The channels stored beside the values: the partition function (trim bit
+/// masks, up to 64 trims) and the policy; notes on what was left out.
+fn channels(problem: &MaProblem<'_>, sol: &Solution) -> (Vec<NamedChannel>, Vec<String>) {
     let mut extra = Vec::new();
     let mut notes = Vec::new();
-    if a.n_trims() <= 64 {
-        let usage = trim_usage(&problem, &sol);
+    let nt = problem.automaton().n_trims();
+    if nt <= 64 {
+        let usage = trim_usage(problem, sol);
         extra.push(NamedChannel { name: CHANNEL_PARTITION.into(), data: ChannelData::U64(usage.raw().to_vec()) });
     } else {
-        notes.push(format!("no partition channel: {} trims exceed the 64 bits of the channel", a.n_trims()));
+        notes.push(format!("no partition channel: {nt} trims exceed the 64 bits of the channel"));
     }
     extra.push(NamedChannel { name: CHANNEL_POLICY.into(), data: ChannelData::U32(sol.policy.clone()) });
-    if cancel.load(Ordering::SeqCst) {
-        return Err(runtime(format!("cancelled; nothing was written to {}", args.output.display())));
-    }
+    (extra, notes)
+}
 
-    let termination = termination_name(sol.termination);
-    let coast_str = coast.to_metadata();
-    let finite = sol.values.finite_count();
-    if settings.infinity == InfinityRule::Strict && finite * 100 < total {
+/// Warn when strict reads left most values unreached.
+fn warn_if_sparse(infinity: InfinityRule, finite: usize, total: usize) {
+    if infinity == InfinityRule::Strict && finite * 100 < total {
         eprintln!(
             "warning: only {finite} of {total} values are finite. With strict reads the reached region grows only \
              through cells whose corners are all reached: the goal must span whole cells (at least two breakpoints \
@@ -168,6 +202,45 @@ pub fn run(args: SolveArgs) -> CmdResult {
              or use --infinity renormalize."
         );
     }
+}
+
+pub fn run(args: SolveArgs) -> CmdResult {
+    let t0 = Instant::now();
+    let Setup { solved, grid, settings } = setup(&args)?;
+    let problem = solved.problem(&grid);
+    let a = &solved.automaton;
+    let warm = match &args.warm_start {
+        Some(p) => Some(warm_start(p, &problem, &args.grid)?),
+        None => None,
+    };
+    let total = a.n_trims() * grid.len();
+    if !args.quiet {
+        let from = match &warm {
+            Some((_, share)) => format!(
+                ", warm start from {} ({:.1} % of the values kept)",
+                args.warm_start.as_deref().map(Path::display).expect("warm start given"),
+                100.0 * share
+            ),
+            None => String::new(),
+        };
+        eprintln!(
+            "solving `{}`: {} trims x {} nodes = {} values, goal trim {}, tolerance {:e}{from}",
+            a.name(),
+            a.n_trims(),
+            grid.len(),
+            total,
+            args.goal,
+            settings.tolerance,
+        );
+    }
+    let cancel = cancel_flag();
+    let sol = solve(&problem, &settings, warm.as_ref().map(|w| &w.0), &args, &cancel)?;
+    let (extra, notes) = channels(&problem, &sol);
+    if cancel.load(Ordering::SeqCst) {
+        return Err(runtime(format!("cancelled; nothing was written to {}", args.output.display())));
+    }
+    let finite = sol.values.finite_count();
+    warn_if_sparse(settings.infinity, finite, total);
     let precision = match args.precision {
         PrecisionArg::F32 => Precision::F32,
         PrecisionArg::F64 => Precision::F64,
@@ -175,67 +248,95 @@ pub fn run(args: SolveArgs) -> CmdResult {
     let record = SolveRecord {
         solver: "value iteration (vfguide-dp: Gauss-Seidel sweeps; instantaneous trim switches as a closure per node)"
             .into(),
-        tolerance,
+        tolerance: settings.tolerance,
         max_iterations: args.max_iterations,
         iterations: sol.iterations,
         residual: sol.residual,
         termination: sol.termination,
-        wall_s: solve_wall,
+        wall_s: sol.wall.as_secs_f64(),
         precision,
         spec_file: args.spec.display().to_string(),
         grid_file: args.grid.display().to_string(),
         created_by: format!("vfguide {}", env!("CARGO_PKG_VERSION")),
     };
-    let metadata = stored::metadata(&solved, &record);
-    let file = VfFile { metadata, table: sol.values, extra };
+    let file = VfFile { metadata: stored::metadata(&solved, &record), table: sol.values, extra };
     write_atomic(&args.output, &file, precision).map_err(|e| match e {
         grid::storage::StorageError::Io { .. } => runtime(e.to_string()),
         other => vf_error(&args.output, other),
     })?;
-    let bytes = std::fs::metadata(&args.output).map(|m| m.len()).unwrap_or(0);
-    let wall = t0.elapsed().as_secs_f64();
     if sol.termination == Termination::MaxIterations {
         eprintln!(
             "warning: not converged: the iteration cap {} was reached with residual {:.3e} > tolerance {:e}; \
              the values are an upper bound of the fixed point",
-            args.max_iterations, sol.residual, tolerance
+            args.max_iterations, sol.residual, settings.tolerance
         );
     }
     for n in &notes {
         eprintln!("note: {n}");
     }
-    if args.json {
-        let v = json!({
-            "output": args.output.display().to_string(),
-            "automaton": a.name(),
-            "fingerprint": a.fingerprint(),
-            "goal_trim": args.goal,
-            "grid_points": grid.len(),
-            "values": total,
-            "finite": finite,
-            "iterations": sol.iterations,
-            "residual": sol.residual,
-            "termination": termination,
-            "solve_wall_s": solve_wall,
-            "wall_s": wall,
-            "bytes": bytes,
-            "coast": coast_str,
-        });
-        println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
-    } else {
-        println!(
-            "wrote {} ({} bytes): {} after {} sweeps, residual {:.3e}, solve {:.2} s (total {:.2} s); \
-             {:.1} % of {} values finite",
-            args.output.display(),
-            bytes,
-            termination,
-            sol.iterations,
-            sol.residual,
-            solve_wall,
-            wall,
-            100.0 * finite as f64 / total.max(1) as f64,
-            total
-        );
-    }
+    let summary = Summary {
+        solved: &solved,
+        grid_points: grid.len(),
+        total,
+        finite,
+        record: &record,
+        warm_share: warm.as_ref().map(|w| w.1),
+        wall_s: t0.elapsed().as_secs_f64(),
+    };
+    summary.print(&args);
     Ok(0)
+}
+
+/// What `vfguide solve` reports on stdout.
+struct Summary<'a> {
+    solved: &'a SolvedFor,
+    grid_points: usize,
+    total: usize,
+    finite: usize,
+    record: &'a SolveRecord,
+    warm_share: Option<f64>,
+    wall_s: f64,
+}
+
+impl Summary<'_> {
+    fn print(&self, args: &SolveArgs) {
+        let bytes = std::fs::metadata(&args.output).map(|m| m.len()).unwrap_or(0);
+        let r = self.record;
+        let a = &self.solved.automaton;
+        if args.json {
+            let v = json!({
+                "output": args.output.display().to_string(),
+                "automaton": a.name(),
+                "fingerprint": a.fingerprint(),
+                "goal_trim": args.goal,
+                "grid_points": self.grid_points,
+                "values": self.total,
+                "finite": self.finite,
+                "iterations": r.iterations,
+                "residual": r.residual,
+                "termination": termination_name(r.termination),
+                "solve_wall_s": r.wall_s,
+                "wall_s": self.wall_s,
+                "bytes": bytes,
+                "coast": self.solved.coast.to_metadata(),
+                "warm_start": args.warm_start.as_ref().map(|p| p.display().to_string()),
+                "warm_start_kept_share": self.warm_share,
+            });
+            println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+        } else {
+            println!(
+                "wrote {} ({} bytes): {} after {} sweeps, residual {:.3e}, solve {:.2} s (total {:.2} s); \
+                 {:.1} % of {} values finite",
+                args.output.display(),
+                bytes,
+                termination_name(r.termination),
+                r.iterations,
+                r.residual,
+                r.wall_s,
+                self.wall_s,
+                100.0 * self.finite as f64 / self.total.max(1) as f64,
+                self.total
+            );
+        }
+    }
 }

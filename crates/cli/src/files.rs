@@ -173,6 +173,24 @@ pub struct LoadedGrid {
     pub grid: Grid,
 }
 
+impl GridSpec {
+    /// The coasting rule of a DP step for automaton `a`: geometric with
+    /// `coast_max_s`, fixed with `coast_s` alone, breakpoint to breakpoint
+    /// on a line without `coast_s`; `None` for plane automata without
+    /// `coast_s`.
+    pub fn coast_rule(&self, a: &automaton::Automaton) -> Option<guidance::CoastRule> {
+        use guidance::CoastRule;
+        match (self.coast_s, self.coast_max_s, a.kinematics()) {
+            (Some(min_s), Some(max_s), _) => {
+                Some(CoastRule::Geometric { min_s, max_s, ratio: self.coast_ratio.unwrap_or(2.0) })
+            }
+            (Some(t), None, _) => Some(CoastRule::Fixed(t)),
+            (None, _, automaton::Kinematics::Line) => Some(CoastRule::ToNextNode),
+            (None, _, _) => None,
+        }
+    }
+}
+
 /// Read, validate and build a grid spec file.
 pub fn load_grid(path: &Path) -> Result<LoadedGrid, CliError> {
     let text = read_text(path, "grid spec")?;

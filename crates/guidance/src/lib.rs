@@ -14,6 +14,8 @@
 //!   reconfigured value function is solved on another thread);
 //! * [`coord`]: coordination queries with sensor geometry (thesis 4.5): the best
 //!   approach over heading cones and standoffs as a minimum of value lookups;
+//! * [`recalc`]: recalculation warm-started from the nominal value function
+//!   (Lemmas 3.1 and 3.4: the nominal value where it stays valid, a supersolution);
 //! * [`partition`]: which trims the nominal policy relies on from each grid
 //!   point (the partition function, thesis 4.2.2);
 //! * [`stored`]: the `.vf` contract: the metadata keys and channels, the
@@ -32,6 +34,7 @@ pub mod lookahead;
 pub mod ma;
 pub mod partition;
 pub mod plane;
+pub mod recalc;
 pub mod stored;
 pub mod strategy;
 pub mod view;

@@ -502,6 +502,24 @@ impl<'a> MaProblem<'a> {
         Self { coast, taus, heading_table, body_steps, ..self.clone() }
     }
 
+    /// The same problem (grid, goal set, coasting rule, DP goal tolerance)
+    /// for another automaton, such as a reconfigured one: its goal trims are
+    /// the trims of `automaton` with the parameters of this problem's goal
+    /// trims ([`Automaton::matching_trim`]); `None` when one has no match.
+    pub fn for_automaton<'b>(&self, automaton: &'b Automaton) -> Option<MaProblem<'b>>
+    where
+        'a: 'b,
+    {
+        let trims = self
+            .goal
+            .trims
+            .iter()
+            .map(|&q| automaton.matching_trim(&self.automaton.trims()[q]))
+            .collect::<Option<Vec<usize>>>()?;
+        let goal = Goal { trims, ..self.goal.clone() };
+        Some(MaProblem::new(automaton, self.grid, goal, self.coast, self.dp_goal.position_tolerance))
+    }
+
     /// The coasting rule.
     pub fn coast_rule(&self) -> CoastRule {
         self.coast

@@ -53,9 +53,39 @@ pub const PE_SWEEPS_ENV: &str = "VFG_PLANE_PE";
 /// # Errors
 /// As [`Solver::solve`].
 pub fn solve(problem: &MaProblem<'_>, solver: &Solver, observer: &mut dyn Observer) -> Result<Solution, DpError> {
+    solve_from(problem, solver, None, observer)
+}
+
+/// [`solve`], warm-started from `initial` (see [`Solver::solve_from`]): a
+/// table pointwise at or above the fixed point converges to it, usually in
+/// fewer sweeps than from `J = inf` (recalculation, [`crate::recalc`]).
+/// Goal and inadmissible nodes keep their fixed values whatever `initial`
+/// holds there.
+///
+/// # Errors
+/// As [`Solver::solve_from`], including a table whose shape does not fit.
+pub fn solve_from(
+    problem: &MaProblem<'_>,
+    solver: &Solver,
+    initial: Option<&ValueTable>,
+    observer: &mut dyn Observer,
+) -> Result<Solution, DpError> {
     match Kernel::new(problem, solver.settings()) {
-        Some(k) => k.run(solver.settings(), observer),
-        None => solver.solve(problem, observer),
+        Some(k) => {
+            if let Some(t) = initial {
+                let (m, n) = (problem.n_modes(), problem.grid().len());
+                if t.modes() != m || t.grid().len() != n {
+                    return Err(DpError::InitialMismatch {
+                        got_modes: t.modes(),
+                        got_nodes: t.grid().len(),
+                        modes: m,
+                        nodes: n,
+                    });
+                }
+            }
+            k.run(solver.settings(), initial, observer)
+        }
+        None => solver.solve_from(problem, initial, observer),
     }
 }
 
@@ -270,11 +300,17 @@ impl<'p, 'a> Kernel<'p, 'a> {
         })
     }
 
-    fn run(self, settings: &SolverSettings, observer: &mut dyn Observer) -> Result<Solution, DpError> {
+    fn run(
+        self,
+        settings: &SolverSettings,
+        initial: Option<&ValueTable>,
+        observer: &mut dyn Observer,
+    ) -> Result<Solution, DpError> {
         let start = Instant::now();
         let (m, n) = (self.m, self.n);
+        let start_value = |i: usize| initial.map_or(f64::INFINITY, |t| t.values()[i]);
         let values: Vec<AtomicU64> =
-            (0..m * n).map(|i| AtomicU64::new(self.fixed[i].unwrap_or(f64::INFINITY).to_bits())).collect();
+            (0..m * n).map(|i| AtomicU64::new(self.fixed[i].unwrap_or_else(|| start_value(i)).to_bits())).collect();
         let policy: Vec<AtomicU32> = (0..m * n).map(|_| AtomicU32::new(NO_ACTION)).collect();
         let choice: Vec<AtomicU32> = (0..m * n).map(|_| AtomicU32::new(NONE)).collect();
         let pe_max: usize = std::env::var(PE_SWEEPS_ENV).ok().and_then(|v| v.parse().ok()).unwrap_or(6);

@@ -10,10 +10,15 @@
 //! * `bench solvers [--threads 1,2] [--only NAME] [--json OUT]`: throughput
 //!   of the case-study solves (docs/PERFORMANCE.md), written to
 //!   `target/bench/results.json`.
+//! * `bench recalc [--only NAME] [--max-failures N]`: recalculation after
+//!   every single trim and maneuver loss, cold and warm-started from the
+//!   nominal value function; the `recalculation` list of
+//!   `target/bench/results.json`.
 
 mod lateral;
 pub mod poses;
 mod process;
+mod recalc;
 mod report;
 mod solvers;
 
@@ -28,6 +33,8 @@ pub enum BenchCmd {
     Lateral(LateralArgs),
     /// Throughput of the case-study solves on 1 and 2 threads (docs/PERFORMANCE.md).
     Solvers(solvers::SolversArgs),
+    /// Recalculation after every single trim and maneuver loss, cold and warm-started (docs/PERFORMANCE.md).
+    Recalc(recalc::RecalcArgs),
 }
 
 /// `cargo xtask bench lateral`.
@@ -55,6 +62,7 @@ pub fn run(cmd: BenchCmd) -> Result<bool, String> {
     match cmd {
         BenchCmd::Lateral(args) => lateral::run(&args),
         BenchCmd::Solvers(args) => solvers::run(&args),
+        BenchCmd::Recalc(args) => recalc::run(&args),
     }
 }
 

@@ -177,12 +177,13 @@ pub fn run(args: &SolversArgs) -> Result<bool, String> {
         cpus: std::thread::available_parallelism().map_or(1, |n| n.get()),
         rows: &rows,
     };
-    let text = serde_json::to_string_pretty(&rec).map_err(|e| e.to_string())?;
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    // the keys of this record, beside any others in the file (`bench recalc`'s list)
+    let serde_json::Value::Object(fields) = serde_json::to_value(&rec).map_err(|e| e.to_string())? else {
+        unreachable!("a struct serialises to an object")
+    };
+    for (k, v) in fields {
+        super::recalc::merge_into(&out, &k, v)?;
     }
-    grid::storage::write_bytes_atomic(&out, text.as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
     eprintln!("[bench] wrote {}", out.display());
     Ok(true)
 }

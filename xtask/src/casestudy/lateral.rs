@@ -40,7 +40,7 @@ use super::{load, row, solve_ma, within, Results};
 
 const STUDY: &str = "lateral";
 
-const STRAIGHT: u32 = 2;
+pub(crate) const STRAIGHT: u32 = 2;
 const SPEED: f64 = 50.0;
 const TURN_RATE: f64 = 20.0;
 
