@@ -151,8 +151,20 @@ pub struct SolveArgs {
     /// example the nominal one, SPEC being a reconfigured automaton): values where its policy
     /// uses no primitive SPEC lacks are kept (thesis Lemmas 3.1 and 3.4), the rest is solved;
     /// the result is the cold solve's to the tolerance, in fewer sweeps. Needs its policy channel.
-    #[arg(long, value_name = "NOMINAL.vf")]
+    #[arg(long, value_name = "NOMINAL.vf", conflicts_with = "resume")]
     pub warm_start: Option<PathBuf>,
+    /// Write the solver's state to this file (atomically, f64) every --checkpoint-every seconds, so
+    /// that a solve killed at any moment (even by SIGKILL) continues with --resume.
+    #[arg(long, value_name = "FILE.vf")]
+    pub checkpoint: Option<PathBuf>,
+    /// Interval between checkpoints, s of wall time (0: after every iteration).
+    #[arg(long, default_value_t = 60.0, value_name = "S", requires = "checkpoint")]
+    pub checkpoint_every: f64,
+    /// Continue the solve from this checkpoint (written by --checkpoint for the same spec, grid,
+    /// goal and settings). On one thread (RAYON_NUM_THREADS=1) the result is the uninterrupted
+    /// solve's, bit for bit; on more, the same fixed point to the tolerance.
+    #[arg(long, value_name = "FILE.vf")]
+    pub resume: Option<PathBuf>,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,

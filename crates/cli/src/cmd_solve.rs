@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-use dp::{HybridProblem, InfinityRule, Progress, Solution, Solver, SolverSettings, Termination};
+use dp::{Checkpoint, HybridProblem, InfinityRule, Progress, Solution, Solver, SolverSettings, Termination};
 use grid::storage::{write_atomic, ChannelData, NamedChannel, Precision, VfFile};
 use grid::{Grid, ValueTable};
 use guidance::partition::trim_usage;
@@ -136,42 +136,192 @@ fn progress_bar(quiet: bool, max_iterations: usize) -> ProgressBar {
     b
 }
 
-/// Solve with a progress bar, from `initial` if given; Ctrl-C cancels and
-/// nothing is written.
-fn solve(
-    problem: &MaProblem<'_>,
-    settings: &SolverSettings,
-    initial: Option<&ValueTable>,
-    args: &SolveArgs,
-    cancel: &AtomicBool,
-) -> Result<Solution, CliError> {
-    let solver = Solver::new(settings.clone()).map_err(|e| input(format!("solver settings: {e}")))?;
-    let bar = progress_bar(args.quiet, args.max_iterations);
-    let mut observer = |p: &Progress| {
-        bar.set_position(p.iteration as u64);
-        bar.set_message(format!(
-            "residual {:.3e}, finite {:.1} %",
+/// Where a solve starts.
+enum Start {
+    /// From `J = inf`.
+    Cold,
+    /// From a warm-start table ([`warm_start`]).
+    Warm(ValueTable),
+    /// From a checkpoint ([`resume_from`]).
+    Resume(Checkpoint),
+}
+
+/// The observer of `vfguide solve`: the progress bar, Ctrl-C, and the
+/// periodic checkpoints of `--checkpoint`.
+struct SolveObserver<'a> {
+    bar: ProgressBar,
+    cancel: &'a AtomicBool,
+    checkpoints: Option<CheckpointWriter<'a>>,
+    residual: f64,
+}
+
+/// Writes `--checkpoint` files.
+struct CheckpointWriter<'a> {
+    path: &'a Path,
+    every_s: f64,
+    last: Instant,
+    solved: &'a SolvedFor,
+    grid: &'a Grid,
+    settings: &'a SolverSettings,
+    args: &'a SolveArgs,
+    written: usize,
+}
+
+impl dp::Observer for SolveObserver<'_> {
+    fn on_sweep(&mut self, p: &Progress) -> ControlFlow<()> {
+        self.residual = p.residual;
+        self.bar.set_position(p.iteration as u64);
+        let saved = match &self.checkpoints {
+            Some(c) if c.written > 0 => format!(", {} checkpoints", c.written),
+            _ => String::new(),
+        };
+        self.bar.set_message(format!(
+            "residual {:.3e}, finite {:.1} %{saved}",
             p.residual,
             100.0 * p.finite as f64 / p.total.max(1) as f64
         ));
-        if cancel.load(Ordering::SeqCst) {
+        if self.cancel.load(Ordering::SeqCst) {
             ControlFlow::Break(())
         } else {
             ControlFlow::Continue(())
         }
+    }
+
+    fn checkpoint_due(&mut self, _iteration: usize) -> bool {
+        self.checkpoints.as_ref().is_some_and(|c| c.last.elapsed().as_secs_f64() >= c.every_s)
+    }
+
+    fn on_checkpoint(&mut self, cp: &Checkpoint) {
+        let residual = self.residual;
+        if let Some(c) = &mut self.checkpoints {
+            match c.write(cp, residual) {
+                Ok(()) => c.written += 1,
+                Err(e) => self.bar.println(format!("warning: checkpoint not written: {e}")),
+            }
+            c.last = Instant::now();
+        }
+    }
+}
+
+impl CheckpointWriter<'_> {
+    fn write(&self, cp: &Checkpoint, residual: f64) -> Result<(), String> {
+        let record =
+            record(self.args, self.settings, cp.iterations, residual, Termination::Cancelled, 0.0, Precision::F64);
+        let file = stored::checkpoint_file(self.solved, &record, self.grid, cp).map_err(|e| e.to_string())?;
+        write_atomic(self.path, &file, Precision::F64).map_err(|e| e.to_string())
+    }
+}
+
+/// The checkpoint in `path`, checked to belong to the problem being solved.
+fn resume_from(path: &Path, setup: &Setup) -> Result<Checkpoint, CliError> {
+    let vf = load_vf(path)?;
+    let bad = |what: String| input(format!("--resume {}: {what}", path.display()));
+    let cp = vf.checkpoint().map_err(stored_error)?.ok_or_else(|| {
+        bad("not a checkpoint (no `checkpoint_iterations` key; vfguide solve --checkpoint writes them)".into())
+    })?;
+    let was = vf.solved_for().map_err(stored_error)?;
+    let now = &setup.solved;
+    if was.automaton.fingerprint() != now.automaton.fingerprint() {
+        return Err(bad(format!(
+            "taken for automaton `{}` (fingerprint {}), not {} (fingerprint {})",
+            was.automaton.name(),
+            was.automaton.fingerprint(),
+            now.automaton.name(),
+            now.automaton.fingerprint()
+        )));
+    }
+    let same = [
+        ("goal trim", was.goal_trim == now.goal_trim),
+        ("goal position tolerance", was.position_tolerance_ft == now.position_tolerance_ft),
+        ("goal heading tolerance", was.heading_tolerance_deg == now.heading_tolerance_deg),
+        ("coasting rule", was.coast == now.coast),
+        ("infinity rule", was.infinity == now.infinity),
+        ("grid", vf.table().grid() == &setup.grid),
+    ];
+    if let Some((what, _)) = same.iter().find(|(_, ok)| !ok) {
+        return Err(bad(format!("taken with another {what} than this solve")));
+    }
+    Ok(cp)
+}
+
+/// Solve with a progress bar from `start`; Ctrl-C cancels and nothing is
+/// written but the last checkpoint.
+fn solve(
+    problem: &MaProblem<'_>,
+    setup: &Setup,
+    start: &Start,
+    args: &SolveArgs,
+    cancel: &AtomicBool,
+) -> Result<Solution, CliError> {
+    let settings = &setup.settings;
+    let solver = Solver::new(settings.clone()).map_err(|e| input(format!("solver settings: {e}")))?;
+    if !(args.checkpoint_every >= 0.0 && args.checkpoint_every.is_finite()) {
+        return Err(input(format!("--checkpoint-every {}: expected seconds >= 0", args.checkpoint_every)));
+    }
+    let checkpoints = args.checkpoint.as_deref().map(|path| CheckpointWriter {
+        path,
+        every_s: args.checkpoint_every,
+        last: Instant::now(),
+        solved: &setup.solved,
+        grid: &setup.grid,
+        settings,
+        args,
+        written: 0,
+    });
+    let mut observer = SolveObserver {
+        bar: progress_bar(args.quiet, args.max_iterations),
+        cancel,
+        checkpoints,
+        residual: f64::INFINITY,
     };
-    let sol = guidance::plane::solve_from(problem, &solver, initial, &mut observer)
-        .map_err(|e| runtime(format!("solve failed: {e}")))?;
-    bar.finish_and_clear();
+    let sol = match start {
+        Start::Cold => guidance::plane::solve(problem, &solver, &mut observer),
+        Start::Warm(t) => guidance::plane::solve_from(problem, &solver, Some(t), &mut observer),
+        Start::Resume(cp) => guidance::plane::resume(problem, &solver, cp, &mut observer),
+    }
+    .map_err(|e| runtime(format!("solve failed: {e}")))?;
+    observer.bar.finish_and_clear();
     if sol.termination == Termination::Cancelled || cancel.load(Ordering::SeqCst) {
+        let kept = match (&args.checkpoint, &observer.checkpoints) {
+            (Some(p), Some(c)) if c.written > 0 => {
+                format!("; the last checkpoint is in {} (continue with --resume)", p.display())
+            }
+            _ => String::new(),
+        };
         return Err(runtime(format!(
-            "cancelled after {} sweeps (residual {:.3e}); nothing was written to {}",
+            "cancelled after {} sweeps (residual {:.3e}); nothing was written to {}{kept}",
             sol.iterations,
             sol.residual,
             args.output.display()
         )));
     }
     Ok(sol)
+}
+
+/// The solve record of the metadata.
+fn record(
+    args: &SolveArgs,
+    settings: &SolverSettings,
+    iterations: usize,
+    residual: f64,
+    termination: Termination,
+    wall_s: f64,
+    precision: Precision,
+) -> SolveRecord {
+    SolveRecord {
+        solver: "value iteration (vfguide-dp: Gauss-Seidel sweeps; instantaneous trim switches as a closure per node)"
+            .into(),
+        tolerance: settings.tolerance,
+        max_iterations: args.max_iterations,
+        iterations,
+        residual,
+        termination,
+        wall_s,
+        precision,
+        spec_file: args.spec.display().to_string(),
+        grid_file: args.grid.display().to_string(),
+        created_by: format!("vfguide {}", env!("CARGO_PKG_VERSION")),
+    }
 }
 
 /// The channels stored beside the values: the partition function (trim bit
@@ -206,11 +356,16 @@ fn warn_if_sparse(infinity: InfinityRule, finite: usize, total: usize) {
 
 pub fn run(args: SolveArgs) -> CmdResult {
     let t0 = Instant::now();
-    let Setup { solved, grid, settings } = setup(&args)?;
-    let problem = solved.problem(&grid);
+    let setup = setup(&args)?;
+    let Setup { solved, grid, settings } = &setup;
+    let problem = solved.problem(grid);
     let a = &solved.automaton;
     let warm = match &args.warm_start {
         Some(p) => Some(warm_start(p, &problem, &args.grid)?),
+        None => None,
+    };
+    let resumed = match &args.resume {
+        Some(p) => Some(resume_from(p, &setup)?),
         None => None,
     };
     let total = a.n_trims() * grid.len();
@@ -221,7 +376,14 @@ pub fn run(args: SolveArgs) -> CmdResult {
                 args.warm_start.as_deref().map(Path::display).expect("warm start given"),
                 100.0 * share
             ),
-            None => String::new(),
+            None => match &resumed {
+                Some(cp) => format!(
+                    ", resumed from {} after {} iterations",
+                    args.resume.as_deref().map(Path::display).expect("resume given"),
+                    cp.iterations
+                ),
+                None => String::new(),
+            },
         };
         eprintln!(
             "solving `{}`: {} trims x {} nodes = {} values, goal trim {}, tolerance {:e}{from}",
@@ -234,7 +396,13 @@ pub fn run(args: SolveArgs) -> CmdResult {
         );
     }
     let cancel = cancel_flag();
-    let sol = solve(&problem, &settings, warm.as_ref().map(|w| &w.0), &args, &cancel)?;
+    let warm_share = warm.as_ref().map(|w| w.1);
+    let start = match (warm, resumed) {
+        (Some((t, _)), _) => Start::Warm(t),
+        (None, Some(cp)) => Start::Resume(cp),
+        (None, None) => Start::Cold,
+    };
+    let sol = solve(&problem, &setup, &start, &args, &cancel)?;
     let (extra, notes) = channels(&problem, &sol);
     if cancel.load(Ordering::SeqCst) {
         return Err(runtime(format!("cancelled; nothing was written to {}", args.output.display())));
@@ -245,21 +413,9 @@ pub fn run(args: SolveArgs) -> CmdResult {
         PrecisionArg::F32 => Precision::F32,
         PrecisionArg::F64 => Precision::F64,
     };
-    let record = SolveRecord {
-        solver: "value iteration (vfguide-dp: Gauss-Seidel sweeps; instantaneous trim switches as a closure per node)"
-            .into(),
-        tolerance: settings.tolerance,
-        max_iterations: args.max_iterations,
-        iterations: sol.iterations,
-        residual: sol.residual,
-        termination: sol.termination,
-        wall_s: sol.wall.as_secs_f64(),
-        precision,
-        spec_file: args.spec.display().to_string(),
-        grid_file: args.grid.display().to_string(),
-        created_by: format!("vfguide {}", env!("CARGO_PKG_VERSION")),
-    };
-    let file = VfFile { metadata: stored::metadata(&solved, &record), table: sol.values, extra };
+    let record =
+        record(&args, settings, sol.iterations, sol.residual, sol.termination, sol.wall.as_secs_f64(), precision);
+    let file = VfFile { metadata: stored::metadata(solved, &record), table: sol.values, extra };
     write_atomic(&args.output, &file, precision).map_err(|e| match e {
         grid::storage::StorageError::Io { .. } => runtime(e.to_string()),
         other => vf_error(&args.output, other),
@@ -275,12 +431,12 @@ pub fn run(args: SolveArgs) -> CmdResult {
         eprintln!("note: {n}");
     }
     let summary = Summary {
-        solved: &solved,
+        solved,
         grid_points: grid.len(),
         total,
         finite,
         record: &record,
-        warm_share: warm.as_ref().map(|w| w.1),
+        warm_share,
         wall_s: t0.elapsed().as_secs_f64(),
     };
     summary.print(&args);

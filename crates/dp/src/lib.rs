@@ -60,7 +60,7 @@ mod switch;
 pub mod usage;
 mod work;
 
-pub use observe::{Observer, Progress, Silent};
+pub use observe::{Checkpoint, Observer, Progress, Silent};
 pub use problem::{Action, HybridProblem, Shift, Switch, WithoutShifts, NO_ACTION, TIE};
 pub use settings::{DpError, InfinityRule, SolverSettings};
 pub use solver::{Solution, Solver, Termination};

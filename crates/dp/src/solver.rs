@@ -14,7 +14,7 @@ use crate::order::fast_sweep_orders;
 use crate::shift::CompiledShifts;
 use crate::store::{InPlaceStore, JacobiStore};
 use crate::switch::SwitchedModes;
-use crate::{DpError, HybridProblem, InfinityRule, Observer, Progress, SolverSettings, NO_ACTION};
+use crate::{Checkpoint, DpError, HybridProblem, InfinityRule, Observer, Progress, SolverSettings, NO_ACTION};
 
 /// Why the solver stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -85,6 +85,44 @@ impl Solver {
         initial: Option<&ValueTable>,
         observer: &mut dyn Observer,
     ) -> Result<Solution, DpError> {
+        self.run(problem, initial, 0, observer)
+    }
+
+    /// Continue a solve from a checkpoint ([`Observer::on_checkpoint`]) of
+    /// this solver. The sweeps that follow are the ones the interrupted solve
+    /// would have done (the same orders; the Bellman sweeps rebuild the
+    /// policy), so the result is the uninterrupted solve's, bit for bit;
+    /// `iterations` of the solution counts from the start of the first solve.
+    ///
+    /// # Errors
+    /// As [`Solver::solve_from`]; [`DpError::InitialMismatch`] for a
+    /// checkpoint of another shape.
+    pub fn resume<P: HybridProblem>(
+        &self,
+        problem: &P,
+        checkpoint: &Checkpoint,
+        observer: &mut dyn Observer,
+    ) -> Result<Solution, DpError> {
+        let m = problem.n_modes();
+        let grid = problem.grid();
+        let values = ValueTable::new(grid.clone(), m.max(1), checkpoint.values.clone()).map_err(|_| {
+            DpError::InitialMismatch {
+                got_modes: checkpoint.values.len() / grid.len().max(1),
+                got_nodes: grid.len(),
+                modes: m,
+                nodes: grid.len(),
+            }
+        })?;
+        self.run(problem, Some(&values), checkpoint.iterations, observer)
+    }
+
+    fn run<P: HybridProblem>(
+        &self,
+        problem: &P,
+        initial: Option<&ValueTable>,
+        first_iteration: usize,
+        observer: &mut dyn Observer,
+    ) -> Result<Solution, DpError> {
         let start = Instant::now();
         check_shape(problem, initial)?;
         let plan = SweepPlan::new(problem, self.settings.infinity)?;
@@ -92,7 +130,7 @@ impl Solver {
         let mut values = plan.initial_values(initial);
         let mut policy = vec![NO_ACTION; m * n];
         let mut next = values.clone();
-        let mut iterations = 0;
+        let mut iterations = first_iteration;
         let mut residual = f64::INFINITY;
         let mut termination = Termination::MaxIterations;
         // modified policy iteration: between Bellman sweeps, cheap sweeps
@@ -122,6 +160,10 @@ impl Solver {
             if records.recording() && iterations < self.settings.max_iterations {
                 plan.evaluation(&records, self.settings.infinity).run(&mut values, residual, self.settings.tolerance);
                 next.copy_from_slice(&values);
+            }
+            if iterations < self.settings.max_iterations && observer.checkpoint_due(iterations) {
+                let cp = Checkpoint { iterations, values: values.clone(), policy: policy.clone(), aux: Vec::new() };
+                observer.on_checkpoint(&cp);
             }
         }
         let values = ValueTable::new(plan.grid.clone(), m, values).expect("solver keeps values finite or +inf");

@@ -33,7 +33,8 @@ use std::time::Instant;
 
 use automaton::Kinematics;
 use dp::{
-    DpError, HybridProblem, InfinityRule, Observer, Progress, Solution, Solver, SolverSettings, Termination, NO_ACTION,
+    Checkpoint, DpError, HybridProblem, InfinityRule, Observer, Progress, Solution, Solver, SolverSettings,
+    Termination, NO_ACTION,
 };
 use grid::ValueTable;
 use rayon::prelude::*;
@@ -72,20 +73,52 @@ pub fn solve_from(
 ) -> Result<Solution, DpError> {
     match Kernel::new(problem, solver.settings()) {
         Some(k) => {
+            let (m, n) = (problem.n_modes(), problem.grid().len());
             if let Some(t) = initial {
-                let (m, n) = (problem.n_modes(), problem.grid().len());
                 if t.modes() != m || t.grid().len() != n {
-                    return Err(DpError::InitialMismatch {
-                        got_modes: t.modes(),
-                        got_nodes: t.grid().len(),
-                        modes: m,
-                        nodes: n,
-                    });
+                    return Err(mismatch(t.values().len(), m, n));
                 }
             }
-            k.run(solver.settings(), initial, observer)
+            let start = Checkpoint {
+                iterations: 0,
+                values: initial.map_or_else(|| vec![f64::INFINITY; m * n], |t| t.values().to_vec()),
+                policy: vec![NO_ACTION; m * n],
+                aux: vec![NONE; m * n],
+            };
+            k.run(solver.settings(), start, observer)
         }
         None => solver.solve_from(problem, initial, observer),
+    }
+}
+
+fn mismatch(values: usize, modes: usize, nodes: usize) -> DpError {
+    DpError::InitialMismatch { got_modes: values / nodes.max(1), got_nodes: nodes, modes, nodes }
+}
+
+/// [`solve`] continued from a checkpoint that it handed to the observer
+/// (see [`Solver::resume`]). With one worker thread (or on the generic
+/// solver's path) the result is the uninterrupted solve's, bit for bit; with
+/// more, rows of the kernel race on shared values, so no two runs agree bit
+/// for bit, but every one converges to the fixed point.
+///
+/// # Errors
+/// As [`Solver::resume`], including a checkpoint of another shape.
+pub fn resume(
+    problem: &MaProblem<'_>,
+    solver: &Solver,
+    checkpoint: &Checkpoint,
+    observer: &mut dyn Observer,
+) -> Result<Solution, DpError> {
+    match Kernel::new(problem, solver.settings()) {
+        Some(k) => {
+            let (m, n) = (problem.n_modes(), problem.grid().len());
+            let c = checkpoint;
+            if c.values.len() != m * n || c.policy.len() != m * n || c.aux.len() != m * n {
+                return Err(mismatch(c.values.len(), m, n));
+            }
+            k.run(solver.settings(), c.clone(), observer)
+        }
+        None => solver.resume(problem, checkpoint, observer),
     }
 }
 
@@ -300,21 +333,27 @@ impl<'p, 'a> Kernel<'p, 'a> {
         })
     }
 
+    /// Iterate from `from` (values, policy labels and move choices; the
+    /// fixed values of goal and inadmissible nodes override its values).
     fn run(
         self,
         settings: &SolverSettings,
-        initial: Option<&ValueTable>,
+        from: Checkpoint,
         observer: &mut dyn Observer,
     ) -> Result<Solution, DpError> {
         let start = Instant::now();
         let (m, n) = (self.m, self.n);
-        let start_value = |i: usize| initial.map_or(f64::INFINITY, |t| t.values()[i]);
-        let values: Vec<AtomicU64> =
-            (0..m * n).map(|i| AtomicU64::new(self.fixed[i].unwrap_or_else(|| start_value(i)).to_bits())).collect();
-        let policy: Vec<AtomicU32> = (0..m * n).map(|_| AtomicU32::new(NO_ACTION)).collect();
-        let choice: Vec<AtomicU32> = (0..m * n).map(|_| AtomicU32::new(NONE)).collect();
+        let first_iteration = from.iterations;
+        let values: Vec<AtomicU64> = from
+            .values
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| AtomicU64::new(self.fixed[i].unwrap_or(v).to_bits()))
+            .collect();
+        let policy: Vec<AtomicU32> = from.policy.into_iter().map(AtomicU32::new).collect();
+        let choice: Vec<AtomicU32> = from.aux.into_iter().map(AtomicU32::new).collect();
         let pe_max: usize = std::env::var(PE_SWEEPS_ENV).ok().and_then(|v| v.parse().ok()).unwrap_or(6);
-        let mut iterations = 0;
+        let mut iterations = first_iteration;
         let mut residual = f64::INFINITY;
         let termination = loop {
             if iterations >= settings.max_iterations {
@@ -342,6 +381,15 @@ impl<'p, 'a> Kernel<'p, 'a> {
             }
             if residual < settings.tolerance {
                 break Termination::Converged;
+            }
+            if iterations < settings.max_iterations && observer.checkpoint_due(iterations) {
+                let load = |a: &[AtomicU32]| a.iter().map(|v| v.load(Ordering::Relaxed)).collect();
+                observer.on_checkpoint(&Checkpoint {
+                    iterations,
+                    values: values.iter().map(|v| f64::from_bits(v.load(Ordering::Relaxed))).collect(),
+                    policy: load(&policy),
+                    aux: load(&choice),
+                });
             }
         };
         let vals: Vec<f64> = values.into_iter().map(|v| f64::from_bits(v.into_inner())).collect();

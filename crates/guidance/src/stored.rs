@@ -23,7 +23,7 @@
 
 use automaton::{parse_spec, to_spec_toml, Automaton, Kinematics, SpecError, TrimId};
 use dp::{InfinityRule, Termination};
-use grid::storage::{ChannelData, Precision, VfFile, VfMetadata};
+use grid::storage::{ChannelData, NamedChannel, Precision, VfFile, VfMetadata};
 use grid::{Grid, ValueTable};
 
 use crate::law::{Reader, ValueSource};
@@ -74,6 +74,37 @@ pub const CHANNEL_PARTITION: &str = "partition";
 /// Channel of the optimal policy: `U32` per (mode, node), the label of the
 /// minimising action (`0` coast, `k + 1` maneuver `k`, `dp::NO_ACTION` none).
 pub const CHANNEL_POLICY: &str = "policy";
+
+/// Solver-metadata key of a checkpoint file (`vfguide solve --checkpoint`):
+/// the iterations done when it was taken. A checkpoint is a `.vf` at f64
+/// with the policy and [`CHANNEL_SOLVER_STATE`] channels; its values are an
+/// upper bound of the fixed point, readable like any table.
+pub const META_CHECKPOINT: &str = "checkpoint_iterations";
+/// Channel of a checkpoint: `U32` per (mode, node), state private to the
+/// solver that took it ([`dp::Checkpoint::aux`]; empty for the generic solver).
+pub const CHANNEL_SOLVER_STATE: &str = "solver_state";
+
+/// The `.vf` of checkpoint `cp` of the solve of `solved` on `grid`
+/// (metadata as [`metadata`], with [`META_CHECKPOINT`]); store it at f64 so
+/// that the solve resumes bit for bit.
+///
+/// # Errors
+/// When the values do not fit the grid and automaton.
+pub fn checkpoint_file(
+    solved: &SolvedFor,
+    record: &SolveRecord,
+    grid: &Grid,
+    cp: &dp::Checkpoint,
+) -> Result<VfFile, grid::GridError> {
+    let table = grid::ValueTable::new(grid.clone(), solved.automaton.n_trims(), cp.values.clone())?;
+    let mut metadata = metadata(solved, record);
+    metadata.solver.push((META_CHECKPOINT.into(), cp.iterations.to_string()));
+    let mut extra = vec![NamedChannel { name: CHANNEL_POLICY.into(), data: ChannelData::U32(cp.policy.clone()) }];
+    if !cp.aux.is_empty() {
+        extra.push(NamedChannel { name: CHANNEL_SOLVER_STATE.into(), data: ChannelData::U32(cp.aux.clone()) });
+    }
+    Ok(VfFile { metadata, table, extra })
+}
 
 /// Why a `.vf` does not describe the problem it was solved for. Every
 /// variant names the file (as the caller named it) and the key or channel.
@@ -570,6 +601,38 @@ impl ValueFile {
             ))),
             other => Err(bad(format!("is {}; expected u32", other.type_name()))),
         }
+    }
+
+    /// The checkpoint this file holds ([`checkpoint_file`]), `None` for a
+    /// table that is not one.
+    ///
+    /// # Errors
+    /// [`StoredError::Invalid`] for a malformed iteration count,
+    /// [`StoredError::Missing`] or [`StoredError::Channel`] for a missing or
+    /// malformed policy or solver-state channel.
+    pub fn checkpoint(&self) -> Result<Option<dp::Checkpoint>, StoredError> {
+        let Some(text) = self.setting(META_CHECKPOINT) else { return Ok(None) };
+        let iterations: usize =
+            text.parse().map_err(|_| self.invalid(META_CHECKPOINT, text, "a count of iterations"))?;
+        let policy = self.policy()?.ok_or_else(|| self.missing(CHANNEL_POLICY, "the policy of the checkpoint"))?;
+        let aux = match self.file.channel(CHANNEL_SOLVER_STATE) {
+            None => Vec::new(),
+            Some(ch) => match &ch.data {
+                ChannelData::U32(v) if v.len() == self.file.table.values().len() => v.clone(),
+                other => {
+                    return Err(StoredError::Channel {
+                        file: self.origin.clone(),
+                        name: CHANNEL_SOLVER_STATE,
+                        what: format!(
+                            "is {} with {} entries; expected u32 per (mode, node)",
+                            other.type_name(),
+                            other.len()
+                        ),
+                    })
+                }
+            },
+        };
+        Ok(Some(dp::Checkpoint { iterations, values: self.file.table.values().to_vec(), policy: policy.to_vec(), aux }))
     }
 
     /// The [`CHANNEL_PARTITION`] channel, if present (per node or per (mode, node)).

@@ -129,3 +129,69 @@ fn lower_bound_prunes_without_changing_a_decision() {
             .unwrap();
     }
 }
+
+/// Stops a solve after iteration `at`, keeping the checkpoint taken there.
+struct StopAfter {
+    at: usize,
+    taken: Option<dp::Checkpoint>,
+}
+
+impl dp::Observer for StopAfter {
+    fn on_sweep(&mut self, _: &dp::Progress) -> std::ops::ControlFlow<()> {
+        if self.taken.is_some() {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    }
+    fn checkpoint_due(&mut self, iteration: usize) -> bool {
+        iteration == self.at
+    }
+    fn on_checkpoint(&mut self, c: &dp::Checkpoint) {
+        self.taken = Some(c.clone());
+    }
+}
+
+/// A solve stopped after a checkpoint and resumed from it ends with the
+/// uninterrupted solve's table and policy, bit for bit (one thread).
+fn resumes_bit_for_bit(p: &MaProblem<'_>, solver: &Solver, at: usize) {
+    let whole = solve(p, solver, &mut Silent).unwrap();
+    assert!(whole.iterations > at + 1, "{} iterations: too few to interrupt after {at}", whole.iterations);
+    let mut stop = StopAfter { at, taken: None };
+    let cut = solve(p, solver, &mut stop).unwrap();
+    assert_eq!(cut.termination, dp::Termination::Cancelled);
+    let cp = stop.taken.expect("a checkpoint");
+    assert_eq!(cp.iterations, at);
+    let resumed = vfguide_guidance::plane::resume(p, solver, &cp, &mut Silent).unwrap();
+    assert_eq!(resumed.iterations, whole.iterations);
+    let bits = |s: &dp::Solution| s.values.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert!(bits(&resumed) == bits(&whole), "resumed table differs");
+    assert_eq!(resumed.policy, whole.policy);
+}
+
+#[test]
+fn resumed_solves_match_the_uninterrupted_ones_bit_for_bit() {
+    let settings =
+        SolverSettings { tolerance: 1e-5, max_iterations: 5000, parallel: false, infinity: InfinityRule::Strict };
+    let solver = Solver::new(settings).unwrap();
+    let g = grid();
+    for timed in [false, true] {
+        let a = lateral(timed);
+        let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+        let rule = CoastRule::Geometric { min_s: 0.125, max_s: 200.0, ratio: 2.0 };
+        let p = MaProblem::new(&a, &g, goal, rule, 10.0);
+        assert!(uses_kernel(&p, solver.settings()));
+        resumes_bit_for_bit(&p, &solver, 3);
+    }
+    // the generic solver (renormalised reads)
+    let renorm = Solver::new(SolverSettings {
+        infinity: InfinityRule::Renormalize { min_weight: 1e-6 },
+        ..solver.settings().clone()
+    })
+    .unwrap();
+    let a = lateral(false);
+    let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+    let p = MaProblem::new(&a, &g, goal, CoastRule::Fixed(1.0), 10.0);
+    assert!(!uses_kernel(&p, renorm.settings()));
+    resumes_bit_for_bit(&p, &renorm, 2);
+}
