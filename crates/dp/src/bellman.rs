@@ -8,6 +8,7 @@ use grid::MAX_DIMS;
 
 use crate::evaluate::PolicyStep;
 use crate::order::for_each_node;
+use crate::rows::{RowScratch, RowSweep};
 use crate::shift::{update_node_shifts, CompiledShifts, ModeShifts, NO_SHIFT};
 use crate::store::Store;
 use crate::{Action, DpError, HybridProblem, NO_ACTION, TIE};
@@ -86,8 +87,23 @@ pub(crate) fn sweep_mode<P: HybridProblem, S: Store>(
     shifts: Option<(&CompiledShifts, &ModeShifts)>,
     order: Option<&[u32]>,
     reverse: bool,
+    rows: Option<(bool, bool)>,
 ) -> Result<(f64, usize), DpError> {
     let grid = problem.grid();
+    // two axes, strict reads: the fast path a row at a time
+    if let (Some((sh, fm)), Some((rev0, rev1)), 2) = (shifts, rows, grid.dim()) {
+        if sh.rule == crate::InfinityRule::Strict && fm.bad().is_none() {
+            let (n0, n1) = (grid.axes()[0].len(), grid.axes()[1].len());
+            let rs = RowSweep { shifts: sh, fm, n0, n1, rev0, rev1 };
+            let mut scratch = RowScratch::new(n1);
+            let mut coords = vec![0.0; 2];
+            return rs.run(store, pol, shift_steps, fixed, &mut scratch, |node, store: &mut S, pol: &mut u32| {
+                let step = steps.as_deref_mut().map(|s| &mut s[node]);
+                grid.node_coords(node, &mut coords);
+                update_node(problem, mode, node, store, pol, step, &coords)
+            });
+        }
+    }
     let mut idx = [0isize; MAX_DIMS];
     let n = grid.len();
     let line = (grid.dim() == 1).then(|| grid.axes()[0].points());

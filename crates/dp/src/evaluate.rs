@@ -4,6 +4,7 @@
 //! those actions ([`PolicyEvaluation`]).
 
 use grid::{Grid, MAX_DIMS};
+use rayon::prelude::*;
 
 use crate::shift::{value_1d_finite, value_1d_strict, value_2d_strict, CompiledShift, CompiledShifts, NO_SHIFT};
 use crate::store::interp;
@@ -138,15 +139,31 @@ pub(crate) struct PolicyEvaluation<'a> {
     pub(crate) rule: InfinityRule,
     /// Nodes per mode.
     pub(crate) n: usize,
+    /// Per mode, the row directions of a two-axis keyed mode (visited row by
+    /// row in memory order rather than in key order: the same causality for
+    /// straight steps, contiguous reads).
+    pub(crate) key_rows: &'a [Option<(bool, bool)>],
 }
 
 impl PolicyEvaluation<'_> {
-    /// Sweep until the change falls well below `tolerance` (or stalls).
-    pub(crate) fn run(&self, values: &mut [f64], bellman_residual: f64, tolerance: f64) {
+    /// Sweep until the change falls well below `tolerance` (or stalls):
+    /// Gauss-Seidel over all modes in place, or, with `old` (a copy of
+    /// `values`, kept equal to it after every sweep), block-Jacobi across
+    /// modes swept in parallel (other modes read from the last sweep, the
+    /// swept mode in place).
+    pub(crate) fn run(&self, values: &mut [f64], old: Option<&mut [f64]>, bellman_residual: f64, tolerance: f64) {
         let goal = 0.1 * tolerance;
         let mut last = bellman_residual;
+        let mut old = old;
         for k in 0..EVAL_MAX_SWEEPS {
-            let r = self.sweep(values, k);
+            let r = match old.as_deref_mut() {
+                Some(o) => {
+                    let r = self.sweep_jacobi(values, o, k);
+                    o.par_chunks_mut(self.n).zip(values.par_chunks(self.n)).for_each(|(a, b)| a.copy_from_slice(b));
+                    r
+                }
+                None => self.sweep(values, k),
+            };
             if r < goal || r > 0.9 * last && k >= 4 {
                 break;
             }
@@ -156,43 +173,77 @@ impl PolicyEvaluation<'_> {
 
     /// One sweep, modes forward on even `k` and backward on odd `k`.
     fn sweep(&self, values: &mut [f64], k: usize) -> f64 {
-        // one monomorphised sweep per case of the fast-path interpolation
-        match (self.shifts.dim, self.rule) {
-            (1, InfinityRule::Strict) => self.sweep_with(values, k, |sh, v, b| value_1d_strict(sh.t0, v, b)),
-            (1, InfinityRule::Renormalize { min_weight }) => {
-                self.sweep_with(values, k, |sh, v, b| value_1d_finite(sh, v, b, min_weight))
-            }
-            (2, InfinityRule::Strict) => self.sweep_with(values, k, value_2d_strict),
-            _ => self.sweep_with(values, k, |sh, v, b| self.shifts.value(sh, v, b)),
-        }
-    }
-
-    /// [`PolicyEvaluation::sweep`] with the fast-path interpolation `value`.
-    #[inline(always)]
-    fn sweep_with(&self, values: &mut [f64], k: usize, value: impl Fn(&CompiledShift, &[f64], usize) -> f64) -> f64 {
         let m = self.orders.len();
-        let mut residual: f64 = 0.0;
         let backward = k % 2 == 1;
+        let mut residual: f64 = 0.0;
         for j in 0..m {
             let mode = if backward { m - 1 - j } else { j };
-            let mut visit = |node: usize| self.visit(values, mode, node, &value, &mut residual);
-            match &self.orders[mode] {
-                Some(o) => o.iter().for_each(|&node| visit(node as usize)),
-                None if !self.fast.is_empty() => {
-                    self.fast[k % self.fast.len()].iter().for_each(|&node| visit(node as usize))
-                }
-                None if backward => (0..self.n).rev().for_each(&mut visit),
-                None => (0..self.n).for_each(&mut visit),
-            }
+            residual = residual.max(self.sweep_mode(&mut Blocks::InPlace(values), mode, k));
         }
         residual
     }
 
-    /// Evaluate one node (in place).
+    /// One block-Jacobi sweep, modes in parallel.
+    fn sweep_jacobi(&self, values: &mut [f64], old: &[f64], k: usize) -> f64 {
+        values
+            .par_chunks_mut(self.n)
+            .enumerate()
+            .map(|(mode, own)| self.sweep_mode(&mut Blocks::Jacobi { own, old, mode }, mode, k))
+            .reduce(|| 0.0, f64::max)
+    }
+
+    /// One sweep of one mode; returns its largest change.
+    fn sweep_mode(&self, blocks: &mut Blocks<'_>, mode: usize, k: usize) -> f64 {
+        // one monomorphised sweep per case of the fast-path interpolation
+        match (self.shifts.dim, self.rule) {
+            (1, InfinityRule::Strict) => self.sweep_with(blocks, mode, k, |sh, v, b| value_1d_strict(sh.t0, v, b)),
+            (1, InfinityRule::Renormalize { min_weight }) => {
+                self.sweep_with(blocks, mode, k, |sh, v, b| value_1d_finite(sh, v, b, min_weight))
+            }
+            (2, InfinityRule::Strict) => self.sweep_with(blocks, mode, k, value_2d_strict),
+            _ => self.sweep_with(blocks, mode, k, |sh, v, b| self.shifts.value(sh, v, b)),
+        }
+    }
+
+    /// [`PolicyEvaluation::sweep_mode`] with the fast-path interpolation `value`.
+    #[inline(always)]
+    fn sweep_with(
+        &self,
+        blocks: &mut Blocks<'_>,
+        mode: usize,
+        k: usize,
+        value: impl Fn(&CompiledShift, &[f64], usize) -> f64,
+    ) -> f64 {
+        let mut residual: f64 = 0.0;
+        let backward = k % 2 == 1;
+        let mut visit = |node: usize| self.visit(blocks, mode, node, &value, &mut residual);
+        if let Some((rev0, rev1)) = self.key_rows[mode] {
+            let n1 = self.grid.axes()[1].len();
+            let n0 = self.n / n1;
+            for r in 0..n0 {
+                let i0 = if rev0 { n0 - 1 - r } else { r };
+                for c in 0..n1 {
+                    visit(i0 * n1 + if rev1 { n1 - 1 - c } else { c });
+                }
+            }
+            return residual;
+        }
+        match &self.orders[mode] {
+            Some(o) => o.iter().for_each(|&node| visit(node as usize)),
+            None if !self.fast.is_empty() => {
+                self.fast[k % self.fast.len()].iter().for_each(|&node| visit(node as usize))
+            }
+            None if backward => (0..self.n).rev().for_each(&mut visit),
+            None => (0..self.n).for_each(&mut visit),
+        }
+        residual
+    }
+
+    /// Evaluate one node of `mode` (in place).
     #[inline(always)]
     fn visit(
         &self,
-        values: &mut [f64],
+        blocks: &mut Blocks<'_>,
         mode: usize,
         node: usize,
         value: &impl Fn(&CompiledShift, &[f64], usize) -> f64,
@@ -205,8 +256,9 @@ impl PolicyEvaluation<'_> {
             Some(&k) if k != NO_SHIFT => {
                 let sh = &self.shifts.list[k as usize];
                 // the node was inside for this shift when it was recorded
-                let base = (node as isize + sh.off) as usize + sh.to_off;
-                sh.cost + value(sh, values, base)
+                let (vals, at) = blocks.values(sh.to_mode, sh.to_off, n);
+                let base = (node as isize + sh.off) as usize + at;
+                sh.cost + value(sh, vals, base)
             }
             _ => {
                 if self.fixed[i].is_some() {
@@ -216,13 +268,52 @@ impl PolicyEvaluation<'_> {
                 if st.to_mode == PolicyStep::NO_STEP {
                     return;
                 }
-                st.total(self.grid.dim(), |to, x| interp(self.grid, &values[to * n..(to + 1) * n], x, self.rule))
+                st.total(self.grid.dim(), |to, x| {
+                    let (vals, at) = blocks.values(to, to * n, n);
+                    interp(self.grid, &vals[at..at + n], x, self.rule)
+                })
             }
         };
-        let prev = values[i];
+        let prev = blocks.get(mode, node, n);
         if v != prev && v.is_finite() {
             *residual = residual.max((prev - v).abs());
-            values[i] = v;
+            blocks.set(mode, node, n, v);
+        }
+    }
+}
+
+/// Where an evaluation sweep reads and writes: the whole table in place, or
+/// the swept mode's block in place and the other modes from the last sweep.
+enum Blocks<'a> {
+    InPlace(&'a mut [f64]),
+    Jacobi { own: &'a mut [f64], old: &'a [f64], mode: usize },
+}
+
+impl Blocks<'_> {
+    /// The values of `to_mode` (at `to_off = to_mode * n`) as a slice and the
+    /// offset of the mode in it.
+    #[inline(always)]
+    fn values(&self, to_mode: usize, to_off: usize, _n: usize) -> (&[f64], usize) {
+        match self {
+            Blocks::InPlace(all) => (all, to_off),
+            Blocks::Jacobi { own, mode, .. } if *mode == to_mode => (own, 0),
+            Blocks::Jacobi { old, .. } => (old, to_off),
+        }
+    }
+
+    #[inline(always)]
+    fn get(&self, mode: usize, node: usize, n: usize) -> f64 {
+        match self {
+            Blocks::InPlace(all) => all[mode * n + node],
+            Blocks::Jacobi { own, .. } => own[node],
+        }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, mode: usize, node: usize, n: usize, v: f64) {
+        match self {
+            Blocks::InPlace(all) => all[mode * n + node] = v,
+            Blocks::Jacobi { own, .. } => own[node] = v,
         }
     }
 }

@@ -52,6 +52,7 @@ mod evaluate;
 mod observe;
 mod order;
 mod problem;
+mod rows;
 mod settings;
 mod shift;
 mod solver;

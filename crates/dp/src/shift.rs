@@ -48,6 +48,28 @@ pub(crate) struct ModeShifts {
 }
 
 impl ModeShifts {
+    /// The mode's shifts in [`CompiledShifts::list`].
+    pub(crate) fn range(&self) -> std::ops::Range<usize> {
+        self.range.clone()
+    }
+
+    /// The first shift with a bad cost, if any.
+    pub(crate) fn bad(&self) -> Option<(u32, f64)> {
+        self.bad
+    }
+
+    /// Index of the mode's first shift in [`CompiledShifts::list`].
+    pub(crate) fn start(&self) -> usize {
+        self.range.start
+    }
+
+    /// Whether some node with axis-0 index `i0` may be [`ModeShifts::near_terminal`].
+    #[inline]
+    pub(crate) fn row_near_terminal(&self, i0: isize) -> bool {
+        let (lo, hi) = &self.near_terminal_hull;
+        !self.near_terminal.is_empty() && i0 >= lo[0] && i0 <= hi[0]
+    }
+
     /// Whether the node with multi-index `idx` (of a `dim`-axis grid) must
     /// take the generic path: a successor may be terminal off the nodes.
     #[inline(always)]
@@ -84,13 +106,13 @@ pub(crate) struct CompiledShift {
     /// See `quad`.
     n_quad: u32,
     /// Label of the shift.
-    label: u32,
+    pub(crate) label: u32,
     /// Mode after the shift.
-    to_mode: usize,
+    pub(crate) to_mode: usize,
     /// Multi-indices `lo[a] <= i[a] <= hi[a]` land inside the domain.
-    lo: [isize; MAX_DIMS],
+    pub(crate) lo: [isize; MAX_DIMS],
     /// See `lo`.
-    hi: [isize; MAX_DIMS],
+    pub(crate) hi: [isize; MAX_DIMS],
 }
 
 /// The end of [`Grid::interpolate_finite`] on one axis with both corners
@@ -325,6 +347,12 @@ impl CompiledShift {
             c.n_quad = corners.len() as u32 - c0;
         }
         c
+    }
+
+    /// The corners of a two-axis shift (`quad`, the used ones).
+    #[inline(always)]
+    pub(crate) fn quad_corners(&self) -> &[(u32, f64)] {
+        &self.quad[..self.n_quad as usize]
     }
 
     /// [`CompiledShifts::inside`] on two axes.

@@ -158,8 +158,14 @@ impl Solver {
                 break;
             }
             if records.recording() && iterations < self.settings.max_iterations {
-                plan.evaluation(&records, self.settings.infinity).run(&mut values, residual, self.settings.tolerance);
-                next.copy_from_slice(&values);
+                let pe = plan.evaluation(&records, self.settings.infinity);
+                if self.settings.parallel {
+                    // `next` is a copy of `values` here, and stays one
+                    pe.run(&mut values, Some(&mut next), residual, self.settings.tolerance);
+                } else {
+                    pe.run(&mut values, None, residual, self.settings.tolerance);
+                    next.copy_from_slice(&values);
+                }
             }
             if iterations < self.settings.max_iterations && observer.checkpoint_due(iterations) {
                 let cp = Checkpoint { iterations, values: values.clone(), policy: policy.clone(), aux: Vec::new() };
@@ -201,7 +207,19 @@ impl Solver {
                     let mut store = JacobiStore { old: values, block, mode, n, rule };
                     let fx = &plan.fixed[mode * n..(mode + 1) * n];
                     let sh = plan.shifts.mode(mode);
-                    sweep_mode(problem, mode, &mut store, pol, st, sr, fx, sh, plan.order(mode, iteration), reverse)
+                    sweep_mode(
+                        problem,
+                        mode,
+                        &mut store,
+                        pol,
+                        st,
+                        sr,
+                        fx,
+                        sh,
+                        plan.order(mode, iteration),
+                        reverse,
+                        plan.rows(mode, iteration),
+                    )
                 })
                 .collect()
         } else {
@@ -213,7 +231,19 @@ impl Solver {
                     let pol = &mut policy[mode * n..(mode + 1) * n];
                     let (st, sr) = st_blocks.next().unwrap_or((None, None));
                     let sh = plan.shifts.mode(mode);
-                    sweep_mode(problem, mode, &mut store, pol, st, sr, fx, sh, plan.order(mode, iteration), reverse)
+                    sweep_mode(
+                        problem,
+                        mode,
+                        &mut store,
+                        pol,
+                        st,
+                        sr,
+                        fx,
+                        sh,
+                        plan.order(mode, iteration),
+                        reverse,
+                        plan.rows(mode, iteration),
+                    )
                 })
                 .collect()
         };
@@ -270,6 +300,10 @@ struct SweepPlan<'a> {
     switched: Option<SwitchedModes>,
     /// The translation fast path (for no mode when there are switches).
     shifts: CompiledShifts,
+    /// Per mode on a two-axis grid with a sweep key: whether the row sweeps
+    /// ([`crate::rows`]) visit axis 0 and axis 1 backward (the direction in
+    /// which the key falls, as its order does).
+    key_rows: Vec<Option<(bool, bool)>>,
 }
 
 impl<'a> SweepPlan<'a> {
@@ -290,7 +324,24 @@ impl<'a> SweepPlan<'a> {
         } else {
             CompiledShifts::compile(problem, grid, rule)
         };
-        Ok(SweepPlan { grid, m, n, fixed, orders, fast, switched, shifts })
+        let key_rows = (0..m).map(|mode| key_rows(problem, mode, orders[mode].is_some())).collect();
+        Ok(SweepPlan { grid, m, n, fixed, orders, fast, switched, shifts, key_rows })
+    }
+
+    /// The row directions of `mode` in sweep `iteration` on a two-axis
+    /// grid: the sweep key's, else the fast-sweeping order's.
+    fn rows(&self, mode: usize, iteration: usize) -> Option<(bool, bool)> {
+        if self.grid.dim() != 2 {
+            return None;
+        }
+        match self.key_rows[mode] {
+            Some(r) => Some(r),
+            None if self.orders[mode].is_none() && !self.fast.is_empty() => {
+                let mask = iteration % self.fast.len();
+                Some((mask & 1 == 1, mask & 2 == 2))
+            }
+            None => None,
+        }
     }
 
     /// The starting table: `initial` (or `inf`) with the fixed values set.
@@ -337,8 +388,26 @@ impl<'a> SweepPlan<'a> {
             shift_steps: &records.shift_steps,
             rule,
             n: self.n,
+            key_rows: &self.key_rows,
         }
     }
+}
+
+/// On a two-axis grid, the directions in which a keyed mode's row sweeps
+/// visit each axis: backward where the sweep key grows along it (the key
+/// order visits larger keys first), from the key at the first nodes.
+fn key_rows<P: HybridProblem>(problem: &P, mode: usize, keyed: bool) -> Option<(bool, bool)> {
+    let grid = problem.grid();
+    if !keyed || grid.dim() != 2 || grid.axes().iter().any(|a| a.len() < 2) {
+        return None;
+    }
+    let key = |node: usize| {
+        let mut c = [0.0; 2];
+        grid.node_coords(node, &mut c);
+        problem.sweep_key(mode, &c)
+    };
+    let (k0, k_axis0, k_axis1) = (key(0)?, key(grid.strides()[0])?, key(grid.strides()[1])?);
+    Some((k_axis0 > k0, k_axis1 > k0))
 }
 
 /// Per `(mode, node)`, the fixed value of goal and inadmissible nodes; per
