@@ -91,23 +91,14 @@ fn warm_start(path: &Path, problem: &MaProblem<'_>, grid_file: &Path) -> Result<
             grid_file.display()
         )));
     }
-    let policy = vf.policy().map_err(stored_error)?.ok_or_else(|| {
+    let pn = nominal.problem(vf.table().grid());
+    let usage = vf.primitive_usage(&pn).map_err(stored_error)?.ok_or_else(|| {
         input(format!(
             "--warm-start {}: no `{CHANNEL_POLICY}` channel (written by vfguide solve since the warm start exists); \
              solve the nominal value function again",
             path.display()
         ))
     })?;
-    let pn = nominal.problem(vf.table().grid());
-    let sol = Solution {
-        values: vf.table().clone(),
-        policy: policy.to_vec(),
-        iterations: 0,
-        residual: 0.0,
-        termination: Termination::Converged,
-        wall: std::time::Duration::ZERO,
-    };
-    let usage = guidance::partition::primitive_usage(&pn, &sol);
     let (table, seeded) = guidance::recalc::warm_start(&pn, vf.table(), &usage, problem)
         .map_err(|e| input(format!("--warm-start {}: {e}", path.display())))?;
     let share = seeded as f64 / table.values().len().max(1) as f64;

@@ -50,66 +50,25 @@ fn warm_started_recalculation_equals_the_cold_solve() {
 fn a_warm_start_for_another_problem_is_bad_input() {
     let tmp = tempfile::tempdir().unwrap();
     solve_small(tmp.path(), "di-nominal.toml", "nom.vf");
+    let spec = fixture("di-test1-trim-removal.toml");
+    let solve = |grid: &str, goal: &str, warm: &str| {
+        let a =
+            ["solve", spec.to_str().unwrap(), "--grid", grid, "--goal", goal, "-q", "-o", "x.vf", "--warm-start", warm];
+        let o = vfguide(tmp.path(), &a);
+        assert_code(&o, 2);
+        stderr(&o)
+    };
     // another grid
     let coarse = common::SMALL_DI_GRID.replace("n = 401", "n = 201");
     std::fs::write(tmp.path().join("coarse.toml"), coarse).unwrap();
-    let spec = fixture("di-test1-trim-removal.toml");
-    let o = vfguide(
-        tmp.path(),
-        &[
-            "solve",
-            spec.to_str().unwrap(),
-            "--grid",
-            "coarse.toml",
-            "--goal",
-            "12",
-            "-q",
-            "-o",
-            "x.vf",
-            "--warm-start",
-            "nom.vf",
-        ],
-    );
-    assert_code(&o, 2);
-    assert!(stderr(&o).contains("another grid"), "{}", stderr(&o));
+    let e = solve("coarse.toml", "12", "nom.vf");
+    assert!(e.contains("another grid"), "{e}");
     // another goal trim
-    let o = vfguide(
-        tmp.path(),
-        &[
-            "solve",
-            spec.to_str().unwrap(),
-            "--grid",
-            "grid.toml",
-            "--goal",
-            "11",
-            "-q",
-            "-o",
-            "x.vf",
-            "--warm-start",
-            "nom.vf",
-        ],
-    );
-    assert_code(&o, 2);
-    assert!(stderr(&o).contains("goal trim"), "{}", stderr(&o));
+    let e = solve("grid.toml", "11", "nom.vf");
+    assert!(e.contains("goal trim"), "{e}");
     // not a value function
     std::fs::write(tmp.path().join("junk.vf"), b"not a vf").unwrap();
-    let o = vfguide(
-        tmp.path(),
-        &[
-            "solve",
-            spec.to_str().unwrap(),
-            "--grid",
-            "grid.toml",
-            "--goal",
-            "12",
-            "-q",
-            "-o",
-            "x.vf",
-            "--warm-start",
-            "junk.vf",
-        ],
-    );
-    assert_code(&o, 2);
-    assert!(stderr(&o).contains("junk.vf"), "{}", stderr(&o));
+    let e = solve("grid.toml", "12", "junk.vf");
+    assert!(e.contains("junk.vf"), "{e}");
     assert!(!tmp.path().join("x.vf").exists(), "nothing written on bad input");
 }

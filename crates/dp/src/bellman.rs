@@ -74,6 +74,16 @@ pub(crate) fn worth_reading(a: &Action<'_>, best: f64, bad: &mut Option<(u32, f6
     a.cost < best
 }
 
+/// How a sweep visits the nodes of a mode: in `order` (natural order,
+/// backward when `reverse`, if `None`), or, on the two-axis fast path, row
+/// by row with the axes reversed as `rows` says.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Visit<'a> {
+    pub(crate) order: Option<&'a [u32]>,
+    pub(crate) reverse: bool,
+    pub(crate) rows: Option<(bool, bool)>,
+}
+
 /// One Gauss-Seidel sweep of one mode; returns (residual, finite count).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sweep_mode<P: HybridProblem, S: Store>(
@@ -85,10 +95,9 @@ pub(crate) fn sweep_mode<P: HybridProblem, S: Store>(
     mut shift_steps: Option<&mut [u32]>,
     fixed: &[Option<f64>],
     shifts: Option<(&CompiledShifts, &ModeShifts)>,
-    order: Option<&[u32]>,
-    reverse: bool,
-    rows: Option<(bool, bool)>,
+    visit_order: Visit<'_>,
 ) -> Result<(f64, usize), DpError> {
+    let Visit { order, reverse, rows } = visit_order;
     let grid = problem.grid();
     // two axes, strict reads: the fast path a row at a time
     if let (Some((sh, fm)), Some((rev0, rev1)), 2) = (shifts, rows, grid.dim()) {

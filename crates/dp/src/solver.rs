@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use grid::{Grid, ValueTable};
 use rayon::prelude::*;
 
-use crate::bellman::sweep_mode;
+use crate::bellman::{sweep_mode, Visit};
 use crate::evaluate::{PolicyEvaluation, PolicyRecords};
 use crate::order::fast_sweep_orders;
 use crate::shift::CompiledShifts;
@@ -207,19 +207,7 @@ impl Solver {
                     let mut store = JacobiStore { old: values, block, mode, n, rule };
                     let fx = &plan.fixed[mode * n..(mode + 1) * n];
                     let sh = plan.shifts.mode(mode);
-                    sweep_mode(
-                        problem,
-                        mode,
-                        &mut store,
-                        pol,
-                        st,
-                        sr,
-                        fx,
-                        sh,
-                        plan.order(mode, iteration),
-                        reverse,
-                        plan.rows(mode, iteration),
-                    )
+                    sweep_mode(problem, mode, &mut store, pol, st, sr, fx, sh, plan.visit(mode, iteration))
                 })
                 .collect()
         } else {
@@ -231,19 +219,7 @@ impl Solver {
                     let pol = &mut policy[mode * n..(mode + 1) * n];
                     let (st, sr) = st_blocks.next().unwrap_or((None, None));
                     let sh = plan.shifts.mode(mode);
-                    sweep_mode(
-                        problem,
-                        mode,
-                        &mut store,
-                        pol,
-                        st,
-                        sr,
-                        fx,
-                        sh,
-                        plan.order(mode, iteration),
-                        reverse,
-                        plan.rows(mode, iteration),
-                    )
+                    sweep_mode(problem, mode, &mut store, pol, st, sr, fx, sh, plan.visit(mode, iteration))
                 })
                 .collect()
         };
@@ -326,6 +302,11 @@ impl<'a> SweepPlan<'a> {
         };
         let key_rows = (0..m).map(|mode| key_rows(problem, mode, orders[mode].is_some())).collect();
         Ok(SweepPlan { grid, m, n, fixed, orders, fast, switched, shifts, key_rows })
+    }
+
+    /// How sweep `iteration` visits the nodes of `mode`.
+    fn visit(&self, mode: usize, iteration: usize) -> Visit<'_> {
+        Visit { order: self.order(mode, iteration), reverse: iteration % 2 == 1, rows: self.rows(mode, iteration) }
     }
 
     /// The row directions of `mode` in sweep `iteration` on a two-axis

@@ -635,6 +635,26 @@ impl ValueFile {
         Ok(Some(dp::Checkpoint { iterations, values: self.file.table.values().to_vec(), policy: policy.to_vec(), aux }))
     }
 
+    /// The partition function of the stored policy over trims and maneuvers
+    /// ([`crate::partition::primitive_usage`] of `problem`, the problem the
+    /// table was solved for: [`SolvedFor::problem`] on the table's grid),
+    /// rebuilt from the [`CHANNEL_POLICY`] channel; `None` without one.
+    ///
+    /// # Errors
+    /// As [`ValueFile::policy`].
+    pub fn primitive_usage(&self, problem: &MaProblem<'_>) -> Result<Option<dp::usage::Usage>, StoredError> {
+        let Some(policy) = self.policy()? else { return Ok(None) };
+        let solution = dp::Solution {
+            values: self.file.table.clone(),
+            policy: policy.to_vec(),
+            iterations: 0,
+            residual: 0.0,
+            termination: Termination::Converged,
+            wall: std::time::Duration::ZERO,
+        };
+        Ok(Some(crate::partition::primitive_usage(problem, &solution)))
+    }
+
     /// The [`CHANNEL_PARTITION`] channel, if present (per node or per (mode, node)).
     ///
     /// # Errors
