@@ -5,13 +5,10 @@ use std::fmt::Write as _;
 use automaton::{Automaton, Kinematics};
 use dp::usage::Usage;
 use dp::{Solution, Termination};
-use guidance::law::{Reader, ValueSource};
-use guidance::lookahead::{FlownPartition, LookaheadPilot, LookaheadSettings};
+use guidance::lookahead::LookaheadSettings;
 use guidance::ma::label_maneuver;
-use guidance::partition::{primitive_usage, Validity};
-use guidance::{
-    decide, simulate, CoastRule, Goal, MaProblem, ModeMap, Outcome, Run, SimSettings, ValueFile, ValueView, COAST,
-};
+use guidance::partition::primitive_usage;
+use guidance::{CoastRule, Flight, Goal, MaProblem, ModeMap, Outcome, Run, Scenario, SimSettings, Strategy, ValueFile};
 use serde_json::json;
 
 use crate::cli::{PlanArgs, StrategyArg};
@@ -32,18 +29,6 @@ fn map_trim(nominal: &Automaton, flown: &Automaton, id: u32, what: &str) -> Resu
             flown.name()
         ))
     })
-}
-
-/// The values `vfguide plan` flies with, each read with the infinity rule
-/// its file records: the nominal table through `map` (reconfigured and
-/// look-ahead strategies), and the table flown as it is (the recalculated
-/// one if given, else the nominal one).
-pub(crate) fn readers<'a>(
-    nominal: &'a ValueFile,
-    recalculated: Option<&'a ValueFile>,
-    map: &'a ModeMap,
-) -> (ValueView<'a>, Reader<'a>) {
-    (nominal.view(map), recalculated.unwrap_or(nominal).reader())
 }
 
 /// A segment of the flown primitive sequence.
@@ -106,24 +91,31 @@ fn csv(a: &Automaton, run: &Run) -> String {
     s
 }
 
-pub fn run(args: PlanArgs) -> CmdResult {
-    let vf = load_vf(&args.vf)?;
-    let nominal = automaton_for_vf(&vf, args.spec.as_deref())?;
-    let spec_name =
-        args.spec.as_ref().map_or_else(|| format!("{} (embedded)", args.vf.display()), |p| p.display().to_string());
-    let new = match &args.new_spec {
-        Some(p) => Some(load_spec(p)?),
-        None => None,
-    };
-    let strategy =
-        args.strategy.unwrap_or(if new.is_some() { StrategyArg::Reconfigured } else { StrategyArg::Nominal });
-    let mut notes = Vec::new();
-    let flown: &Automaton = match (strategy, &new) {
+/// The guidance strategy of `--strategy` (look-aheads with the default settings).
+fn strategy_of(arg: StrategyArg) -> Strategy {
+    match arg {
+        StrategyArg::Nominal => Strategy::Nominal,
+        StrategyArg::Reconfigured => Strategy::Reconfigured,
+        StrategyArg::Recalculated => Strategy::Recalculated,
+        StrategyArg::Lookahead => Strategy::Lookahead(LookaheadSettings::default()),
+        StrategyArg::LookaheadPartition => Strategy::LookaheadPartition(LookaheadSettings::default()),
+    }
+}
+
+/// The automaton `strategy` flies: the one of the value function (`nominal`)
+/// or `--new-spec`, with a note where an argument is not used.
+fn flown_automaton<'a>(
+    strategy: StrategyArg,
+    nominal: &'a Automaton,
+    new: Option<&'a Automaton>,
+    notes: &mut Vec<String>,
+) -> Result<&'a Automaton, CliError> {
+    Ok(match (strategy, new) {
         (StrategyArg::Nominal, Some(_)) => {
             notes.push("--strategy nominal flies the automaton of --spec; --new-spec is not used".to_string());
-            &nominal
+            nominal
         }
-        (StrategyArg::Nominal, None) => &nominal,
+        (StrategyArg::Nominal, None) => nominal,
         (StrategyArg::Recalculated, None) => {
             return Err(input(
                 "--strategy recalculated needs --new-spec (the reconfigured automaton) and --recalculated",
@@ -138,26 +130,39 @@ pub fn run(args: PlanArgs) -> CmdResult {
                     _ => "reconfigured",
                 }
             ));
-            &nominal
+            nominal
         }
         (_, Some(n)) => n,
-    };
-    let recalculated = match (strategy, &args.recalculated) {
+    })
+}
+
+/// The `--recalculated` value function, checked against the flown automaton
+/// (only the recalculated strategy reads it).
+fn recalculated_vf(
+    args: &PlanArgs,
+    strategy: StrategyArg,
+    flown: &Automaton,
+    notes: &mut Vec<String>,
+) -> Result<Option<ValueFile>, CliError> {
+    match (strategy, &args.recalculated) {
         (StrategyArg::Recalculated, Some(p)) => {
             let r = load_vf(p)?;
-            check_fingerprint(&r, flown, args.new_spec.as_deref().expect("checked above"))?;
-            Some(r)
+            check_fingerprint(&r, flown, args.new_spec.as_deref().expect("checked by flown_automaton"))?;
+            Ok(Some(r))
         }
         (StrategyArg::Recalculated, None) => {
-            return Err(input("--strategy recalculated needs --recalculated FILE2.vf (computed for --new-spec)"))
+            Err(input("--strategy recalculated needs --recalculated FILE2.vf (computed for --new-spec)"))
         }
         (_, Some(_)) => {
             notes.push("--recalculated is used only by --strategy recalculated".into());
-            None
+            Ok(None)
         }
-        _ => None,
-    };
+        _ => Ok(None),
+    }
+}
 
+/// `--from`, with as many components as the flown automaton's state.
+fn start_state(args: &PlanArgs, flown: &Automaton) -> Result<Vec<f64>, CliError> {
     let s0 = parse_state(&args.from)?;
     let dim = flown.kinematics().state_dim();
     if s0.len() != dim {
@@ -170,6 +175,20 @@ pub fn run(args: PlanArgs) -> CmdResult {
             flown.kinematics().state_labels().join(", ")
         )));
     }
+    Ok(s0)
+}
+
+/// The goal and the decisions guidance flies with: `--goal`, `--goal-tolerance`
+/// and `--period`, else what the value function records.
+struct FlightSettings {
+    /// Goal trim id (in the value function's automaton).
+    goal_id: u32,
+    tolerance_ft: f64,
+    heading_tolerance_deg: f64,
+    coast: CoastRule,
+}
+
+fn flight_settings(args: &PlanArgs, vf: &ValueFile, flown: &Automaton) -> Result<FlightSettings, CliError> {
     let goal_id = match args.goal {
         Some(g) => g,
         None => vf
@@ -177,14 +196,12 @@ pub fn run(args: PlanArgs) -> CmdResult {
             .map_err(stored_error)?
             .ok_or_else(|| input(format!("{} does not record its goal trim; give --goal", args.vf.display())))?,
     };
-    let mode0 = map_trim(&nominal, flown, args.trim, "--trim")?;
-    let goal_idx = map_trim(&nominal, flown, goal_id, "--goal")?;
-    let tol = match args.goal_tolerance {
+    let tolerance_ft = match args.goal_tolerance {
         Some(t) if t.is_finite() && t >= 0.0 => t,
         Some(t) => return Err(input(format!("--goal-tolerance {t}: expected a finite number >= 0 ft"))),
         None => vf.goal_tolerance_ft().map_err(stored_error)?.unwrap_or(0.0),
     };
-    let heading_tol = vf.heading_tolerance_deg().map_err(stored_error)?.unwrap_or(0.0);
+    let heading_tolerance_deg = vf.heading_tolerance_deg().map_err(stored_error)?.unwrap_or(0.0);
     let stored_coast = vf.coast_rule().map_err(stored_error)?;
     let coast = match args.period {
         Some(p) if p.is_finite() && p > 0.0 => CoastRule::Fixed(p),
@@ -199,127 +216,149 @@ pub fn run(args: PlanArgs) -> CmdResult {
     if !(args.max_time.is_finite() && args.max_time > 0.0) {
         return Err(input(format!("--max-time {}: expected a finite time > 0 s", args.max_time)));
     }
+    Ok(FlightSettings { goal_id, tolerance_ft, heading_tolerance_deg, coast })
+}
+
+/// The `reconfiguration` object of the report: which automaton the value
+/// function was computed for, which is flown, and how their trims matched.
+fn reconfiguration_info(nominal: &Automaton, flown: &Automaton, map: &ModeMap) -> serde_json::Value {
+    let interp = map.interpolated();
+    let unmapped = map.unmapped();
+    let ids = |v: &[usize]| v.iter().map(|&i| flown.trims()[i].id.to_string()).collect::<Vec<_>>().join(", ");
+    let exact = flown.n_trims() - interp.len() - unmapped.len();
+    let msg = format!(
+        "reconfiguration: the value function was computed for `{}` (fingerprint {}) and is flown on `{}` \
+         (fingerprint {}); trims matched by parameters: {exact} exact, {} interpolated{}, {} without value{}",
+        nominal.name(),
+        nominal.fingerprint(),
+        flown.name(),
+        flown.fingerprint(),
+        interp.len(),
+        if interp.is_empty() { String::new() } else { format!(" ({})", ids(&interp)) },
+        unmapped.len(),
+        if unmapped.is_empty() { String::new() } else { format!(" ({})", ids(&unmapped)) },
+    );
+    json!({
+        "value_function_automaton": nominal.name(),
+        "value_function_fingerprint": nominal.fingerprint(),
+        "flown_automaton": flown.name(),
+        "flown_fingerprint": flown.fingerprint(),
+        "interpolated_trims": interp.iter().map(|&i| flown.trims()[i].id).collect::<Vec<_>>(),
+        "trims_without_value": unmapped.iter().map(|&i| flown.trims()[i].id).collect::<Vec<_>>(),
+        "message": msg,
+    })
+}
+
+pub fn run(args: PlanArgs) -> CmdResult {
+    let vf = load_vf(&args.vf)?;
+    let nominal = automaton_for_vf(&vf, args.spec.as_deref())?;
+    let new = match &args.new_spec {
+        Some(p) => Some(load_spec(p)?),
+        None => None,
+    };
+    let strategy_arg =
+        args.strategy.unwrap_or(if new.is_some() { StrategyArg::Reconfigured } else { StrategyArg::Nominal });
+    let strategy = strategy_of(strategy_arg);
+    let mut notes = Vec::new();
+    let flown = flown_automaton(strategy_arg, &nominal, new.as_ref(), &mut notes)?;
+    let recalculated = recalculated_vf(&args, strategy_arg, flown, &mut notes)?;
+    let s0 = start_state(&args, flown)?;
+    let fs = flight_settings(&args, &vf, flown)?;
     let table = recalculated.as_ref().unwrap_or(&vf).table();
+    let dim = flown.kinematics().state_dim();
     if table.grid().dim() != dim {
         return Err(input(format!(
             "the value function has {} axes, the flown automaton a {dim}-dimensional state",
             table.grid().dim()
         )));
     }
-    let goal = Goal { trims: vec![goal_idx], position_tolerance: tol, heading_tolerance_deg: heading_tol };
-    let problem = MaProblem::new(flown, table.grid(), goal.clone(), coast, tol);
-    let sim = SimSettings { max_time: args.max_time, ..SimSettings::default() };
-    let kin = flown.kinematics();
-    let at_goal = |m: usize, s: &[f64]| goal.contains(kin, m, s);
-
-    let reconfiguration = !matches!(strategy, StrategyArg::Nominal | StrategyArg::Recalculated)
-        && flown.fingerprint() != nominal.fingerprint();
-    let map = if reconfiguration { ModeMap::between(&nominal, flown) } else { ModeMap::identity(flown.n_trims()) };
-    let (view, reader) = readers(&vf, recalculated.as_ref(), &map);
-    let mut recon_info = None;
-    if reconfiguration {
-        let interp = map.interpolated();
-        let unmapped = map.unmapped();
-        let ids = |v: &[usize]| v.iter().map(|&i| flown.trims()[i].id.to_string()).collect::<Vec<_>>().join(", ");
-        let exact = flown.n_trims() - interp.len() - unmapped.len();
-        let msg = format!(
-            "reconfiguration: the value function was computed for `{}` (fingerprint {}) and is flown on `{}` \
-             (fingerprint {}); trims matched by parameters: {exact} exact, {} interpolated{}, {} without value{}",
-            nominal.name(),
-            nominal.fingerprint(),
-            flown.name(),
-            flown.fingerprint(),
-            interp.len(),
-            if interp.is_empty() { String::new() } else { format!(" ({})", ids(&interp)) },
-            unmapped.len(),
-            if unmapped.is_empty() { String::new() } else { format!(" ({})", ids(&unmapped)) },
-        );
-        recon_info = Some(json!({
-            "value_function_automaton": nominal.name(),
-            "value_function_fingerprint": nominal.fingerprint(),
-            "flown_automaton": flown.name(),
-            "flown_fingerprint": flown.fingerprint(),
-            "interpolated_trims": interp.iter().map(|&i| flown.trims()[i].id).collect::<Vec<_>>(),
-            "trims_without_value": unmapped.iter().map(|&i| flown.trims()[i].id).collect::<Vec<_>>(),
-            "message": msg,
-        }));
-    }
-    let j0 = match strategy {
-        StrategyArg::Recalculated => reader.value(mode0, &s0),
-        _ => view.value(mode0, &s0),
+    // the start and goal trims have counterparts in the flown automaton (matched by parameters)
+    map_trim(&nominal, flown, args.trim, "--trim")?;
+    let goal_idx = map_trim(&nominal, flown, fs.goal_id, "--goal")?;
+    let nominal_goal = nominal.trim_index(fs.goal_id).expect("checked by map_trim");
+    let goal = Goal {
+        trims: vec![goal_idx],
+        position_tolerance: fs.tolerance_ft,
+        heading_tolerance_deg: fs.heading_tolerance_deg,
     };
-    let mut fallbacks = None;
-    let run = match strategy {
-        StrategyArg::Nominal | StrategyArg::Recalculated => {
-            simulate(|m, s, _| decide(&problem, &reader, m, s), at_goal, mode0, &s0, COAST, &sim)
-        }
-        StrategyArg::Reconfigured => {
-            simulate(|m, s, _| decide(&problem, &view, m, s), at_goal, mode0, &s0, COAST, &sim)
-        }
-        StrategyArg::LookaheadPartition => {
-            let usage = nominal_usage(&vf, &nominal)?;
-            // the nominal policy flown from a state, for the flown partition test
-            let nominal_goal = nominal
-                .trim_index(goal_id)
-                .ok_or_else(|| input(format!("goal trim {goal_id} is not in the value function's automaton")))?;
-            let nominal_problem = MaProblem::new(
-                &nominal,
-                vf.table().grid(),
-                Goal { trims: vec![nominal_goal], ..goal.clone() },
-                coast,
-                tol,
-            );
-            let reader_nominal = vf.reader();
-            let valid = (
-                Validity::new(&nominal, flown, vf.table(), &usage),
-                FlownPartition::new(&nominal_problem, &reader_nominal, flown),
-            );
-            let mut pilot = LookaheadPilot::new(&problem, &view, LookaheadSettings::default()).with_validity(&valid);
-            let r = simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, &s0, COAST, &sim);
-            fallbacks = Some(pilot.fallbacks);
-            r
-        }
-        StrategyArg::Lookahead => {
-            let mut pilot = LookaheadPilot::new(&problem, &view, LookaheadSettings::default());
-            let r = simulate(|m, s, t| pilot.choose(m, s, t), at_goal, mode0, &s0, COAST, &sim);
-            fallbacks = Some(pilot.fallbacks);
-            r
-        }
+    let nominal_problem = MaProblem::new(
+        &nominal,
+        vf.table().grid(),
+        Goal { trims: vec![nominal_goal], ..goal.clone() },
+        fs.coast,
+        fs.tolerance_ft,
+    );
+    let flown_problem = MaProblem::new(flown, table.grid(), goal, fs.coast, fs.tolerance_ft);
+    let usage = match strategy {
+        Strategy::LookaheadPartition(_) => Some(nominal_usage(&vf, &nominal)?),
+        _ => None,
     };
-    let segs = segments(flown, &run);
+    let scenario = Scenario {
+        nominal: &nominal_problem,
+        nominal_vf: vf.reader(),
+        reconfigured: &flown_problem,
+        recalculated_vf: recalculated.as_ref().map(ValueFile::reader),
+        sim: SimSettings { max_time: args.max_time, ..SimSettings::default() },
+        nominal_usage: usage.as_ref(),
+    };
+    let mode0 = scenario.start_mode(strategy, args.trim).map_err(|e| input(e.to_string()))?;
+    let j0 = scenario.value(strategy, mode0, &s0).map_err(|e| input(e.to_string()))?;
+    let flight = scenario.fly(strategy, args.trim, &s0).map_err(|e| input(e.to_string()))?;
+    let reconfiguration =
+        !matches!(strategy, Strategy::Nominal | Strategy::Recalculated) && flown.fingerprint() != nominal.fingerprint();
+    let recon_info = reconfiguration.then(|| reconfiguration_info(&nominal, flown, &scenario.mode_map()));
     if let Some(p) = &args.csv {
-        write_output(p, csv(flown, &run).as_bytes())?;
+        write_output(p, csv(flown, &flight.run).as_bytes())?;
     }
-    let strategy_name = match strategy {
-        StrategyArg::Nominal => "nominal",
-        StrategyArg::Reconfigured => "reconfigured",
-        StrategyArg::Recalculated => "recalculated",
-        StrategyArg::Lookahead => "reconfigured-lookahead",
-        StrategyArg::LookaheadPartition => "reconfigured-lookahead-partition",
-    };
-    let (outcome, reason) = match &run.outcome {
-        Outcome::Reached => ("reached", None),
-        Outcome::NoSolution { reason } => ("no-solution", Some(reason.clone())),
-        Outcome::TimeLimit => ("time-limit", None),
-    };
     for n in &notes {
         eprintln!("note: {n}");
     }
+    let report = Report { args: &args, strategy, flown, recon_info, s0: &s0, goal_id: fs.goal_id, j0, flight: &flight };
     if args.json {
+        report.print_json();
+    } else {
+        report.print_text();
+    }
+    Ok(if flight.run.reached() { 0 } else { EXIT_FAILURE })
+}
+
+/// What `vfguide plan` reports about a flight.
+struct Report<'a> {
+    args: &'a PlanArgs,
+    strategy: Strategy,
+    flown: &'a Automaton,
+    recon_info: Option<serde_json::Value>,
+    s0: &'a [f64],
+    goal_id: u32,
+    /// The value function's estimate of the cost-to-go at the start.
+    j0: f64,
+    flight: &'a Flight,
+}
+
+impl Report<'_> {
+    fn print_json(&self) {
+        let (run, flown, args) = (&self.flight.run, self.flown, self.args);
+        let spec_name =
+            args.spec.as_ref().map_or_else(|| format!("{} (embedded)", args.vf.display()), |p| p.display().to_string());
+        let (outcome, reason) = match &run.outcome {
+            Outcome::Reached => ("reached", None),
+            Outcome::NoSolution { reason } => ("no-solution", Some(reason.clone())),
+            Outcome::TimeLimit => ("time-limit", None),
+        };
         let samples: Vec<_> = run
             .samples
             .iter()
             .map(|p| json!({"t": p.t, "trim": flown.trims()[p.mode].id, "state": p.state, "label": p.label}))
             .collect();
         let v = json!({
-            "strategy": strategy_name,
+            "strategy": self.strategy.name(),
             "spec": spec_name,
             "value_function": args.vf.display().to_string(),
             "automaton": flown.name(),
-            "reconfiguration": recon_info,
-            "from": {"trim": args.trim, "state": s0},
-            "goal_trim": goal_id,
-            "estimated_cost": if j0.is_finite() { json!(j0) } else { json!(null) },
+            "reconfiguration": self.recon_info,
+            "from": {"trim": args.trim, "state": self.s0},
+            "goal_trim": self.goal_id,
+            "estimated_cost": if self.j0.is_finite() { json!(self.j0) } else { json!(null) },
             "outcome": outcome,
             "reason": reason,
             "reached_goal": run.reached(),
@@ -327,25 +366,30 @@ pub fn run(args: PlanArgs) -> CmdResult {
             "elapsed_s": run.time,
             "cost": run.cost,
             "decisions": run.decisions,
-            "lookahead_fallbacks": fallbacks,
-            "sequence": segs,
+            "lookahead_fallbacks": self.flight.pilot.map(|p| p.fallbacks),
+            "sequence": segments(flown, run),
             "samples": samples,
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
-    } else {
-        if let Some(r) = &recon_info {
+    }
+
+    fn print_text(&self) {
+        let (run, flown, args, j0) = (&self.flight.run, self.flown, self.args, self.j0);
+        if let Some(r) = &self.recon_info {
             println!("{}", r["message"].as_str().unwrap_or_default());
         }
-        let names = state_names(kin);
-        let st: Vec<String> = names.iter().zip(&s0).map(|(n, v)| format!("{n} = {v}")).collect();
+        let names = state_names(flown.kinematics());
+        let st: Vec<String> = names.iter().zip(self.s0).map(|(n, v)| format!("{n} = {v}")).collect();
         println!(
-            "plan: strategy {strategy_name} on `{}`, from trim {} at {} to goal trim {goal_id}; estimated cost-to-go {}",
+            "plan: strategy {} on `{}`, from trim {} at {} to goal trim {}; estimated cost-to-go {}",
+            self.strategy.name(),
             flown.name(),
             args.trim,
             st.join(", "),
+            self.goal_id,
             if j0.is_finite() { format!("{j0:.4}") } else { "inf (unreachable)".into() }
         );
-        for s in &segs {
+        for s in &segments(flown, run) {
             match s.to {
                 None => println!("  t = {:>9.4} s  coast in trim {} for {:.4} s", s.t, s.trim, s.duration_s),
                 Some(to) => println!("  t = {:>9.4} s  maneuver {} -> {} ({:.4} s)", s.t, s.trim, to, s.duration_s),
@@ -370,7 +414,6 @@ pub fn run(args: PlanArgs) -> CmdResult {
             println!("trajectory written to {}", p.display());
         }
     }
-    Ok(if run.reached() { 0 } else { EXIT_FAILURE })
 }
 
 /// The nominal policy's primitive usage (partition function), rebuilt from the

@@ -235,6 +235,20 @@ fn plot_err(e: plot::PlotError) -> CliError {
     runtime(format!("cannot draw the figure: {e}"))
 }
 
+/// Everything a figure is drawn from: the arguments, the value function, its
+/// automaton, the layout of the two figure axes, the selected trim and the
+/// trajectory to overlay.
+struct Plot<'a> {
+    args: &'a PlotArgs,
+    vf: &'a ValueFile,
+    a: &'a Automaton,
+    lay: Layout,
+    /// `--trim` as a trim index.
+    trim: Option<usize>,
+    traj: Option<Traj>,
+    line: bool,
+}
+
 pub fn run(args: PlotArgs) -> CmdResult {
     let ext = args.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     if !matches!(ext.as_deref(), Some("svg" | "png")) {
@@ -254,7 +268,6 @@ pub fn run(args: PlotArgs) -> CmdResult {
             a.kinematics().state_dim()
         )));
     }
-    let line = a.kinematics() == Kinematics::Line;
     let lay = Layout::new(&a, t, args.at.as_deref())?;
     let trim = match args.trim {
         Some(id) => Some(a.trim_index(id).ok_or_else(|| unknown_trim(&a, "--trim", id))?),
@@ -264,233 +277,9 @@ pub fn run(args: PlotArgs) -> CmdResult {
         Some(p) => Some(read_traj(p)?),
         None => None,
     };
-    let want_map = args.trim.is_some() || args.all_trims;
-    let overlay = |line_map: bool| traj.as_ref().map(|tr| vec![traj_overlay(&a, tr, line_map)]).unwrap_or_default();
-    // read with the infinity rule the table was solved with, as plan and query do
-    let node_value = reader(&vf);
-    let kind;
-    let svg = if let Some(other_path) = &args.diff {
-        kind = "difference";
-        let other = load_vf(other_path)?;
-        let b = automaton_for_vf(&other, None)?;
-        if other.table().grid().dim() != t.grid().dim() {
-            return Err(input(format!(
-                "{} and {} have grids of different dimension",
-                args.vf.display(),
-                other_path.display()
-            )));
-        }
-        let map = ModeMap::between(&b, &a);
-        let view = other.view(&map);
-        let other_value = |q: usize, s: &[f64]| view.value(q, s);
-        if !line && trim.is_none() {
-            return Err(input("--diff on a plane automaton needs --trim ID"));
-        }
-        let sel = if line { None } else { trim };
-        let fa = field(&a, &lay, sel, &node_value);
-        let fb = field(&a, &lay, sel, &other_value);
-        let fb = Field2 { title: format!("{} ({})", b.name(), other_path.display()), ..fb };
-        let fa = Field2 { title: format!("{} ({})", a.name(), args.vf.display()), ..fa };
-        let style = DifferenceStyle { overlays: overlay(line), ..Default::default() };
-        difference_map(&fa, &fb, &style).map_err(plot_err)?
-    } else if args.partition || args.policy {
-        kind = if args.partition { "partition" } else { "policy" };
-        if !line && trim.is_none() {
-            return Err(input("--partition / --policy on a plane automaton needs --trim ID"));
-        }
-        let nodes = t.grid().len();
-        let (cat_of, names): (CategoryFn<'_>, Vec<String>) = if args.partition {
-            let bits = vf.partition().map_err(stored_error)?.ok_or_else(|| {
-                input(format!(
-                    "{} has no `partition` channel (more than 64 trims, or not written by vfguide solve)",
-                    args.vf.display()
-                ))
-            })?;
-            let per_mode = bits.len() != nodes;
-            let get = move |q: usize, n: usize| if per_mode { bits[q * nodes + n] } else { bits[n] };
-            // categories: distinct trim sets, most frequent first, at most 20
-            let mut freq: HashMap<u64, usize> = HashMap::new();
-            let rows: Vec<usize> = if line { (0..a.n_trims()).collect() } else { vec![trim.expect("checked")] };
-            for &q in &rows {
-                for n in 0..nodes {
-                    let m = get(q, n);
-                    if m != 0 {
-                        *freq.entry(m).or_default() += 1;
-                    }
-                }
-            }
-            let mut sets: Vec<(u64, usize)> = freq.into_iter().collect();
-            sets.sort_by(|x, y| y.1.cmp(&x.1).then(x.0.cmp(&y.0)));
-            let keep = if sets.len() > 20 { 19 } else { sets.len() };
-            let mut names: Vec<String> = sets[..keep].iter().map(|(m, _)| trim_set_name(&a, *m)).collect();
-            let index: HashMap<u64, usize> = sets[..keep].iter().enumerate().map(|(i, (m, _))| (*m, i)).collect();
-            let other = keep;
-            if sets.len() > keep {
-                names.push(format!("{} other trim sets", sets.len() - keep));
-            }
-            (
-                Box::new(move |q, n| {
-                    let m = get(q, n);
-                    if m == 0 {
-                        None
-                    } else {
-                        Some(*index.get(&m).unwrap_or(&other))
-                    }
-                }),
-                names,
-            )
-        } else {
-            let pol = vf
-                .policy()
-                .map_err(stored_error)?
-                .ok_or_else(|| input(format!("{} has no `policy` channel", args.vf.display())))?;
-            let a2 = &a;
-            let names = a.trims().iter().map(|tr| format!("next trim {}", tr.id)).collect();
-            (
-                Box::new(move |q, n| {
-                    let l = pol[q * nodes + n];
-                    if l == dp::NO_ACTION {
-                        return None;
-                    }
-                    match label_maneuver(l) {
-                        None => Some(q),
-                        Some(k) if k < a2.maneuvers().len() => Some(a2.target_index(k)),
-                        Some(_) => None,
-                    }
-                }),
-                names,
-            )
-        };
-        // categorical fields are read at nodes (no interpolation)
-        let axes = t.grid().axes();
-        let step0 = axes[0].len().div_ceil(MAX_CELLS).max(1);
-        let xi: Vec<usize> = (0..axes[0].len()).step_by(step0).collect();
-        let xs: Vec<f64> = xi.iter().map(|&i| axes[0].points()[i]).collect();
-        let (ys, yi, y_label, title): (Vec<f64>, Vec<usize>, String, String) = if line {
-            let (rows, ys, byv) = line_rows(&a);
-            (ys, rows, if byv { lay.y_label.clone() } else { "trim index".into() }, format!("{}: {kind}", a.name()))
-        } else {
-            let step1 = axes[1].len().div_ceil(MAX_CELLS / 2).max(1);
-            let yi: Vec<usize> = (0..axes[1].len()).step_by(step1).collect();
-            (
-                yi.iter().map(|&i| axes[1].points()[i]).collect(),
-                yi,
-                lay.y_label.clone(),
-                format!("{}: {kind}, trim {}", a.name(), args.trim.unwrap_or(0)),
-            )
-        };
-        let strides = t.grid().strides();
-        let rest_idx: usize =
-            lay.rest.iter().enumerate().map(|(i, &v)| axes[2 + i].nearest(v).unwrap_or(0) * strides[2 + i]).sum();
-        let mut cats = Vec::with_capacity(xs.len() * ys.len());
-        for &r in &yi {
-            for &c in &xi {
-                let (q, n) =
-                    if line { (r, c) } else { (trim.expect("checked"), c * strides[0] + r * strides[1] + rest_idx) };
-                cats.push(cat_of(q, n));
-            }
-        }
-        let field = CategoryField2 { x: xs, y: ys, categories: cats, title, x_label: lay.x_label.clone(), y_label };
-        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        let style = PartitionStyle {
-            only_present: true,
-            none_label: "none (goal or unreachable)".into(),
-            overlays: overlay(line),
-            ..Default::default()
-        };
-        partition_map(&field, &refs, &style).map_err(plot_err)?
-    } else if want_map || (traj.is_none() && line) {
-        kind = "value-function";
-        if line {
-            match trim {
-                Some(q) => {
-                    let mut s = Vec::new();
-                    let pts: Vec<(f64, f64)> = lay
-                        .xs
-                        .iter()
-                        .filter_map(|&x| {
-                            lay.state(x, 0.0, &mut s);
-                            let j = node_value(q, &s);
-                            j.is_finite().then_some((x, j))
-                        })
-                        .collect();
-                    if pts.is_empty() {
-                        return Err(runtime(format!(
-                            "trim {}: J is infinite everywhere; nothing to draw",
-                            a.trims()[q].id
-                        )));
-                    }
-                    let style = TimeSeriesStyle {
-                        title: format!(
-                            "{}: J(x) in trim {} ({} ft/s)",
-                            a.name(),
-                            a.trims()[q].id,
-                            a.trims()[q].velocity
-                        ),
-                        x_label: lay.x_label.clone(),
-                        y_label: "J [s]".into(),
-                        markers: false,
-                        ..Default::default()
-                    };
-                    time_series(&[Series::new(format!("trim {}", a.trims()[q].id), pts)], &style).map_err(plot_err)?
-                }
-                None => {
-                    let f = field(&a, &lay, None, &node_value);
-                    heatmap(&f, &HeatmapStyle { overlays: overlay(true), ..Default::default() }).map_err(plot_err)?
-                }
-            }
-        } else {
-            match trim {
-                Some(q) => {
-                    let f = field(&a, &lay, Some(q), &node_value);
-                    heatmap(&f, &HeatmapStyle { overlays: overlay(false), equal_aspect: true, ..Default::default() })
-                        .map_err(plot_err)?
-                }
-                None if args.all_trims => {
-                    let fields: Vec<Field2> = (0..a.n_trims())
-                        .map(|q| {
-                            let f = field(&a, &lay, Some(q), &node_value);
-                            Field2 { title: format!("trim {}", a.trims()[q].id), ..f }
-                        })
-                        .collect();
-                    let style = SlicesStyle {
-                        title: format!("{}{}", a.name(), lay.at_suffix()),
-                        value_label: "J [s]".into(),
-                        overlays: overlay(false),
-                        ..Default::default()
-                    };
-                    mode_slices(&fields, &style).map_err(plot_err)?
-                }
-                None => return Err(input("give --trim ID or --all-trims")),
-            }
-        }
-    } else if let Some(tr) = &traj {
-        kind = "trajectory";
-        if line {
-            let pts: Vec<(f64, f64)> = tr.points.iter().map(|(t, _, s)| (*t, s[0])).collect();
-            let style = TimeSeriesStyle {
-                title: format!("{}: trajectory", a.name()),
-                y_label: lay.x_label.clone(),
-                reference: Some(0.0),
-                ..Default::default()
-            };
-            time_series(&[Series::new("x(t)", pts)], &style).map_err(plot_err)?
-        } else {
-            let pts: Vec<(f64, f64)> = tr.points.iter().map(|(_, _, s)| (s[0], s[1])).collect();
-            let style = TrajectoryStyle {
-                title: format!("{}: trajectory", a.name()),
-                x_label: lay.x_label.clone(),
-                y_label: lay.y_label.clone(),
-                goal: Some((0.0, 0.0)),
-                ..Default::default()
-            };
-            trajectories(&[Series::new("trajectory", pts)], &style).map_err(plot_err)?
-        }
-    } else {
-        return Err(input(
-            "nothing to draw: give --trim ID or --all-trims (or --diff, --partition, --policy, --trajectory)",
-        ));
-    };
+    let line = a.kinematics() == Kinematics::Line;
+    let plot = Plot { args: &args, vf: &vf, a: &a, lay, trim, traj, line };
+    let (kind, svg) = plot.draw()?;
     let bytes = match ext.as_deref() {
         Some("svg") => svg.into_bytes(),
         Some("png") => svg_to_png(&svg, 2.0).map_err(plot_err)?,
@@ -503,6 +292,261 @@ pub fn run(args: PlotArgs) -> CmdResult {
         println!("wrote {} ({kind} figure, {} bytes)", args.output.display(), bytes.len());
     }
     Ok(0)
+}
+
+impl Plot<'_> {
+    /// The figure the arguments ask for: its kind and SVG text.
+    fn draw(&self) -> Result<(&'static str, String), CliError> {
+        let args = self.args;
+        let want_map = args.trim.is_some() || args.all_trims;
+        if let Some(other_path) = &args.diff {
+            Ok(("difference", self.difference(other_path)?))
+        } else if args.partition || args.policy {
+            let kind = if args.partition { "partition" } else { "policy" };
+            Ok((kind, self.categories(kind)?))
+        } else if want_map || (self.traj.is_none() && self.line) {
+            Ok(("value-function", self.value_map()?))
+        } else if let Some(tr) = &self.traj {
+            Ok(("trajectory", self.trajectory(tr)?))
+        } else {
+            Err(input(
+                "nothing to draw: give --trim ID or --all-trims (or --diff, --partition, --policy, --trajectory)",
+            ))
+        }
+    }
+
+    fn overlay(&self, line_map: bool) -> Vec<Curve> {
+        self.traj.as_ref().map(|tr| vec![traj_overlay(self.a, tr, line_map)]).unwrap_or_default()
+    }
+
+    /// `--diff`: this value function minus another, read in this automaton's trims.
+    fn difference(&self, other_path: &Path) -> Result<String, CliError> {
+        let (a, lay, args) = (self.a, &self.lay, self.args);
+        let other = load_vf(other_path)?;
+        let b = automaton_for_vf(&other, None)?;
+        if other.table().grid().dim() != self.vf.table().grid().dim() {
+            return Err(input(format!(
+                "{} and {} have grids of different dimension",
+                args.vf.display(),
+                other_path.display()
+            )));
+        }
+        let map = ModeMap::between(&b, a);
+        let view = other.view(&map);
+        let other_value = |q: usize, s: &[f64]| view.value(q, s);
+        if !self.line && self.trim.is_none() {
+            return Err(input("--diff on a plane automaton needs --trim ID"));
+        }
+        let sel = if self.line { None } else { self.trim };
+        // read with the infinity rule the table was solved with, as plan and query do
+        let fa = field(a, lay, sel, &reader(self.vf));
+        let fb = field(a, lay, sel, &other_value);
+        let fb = Field2 { title: format!("{} ({})", b.name(), other_path.display()), ..fb };
+        let fa = Field2 { title: format!("{} ({})", a.name(), args.vf.display()), ..fa };
+        let style = DifferenceStyle { overlays: self.overlay(self.line), ..Default::default() };
+        difference_map(&fa, &fb, &style).map_err(plot_err)
+    }
+
+    /// `--partition` / `--policy`: a categorical map read at the nodes (no interpolation).
+    fn categories(&self, kind: &str) -> Result<String, CliError> {
+        let (a, lay, t) = (self.a, &self.lay, self.vf.table());
+        if !self.line && self.trim.is_none() {
+            return Err(input("--partition / --policy on a plane automaton needs --trim ID"));
+        }
+        let (cat_of, names) =
+            if self.args.partition { self.partition_categories()? } else { self.policy_categories()? };
+        let axes = t.grid().axes();
+        let step0 = axes[0].len().div_ceil(MAX_CELLS).max(1);
+        let xi: Vec<usize> = (0..axes[0].len()).step_by(step0).collect();
+        let xs: Vec<f64> = xi.iter().map(|&i| axes[0].points()[i]).collect();
+        let (ys, yi, y_label, title): (Vec<f64>, Vec<usize>, String, String) = if self.line {
+            let (rows, ys, byv) = line_rows(a);
+            (ys, rows, if byv { lay.y_label.clone() } else { "trim index".into() }, format!("{}: {kind}", a.name()))
+        } else {
+            let step1 = axes[1].len().div_ceil(MAX_CELLS / 2).max(1);
+            let yi: Vec<usize> = (0..axes[1].len()).step_by(step1).collect();
+            (
+                yi.iter().map(|&i| axes[1].points()[i]).collect(),
+                yi,
+                lay.y_label.clone(),
+                format!("{}: {kind}, trim {}", a.name(), self.args.trim.unwrap_or(0)),
+            )
+        };
+        let strides = t.grid().strides();
+        let rest_idx: usize =
+            lay.rest.iter().enumerate().map(|(i, &v)| axes[2 + i].nearest(v).unwrap_or(0) * strides[2 + i]).sum();
+        let mut cats = Vec::with_capacity(xs.len() * ys.len());
+        for &r in &yi {
+            for &c in &xi {
+                let (q, n) = if self.line {
+                    (r, c)
+                } else {
+                    (self.trim.expect("checked"), c * strides[0] + r * strides[1] + rest_idx)
+                };
+                cats.push(cat_of(q, n));
+            }
+        }
+        let field = CategoryField2 { x: xs, y: ys, categories: cats, title, x_label: lay.x_label.clone(), y_label };
+        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        let style = PartitionStyle {
+            only_present: true,
+            none_label: "none (goal or unreachable)".into(),
+            overlays: self.overlay(self.line),
+            ..Default::default()
+        };
+        partition_map(&field, &refs, &style).map_err(plot_err)
+    }
+
+    /// The categories of `--partition`: distinct trim sets of the `partition`
+    /// channel, most frequent first, at most 20.
+    fn partition_categories(&self) -> Result<(CategoryFn<'_>, Vec<String>), CliError> {
+        let (a, vf) = (self.a, self.vf);
+        let nodes = vf.table().grid().len();
+        let bits = vf.partition().map_err(stored_error)?.ok_or_else(|| {
+            input(format!(
+                "{} has no `partition` channel (more than 64 trims, or not written by vfguide solve)",
+                self.args.vf.display()
+            ))
+        })?;
+        let per_mode = bits.len() != nodes;
+        let get = move |q: usize, n: usize| if per_mode { bits[q * nodes + n] } else { bits[n] };
+        let mut freq: HashMap<u64, usize> = HashMap::new();
+        let rows: Vec<usize> = if self.line { (0..a.n_trims()).collect() } else { vec![self.trim.expect("checked")] };
+        for &q in &rows {
+            for n in 0..nodes {
+                let m = get(q, n);
+                if m != 0 {
+                    *freq.entry(m).or_default() += 1;
+                }
+            }
+        }
+        let mut sets: Vec<(u64, usize)> = freq.into_iter().collect();
+        sets.sort_by(|x, y| y.1.cmp(&x.1).then(x.0.cmp(&y.0)));
+        let keep = if sets.len() > 20 { 19 } else { sets.len() };
+        let mut names: Vec<String> = sets[..keep].iter().map(|(m, _)| trim_set_name(a, *m)).collect();
+        let index: HashMap<u64, usize> = sets[..keep].iter().enumerate().map(|(i, (m, _))| (*m, i)).collect();
+        let other = keep;
+        if sets.len() > keep {
+            names.push(format!("{} other trim sets", sets.len() - keep));
+        }
+        let cat_of = move |q, n| {
+            let m = get(q, n);
+            if m == 0 {
+                None
+            } else {
+                Some(*index.get(&m).unwrap_or(&other))
+            }
+        };
+        Ok((Box::new(cat_of), names))
+    }
+
+    /// The categories of `--policy`: the trim the optimal primitive leads to.
+    fn policy_categories(&self) -> Result<(CategoryFn<'_>, Vec<String>), CliError> {
+        let (a, vf) = (self.a, self.vf);
+        let nodes = vf.table().grid().len();
+        let pol = vf
+            .policy()
+            .map_err(stored_error)?
+            .ok_or_else(|| input(format!("{} has no `policy` channel", self.args.vf.display())))?;
+        let names = a.trims().iter().map(|tr| format!("next trim {}", tr.id)).collect();
+        let cat_of = move |q: usize, n: usize| {
+            let l = pol[q * nodes + n];
+            if l == dp::NO_ACTION {
+                return None;
+            }
+            match label_maneuver(l) {
+                None => Some(q),
+                Some(k) if k < a.maneuvers().len() => Some(a.target_index(k)),
+                Some(_) => None,
+            }
+        };
+        Ok((Box::new(cat_of), names))
+    }
+
+    /// `--trim` / `--all-trims`: the value function as a curve, a map or slices.
+    fn value_map(&self) -> Result<String, CliError> {
+        let (a, lay) = (self.a, &self.lay);
+        // read with the infinity rule the table was solved with, as plan and query do
+        let node_value = reader(self.vf);
+        match (self.line, self.trim) {
+            (true, Some(q)) => {
+                let mut s = Vec::new();
+                let pts: Vec<(f64, f64)> = lay
+                    .xs
+                    .iter()
+                    .filter_map(|&x| {
+                        lay.state(x, 0.0, &mut s);
+                        let j = node_value(q, &s);
+                        j.is_finite().then_some((x, j))
+                    })
+                    .collect();
+                if pts.is_empty() {
+                    return Err(runtime(format!(
+                        "trim {}: J is infinite everywhere; nothing to draw",
+                        a.trims()[q].id
+                    )));
+                }
+                let style = TimeSeriesStyle {
+                    title: format!("{}: J(x) in trim {} ({} ft/s)", a.name(), a.trims()[q].id, a.trims()[q].velocity),
+                    x_label: lay.x_label.clone(),
+                    y_label: "J [s]".into(),
+                    markers: false,
+                    ..Default::default()
+                };
+                time_series(&[Series::new(format!("trim {}", a.trims()[q].id), pts)], &style).map_err(plot_err)
+            }
+            (true, None) => {
+                let f = field(a, lay, None, &node_value);
+                heatmap(&f, &HeatmapStyle { overlays: self.overlay(true), ..Default::default() }).map_err(plot_err)
+            }
+            (false, Some(q)) => {
+                let f = field(a, lay, Some(q), &node_value);
+                let style = HeatmapStyle { overlays: self.overlay(false), equal_aspect: true, ..Default::default() };
+                heatmap(&f, &style).map_err(plot_err)
+            }
+            (false, None) if self.args.all_trims => {
+                let fields: Vec<Field2> = (0..a.n_trims())
+                    .map(|q| {
+                        let f = field(a, lay, Some(q), &node_value);
+                        Field2 { title: format!("trim {}", a.trims()[q].id), ..f }
+                    })
+                    .collect();
+                let style = SlicesStyle {
+                    title: format!("{}{}", a.name(), lay.at_suffix()),
+                    value_label: "J [s]".into(),
+                    overlays: self.overlay(false),
+                    ..Default::default()
+                };
+                mode_slices(&fields, &style).map_err(plot_err)
+            }
+            (false, None) => Err(input("give --trim ID or --all-trims")),
+        }
+    }
+
+    /// `--trajectory` alone: x(t) on a line, the path in the plane.
+    fn trajectory(&self, tr: &Traj) -> Result<String, CliError> {
+        let (a, lay) = (self.a, &self.lay);
+        if self.line {
+            let pts: Vec<(f64, f64)> = tr.points.iter().map(|(t, _, s)| (*t, s[0])).collect();
+            let style = TimeSeriesStyle {
+                title: format!("{}: trajectory", a.name()),
+                y_label: lay.x_label.clone(),
+                reference: Some(0.0),
+                ..Default::default()
+            };
+            time_series(&[Series::new("x(t)", pts)], &style).map_err(plot_err)
+        } else {
+            let pts: Vec<(f64, f64)> = tr.points.iter().map(|(_, _, s)| (s[0], s[1])).collect();
+            let style = TrajectoryStyle {
+                title: format!("{}: trajectory", a.name()),
+                x_label: lay.x_label.clone(),
+                y_label: lay.y_label.clone(),
+                goal: Some((0.0, 0.0)),
+                ..Default::default()
+            };
+            trajectories(&[Series::new("trajectory", pts)], &style).map_err(plot_err)
+        }
+    }
 }
 
 #[cfg(test)]
@@ -521,8 +565,9 @@ mod tests {
         file.metadata.solver.push(("infinity_rule".into(), "Renormalize { min_weight: 1e-6 }".into()));
         let vf = ValueFile::new(file, "r.vf").unwrap();
         let map = ModeMap::identity(2);
-        let (view, direct) = crate::cmd_plan::readers(&vf, None, &map);
-        let (_, recalculated) = crate::cmd_plan::readers(&vf, Some(&vf), &map);
+        // what `vfguide plan` hands guidance::Scenario: the file's reader (nominal or
+        // recalculated), seen through the mode map for a reconfigured automaton
+        let (view, direct) = (vf.view(&map), vf.reader());
         let plot = super::reader(&vf);
         let mut renormalised = 0;
         for m in 0..2 {
@@ -531,7 +576,6 @@ mod tests {
                 let j = plot(m, &s);
                 assert_eq!(j.to_bits(), view.value(m, &s).to_bits(), "mode {m} at {s:?}");
                 assert_eq!(j.to_bits(), direct.value(m, &s).to_bits(), "mode {m} at {s:?}");
-                assert_eq!(j.to_bits(), recalculated.value(m, &s).to_bits(), "mode {m} at {s:?}");
                 if j.is_finite() && table.interpolate(m, &s).is_infinite() {
                     renormalised += 1;
                 }
@@ -544,7 +588,7 @@ mod tests {
 
         // without a recorded rule the file is read strictly, by both
         let strict = ValueFile::new(VfFile::new(table.clone()), "s.vf").unwrap();
-        let (view, _) = crate::cmd_plan::readers(&strict, None, &map);
+        let view = strict.view(&map);
         assert_eq!(super::reader(&strict)(0, &[1.5]), f64::INFINITY);
         assert_eq!(view.value(0, &[1.5]), f64::INFINITY);
     }

@@ -57,9 +57,15 @@ pub struct LookaheadSettings {
     pub subdivision: u32,
 }
 
+impl LookaheadSettings {
+    /// The default settings as a constant: 200,000 expansions per plan, one
+    /// duplicate cell per grid cell and axis.
+    pub const DEFAULT: Self = Self { budget: 200_000, subdivision: 1 };
+}
+
 impl Default for LookaheadSettings {
     fn default() -> Self {
-        Self { budget: 200_000, subdivision: 1 }
+        Self::DEFAULT
     }
 }
 
@@ -371,62 +377,61 @@ fn search<V: ValueSource + ?Sized>(
     budget: usize,
 ) -> Result<Plan, usize> {
     let d = s.len();
-    let kin = problem.automaton().kinematics();
-    // the goal of the flight (the DP's goal set may be a single node)
-    let at_goal = |m: usize, x: &[f64]| problem.terminal(m, x).is_some() || problem.goal().contains(kin, m, x);
-    let h0 = if at_goal(mode, s) { 0.0 } else { values.value(mode, s) };
+    let mut search = Search {
+        problem,
+        values,
+        kin: problem.automaton().kinematics(),
+        sub,
+        d,
+        nodes: Vec::new(),
+        heap: BinaryHeap::new(),
+        cells: HashMap::new(),
+    };
+    let root_goal = search.at_goal(mode, s);
+    let h0 = if root_goal { 0.0 } else { values.value(mode, s) };
     if !h0.is_finite() || !reach.get(mode).copied().unwrap_or(false) {
         // nothing a finer search could change
         return Err(budget);
     }
     let mut state = [0.0; MAX_STATE];
     state[..d].copy_from_slice(s);
-    let root_goal = at_goal(mode, s);
-    let mut nodes = vec![Node { mode, state, g: 0.0, step: None, parent: 0, goal: root_goal }];
-    let mut heap = BinaryHeap::new();
-    heap.push(Item { f: h0, g: 0.0, node: 0, exact: false });
-    // best g seen per cell, and whether the cell has been expanded
-    let mut cells: HashMap<Key, (f64, bool)> = HashMap::new();
-    if let Some(k) = key(problem, sub, mode, s) {
-        cells.insert(k, (0.0, false));
+    search.nodes.push(Node { mode, state, g: 0.0, step: None, parent: 0, goal: root_goal });
+    search.heap.push(Item { f: h0, g: 0.0, node: 0, exact: false });
+    if let Some(k) = search.key(mode, s) {
+        search.cells.insert(k, (0.0, false));
     }
     let mut expanded = 0;
     let mut succ: Vec<Decision> = Vec::new();
-    while let Some(item) = heap.pop() {
+    while let Some(item) = search.heap.pop() {
+        let plan = |end: PlanEnd, estimate: f64, expanded: usize, nodes: &[Node]| Plan {
+            steps: path(nodes, item.node),
+            end,
+            estimate,
+            expanded,
+        };
         if item.exact {
             // no open node can do better than this achievable one
-            return Ok(Plan { steps: path(&nodes, item.node), end: PlanEnd::Achievable, estimate: item.f, expanded });
+            return Ok(plan(PlanEnd::Achievable, item.f, expanded, &search.nodes));
         }
-        let n = nodes[item.node];
-        let k = key(problem, sub, n.mode, &n.state[..d]);
-        if let Some(k) = k {
-            match cells.get_mut(&k) {
-                Some((_, closed)) if *closed => continue,
-                Some(c) => c.1 = true,
-                None => {
-                    cells.insert(k, (n.g, true));
-                }
-            }
-        }
+        let n = search.nodes[item.node];
+        let Some(parent_key) = search.close(&n) else { continue };
         if n.goal {
-            return Ok(Plan { steps: path(&nodes, item.node), end: PlanEnd::Goal, estimate: item.f, expanded });
+            return Ok(plan(PlanEnd::Goal, item.f, expanded, &search.nodes));
         }
         // in the achievable region: queue it again at its exact cost (the flown tail may cost
         // more than the interpolated nominal value said), and expand it like any other node
         if let Some(c) = valid.and_then(|v| v.valid_cost(n.mode, &n.state[..d], item.f - item.g)) {
             let f = item.g + c;
             if f <= item.f + 1e-9 * item.f.abs().max(1.0) {
-                return Ok(Plan { steps: path(&nodes, item.node), end: PlanEnd::Achievable, estimate: f, expanded });
+                return Ok(plan(PlanEnd::Achievable, f, expanded, &search.nodes));
             }
-            heap.push(Item { f, g: item.g, node: item.node, exact: true });
+            search.heap.push(Item { f, g: item.g, node: item.node, exact: true });
         }
         if expanded >= budget {
             // receding horizon: head for the best node still open (this one)
-            return Ok(Plan { steps: path(&nodes, item.node), end: PlanEnd::Budget, estimate: item.f, expanded });
+            return Ok(plan(PlanEnd::Budget, item.f, expanded, &search.nodes));
         }
         expanded += 1;
-        let parent_key = k;
-        let shortest = problem.coast_steps(n.mode).first().copied();
         succ.clear();
         problem.actions(n.mode, &n.state[..d], |a: Action<'_>| {
             if reach[a.to_mode] {
@@ -434,60 +439,121 @@ fn search<V: ValueSource + ?Sized>(
             }
         });
         for &first in &succ {
-            let mut step = first;
-            let mut g = n.g + step.cost;
-            let mut parent = item.node;
-            // A shortest coasting step that stays in its node's cell would be dropped by the
-            // duplicate test: keep coasting (the same step, flown decision by decision) until it
-            // leaves. (Longer steps that come back to the cell, such as one full turn, are
-            // dropped: they cost time and lead nowhere new.)
-            let mut chained = 0;
-            while step.label == COAST
-                && step.to_mode == n.mode
-                && shortest == Some(step.duration)
-                && chained < MAX_CHAIN
-                && !at_goal(step.to_mode, step.next_state())
-                && parent_key.is_some()
-                && key(problem, sub, step.to_mode, step.next_state()) == parent_key
-            {
-                step.score = step.cost + values.value(n.mode, step.next_state());
-                nodes.push(Node { mode: n.mode, state: step.to_state, g, step: Some(step), parent, goal: false });
-                parent = nodes.len() - 1;
-                let Some(next) = same_coast(problem, n.mode, step.next_state(), step.duration, &at_goal) else {
-                    break;
-                };
-                step = next;
-                g += step.cost;
-                chained += 1;
-            }
-            let to = step.next_state();
-            let goal = at_goal(step.to_mode, to);
-            let h = if goal { 0.0 } else { values.value(step.to_mode, to) };
-            if !h.is_finite() {
-                continue;
-            }
-            // (goal states are never duplicates: a cell can hold a goal state and states just
-            // outside the goal set, and only the former ends a plan)
-            if let Some(k) = key(problem, sub, step.to_mode, to).filter(|_| !goal) {
-                match cells.entry(k) {
-                    Entry::Occupied(mut e) => {
-                        let (best, closed) = e.get_mut();
-                        if *closed || *best <= g {
-                            continue;
-                        }
-                        *best = g;
-                    }
-                    Entry::Vacant(e) => {
-                        e.insert((g, false));
-                    }
-                }
-            }
-            step.score = step.cost + h;
-            nodes.push(Node { mode: step.to_mode, state: step.to_state, g, step: Some(step), parent, goal });
-            heap.push(Item { f: g + h, g, node: nodes.len() - 1, exact: false });
+            search.push_successor(&n, item.node, parent_key, first);
         }
     }
     Err(expanded)
+}
+
+/// The state of one best-first search ([`search`]).
+struct Search<'s, 'a, V: ?Sized> {
+    problem: &'s MaProblem<'a>,
+    values: &'s V,
+    kin: automaton::Kinematics,
+    sub: u32,
+    /// State dimension.
+    d: usize,
+    nodes: Vec<Node>,
+    heap: BinaryHeap<Item>,
+    /// Best g seen per cell, and whether the cell has been expanded.
+    cells: HashMap<Key, (f64, bool)>,
+}
+
+impl<V: ValueSource + ?Sized> Search<'_, '_, V> {
+    /// The goal of the flight (the DP's goal set may be a single node).
+    fn at_goal(&self, m: usize, x: &[f64]) -> bool {
+        self.problem.terminal(m, x).is_some() || self.problem.goal().contains(self.kin, m, x)
+    }
+
+    fn key(&self, mode: usize, s: &[f64]) -> Option<Key> {
+        key(self.problem, self.sub, mode, s)
+    }
+
+    /// Mark the cell of `n` expanded: `None` when it already was (a
+    /// duplicate, skipped), else `Some` of its cell (`None` inside off the grid).
+    fn close(&mut self, n: &Node) -> Option<Option<Key>> {
+        let k = self.key(n.mode, &n.state[..self.d]);
+        if let Some(k) = k {
+            match self.cells.get_mut(&k) {
+                Some((_, closed)) if *closed => return None,
+                Some(c) => c.1 = true,
+                None => {
+                    self.cells.insert(k, (n.g, true));
+                }
+            }
+        }
+        Some(k)
+    }
+
+    /// Queue the successor of node `n` (index `parent`, cell `parent_key`)
+    /// that starts with decision `first`, unless its cell holds a cheaper one.
+    fn push_successor(&mut self, n: &Node, parent: usize, parent_key: Option<Key>, first: Decision) {
+        let (problem, values) = (self.problem, self.values);
+        let shortest = problem.coast_steps(n.mode).first().copied();
+        let mut step = first;
+        let mut g = n.g + step.cost;
+        let mut parent = parent;
+        // A shortest coasting step that stays in its node's cell would be dropped by the
+        // duplicate test: keep coasting (the same step, flown decision by decision) until it
+        // leaves. (Longer steps that come back to the cell, such as one full turn, are
+        // dropped: they cost time and lead nowhere new.)
+        let mut chained = 0;
+        while step.label == COAST
+            && step.to_mode == n.mode
+            && shortest == Some(step.duration)
+            && chained < MAX_CHAIN
+            && !self.at_goal(step.to_mode, step.next_state())
+            && parent_key.is_some()
+            && self.key(step.to_mode, step.next_state()) == parent_key
+        {
+            step.score = step.cost + values.value(n.mode, step.next_state());
+            self.nodes.push(Node { mode: n.mode, state: step.to_state, g, step: Some(step), parent, goal: false });
+            parent = self.nodes.len() - 1;
+            let at_goal = |m: usize, x: &[f64]| self.at_goal(m, x);
+            let Some(next) = same_coast(problem, n.mode, step.next_state(), step.duration, &at_goal) else {
+                break;
+            };
+            step = next;
+            g += step.cost;
+            chained += 1;
+        }
+        let to = step.next_state();
+        let goal = self.at_goal(step.to_mode, to);
+        let h = if goal { 0.0 } else { values.value(step.to_mode, to) };
+        if !h.is_finite() {
+            return;
+        }
+        // (goal states are never duplicates: a cell can hold a goal state and states just
+        // outside the goal set, and only the former ends a plan)
+        if let Some(k) = self.key(step.to_mode, to).filter(|_| !goal) {
+            match self.cells.entry(k) {
+                Entry::Occupied(mut e) => {
+                    let (best, closed) = e.get_mut();
+                    if *closed || *best <= g {
+                        return;
+                    }
+                    *best = g;
+                }
+                Entry::Vacant(e) => {
+                    e.insert((g, false));
+                }
+            }
+        }
+        step.score = step.cost + h;
+        self.nodes.push(Node { mode: step.to_mode, state: step.to_state, g, step: Some(step), parent, goal });
+        self.heap.push(Item { f: g + h, g, node: self.nodes.len() - 1, exact: false });
+    }
+}
+
+/// What a look-ahead pilot did over a run ([`LookaheadPilot::stats`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PilotStats {
+    /// Plans computed.
+    pub plans: usize,
+    /// Nodes expanded over all plans.
+    pub expanded: usize,
+    /// Decisions for which the search found nothing and Eq. 2.2 decided.
+    pub fallbacks: usize,
 }
 
 /// A look-ahead pilot (the `choose` argument of [`crate::law::simulate`]):
@@ -529,6 +595,11 @@ impl<'p, 'a, V: ValueSource + ?Sized> LookaheadPilot<'p, 'a, V> {
             plans: 0,
             expanded: 0,
         }
+    }
+
+    /// What the pilot has done so far: plans, expansions, fallbacks.
+    pub fn stats(&self) -> PilotStats {
+        PilotStats { plans: self.plans, expanded: self.expanded, fallbacks: self.fallbacks }
     }
 
     /// End plans in the achievable region (partition-aware look-ahead, Lemma 3.4).

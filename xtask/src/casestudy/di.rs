@@ -2,17 +2,17 @@
 
 use std::path::Path;
 
-use automaton::Automaton;
+use automaton::{Automaton, Trim};
 use dp::{InfinityRule, NO_ACTION};
 use grid::{Axis, Grid, ValueTable};
-use guidance::law::{decide, simulate, Decision, Run, SimSettings};
+use guidance::law::{decide, simulate, Decision, Reader, Run, SimSettings};
 use guidance::lookahead::LookaheadSettings;
 use guidance::{CoastRule, Goal, MaProblem, Scenario, Strategy};
 use models::di::{ma_oracle, min_time, min_time_with_vmin, ContinuousDi};
 use nalgebra::DMatrix;
 
 use super::figures;
-use super::{load, row, solve, within, Results};
+use super::{ends_not_faster, fly_all, load, row, solve, within, Results};
 
 const STUDY: &str = "double-integrator";
 
@@ -315,145 +315,187 @@ fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(
 }
 
 pub(crate) fn zero_trim(a: &Automaton) -> Result<usize, String> {
-    a.trims().iter().position(|t| t.velocity == 0.0).ok_or(format!("{} has no v = 0 trim", a.name()))
+    a.matching_trim(&Trim::new(0, 0.0)).ok_or(format!("{} has no v = 0 trim", a.name()))
 }
 
 fn velocity_trim(a: &Automaton, v: f64) -> Result<u32, String> {
-    a.trims().iter().find(|t| t.velocity == v).map(|t| t.id).ok_or(format!("{} has no trim at {v} ft/s", a.name()))
+    let q = a.matching_trim(&Trim::new(0, v)).ok_or(format!("{} has no trim at {v} ft/s", a.name()))?;
+    Ok(a.trims()[q].id)
 }
 
 pub(crate) fn dp_problem<'a>(a: &'a Automaton, grid: &'a Grid, g: &Goal) -> MaProblem<'a> {
     MaProblem::new(a, grid, Goal { position_tolerance: 0.0, ..g.clone() }, CoastRule::ToNextNode, 0.0)
 }
 
+/// The problem guidance flies on `a`: coasting steps of the guidance period
+/// (the DP coasts from node to node), the goal set of `g`.
+fn flight_problem<'a>(a: &'a Automaton, grid: &'a Grid, g: &Goal) -> MaProblem<'a> {
+    MaProblem::new(a, grid, g.clone(), CoastRule::Fixed(MA_PERIOD), 0.0)
+}
+
+fn ma_goal(a: &Automaton) -> Result<Goal, String> {
+    Ok(Goal { trims: vec![zero_trim(a)?], position_tolerance: MA_TOL, heading_tolerance_deg: 0.0 })
+}
+
+/// One reconfiguration test of the MA model (Tables 3.3-3.5).
+struct MaTest {
+    table: &'static str,
+    case: &'static str,
+    /// The reconfigured automaton (fixtures/automata).
+    spec: &'static str,
+    /// Start velocity, ft/s, and position, ft.
+    v0: f64,
+    x0: f64,
+    /// Thesis: nominal, reconfigured, recalculated, s.
+    thesis: [f64; 3],
+}
+
+const MA_TESTS: [MaTest; 3] = [
+    MaTest {
+        table: "3.3",
+        case: "ma-test1-trim-removal",
+        spec: "di-test1-trim-removal.toml",
+        v0: 3.0,
+        x0: 5.0,
+        thesis: [9.1667, 15.2228, 13.5],
+    },
+    MaTest {
+        table: "3.4",
+        case: "ma-test2-trim-addition",
+        spec: "di-test2-trim-addition.toml",
+        v0: 3.0,
+        x0: 8.0,
+        thesis: [10.1667, 10.1667, 10.0732],
+    },
+    MaTest {
+        table: "3.5",
+        case: "ma-test3-accel-limits",
+        spec: "di-test3-accel-limits.toml",
+        v0: 1.0,
+        x0: 1.0,
+        thesis: [3.5, 83.0845, 5.5],
+    },
+];
+
+/// The strategies flown in every MA test, in the order of [`MaRuns`].
+const MA_STRATEGIES: [Strategy; 4] = [
+    Strategy::Nominal,
+    Strategy::Reconfigured,
+    Strategy::Recalculated,
+    Strategy::Lookahead(LookaheadSettings::DEFAULT),
+];
+
+/// Nominal, reconfigured, recalculated and look-ahead runs of one test.
+type MaRuns = [Run; 4];
+
 fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
     let grid = Grid::new(vec![Axis::uniform(-MA_X, MA_X, MA_NODES).map_err(|e| e.to_string())?.named("x [ft]")])
         .map_err(|e| e.to_string())?;
     let nominal = load("di-nominal.toml")?;
-    let tests = [
-        ("3.3", "ma-test1-trim-removal", load("di-test1-trim-removal.toml")?, 3.0, 5.0, [9.1667, 15.2228, 13.5]),
-        ("3.4", "ma-test2-trim-addition", load("di-test2-trim-addition.toml")?, 3.0, 8.0, [10.1667, 10.1667, 10.0732]),
-        ("3.5", "ma-test3-accel-limits", load("di-test3-accel-limits.toml")?, 1.0, 1.0, [3.5, 83.0845, 5.5]),
-    ];
-    let goal_of = |a: &Automaton| -> Result<Goal, String> {
-        Ok(Goal { trims: vec![zero_trim(a)?], position_tolerance: MA_TOL, heading_tolerance_deg: 0.0 })
-    };
-    let nominal_goal = goal_of(&nominal)?;
+    let nominal_goal = ma_goal(&nominal)?;
     let nominal_sol =
         solve(res, STUDY, "ma-nominal", &dp_problem(&nominal, &grid, &nominal_goal), false, 1e-7, MA_INF)?;
+    let nominal_flight = flight_problem(&nominal, &grid, &nominal_goal);
     let sim = SimSettings { max_time: 300.0, max_decisions: 2_000_000, record_all: false };
     let mut traj_sets = Vec::new();
     let mut recalcs = Vec::new();
-    for (table, case, rcfg, v0, x0, thesis) in &tests {
-        let rg = goal_of(rcfg)?;
-        let rsol =
-            solve(res, STUDY, &format!("{case}-recalculated"), &dp_problem(rcfg, &grid, &rg), false, 1e-7, MA_INF)?;
+    for t in &MA_TESTS {
+        let rcfg = load(t.spec)?;
+        let rg = ma_goal(&rcfg)?;
+        let rsol = solve(
+            res,
+            STUDY,
+            &format!("{}-recalculated", t.case),
+            &dp_problem(&rcfg, &grid, &rg),
+            false,
+            1e-7,
+            MA_INF,
+        )?;
+        let rflight = flight_problem(&rcfg, &grid, &rg);
         let sc = Scenario {
-            grid: &grid,
-            nominal: &nominal,
-            nominal_goal: nominal_goal.clone(),
-            nominal_vf: &nominal_sol.values,
-            reconfigured: rcfg,
-            reconfigured_goal: rg.clone(),
-            recalculated_vf: Some(&rsol.values),
-            period: MA_PERIOD,
+            nominal: &nominal_flight,
+            nominal_vf: Reader { table: &nominal_sol.values, rule: MA_INF },
+            reconfigured: &rflight,
+            recalculated_vf: Some(Reader { table: &rsol.values, rule: MA_INF }),
             sim,
-            rule: MA_INF,
             nominal_usage: None,
         };
-        let start = velocity_trim(&nominal, *v0)?;
-        let s0 = [*x0];
-        let fly = |s: Strategy| sc.fly(s, start, &s0).map_err(|e| e.to_string());
-        let r_nom = fly(Strategy::Nominal)?;
-        let r_rcf = fly(Strategy::Reconfigured)?;
-        let r_rec = fly(Strategy::Recalculated)?;
-        let r_la = fly(Strategy::Lookahead(LookaheadSettings::default()))?;
-        if std::env::var("VFG_DEBUG").is_ok() {
-            for smp in &r_la.samples {
-                eprintln!(
-                    "  LA t={:.4} trim v={} x={:.4} label {}",
-                    smp.t,
-                    rcfg.trims()[smp.mode].velocity,
-                    smp.state[0],
-                    smp.label
-                );
-            }
-        }
-        let exact_nom =
-            ma_oracle(&nominal, nominal.trim_index(start).expect("start"), *x0, zero_trim(&nominal)?, 3, -MA_X, MA_X).0;
-        let rstart = rcfg.trim_index(velocity_trim(rcfg, *v0)?).expect("start");
-        let exact_rec = ma_oracle(rcfg, rstart, *x0, zero_trim(rcfg)?, 3, -MA_X, MA_X).0;
-        // Exact time to the goal *set* (|x| <= MA_TOL): for a fixed primitive sequence the
-        // coasting time is linear in the goal offset, so the minimum over the tolerance interval
-        // is at one of its ends (or the centre).
-        let exact_rec_set = [-MA_TOL, 0.0, MA_TOL]
-            .iter()
-            .map(|&off| ma_oracle(rcfg, rstart, *x0 - off, zero_trim(rcfg).expect("checked above"), 3, -MA_X, MA_X).0)
-            .fold(f64::INFINITY, f64::min);
-        row(res, STUDY, table, case, "nominal", &r_nom, Some(thesis[0]), Some(exact_nom), 0.002);
-        row(res, STUDY, table, case, "reconfigured", &r_rcf, Some(thesis[1]), None, 0.01);
-        row(res, STUDY, table, case, "recalculated", &r_rec, Some(thesis[2]), Some(exact_rec), 0.002);
-        let la_table = if *table == "3.5" { "3.6" } else { table };
-        let la_thesis = if *table == "3.5" { Some(5.5) } else { None };
-        row(res, STUDY, la_table, case, "reconfigured-lookahead", &r_la, la_thesis, Some(exact_rec), 0.01);
-        within(
-            res,
-            STUDY,
-            &format!("Table {table} nominal within 0.01 s of the exact optimum"),
-            r_nom.time_to_goal(),
-            exact_nom,
-            0.01,
-            false,
-        );
-        within(
-            res,
-            STUDY,
-            &format!("Table {table} recalculated within 0.01 s of the exact optimum"),
-            r_rec.time_to_goal(),
-            exact_rec,
-            0.01,
-            false,
-        );
-        within(
-            res,
-            STUDY,
-            &format!("Table {table} nominal within 0.01 s of the thesis ({})", thesis[0]),
-            r_nom.time_to_goal(),
-            thesis[0],
-            0.01,
-            false,
-        );
-        within(
-            res,
-            STUDY,
-            &format!("Table {table} recalculated within 0.01 s of the thesis ({})", thesis[2]),
-            r_rec.time_to_goal(),
-            thesis[2],
-            0.01,
-            false,
-        );
-        if *table == "3.5" {
-            within(res, STUDY, "Table 3.6 look-ahead within 0.01 s of 5.5 s", r_la.time_to_goal(), 5.5, 0.01, false);
-        }
-        for (name, r) in [("reconfigured", &r_rcf), ("look-ahead", &r_la)] {
-            let ended = !matches!(r.outcome, guidance::Outcome::TimeLimit);
-            let not_faster = r.time_to_goal().is_none_or(|t| t >= exact_rec_set - 1e-9);
-            res.assert(
-                STUDY,
-                &format!("Table {table} {name}: reaches the goal or reports no solution, never faster than the exact time to the goal set"),
-                ended && not_faster,
-                format!(
-                    "{:?} at {:.4} s; recalculated optimum {exact_rec:.4} s to the goal, {exact_rec_set:.4} s to the \
-                     {MA_TOL} ft goal set",
-                    r.outcome, r.time
-                ),
-            );
-        }
-        traj_sets.push((case.to_string(), rcfg.clone(), vec![r_nom, r_rcf, r_rec, r_la]));
-        recalcs.push((case.to_string(), rcfg.clone(), rsol));
+        let start = velocity_trim(&nominal, t.v0)?;
+        let runs = fly_all(&sc, MA_STRATEGIES, start, &[t.x0])?.map(|f| f.run);
+        ma_checks(res, &nominal, &rcfg, t, start, &runs)?;
+        traj_sets.push((t.case.to_string(), rcfg.clone(), runs.to_vec()));
+        recalcs.push((t.case.to_string(), rcfg.clone(), rsol));
     }
     if with_figures {
         figures::ma_figures(fig_dir, &nominal, &nominal_goal, &nominal_sol, &recalcs, &traj_sets, MA_INF)?;
+    }
+    Ok(())
+}
+
+/// The rows and exact-reference checks of one MA test.
+fn ma_checks(
+    res: &mut Results,
+    nominal: &Automaton,
+    rcfg: &Automaton,
+    t: &MaTest,
+    start: u32,
+    runs: &MaRuns,
+) -> Result<(), String> {
+    let [r_nom, r_rcf, r_rec, r_la] = runs;
+    let (table, case, thesis) = (t.table, t.case, &t.thesis);
+    let nstart = nominal.trim_index(start).expect("start");
+    let exact_nom = ma_oracle(nominal, nstart, t.x0, zero_trim(nominal)?, 3, -MA_X, MA_X).0;
+    let rstart = rcfg.matching_trim(&nominal.trims()[nstart]).ok_or(format!("{} has no start trim", rcfg.name()))?;
+    let rgoal = zero_trim(rcfg)?;
+    let exact_rec = ma_oracle(rcfg, rstart, t.x0, rgoal, 3, -MA_X, MA_X).0;
+    // Exact time to the goal *set* (|x| <= MA_TOL): for a fixed primitive sequence the
+    // coasting time is linear in the goal offset, so the minimum over the tolerance interval
+    // is at one of its ends (or the centre).
+    let exact_rec_set = [-MA_TOL, 0.0, MA_TOL]
+        .iter()
+        .map(|&off| ma_oracle(rcfg, rstart, t.x0 - off, rgoal, 3, -MA_X, MA_X).0)
+        .fold(f64::INFINITY, f64::min);
+    row(res, STUDY, table, case, "nominal", r_nom, Some(thesis[0]), Some(exact_nom), 0.002);
+    row(res, STUDY, table, case, "reconfigured", r_rcf, Some(thesis[1]), None, 0.01);
+    row(res, STUDY, table, case, "recalculated", r_rec, Some(thesis[2]), Some(exact_rec), 0.002);
+    let la_table = if table == "3.5" { "3.6" } else { table };
+    let la_thesis = if table == "3.5" { Some(5.5) } else { None };
+    row(res, STUDY, la_table, case, "reconfigured-lookahead", r_la, la_thesis, Some(exact_rec), 0.01);
+    let checks =
+        [("nominal", "the exact optimum", r_nom, exact_nom), ("recalculated", "the exact optimum", r_rec, exact_rec)];
+    for (what, of, r, exact) in checks {
+        within(
+            res,
+            STUDY,
+            &format!("Table {table} {what} within 0.01 s of {of}"),
+            r.time_to_goal(),
+            exact,
+            0.01,
+            false,
+        );
+    }
+    let checks = [("nominal", r_nom, thesis[0]), ("recalculated", r_rec, thesis[2])];
+    for (what, r, th) in checks {
+        let name = format!("Table {table} {what} within 0.01 s of the thesis ({th})");
+        within(res, STUDY, &name, r.time_to_goal(), th, 0.01, false);
+    }
+    if table == "3.5" {
+        within(res, STUDY, "Table 3.6 look-ahead within 0.01 s of 5.5 s", r_la.time_to_goal(), 5.5, 0.01, false);
+    }
+    for (name, r) in [("reconfigured", r_rcf), ("look-ahead", r_la)] {
+        ends_not_faster(
+            res,
+            STUDY,
+            &format!("Table {table} {name}: reaches the goal or reports no solution, never faster than the exact time to the goal set"),
+            r,
+            Some(exact_rec_set),
+            1e-9,
+            format!(
+                "{:?} at {:.4} s; recalculated optimum {exact_rec:.4} s to the goal, {exact_rec_set:.4} s to the \
+                 {MA_TOL} ft goal set",
+                r.outcome, r.time
+            ),
+        );
     }
     Ok(())
 }

@@ -29,14 +29,13 @@ use dp::usage::Usage;
 use dp::InfinityRule;
 use grid::{Axis, Grid, ValueTable};
 use guidance::inflight::{fly_recalculating, InFlightSettings};
-use guidance::law::{Reader, Run, SimSettings, ValueSource};
-use guidance::lookahead::{Achievable, FlownPartition, LookaheadPilot, LookaheadSettings};
-use guidance::partition::Validity;
-use guidance::{decide, simulate, CoastRule, Goal, MaProblem, ModeMap, Strategy, ValueView, COAST};
+use guidance::law::{Reader, Run, SimSettings};
+use guidance::lookahead::LookaheadSettings;
+use guidance::{CoastRule, Goal, MaProblem, ModeMap, Scenario, Strategy, ValueView};
 use models::dubins::{min_time, path, Pose, Word};
 use plot::{Curve, DifferenceStyle, Field2, HeatmapStyle, LineDash, Rgb, Series, TrajectoryStyle};
 
-use super::{load, row, solve_ma, within, Results};
+use super::{fly_all, load, row, solve_ma, within, Results};
 
 const STUDY: &str = "lateral";
 
@@ -145,76 +144,6 @@ pub(crate) fn problem<'a>(
     Ok(MaProblem::new(a, grid, goal_of(a, tol.0, tol.1)?, coast, tol.0))
 }
 
-/// Everything the strategies fly with: each automaton with the problem its value function was
-/// solved for (the same coasting steps and goal capture in flight as in the DP).
-struct Fleet<'a> {
-    nominal: &'a MaProblem<'a>,
-    rcfg: &'a MaProblem<'a>,
-    nominal_vf: &'a ValueTable,
-    recalculated_vf: &'a ValueTable,
-    usage: &'a Usage,
-    rule: InfinityRule,
-    sim: SimSettings,
-}
-
-/// What a look-ahead pilot did over a run.
-#[derive(Debug, Clone, Copy, Default)]
-struct PilotStats {
-    plans: usize,
-    expanded: usize,
-    fallbacks: usize,
-}
-
-/// Fly the guidance law of Eq. 2.2 over `problem`'s actions with `values`, from the straight trim.
-fn fly_law(problem: &MaProblem<'_>, values: &dyn ValueSource, s0: &[f64], sim: &SimSettings) -> Result<Run, String> {
-    let a = problem.automaton();
-    let mode0 = a.trim_index(STRAIGHT).ok_or(format!("{} has no trim {STRAIGHT}", a.name()))?;
-    let goal = problem.goal().clone();
-    let kin = a.kinematics();
-    Ok(simulate(|m, s, _| decide(problem, values, m, s), |m, s| goal.contains(kin, m, s), mode0, s0, COAST, sim))
-}
-
-impl Fleet<'_> {
-    /// The run, and for the look-aheads the decisions where no plan passed the planner's
-    /// filters and Eq. 2.2 decided instead.
-    fn fly(&self, strategy: Strategy, s0: &[f64]) -> Result<(Run, PilotStats), String> {
-        let (nominal, rcfg) = (self.nominal.automaton(), self.rcfg.automaton());
-        let map = ModeMap::between(nominal, rcfg);
-        let view = ValueView::new(self.nominal_vf, &map).with_rule(self.rule);
-        let pilot_run = |settings: LookaheadSettings,
-                         valid: Option<&dyn Achievable>|
-         -> Result<(Run, PilotStats), String> {
-            let p = self.rcfg;
-            let mut pilot = LookaheadPilot::new(p, &view, settings);
-            if let Some(v) = valid {
-                pilot = pilot.with_validity(v);
-            }
-            let mode0 = rcfg.trim_index(STRAIGHT).ok_or(format!("{} has no trim {STRAIGHT}", rcfg.name()))?;
-            let goal = p.goal().clone();
-            let kin = rcfg.kinematics();
-            let run =
-                simulate(|m, s, t| pilot.choose(m, s, t), |m, s| goal.contains(kin, m, s), mode0, s0, COAST, &self.sim);
-            Ok((run, PilotStats { plans: pilot.plans, expanded: pilot.expanded, fallbacks: pilot.fallbacks }))
-        };
-        let law =
-            |p: &MaProblem<'_>, v: &dyn ValueSource| fly_law(p, v, s0, &self.sim).map(|r| (r, PilotStats::default()));
-        match strategy {
-            Strategy::Nominal => law(self.nominal, &Reader { table: self.nominal_vf, rule: self.rule }),
-            Strategy::Recalculated => law(self.rcfg, &Reader { table: self.recalculated_vf, rule: self.rule }),
-            Strategy::Reconfigured => law(self.rcfg, &view),
-            Strategy::Lookahead(settings) => pilot_run(settings, None),
-            Strategy::LookaheadPartition(settings) => {
-                let nominal_vf = Reader { table: self.nominal_vf, rule: self.rule };
-                let valid = (
-                    Validity::new(nominal, rcfg, self.nominal_vf, self.usage),
-                    FlownPartition::new(self.nominal, &nominal_vf, rcfg),
-                );
-                pilot_run(settings, Some(&valid))
-            }
-        }
-    }
-}
-
 /// Time of the left turn - straight - left turn path to `waypoint` (heading East at both ends):
 /// the optimum without the right turn.
 fn lsl_time(waypoint: [f64; 2]) -> Result<f64, String> {
@@ -256,6 +185,40 @@ fn fmt_run(r: &Run) -> String {
     }
 }
 
+/// The strategies flown in every test, in the order of [`TestRuns`].
+const STRATEGIES: [Strategy; 5] = [
+    Strategy::Nominal,
+    Strategy::Reconfigured,
+    Strategy::Recalculated,
+    Strategy::Lookahead(LookaheadSettings::DEFAULT),
+    Strategy::LookaheadPartition(LookaheadSettings::DEFAULT),
+];
+
+/// Nominal, reconfigured, recalculated, look-ahead and partition look-ahead runs.
+type TestRuns = [Run; 5];
+
+/// The study's problems and value functions: every strategy flies the
+/// problem its value function was solved for (the same coasting steps and
+/// goal capture in flight as in the DP).
+struct Study<'a> {
+    nominal: &'a MaProblem<'a>,
+    rcfg: &'a MaProblem<'a>,
+    coarse: &'a MaProblem<'a>,
+    nominal_vf: &'a ValueTable,
+    recalculated_vf: &'a ValueTable,
+    coarse_vf: &'a ValueTable,
+    usage: &'a Usage,
+    sim: SimSettings,
+}
+
+/// What one test leaves for the figures and the report.
+struct TestOutput {
+    runs: TestRuns,
+    coarse: Option<Run>,
+    pilot_note: String,
+    inflight_note: String,
+}
+
 pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
     let grid = fine_grid()?;
     let nominal = load("lateral-nominal.toml")?;
@@ -266,178 +229,33 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     let sol_n = solve_ma(res, STUDY, "lateral-nominal", &pn, true, SOLVE_TOL, FINE_RULE)?;
     let sol_r = solve_ma(res, STUDY, "lateral-test1", &pr, true, SOLVE_TOL, FINE_RULE)?;
     let usage = guidance::partition::primitive_usage(&pn, &sol_n);
-    // where the nominal value is valid for the reconfigured automaton (Lemma 3.1): the nominal
-    // policy's usage, closed over interpolation, avoids the right turn
-    let valid_nodes = {
-        let mask = guidance::partition::removed_mask(&nominal, &rcfg);
-        let q = nominal.trim_index(STRAIGHT).expect("checked by goal_of");
-        (0..grid.len()).filter(|&k| sol_n.values.at(q, k).is_finite() && usage.disjoint(q, k, &mask)).count()
-    };
+    let valid_nodes = valid_nodes(&nominal, &rcfg, &grid, &sol_n.values, &usage);
     // the coarse uniform grid, nominal automaton only (coarse versus fine)
     let cgrid = coarse_grid()?;
     let pc = problem(&nominal, &cgrid, CoastRule::Fixed(COARSE_COAST_S), COARSE_GOAL)?;
     let sol_c = solve_ma(res, STUDY, "lateral-nominal-coarse-50ft", &pc, true, SOLVE_TOL, COARSE_RULE)?;
 
-    let sim = SimSettings { max_time: MAX_TIME_S, max_decisions: 100_000, record_all: true };
-    let fleet = Fleet {
+    let study = Study {
         nominal: &pn,
         rcfg: &pr,
+        coarse: &pc,
         nominal_vf: &sol_n.values,
         recalculated_vf: &sol_r.values,
+        coarse_vf: &sol_c.values,
         usage: &usage,
-        rule: FINE_RULE,
-        sim,
+        sim: SimSettings { max_time: MAX_TIME_S, max_decisions: 100_000, record_all: true },
     };
-    let la = LookaheadSettings::default();
     let mut figure_runs = Vec::new();
     let mut coarse_run = None;
-    let mut fallbacks = Vec::new();
-    let mut inflight_notes = Vec::new();
+    let (mut pilot_notes, mut inflight_notes) = (Vec::new(), Vec::new());
     for t in &TESTS {
-        let s0 = [-t.waypoint[0], -t.waypoint[1], 0.0];
-        let (r_nom, _) = fleet.fly(Strategy::Nominal, &s0)?;
-        let (r_rcf, _) = fleet.fly(Strategy::Reconfigured, &s0)?;
-        let (r_rec, _) = fleet.fly(Strategy::Recalculated, &s0)?;
-        let (r_la, f_la) = fleet.fly(Strategy::Lookahead(la), &s0)?;
-        let (r_lp, f_lp) = fleet.fly(Strategy::LookaheadPartition(la), &s0)?;
-        fallbacks.push(format!(
-            "Table {}: {} plans, {} expansions, {} fallbacks (look-ahead); {} plans, {} expansions, {} fallbacks \
-             (partition look-ahead)",
-            t.table, f_la.plans, f_la.expanded, f_la.fallbacks, f_lp.plans, f_lp.expanded, f_lp.fallbacks
-        ));
-        let dubins = dubins_time(t.waypoint);
-        let lsl = lsl_time(t.waypoint)?;
-        let set = set_goal_time(&s0);
-        row(res, STUDY, t.table, t.case, "nominal", &r_nom, Some(t.thesis[0]), Some(dubins), 0.05);
-        row(res, STUDY, t.table, t.case, "reconfigured", &r_rcf, Some(t.thesis[1]), None, 0.1);
-        row(res, STUDY, t.table, t.case, "recalculated", &r_rec, Some(t.thesis[2]), Some(lsl), 0.05);
-        row(res, STUDY, t.table, t.case, "reconfigured-lookahead", &r_la, None, None, 0.1);
-        row(res, STUDY, t.table, t.case, "reconfigured-lookahead-partition", &r_lp, None, None, 0.1);
-        let pct = EXACT_REL_TOL * 100.0;
-        within(
-            res,
-            STUDY,
-            &format!("Table {} nominal within {pct:.0} % of the Dubins time", t.table),
-            r_nom.time_to_goal(),
-            dubins,
-            EXACT_REL_TOL,
-            true,
-        );
-        within(
-            res,
-            STUDY,
-            &format!("Table {} recalculated (no right turn) within {pct:.0} % of the LSL time", t.table),
-            r_rec.time_to_goal(),
-            lsl,
-            EXACT_REL_TOL,
-            true,
-        );
-        // No run is faster than the nominal automaton's exact optimum to the goal set (the
-        // reconfigured automaton is a restriction of it).
-        for (name, r) in [("nominal", &r_nom), ("recalculated", &r_rec)] {
-            let ok = r.time_to_goal().is_some_and(|x| x >= set - 1e-6);
-            check(
-                res,
-                format!("Table {} {name}: not faster than the exact time to the goal set", t.table),
-                ok,
-                format!("{}; exact to the 10 ft / 5 deg set {set:.3} s", fmt_run(r)),
-            );
-        }
-        for (name, r) in [("reconfigured", &r_rcf), ("look-ahead", &r_la), ("partition look-ahead", &r_lp)] {
-            let ok = r.reached() && r.time_to_goal().is_some_and(|x| x >= set - 1e-6);
-            check(
-                res,
-                format!("Table {} {name}: reaches the goal", t.table),
-                ok,
-                format!("{}; not faster than the exact time to the goal set {set:.3} s (LSL {lsl:.3} s)", fmt_run(r)),
-            );
-        }
-        for (name, r) in [("look-ahead", &r_la), ("partition look-ahead", &r_lp)] {
-            within(
-                res,
-                STUDY,
-                &format!("Table {} {name} within {pct:.0} % of the LSL time", t.table),
-                r.time_to_goal(),
-                lsl,
-                EXACT_REL_TOL,
-                true,
-            );
-            // a greedy run that never arrives is slower than any that does
-            let ok = match (r.time_to_goal(), r_rcf.time_to_goal()) {
-                (Some(a), Some(b)) => a <= b + 1e-9,
-                (Some(_), None) => true,
-                (None, _) => false,
-            };
-            check(
-                res,
-                format!("Table {} {name}: no slower than the greedy reconfigured run", t.table),
-                ok,
-                format!("{name}: {}; reconfigured: {}", fmt_run(r), fmt_run(&r_rcf)),
-            );
-        }
-        if t.table == "3.12" {
-            // coarse versus fine: the nominal run on the coarse grid
-            let r = fly_law(&pc, &Reader { table: &sol_c.values, rule: COARSE_RULE }, &s0, &sim)?;
-            row(res, STUDY, t.table, t.case, "nominal-coarse-50ft-grid", &r, None, Some(dubins), 0.05);
-            coarse_run = Some(r);
-        }
-        // recalculation in flight: the look-ahead flies (in real time) while the left-only value
-        // function is solved on another thread, then Eq. 2.2 with it
-        let inflight = {
-            let map = ModeMap::between(&nominal, &rcfg);
-            let view = ValueView::new(&sol_n.values, &map).with_rule(FINE_RULE);
-            let solver = dp::Solver::new(dp::SolverSettings {
-                tolerance: INFLIGHT_TOL,
-                max_iterations: 20_000,
-                parallel: true,
-                infinity: FINE_RULE,
-            })
-            .map_err(|e| e.to_string())?;
-            let settings = InFlightSettings { lookahead: la, time_scale: 1.0, sim };
-            let mode0 = rcfg.trim_index(STRAIGHT).ok_or(format!("{} has no trim {STRAIGHT}", rcfg.name()))?;
-            let (goal, kin) = (pr.goal().clone(), rcfg.kinematics());
-            fly_recalculating(&pr, &view, &solver, |m, s| goal.contains(kin, m, s), mode0, &s0, &settings)
-                .map_err(|e| format!("Table {} recalculation in flight: {e}", t.table))?
-        };
-        row(res, STUDY, t.table, t.case, "recalculated-in-flight", &inflight.run, None, Some(lsl), 0.5);
-        within(
-            res,
-            STUDY,
-            &format!("Table {} recalculated in flight within {pct:.0} % of the LSL time", t.table),
-            inflight.run.time_to_goal(),
-            lsl,
-            EXACT_REL_TOL,
-            true,
-        );
-        inflight_notes.push(format!(
-            "Table {}: solved in {:.1} s (wall), switched at {} (simulated)",
-            t.table,
-            inflight.solve_wall_s,
-            inflight.switch_time_s.map_or("never: the run ended first".into(), |t| format!("{t:.2} s")),
-        ));
-        figure_runs.push((t, [r_nom, r_rcf, r_rec, r_la, r_lp]));
+        let out = study.test(res, t)?;
+        coarse_run = coarse_run.or(out.coarse);
+        pilot_notes.push(out.pilot_note);
+        inflight_notes.push(out.inflight_note);
+        figure_runs.push((t, out.runs));
     }
-    // Fig. 3-37: a nominal run from further away
-    let s37 = [-FIG_3_37[0], -FIG_3_37[1], 0.0];
-    let (r37, _) = fleet.fly(Strategy::Nominal, &s37)?;
-    let d37 = dubins_time(FIG_3_37);
-    let set37 = set_goal_time(&s37);
-    row(res, STUDY, "3-37", "lat-fig3-37-nominal", "nominal", &r37, None, Some(d37), 0.05);
-    within(
-        res,
-        STUDY,
-        &format!("Fig. 3-37 nominal within {:.0} % of the Dubins time", EXACT_REL_TOL * 100.0),
-        r37.time_to_goal(),
-        d37,
-        EXACT_REL_TOL,
-        true,
-    );
-    check(
-        res,
-        "Fig. 3-37 nominal: not faster than the exact time to the goal set".into(),
-        r37.time_to_goal().is_some_and(|x| x >= set37 - 1e-6),
-        format!("{}; exact to the 10 ft / 5 deg set {set37:.3} s", fmt_run(&r37)),
-    );
+    let r37 = study.fig_3_37(res)?;
     if with_figures {
         let figs = Figures {
             dir: fig_dir,
@@ -451,6 +269,204 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         };
         figs.draw()?;
     }
+    let text = report_text(res, &grid, valid_nodes, &pilot_notes, &inflight_notes);
+    res.report.push((STUDY.into(), text));
+    Ok(())
+}
+
+/// Where the nominal value is valid for the reconfigured automaton (Lemma 3.1): nodes of the
+/// straight trim where the nominal policy's usage, closed over interpolation, avoids the right
+/// turn.
+fn valid_nodes(nominal: &Automaton, rcfg: &Automaton, grid: &Grid, values: &ValueTable, usage: &Usage) -> usize {
+    let mask = guidance::partition::removed_mask(nominal, rcfg);
+    let q = nominal.trim_index(STRAIGHT).expect("checked by goal_of");
+    (0..grid.len()).filter(|&k| values.at(q, k).is_finite() && usage.disjoint(q, k, &mask)).count()
+}
+
+impl Study<'_> {
+    /// The reconfiguration scenario of the tests (fine grid, both automata).
+    fn scenario(&self) -> Scenario<'_> {
+        Scenario {
+            nominal: self.nominal,
+            nominal_vf: Reader { table: self.nominal_vf, rule: FINE_RULE },
+            reconfigured: self.rcfg,
+            recalculated_vf: Some(Reader { table: self.recalculated_vf, rule: FINE_RULE }),
+            sim: self.sim,
+            nominal_usage: Some(self.usage),
+        }
+    }
+
+    /// Fly one test: every strategy, the coarse-grid nominal run (Table 3.12) and the
+    /// recalculation in flight, with their rows and checks.
+    fn test(&self, res: &mut Results, t: &Test) -> Result<TestOutput, String> {
+        let s0 = [-t.waypoint[0], -t.waypoint[1], 0.0];
+        let flights = fly_all(&self.scenario(), STRATEGIES, STRAIGHT, &s0)?;
+        let stats = |k: usize| flights[k].pilot.unwrap_or_default();
+        let (f_la, f_lp) = (stats(3), stats(4));
+        let pilot_note = format!(
+            "Table {}: {} plans, {} expansions, {} fallbacks (look-ahead); {} plans, {} expansions, {} fallbacks \
+             (partition look-ahead)",
+            t.table, f_la.plans, f_la.expanded, f_la.fallbacks, f_lp.plans, f_lp.expanded, f_lp.fallbacks
+        );
+        let runs = flights.map(|f| f.run);
+        test_checks(res, t, &s0, &runs)?;
+        let dubins = dubins_time(t.waypoint);
+        let coarse = if t.table == "3.12" {
+            // coarse versus fine: the nominal run on the coarse grid
+            let sc = Scenario::nominal_only(self.coarse, Reader { table: self.coarse_vf, rule: COARSE_RULE }, self.sim);
+            let r = sc.fly(Strategy::Nominal, STRAIGHT, &s0).map_err(|e| e.to_string())?.run;
+            row(res, STUDY, t.table, t.case, "nominal-coarse-50ft-grid", &r, None, Some(dubins), 0.05);
+            Some(r)
+        } else {
+            None
+        };
+        let inflight_note = self.inflight(res, t, &s0)?;
+        Ok(TestOutput { runs, coarse, pilot_note, inflight_note })
+    }
+
+    /// Recalculation in flight: the look-ahead flies (in real time) while the left-only value
+    /// function is solved on another thread, then Eq. 2.2 with it.
+    fn inflight(&self, res: &mut Results, t: &Test, s0: &[f64; 3]) -> Result<String, String> {
+        let (nominal, rcfg) = (self.nominal.automaton(), self.rcfg.automaton());
+        let map = ModeMap::between(nominal, rcfg);
+        let view = ValueView::new(self.nominal_vf, &map).with_rule(FINE_RULE);
+        let solver = dp::Solver::new(dp::SolverSettings {
+            tolerance: INFLIGHT_TOL,
+            max_iterations: 20_000,
+            parallel: true,
+            infinity: FINE_RULE,
+        })
+        .map_err(|e| e.to_string())?;
+        let settings = InFlightSettings { lookahead: LookaheadSettings::DEFAULT, time_scale: 1.0, sim: self.sim };
+        let mode0 = rcfg.trim_index(STRAIGHT).ok_or(format!("{} has no trim {STRAIGHT}", rcfg.name()))?;
+        let (goal, kin) = (self.rcfg.goal().clone(), rcfg.kinematics());
+        let inflight =
+            fly_recalculating(self.rcfg, &view, &solver, |m, s| goal.contains(kin, m, s), mode0, s0, &settings)
+                .map_err(|e| format!("Table {} recalculation in flight: {e}", t.table))?;
+        let lsl = lsl_time(t.waypoint)?;
+        row(res, STUDY, t.table, t.case, "recalculated-in-flight", &inflight.run, None, Some(lsl), 0.5);
+        within(
+            res,
+            STUDY,
+            &format!("Table {} recalculated in flight within {:.0} % of the LSL time", t.table, EXACT_REL_TOL * 100.0),
+            inflight.run.time_to_goal(),
+            lsl,
+            EXACT_REL_TOL,
+            true,
+        );
+        Ok(format!(
+            "Table {}: solved in {:.1} s (wall), switched at {} (simulated)",
+            t.table,
+            inflight.solve_wall_s,
+            inflight.switch_time_s.map_or("never: the run ended first".into(), |t| format!("{t:.2} s")),
+        ))
+    }
+
+    /// Fig. 3-37: a nominal run from further away, with its checks.
+    fn fig_3_37(&self, res: &mut Results) -> Result<Run, String> {
+        let s37 = [-FIG_3_37[0], -FIG_3_37[1], 0.0];
+        let r37 = self.scenario().fly(Strategy::Nominal, STRAIGHT, &s37).map_err(|e| e.to_string())?.run;
+        let d37 = dubins_time(FIG_3_37);
+        let set37 = set_goal_time(&s37);
+        row(res, STUDY, "3-37", "lat-fig3-37-nominal", "nominal", &r37, None, Some(d37), 0.05);
+        within(
+            res,
+            STUDY,
+            &format!("Fig. 3-37 nominal within {:.0} % of the Dubins time", EXACT_REL_TOL * 100.0),
+            r37.time_to_goal(),
+            d37,
+            EXACT_REL_TOL,
+            true,
+        );
+        check(
+            res,
+            "Fig. 3-37 nominal: not faster than the exact time to the goal set".into(),
+            r37.time_to_goal().is_some_and(|x| x >= set37 - 1e-6),
+            format!("{}; exact to the 10 ft / 5 deg set {set37:.3} s", fmt_run(&r37)),
+        );
+        Ok(r37)
+    }
+}
+
+/// The rows of one test's strategies and their checks against Dubins, LSL and the exact time to
+/// the goal set.
+fn test_checks(res: &mut Results, t: &Test, s0: &[f64; 3], runs: &TestRuns) -> Result<(), String> {
+    let [r_nom, r_rcf, r_rec, r_la, r_lp] = runs;
+    let dubins = dubins_time(t.waypoint);
+    let lsl = lsl_time(t.waypoint)?;
+    let set = set_goal_time(s0);
+    row(res, STUDY, t.table, t.case, "nominal", r_nom, Some(t.thesis[0]), Some(dubins), 0.05);
+    row(res, STUDY, t.table, t.case, "reconfigured", r_rcf, Some(t.thesis[1]), None, 0.1);
+    row(res, STUDY, t.table, t.case, "recalculated", r_rec, Some(t.thesis[2]), Some(lsl), 0.05);
+    row(res, STUDY, t.table, t.case, "reconfigured-lookahead", r_la, None, None, 0.1);
+    row(res, STUDY, t.table, t.case, "reconfigured-lookahead-partition", r_lp, None, None, 0.1);
+    let pct = EXACT_REL_TOL * 100.0;
+    within(
+        res,
+        STUDY,
+        &format!("Table {} nominal within {pct:.0} % of the Dubins time", t.table),
+        r_nom.time_to_goal(),
+        dubins,
+        EXACT_REL_TOL,
+        true,
+    );
+    within(
+        res,
+        STUDY,
+        &format!("Table {} recalculated (no right turn) within {pct:.0} % of the LSL time", t.table),
+        r_rec.time_to_goal(),
+        lsl,
+        EXACT_REL_TOL,
+        true,
+    );
+    // No run is faster than the nominal automaton's exact optimum to the goal set (the
+    // reconfigured automaton is a restriction of it).
+    for (name, r) in [("nominal", r_nom), ("recalculated", r_rec)] {
+        let ok = r.time_to_goal().is_some_and(|x| x >= set - 1e-6);
+        check(
+            res,
+            format!("Table {} {name}: not faster than the exact time to the goal set", t.table),
+            ok,
+            format!("{}; exact to the 10 ft / 5 deg set {set:.3} s", fmt_run(r)),
+        );
+    }
+    for (name, r) in [("reconfigured", r_rcf), ("look-ahead", r_la), ("partition look-ahead", r_lp)] {
+        let ok = r.reached() && r.time_to_goal().is_some_and(|x| x >= set - 1e-6);
+        check(
+            res,
+            format!("Table {} {name}: reaches the goal", t.table),
+            ok,
+            format!("{}; not faster than the exact time to the goal set {set:.3} s (LSL {lsl:.3} s)", fmt_run(r)),
+        );
+    }
+    for (name, r) in [("look-ahead", r_la), ("partition look-ahead", r_lp)] {
+        within(
+            res,
+            STUDY,
+            &format!("Table {} {name} within {pct:.0} % of the LSL time", t.table),
+            r.time_to_goal(),
+            lsl,
+            EXACT_REL_TOL,
+            true,
+        );
+        // a greedy run that never arrives is slower than any that does
+        let ok = match (r.time_to_goal(), r_rcf.time_to_goal()) {
+            (Some(a), Some(b)) => a <= b + 1e-9,
+            (Some(_), None) => true,
+            (None, _) => false,
+        };
+        check(
+            res,
+            format!("Table {} {name}: no slower than the greedy reconfigured run", t.table),
+            ok,
+            format!("{name}: {}; reconfigured: {}", fmt_run(r), fmt_run(r_rcf)),
+        );
+    }
+    Ok(())
+}
+
+fn report_text(res: &Results, grid: &Grid, valid_nodes: usize, pilot_notes: &[String], inflight: &[String]) -> String {
+    let la = LookaheadSettings::DEFAULT;
     let n_axis = grid.axes()[0].len();
     let solve_note = |name: &str| {
         res.solves
@@ -462,40 +478,36 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         (solve_note("lateral-nominal"), solve_note("lateral-test1"), solve_note("lateral-nominal-coarse-50ft"));
     let CoastRule::Geometric { min_s, max_s, ratio } = FINE_COAST else { unreachable!("a geometric rule") };
     let (h, r, m, w) = FINE_XY;
-    res.report.push((
-        STUDY.into(),
-        format!(
-            "Thesis Case Study III (section 3.4). Automata: fixtures/automata/lateral-nominal.toml (Table A.11) and \
-             lateral-test1.toml (Table A.12, the right turn lost); headings counter-clockwise from East, so the \
-             thesis's trim 3 (+20 deg/s, clockwise) is our -20 deg/s. Grid over the pose relative to the goal (x, y, \
-             psi): x and y geometric about the goal ({h} ft there, x{r} per cell up to {m} ft, out to +-{w} ft: \
-             {n_axis} points each), {FINE_PSI_N} headings ({} deg): {} nodes per trim. Coasting time a decision of \
-             the DP and of guidance: {min_s} s x {ratio}^k up to {max_s} s (a turning trim at most one full turn; \
-             from 0.25 s on a turning step ends on a heading breakpoint); a coasting step that passes through the \
-             goal ends there (capture); unreached corners read as infinite (strict). Goal: straight trim within \
-             {GOAL_TOL_FT} ft and {GOAL_TOL_DEG} deg. Solves (`guidance::plane::solve`): nominal {sn}, without the \
-             right turn {sr}. Start and goal head East; the waypoint is Delta-X East, Delta-Y North of the start. \
-             Exact references: nominal = Dubins time to the goal pose (R = 143.24 ft), recalculated = the \
-             left-straight-left (LSL) time; reaching the 10 ft / 5 deg goal set can be up to about 0.4 s faster \
-             (the checks use the exact time to the set as the lower bound). Look-aheads: best-first search over \
-             the reconfigured automaton's DP decisions scored by cost plus the nominal J (budget {} expansions per \
-             plan, {} duplicate cells per grid cell and axis); the partition look-ahead also stops where the nominal \
-             policy uses no lost primitive (tabulated partition, or the nominal law flown from the state): {}. \
-             Recalculated in flight (guidance::inflight; the look-ahead flies in real time while the left-only \
-             value function is solved to {INFLIGHT_TOL} s on another thread): {}. The nominal value is valid for the reconfigured automaton (partition function, straight trim) at \
-             {valid_nodes} of {} nodes. The row nominal-coarse-50ft-grid flies the set-up before (uniform 50 ft x 10 \
-             deg grid, 1 s steps, 50 ft / 10 deg goal, renormalised reads; {sc}). Figures: \
-             target/casestudy/figures/lat-*.svg.",
-            360 / FINE_PSI_N,
-            grid.len(),
-            la.budget,
-            la.subdivision,
-            fallbacks.join("; "),
-            inflight_notes.join("; "),
-            grid.len(),
-        ),
-    ));
-    Ok(())
+    format!(
+        "Thesis Case Study III (section 3.4). Automata: fixtures/automata/lateral-nominal.toml (Table A.11) and \
+         lateral-test1.toml (Table A.12, the right turn lost); headings counter-clockwise from East, so the \
+         thesis's trim 3 (+20 deg/s, clockwise) is our -20 deg/s. Grid over the pose relative to the goal (x, y, \
+         psi): x and y geometric about the goal ({h} ft there, x{r} per cell up to {m} ft, out to +-{w} ft: \
+         {n_axis} points each), {FINE_PSI_N} headings ({} deg): {} nodes per trim. Coasting time a decision of \
+         the DP and of guidance: {min_s} s x {ratio}^k up to {max_s} s (a turning trim at most one full turn; \
+         from 0.25 s on a turning step ends on a heading breakpoint); a coasting step that passes through the \
+         goal ends there (capture); unreached corners read as infinite (strict). Goal: straight trim within \
+         {GOAL_TOL_FT} ft and {GOAL_TOL_DEG} deg. Solves (`guidance::plane::solve`): nominal {sn}, without the \
+         right turn {sr}. Start and goal head East; the waypoint is Delta-X East, Delta-Y North of the start. \
+         Exact references: nominal = Dubins time to the goal pose (R = 143.24 ft), recalculated = the \
+         left-straight-left (LSL) time; reaching the 10 ft / 5 deg goal set can be up to about 0.4 s faster \
+         (the checks use the exact time to the set as the lower bound). Look-aheads: best-first search over \
+         the reconfigured automaton's DP decisions scored by cost plus the nominal J (budget {} expansions per \
+         plan, {} duplicate cells per grid cell and axis); the partition look-ahead also stops where the nominal \
+         policy uses no lost primitive (tabulated partition, or the nominal law flown from the state): {}. \
+         Recalculated in flight (guidance::inflight; the look-ahead flies in real time while the left-only \
+         value function is solved to {INFLIGHT_TOL} s on another thread): {}. The nominal value is valid for the reconfigured automaton (partition function, straight trim) at \
+         {valid_nodes} of {} nodes. The row nominal-coarse-50ft-grid flies the set-up before (uniform 50 ft x 10 \
+         deg grid, 1 s steps, 50 ft / 10 deg goal, renormalised reads; {sc}). Figures: \
+         target/casestudy/figures/lat-*.svg.",
+        360 / FINE_PSI_N,
+        grid.len(),
+        la.budget,
+        la.subdivision,
+        pilot_notes.join("; "),
+        inflight.join("; "),
+        grid.len(),
+    )
 }
 
 type FigureRun<'a> = (&'a Test, [Run; 5]);

@@ -10,14 +10,15 @@
 use std::path::Path;
 
 use automaton::Automaton;
+use dp::usage::Usage;
 use grid::{Axis, Grid, ValueTable};
-use guidance::law::{Run, SimSettings};
+use guidance::law::{Reader, Run, SimSettings};
 use guidance::lookahead::LookaheadSettings;
 use guidance::{CoastRule, Goal, MaProblem, ModeMap, Scenario, Strategy, ValueView};
 use models::longitudinal::ma_oracle;
 use plot::{DifferenceStyle, Field2, HeatmapStyle, TrajectoryStyle};
 
-use super::{load, row, solve, within, Results};
+use super::{ends_not_faster, fly_all, load, row, solve, within, Results};
 
 const STUDY: &str = "longitudinal";
 
@@ -134,166 +135,186 @@ fn settings() -> (dp::InfinityRule, f64) {
     (rule, p[1])
 }
 
-pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
-    let grid = grid()?;
-    let (rule, period) = settings();
-    // One value function per automaton (Test 3's nominal is Test 2's automaton).
-    let files = [
-        "longitudinal-nominal.toml",
-        "longitudinal-test1-part1.toml",
-        "longitudinal-test1-part2.toml",
-        "longitudinal-test2.toml",
-        "longitudinal-test3.toml",
-    ];
-    let mut automata = Vec::new();
-    let mut values = Vec::new();
-    let mut usages = Vec::new();
-    for f in files {
+/// The automata of the study, one value function each (Test 3's nominal is Test 2's automaton).
+const FILES: [&str; 5] = [
+    "longitudinal-nominal.toml",
+    "longitudinal-test1-part1.toml",
+    "longitudinal-test1-part2.toml",
+    "longitudinal-test2.toml",
+    "longitudinal-test3.toml",
+];
+
+/// The strategies flown in every test, in the order of [`TestRuns`].
+const STRATEGIES: [Strategy; 5] = [
+    Strategy::Nominal,
+    Strategy::Reconfigured,
+    Strategy::Recalculated,
+    Strategy::Lookahead(LookaheadSettings::DEFAULT),
+    Strategy::LookaheadPartition(LookaheadSettings::DEFAULT),
+];
+
+/// Nominal, reconfigured, recalculated, look-ahead and partition look-ahead runs.
+type TestRuns = [Run; 5];
+
+/// Every automaton of [`FILES`] with its value function, and the primitive
+/// usage (partition function) of those flown as nominal.
+struct Solved {
+    automata: Vec<Automaton>,
+    values: Vec<ValueTable>,
+    usages: Vec<Option<Usage>>,
+}
+
+fn solve_all(res: &mut Results, grid: &Grid, rule: dp::InfinityRule) -> Result<Solved, String> {
+    let mut out = Solved { automata: Vec::new(), values: Vec::new(), usages: Vec::new() };
+    for f in FILES {
         let a = load(f)?;
         let name = f.trim_end_matches(".toml");
-        let sol = solve(res, STUDY, name, &problem(&a, &grid)?, true, 1e-6, rule)?;
-        // The partition function (primitive usage of the policy) of the value functions flown as nominal.
+        let sol = solve(res, STUDY, name, &problem(&a, grid)?, true, 1e-6, rule)?;
         let usage = if f == "longitudinal-nominal.toml" || f == "longitudinal-test2.toml" {
-            Some(guidance::partition::primitive_usage(&problem(&a, &grid)?, &sol))
+            Some(guidance::partition::primitive_usage(&problem(&a, grid)?, &sol))
         } else {
             None
         };
-        automata.push(a);
-        values.push(sol.values);
-        usages.push(usage);
+        out.automata.push(a);
+        out.values.push(sol.values);
+        out.usages.push(usage);
     }
-    let index = |f: &str| files.iter().position(|g| *g == f).expect("listed");
+    Ok(out)
+}
+
+/// The problem guidance flies on `a`: coasting steps of `period`, the goal of [`goal_of`].
+fn flight_problem<'a>(a: &'a Automaton, grid: &'a Grid, period: f64) -> Result<MaProblem<'a>, String> {
+    Ok(MaProblem::new(a, grid, goal_of(a)?, CoastRule::Fixed(period), 0.0))
+}
+
+pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
+    let grid = grid()?;
+    let (rule, period) = settings();
+    let solved = solve_all(res, &grid, rule)?;
+    let index = |f: &str| FILES.iter().position(|g| *g == f).expect("listed");
     let sim = SimSettings { max_time: 200.0, max_decisions: 100_000, record_all: false };
     let mut figure_runs = Vec::new();
     for t in &TESTS {
         let (ni, ri) = (index(t.nominal), index(t.reconfigured));
-        let (nominal, rcfg) = (&automata[ni], &automata[ri]);
+        let (nominal, rcfg) = (&solved.automata[ni], &solved.automata[ri]);
+        let (pn, pr) = (flight_problem(nominal, &grid, period)?, flight_problem(rcfg, &grid, period)?);
         let sc = Scenario {
-            grid: &grid,
-            nominal,
-            nominal_goal: goal_of(nominal)?,
-            nominal_vf: &values[ni],
-            reconfigured: rcfg,
-            reconfigured_goal: goal_of(rcfg)?,
-            recalculated_vf: Some(&values[ri]),
-            period,
+            nominal: &pn,
+            nominal_vf: Reader { table: &solved.values[ni], rule },
+            reconfigured: &pr,
+            recalculated_vf: Some(Reader { table: &solved.values[ri], rule }),
             sim,
-            rule,
-            nominal_usage: usages[ni].as_ref(),
+            nominal_usage: solved.usages[ni].as_ref(),
         };
         let s0 = [-t.waypoint[0], -t.waypoint[1]];
-        let fly = |s: Strategy| sc.fly(s, START_TRIM, &s0).map_err(|e| e.to_string());
-        let r_nom = fly(Strategy::Nominal)?;
-        let r_rcf = fly(Strategy::Reconfigured)?;
-        let r_rec = fly(Strategy::Recalculated)?;
-        let r_la = fly(Strategy::Lookahead(LookaheadSettings::default()))?;
-        let r_lp = fly(Strategy::LookaheadPartition(LookaheadSettings::default()))?;
-        let oracle = |a: &Automaton| {
-            ma_oracle(
-                a,
-                a.trim_index(START_TRIM).expect("start"),
-                s0,
-                a.trim_index(GOAL_TRIM).expect("goal"),
-                GOAL_TOL,
-                ORACLE_DEPTH,
-            )
-            .map(|o| o.cost)
-        };
-        let (ex_nom, ex_rec) = (oracle(nominal), oracle(rcfg));
-        row(res, STUDY, t.table, t.case, "nominal", &r_nom, t.thesis[0], ex_nom, 0.05);
-        row(res, STUDY, t.table, t.case, "reconfigured", &r_rcf, t.thesis[1], None, 0.1);
-        row(res, STUDY, t.table, t.case, "recalculated", &r_rec, t.thesis[2], ex_rec, 0.05);
-        row(res, STUDY, t.table, t.case, "reconfigured-lookahead", &r_la, None, ex_rec, 0.1);
-        row(res, STUDY, t.table, t.case, "reconfigured-lookahead-partition", &r_lp, None, ex_rec, 0.1);
-        // Exact-reference checks.
-        for (what, a, vf, run, exact) in
-            [("nominal", nominal, &values[ni], &r_nom, ex_nom), ("recalculated", rcfg, &values[ri], &r_rec, ex_rec)]
-        {
-            let Some(exact) = exact else {
-                res.assert(STUDY, &format!("Table {} {what}: the oracle finds a path", t.table), false, "none".into());
-                continue;
-            };
-            let q = a.trim_index(START_TRIM).expect("start");
-            let j = guidance::view::read(vf, rule, q, &s0);
-            res.assert(
-                STUDY,
-                &format!(
-                    "Table {} {what}: value function at the start within {:.0} % of the exact optimum",
-                    t.table,
-                    VF_REL_TOL * 100.0
-                ),
-                (j - exact).abs() <= VF_REL_TOL * exact,
-                format!("J = {j:.3} s, exact {exact:.3} s"),
-            );
-            within(
-                res,
-                STUDY,
-                &format!(
-                    "Table {} {what}: flown time within {:.0} % of the exact optimum",
-                    t.table,
-                    VF_REL_TOL * 100.0
-                ),
-                run.time_to_goal(),
-                exact,
-                VF_REL_TOL,
-                true,
-            );
-        }
-        for (name, r) in [("reconfigured", &r_rcf), ("look-ahead", &r_la), ("partition look-ahead", &r_lp)] {
-            let ended = !matches!(r.outcome, guidance::Outcome::TimeLimit);
-            let not_faster = match (r.time_to_goal(), ex_rec) {
-                (Some(t), Some(e)) => t >= e - 0.01,
-                (Some(_), None) => false,
-                (None, _) => true,
-            };
-            res.assert(
-                STUDY,
-                &format!(
-                    "Table {} {name}: reaches the goal or reports no solution, never faster than the recalculated optimum",
-                    t.table
-                ),
-                ended && not_faster,
-                format!("{:?} at {:.3} s, recalculated optimum {ex_rec:?}", r.outcome, r.time),
-            );
-        }
-        if let Some(e) = ex_rec {
-            within(
-                res,
-                STUDY,
-                &format!(
-                    "Table {} partition look-ahead (Lemma 3.4): reaches the goal within {:.0} % of the recalculated optimum",
-                    t.table,
-                    VF_REL_TOL * 100.0
-                ),
-                r_lp.time_to_goal(),
-                e,
-                VF_REL_TOL,
-                true,
-            );
-        }
-        figure_runs.push((t, ni, ri, [r_nom, r_rcf, r_rec, r_la, r_lp]));
+        let runs = fly_all(&sc, STRATEGIES, START_TRIM, &s0)?.map(|f| f.run);
+        test_checks(res, t, &sc, rule, &runs);
+        figure_runs.push((t, ni, ri, runs));
     }
     fifteen_trims(res, &grid, rule, period, sim)?;
     if with_figures {
-        figures(fig_dir, &automata, &values, &files, &figure_runs, rule)?;
+        figures(fig_dir, &solved.automata, &solved.values, &FILES, &figure_runs, rule)?;
         maneuver_figures(fig_dir)?;
     }
-    res.report.push((
-        STUDY.into(),
-        format!(
-            "Thesis Case Study II (section 3.3). Automata: fixtures/automata/longitudinal-*.toml, LP-synthesised \
-             (`cargo xtask fixtures`) from examples/longitudinal-model.toml, a closed-loop model whose numbers are \
-             ours (the thesis does not print its model), so the times are this model's, not the thesis's. Grid over \
-             (dx, dz) = vehicle minus waypoint in [{}, {}] x [{}, {}] ft, {} x {} points (25 ft x 10 ft); DP coasting \
-             step {COAST_S} s, strict interpolation (unreached corners make a value infinite) in the DP and in \
-             guidance; goal: trim {GOAL_TRIM} (300 ft/s level) within {GOAL_TOL} ft; start in trim \
-             {START_TRIM}; guidance period {PERIOD} s. The exact column is the enumeration oracle \
-             (models::longitudinal::ma_oracle: every sequence of at most {ORACLE_DEPTH} maneuvers, coasting by \
-             second-order cone programme, in free space). Figures: target/casestudy/figures/long-*.svg.",
-            DX.0, DX.1, DZ.0, DZ.1, DX.2, DZ.2
-        ),
-    ));
+    res.report.push((STUDY.into(), report_text()));
     Ok(())
+}
+
+/// The rows and exact-reference checks of one test.
+fn test_checks(res: &mut Results, t: &Test, sc: &Scenario<'_>, rule: dp::InfinityRule, runs: &TestRuns) {
+    let [r_nom, r_rcf, r_rec, r_la, r_lp] = runs;
+    let (nominal, rcfg) = (sc.nominal.automaton(), sc.reconfigured.automaton());
+    let s0 = [-t.waypoint[0], -t.waypoint[1]];
+    let oracle = |a: &Automaton| {
+        let (start, goal) = (a.trim_index(START_TRIM).expect("start"), a.trim_index(GOAL_TRIM).expect("goal"));
+        ma_oracle(a, start, s0, goal, GOAL_TOL, ORACLE_DEPTH).map(|o| o.cost)
+    };
+    let (ex_nom, ex_rec) = (oracle(nominal), oracle(rcfg));
+    row(res, STUDY, t.table, t.case, "nominal", r_nom, t.thesis[0], ex_nom, 0.05);
+    row(res, STUDY, t.table, t.case, "reconfigured", r_rcf, t.thesis[1], None, 0.1);
+    row(res, STUDY, t.table, t.case, "recalculated", r_rec, t.thesis[2], ex_rec, 0.05);
+    row(res, STUDY, t.table, t.case, "reconfigured-lookahead", r_la, None, ex_rec, 0.1);
+    row(res, STUDY, t.table, t.case, "reconfigured-lookahead-partition", r_lp, None, ex_rec, 0.1);
+    let recalculated_vf = sc.recalculated_vf.expect("set by run").table;
+    let exact_checks = [
+        ("nominal", nominal, sc.nominal_vf.table, r_nom, ex_nom),
+        ("recalculated", rcfg, recalculated_vf, r_rec, ex_rec),
+    ];
+    for (what, a, vf, run, exact) in exact_checks {
+        let Some(exact) = exact else {
+            res.assert(STUDY, &format!("Table {} {what}: the oracle finds a path", t.table), false, "none".into());
+            continue;
+        };
+        let q = a.trim_index(START_TRIM).expect("start");
+        let j = guidance::view::read(vf, rule, q, &s0);
+        start_value_checks(res, &format!("Table {} {what}", t.table), j, run, exact, "the exact optimum", "exact");
+    }
+    for (name, r) in [("reconfigured", r_rcf), ("look-ahead", r_la), ("partition look-ahead", r_lp)] {
+        ends_not_faster(
+            res,
+            STUDY,
+            &format!(
+                "Table {} {name}: reaches the goal or reports no solution, never faster than the recalculated optimum",
+                t.table
+            ),
+            r,
+            ex_rec,
+            0.01,
+            format!("{:?} at {:.3} s, recalculated optimum {ex_rec:?}", r.outcome, r.time),
+        );
+    }
+    if let Some(e) = ex_rec {
+        within(
+            res,
+            STUDY,
+            &format!(
+                "Table {} partition look-ahead (Lemma 3.4): reaches the goal within {:.0} % of the recalculated optimum",
+                t.table,
+                VF_REL_TOL * 100.0
+            ),
+            r_lp.time_to_goal(),
+            e,
+            VF_REL_TOL,
+            true,
+        );
+    }
+}
+
+/// The value function at the start (`j`) and the flown time, each within
+/// [`VF_REL_TOL`] of `exact`: `what` names the run, `of` the reference in the
+/// check's name, `reference` in its detail.
+fn start_value_checks(res: &mut Results, what: &str, j: f64, run: &Run, exact: f64, of: &str, reference: &str) {
+    let pct = VF_REL_TOL * 100.0;
+    res.assert(
+        STUDY,
+        &format!("{what}: value function at the start within {pct:.0} % of {of}"),
+        (j - exact).abs() <= VF_REL_TOL * exact,
+        format!("J = {j:.3} s, {reference} {exact:.3} s"),
+    );
+    within(
+        res,
+        STUDY,
+        &format!("{what}: flown time within {pct:.0} % of {of}"),
+        run.time_to_goal(),
+        exact,
+        VF_REL_TOL,
+        true,
+    );
+}
+
+fn report_text() -> String {
+    format!(
+        "Thesis Case Study II (section 3.3). Automata: fixtures/automata/longitudinal-*.toml, LP-synthesised \
+         (`cargo xtask fixtures`) from examples/longitudinal-model.toml, a closed-loop model whose numbers are \
+         ours (the thesis does not print its model), so the times are this model's, not the thesis's. Grid over \
+         (dx, dz) = vehicle minus waypoint in [{}, {}] x [{}, {}] ft, {} x {} points (25 ft x 10 ft); DP coasting \
+         step {COAST_S} s, strict interpolation (unreached corners make a value infinite) in the DP and in \
+         guidance; goal: trim {GOAL_TRIM} (300 ft/s level) within {GOAL_TOL} ft; start in trim \
+         {START_TRIM}; guidance period {PERIOD} s. The exact column is the enumeration oracle \
+         (models::longitudinal::ma_oracle: every sequence of at most {ORACLE_DEPTH} maneuvers, coasting by \
+         second-order cone programme, in free space). Figures: target/casestudy/figures/long-*.svg.",
+        DX.0, DX.1, DZ.0, DZ.1, DX.2, DZ.2
+    )
 }
 
 /// The DP problem of the 15-trim automaton: goal trim 6 (300 ft/s level),
@@ -319,23 +340,12 @@ fn fifteen_trims(
     let goal = p.goal().clone();
     let q = goal.trims[0];
     let sol = solve(res, STUDY, "longitudinal-15-trim", &p, true, 1e-6, rule)?;
-    let sc = Scenario {
-        grid,
-        nominal: &a,
-        nominal_goal: goal.clone(),
-        nominal_vf: &sol.values,
-        reconfigured: &a,
-        reconfigured_goal: goal,
-        recalculated_vf: None,
-        period,
-        sim,
-        rule,
-        nominal_usage: None,
-    };
+    let flown = MaProblem::new(&a, grid, goal, CoastRule::Fixed(period), 0.0);
+    let sc = Scenario::nominal_only(&flown, Reader { table: &sol.values, rule }, sim);
     for waypoint in [[14000.0, 800.0], [14000.0, 1000.0]] {
         let s0 = [-waypoint[0], -waypoint[1]];
         let case = format!("15-trim-waypoint-{}-{}", waypoint[0], waypoint[1]);
-        let run = sc.fly(Strategy::Nominal, LEVEL_300_15, &s0).map_err(|e| e.to_string())?;
+        let run = sc.fly(Strategy::Nominal, LEVEL_300_15, &s0).map_err(|e| e.to_string())?.run;
         let exact = ma_oracle(&a, q, s0, q, GOAL_TOL, ORACLE_DEPTH_15).map(|o| o.cost);
         row(res, STUDY, "15-trim", &case, "nominal", &run, None, exact, 0.05);
         let Some(exact) = exact else {
@@ -343,21 +353,8 @@ fn fifteen_trims(
             continue;
         };
         let j = guidance::view::read(&sol.values, rule, q, &s0);
-        res.assert(
-            STUDY,
-            &format!("15-trim {case}: value function at the start within {:.0} % of the oracle", VF_REL_TOL * 100.0),
-            (j - exact).abs() <= VF_REL_TOL * exact,
-            format!("J = {j:.3} s, oracle (at most {ORACLE_DEPTH_15} maneuvers) {exact:.3} s"),
-        );
-        within(
-            res,
-            STUDY,
-            &format!("15-trim {case}: flown time within {:.0} % of the oracle", VF_REL_TOL * 100.0),
-            run.time_to_goal(),
-            exact,
-            VF_REL_TOL,
-            true,
-        );
+        let reference = format!("oracle (at most {ORACLE_DEPTH_15} maneuvers)");
+        start_value_checks(res, &format!("15-trim {case}"), j, &run, exact, "the oracle", &reference);
     }
     Ok(())
 }

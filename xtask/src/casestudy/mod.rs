@@ -1,6 +1,7 @@
 //! `cargo xtask casestudy`: the thesis case studies as regression fixtures
 //! (contract: DESIGN.md section 5.1, docs/CASESTUDIES.md).
 
+mod common;
 mod coord_queries;
 mod coordination;
 pub(crate) mod di;
@@ -14,13 +15,11 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use automaton::{parse_spec, Automaton};
-use dp::{InfinityRule, Silent, Solution, Solver, SolverSettings};
-use grid::storage::{encode, Precision, VfFile};
-use guidance::law::Run;
 use serde::{Deserialize, Serialize};
 
 use crate::project_root;
+
+pub use common::{ends_not_faster, fly_all, load, row, solve, solve_ma, within};
 
 /// One result row (results.json contract).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -134,23 +133,7 @@ fn fixture_path(study: &str) -> PathBuf {
 
 /// Run the studies; `Ok(false)` when `--check` found a regression.
 pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<bool, String> {
-    for s in only {
-        if !STUDIES.contains(&s.as_str()) {
-            return Err(format!("unknown study `{s}`; valid: {}", STUDIES.join(", ")));
-        }
-    }
-    // Studies still being built run only when asked for by name (`--only`), so that the
-    // default run and `--check` cover the finished ones.
-    let selected: Vec<&str> = STUDIES
-        .iter()
-        .copied()
-        .filter(|s| if only.is_empty() { !IN_PROGRESS.contains(s) } else { only.iter().any(|o| o == s) })
-        .collect();
-    if only.is_empty() {
-        for s in IN_PROGRESS {
-            eprintln!("[casestudy] {s}: in progress, not part of the default run (try --only {s}); skipped");
-        }
-    }
+    let selected = select(only)?;
     let overrides = crate::overrides::active();
     if bless {
         crate::overrides::refuse_bless(&overrides)?;
@@ -164,82 +147,22 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
     let out = out_dir();
     fs::create_dir_all(out.join("figures")).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut all = Results { overrides, ..Results::default() };
-    let mut not_built = Vec::new();
-    for study in &selected {
-        let t0 = Instant::now();
-        eprintln!("[casestudy] {study} ...");
-        match *study {
-            "double-integrator" => di::run(&mut all, figures, &out.join("figures"))?,
-            "longitudinal" => longitudinal::run(&mut all, figures, &out.join("figures"))?,
-            "lateral" => lateral::run(&mut all, figures, &out.join("figures"))?,
-            "coordination" => coordination::run(&mut all, figures, &out.join("figures"))?,
-            other => {
-                eprintln!("[casestudy] {other}: not implemented yet (arrives with its issue); skipped");
-                not_built.push(other.to_string());
-                continue;
-            }
-        }
-        eprintln!("[casestudy] {study} done in {:.1} s", t0.elapsed().as_secs_f64());
-    }
+    let not_built = run_selected(&selected, &mut all, figures, &out.join("figures"))?;
     let json = serde_json::to_string_pretty(&all).map_err(|e| e.to_string())?;
     write(&out.join("results.json"), &json)?;
-    let mut ok = true;
-    let mut check_lines = Vec::new();
-    let mut open_lines = Vec::new();
-    for a in &all.assertions {
-        match (a.passed, a.known_open) {
-            (false, false) => {
-                ok = false;
-                check_lines.push(format!("FAIL exact reference: [{}] {}: {}", a.study, a.name, a.detail));
-            }
-            (true, true) => {
-                ok = false;
-                check_lines.push(format!(
-                    "FAIL known-open check now passes (make it a plain assertion): [{}] {}: {}",
-                    a.study, a.name, a.detail
-                ));
-            }
-            (false, true) => open_lines.push(format!("OPEN (known failure): [{}] {}: {}", a.study, a.name, a.detail)),
-            (true, false) => {}
-        }
-    }
-    for study in &selected {
-        if not_built.iter().any(|s| s == study) {
-            continue;
-        }
+    let (mut check_lines, open_lines) = assertion_lines(&all);
+    for study in selected.iter().filter(|s| !not_built.iter().any(|n| n == *s)) {
         let rows: Vec<&Row> = all.rows.iter().filter(|r| r.study == *study).collect();
         let path = fixture_path(study);
         if bless {
-            let fx = Fixture {
-                study: study.to_string(),
-                note: "Expected case-study results; regenerate with `cargo xtask casestudy --bless` after a deliberate change. \
-                       Tolerances are regression tolerances; exact-reference checks live in the study code."
-                    .into(),
-                rows: rows
-                    .iter()
-                    .map(|r| FixtureRow {
-                        table: r.table.clone(),
-                        case: r.case.clone(),
-                        strategy: r.strategy.clone(),
-                        time_s: r.time_s.map(|t| (t * 1e4).round() / 1e4),
-                        reached_goal: r.reached_goal,
-                        tolerance_s: r.tolerance_s,
-                    })
-                    .collect(),
-            };
-            write(&path, &(serde_json::to_string_pretty(&fx).map_err(|e| e.to_string())? + "\n"))?;
-            eprintln!("[casestudy] blessed {}", path.display());
+            bless_fixture(study, &rows, &path)?;
         }
         if check && IN_PROGRESS.contains(study) && !path.exists() {
             eprintln!("[casestudy] {study}: no committed fixture yet (in progress); rows not compared");
         } else if check {
             let text = fs::read_to_string(&path).map_err(|e| format!("cannot read fixture {}: {e}", path.display()))?;
             let fx: Fixture = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-            let lines = compare(&fx, &rows, &path);
-            if !lines.is_empty() {
-                ok = false;
-            }
-            check_lines.extend(lines);
+            check_lines.extend(compare(&fx, &rows, &path));
         }
     }
     let report = report(&all, &check_lines, check, &not_built);
@@ -263,7 +186,99 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
         );
         println!("{} passed, {} failed", (n_rows + n_assert).saturating_sub(failed + open), failed);
     }
-    Ok(ok)
+    Ok(check_lines.is_empty())
+}
+
+/// The studies to run: those named by `--only`, else every finished one.
+fn select(only: &[String]) -> Result<Vec<&'static str>, String> {
+    for s in only {
+        if !STUDIES.contains(&s.as_str()) {
+            return Err(format!("unknown study `{s}`; valid: {}", STUDIES.join(", ")));
+        }
+    }
+    // Studies still being built run only when asked for by name (`--only`), so that the
+    // default run and `--check` cover the finished ones.
+    let selected = STUDIES
+        .iter()
+        .copied()
+        .filter(|s| if only.is_empty() { !IN_PROGRESS.contains(s) } else { only.iter().any(|o| o == s) })
+        .collect();
+    if only.is_empty() {
+        for s in IN_PROGRESS {
+            eprintln!("[casestudy] {s}: in progress, not part of the default run (try --only {s}); skipped");
+        }
+    }
+    Ok(selected)
+}
+
+/// Run each selected study into `all`; the names of those not implemented yet.
+fn run_selected(selected: &[&str], all: &mut Results, figures: bool, fig_dir: &Path) -> Result<Vec<String>, String> {
+    let mut not_built = Vec::new();
+    for study in selected {
+        let t0 = Instant::now();
+        eprintln!("[casestudy] {study} ...");
+        match *study {
+            "double-integrator" => di::run(all, figures, fig_dir)?,
+            "longitudinal" => longitudinal::run(all, figures, fig_dir)?,
+            "lateral" => lateral::run(all, figures, fig_dir)?,
+            "coordination" => coordination::run(all, figures, fig_dir)?,
+            other => {
+                eprintln!("[casestudy] {other}: not implemented yet (arrives with its issue); skipped");
+                not_built.push(other.to_string());
+                continue;
+            }
+        }
+        eprintln!("[casestudy] {study} done in {:.1} s", t0.elapsed().as_secs_f64());
+    }
+    Ok(not_built)
+}
+
+/// The failed exact-reference assertions (and known-open ones that now pass),
+/// and the known-open failures.
+fn assertion_lines(all: &Results) -> (Vec<String>, Vec<String>) {
+    let mut check_lines = Vec::new();
+    let mut open_lines = Vec::new();
+    for a in &all.assertions {
+        match (a.passed, a.known_open) {
+            (false, false) => {
+                check_lines.push(format!("FAIL exact reference: [{}] {}: {}", a.study, a.name, a.detail));
+            }
+            (true, true) => {
+                check_lines.push(format!(
+                    "FAIL known-open check now passes (make it a plain assertion): [{}] {}: {}",
+                    a.study, a.name, a.detail
+                ));
+            }
+            (false, true) => open_lines.push(format!("OPEN (known failure): [{}] {}: {}", a.study, a.name, a.detail)),
+            (true, false) => {}
+        }
+    }
+    (check_lines, open_lines)
+}
+
+/// Rewrite the committed fixture of `study` from this run's rows (`--bless`).
+fn bless_fixture(study: &str, rows: &[&Row], path: &Path) -> Result<(), String> {
+    let fx = Fixture {
+        study: study.to_string(),
+        note:
+            "Expected case-study results; regenerate with `cargo xtask casestudy --bless` after a deliberate change. \
+               Tolerances are regression tolerances; exact-reference checks live in the study code."
+                .into(),
+        rows: rows
+            .iter()
+            .map(|r| FixtureRow {
+                table: r.table.clone(),
+                case: r.case.clone(),
+                strategy: r.strategy.clone(),
+                time_s: r.time_s.map(|t| (t * 1e4).round() / 1e4),
+                reached_goal: r.reached_goal,
+                tolerance_s: r.tolerance_s,
+            })
+            .collect(),
+    };
+    write(path, &(serde_json::to_string_pretty(&fx).map_err(|e| e.to_string())? + "\n"))?;
+    eprintln!("[casestudy] blessed {}", path.display());
+    Ok(())
 }
 
 fn compare(fx: &Fixture, rows: &[&Row], path: &Path) -> Vec<String> {
@@ -403,129 +418,6 @@ pub fn write(path: &Path, text: &str) -> Result<(), String> {
         fs::create_dir_all(p).map_err(|e| format!("cannot create {}: {e}", p.display()))?;
     }
     grid::storage::write_bytes_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
-}
-
-// ---- shared by the studies ----
-
-pub fn solve<P: dp::HybridProblem>(
-    res: &mut Results,
-    study: &str,
-    name: &str,
-    p: &P,
-    parallel: bool,
-    tol: f64,
-    infinity: InfinityRule,
-) -> Result<Solution, String> {
-    let solver = solver(parallel, tol, infinity)?;
-    let sol = solver.solve(p, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
-    record(res, study, name, p, sol)
-}
-
-/// [`solve`] for a maneuver automaton, through `guidance::plane::solve` (the
-/// horizontal-plane kernel where it applies, the generic solver otherwise).
-pub fn solve_ma(
-    res: &mut Results,
-    study: &str,
-    name: &str,
-    p: &guidance::MaProblem<'_>,
-    parallel: bool,
-    tol: f64,
-    infinity: InfinityRule,
-) -> Result<Solution, String> {
-    let solver = solver(parallel, tol, infinity)?;
-    let sol = guidance::plane::solve(p, &solver, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
-    record(res, study, name, p, sol)
-}
-
-fn solver(parallel: bool, tol: f64, infinity: InfinityRule) -> Result<Solver, String> {
-    Solver::new(SolverSettings { tolerance: tol, max_iterations: 20_000, parallel, infinity })
-        .map_err(|e| e.to_string())
-}
-
-/// Log a solve, add it to `res.solves`, and fail unless it converged.
-fn record<P: dp::HybridProblem>(
-    res: &mut Results,
-    study: &str,
-    name: &str,
-    p: &P,
-    sol: Solution,
-) -> Result<Solution, String> {
-    let bytes = encode(&VfFile::new(sol.values.clone()), Precision::F32).len();
-    eprintln!(
-        "[casestudy]   solve {name}: {} x {} points, {} iterations, residual {:.1e}, {:.3} s, {} finite",
-        p.n_modes(),
-        p.grid().len(),
-        sol.iterations,
-        sol.residual,
-        sol.wall.as_secs_f64(),
-        sol.values.finite_count()
-    );
-    res.solves.push(Solve {
-        study: study.into(),
-        name: name.into(),
-        grid_points: p.grid().len(),
-        modes: p.n_modes(),
-        wall_s: sol.wall.as_secs_f64(),
-        iterations: sol.iterations,
-        residual: sol.residual,
-        bytes,
-    });
-    if sol.termination != dp::Termination::Converged {
-        return Err(format!("{name}: solver stopped with {:?}", sol.termination));
-    }
-    Ok(sol)
-}
-
-#[allow(clippy::too_many_arguments)]
-pub fn row(
-    res: &mut Results,
-    study: &str,
-    table: &str,
-    case: &str,
-    strategy: &str,
-    run: &Run,
-    thesis: Option<f64>,
-    exact: Option<f64>,
-    tol: f64,
-) {
-    let outcome = match &run.outcome {
-        guidance::Outcome::Reached => format!("goal reached, {} decisions", run.decisions),
-        guidance::Outcome::NoSolution { reason } => format!("no solution: {reason}"),
-        guidance::Outcome::TimeLimit => format!("time limit at {:.1} s", run.time),
-    };
-    eprintln!("[casestudy]   table {table} {case} {strategy}: {outcome}, {:.4} s (thesis {thesis:?})", run.time);
-    res.rows.push(Row {
-        study: study.into(),
-        table: table.into(),
-        case: case.into(),
-        strategy: strategy.into(),
-        time_s: run.time_to_goal(),
-        reached_goal: run.reached(),
-        thesis_time_s: thesis,
-        exact_time_s: exact,
-        outcome,
-        tolerance_s: tol,
-    });
-}
-
-pub fn within(res: &mut Results, study: &str, name: &str, got: Option<f64>, exact: f64, tol: f64, rel: bool) {
-    let lim = if rel { tol * exact } else { tol };
-    let passed = got.is_some_and(|g| (g - exact).abs() <= lim);
-    let detail = match got {
-        Some(g) => format!(
-            "{g:.4} s vs exact {exact:.4} s: error {:.4} s, allowed {}",
-            (g - exact).abs(),
-            if rel { format!("{:.1} % ({lim:.4} s)", tol * 100.0) } else { format!("{lim} s") }
-        ),
-        None => format!("no solution, exact {exact:.4} s"),
-    };
-    res.assert(study, name, passed, detail);
-}
-
-pub fn load(name: &str) -> Result<Automaton, String> {
-    let path = project_root().join("fixtures").join("automata").join(name);
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    parse_spec(&text, &path.display().to_string()).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]
