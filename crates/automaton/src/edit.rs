@@ -96,134 +96,168 @@ fn insert_grouped(mans: &mut Vec<Maneuver>, trims: &[Trim], m: Maneuver) {
 /// would be valid, or the validation error of the result (for example
 /// [`AutomatonError::Empty`] after removing every trim).
 pub fn apply_edits(a: &Automaton, edits: &[Edit]) -> Result<Automaton, AutomatonError> {
-    let kin = a.kinematics();
-    let mut trims = a.trims().to_vec();
-    let mut mans = a.maneuvers().to_vec();
-    let mut model = a.maneuver_model().copied();
+    let mut d = Draft {
+        kin: a.kinematics(),
+        trims: a.trims().to_vec(),
+        mans: a.maneuvers().to_vec(),
+        model: a.maneuver_model().copied(),
+    };
     for (n, e) in edits.iter().enumerate() {
         let item = format!("edit {} ({e})", n + 1);
-        let known = |trims: &[Trim]| id_list(trims.iter().map(|t| t.id));
-        let invalid = |what: String| AutomatonError::Invalid { item: item.clone(), what };
         match e {
-            Edit::RemoveTrim(id) => {
-                if !trims.iter().any(|t| t.id == *id) {
-                    return Err(invalid(format!("there is no trim {id}; known trims: {}", known(&trims))));
-                }
-                trims.retain(|t| t.id != *id);
-                mans.retain(|m| m.from != *id && m.to != *id);
-            }
-            Edit::RemoveManeuver { from, to } => {
-                let before = mans.len();
-                mans.retain(|m| !(m.from == *from && m.to == *to));
-                if mans.len() == before {
-                    let have: Vec<String> = mans.iter().filter(|m| m.from == *from).map(|m| m.to.to_string()).collect();
-                    return Err(invalid(format!(
-                        "there is no maneuver {from} -> {to}; maneuvers from trim {from} go to: {}",
-                        if have.is_empty() { "(none)".to_string() } else { have.join(", ") }
-                    )));
-                }
-            }
-            Edit::AddTrim { trim, to, from } => {
-                if trims.iter().any(|t| t.id == trim.id) {
-                    return Err(AutomatonError::DuplicateTrim(trim.id));
-                }
-                let Some(md) = model else {
-                    return Err(invalid(
-                        "the automaton has no maneuver model to derive the new trim's maneuvers; \
-                         add the trim with empty `to`/`from` lists and add-maneuver edits"
-                            .into(),
-                    ));
-                };
-                let pairs = to.iter().map(|&t| (trim.id, t)).chain(from.iter().map(|&f| (f, trim.id)));
-                let mut seen = HashSet::new();
-                let mut new = Vec::new();
-                trims.push(trim.clone());
-                for (f, t) in pairs {
-                    for id in [f, t] {
-                        if !trims.iter().any(|x| x.id == id) {
-                            return Err(AutomatonError::UnknownTrim {
-                                from: f,
-                                to: t,
-                                missing: id,
-                                known: known(&trims),
-                            });
-                        }
-                    }
-                    if f == t {
-                        return Err(invalid("a trim cannot have a maneuver to itself".into()));
-                    }
-                    if !seen.insert((f, t)) {
-                        return Err(AutomatonError::DuplicateManeuver { from: f, to: t });
-                    }
-                    let tf = trims.iter().find(|x| x.id == f);
-                    let tt = trims.iter().find(|x| x.id == t);
-                    let m = tf.zip(tt).and_then(|(tf, tt)| md.derive(kin, tf, tt)).ok_or_else(|| {
-                        invalid(format!(
-                            "the maneuver model cannot derive maneuver {f} -> {t} for kinematics \"{kin}\""
-                        ))
-                    })?;
-                    new.push(m);
-                }
-                for m in new {
-                    insert_grouped(&mut mans, &trims, m);
-                }
-            }
-            Edit::AddManeuver(m) => {
-                for id in [m.from, m.to] {
-                    if !trims.iter().any(|t| t.id == id) {
-                        return Err(AutomatonError::UnknownTrim {
-                            from: m.from,
-                            to: m.to,
-                            missing: id,
-                            known: known(&trims),
-                        });
-                    }
-                }
-                if mans.iter().any(|x| x.from == m.from && x.to == m.to) {
-                    return Err(invalid(format!(
-                        "maneuver {} -> {} exists already; remove it first to replace it",
-                        m.from, m.to
-                    )));
-                }
-                insert_grouped(&mut mans, &trims, m.clone());
-            }
-            &Edit::SetAccelLimits { accel_min, accel_max } => {
-                for (field, v, ok, valid) in [
-                    ("accel_min", accel_min, accel_min < 0.0, "a finite deceleration < 0 ft/s^2"),
-                    ("accel_max", accel_max, accel_max > 0.0, "a finite acceleration > 0 ft/s^2"),
-                ] {
-                    if !(ok && v.is_finite()) {
-                        return Err(AutomatonError::BadValue {
-                            item: item.clone(),
-                            field: field.into(),
-                            value: v,
-                            valid: valid.into(),
-                        });
-                    }
-                }
-                if kin != Kinematics::Line {
-                    return Err(invalid(format!(
-                        "acceleration limits need kinematics \"line\"; this automaton is \"{kin}\""
-                    )));
-                }
-                if let Some(ManeuverModel::Instantaneous) = model {
-                    return Err(invalid(
-                        "the maneuver model is \"instantaneous\"; acceleration limits apply to \"constant-acceleration\""
-                            .into(),
-                    ));
-                }
-                let md = ManeuverModel::ConstantAcceleration { accel_min, accel_max };
-                model = Some(md);
-                let by_id: HashMap<TrimId, &Trim> = trims.iter().map(|t| (t.id, t)).collect();
-                for m in mans.iter_mut().filter(|m| m.derived) {
-                    if let Some(d) = by_id.get(&m.from).zip(by_id.get(&m.to)).and_then(|(f, t)| md.derive(kin, f, t)) {
-                        *m = d;
-                    }
-                }
-            }
+            Edit::RemoveTrim(id) => d.remove_trim(*id, &item)?,
+            Edit::RemoveManeuver { from, to } => d.remove_maneuver(*from, *to, &item)?,
+            Edit::AddTrim { trim, to, from } => d.add_trim(trim, to, from, &item)?,
+            Edit::AddManeuver(m) => d.add_maneuver(m, &item)?,
+            &Edit::SetAccelLimits { accel_min, accel_max } => d.set_accel_limits(accel_min, accel_max, &item)?,
         }
     }
-    Ok(Automaton::new(a.name(), kin, model, trims, mans)?.with_description(a.description()))
+    Ok(Automaton::new(a.name(), d.kin, d.model, d.trims, d.mans)?.with_description(a.description()))
+}
+
+/// An automaton being edited: its parts, checked as a whole by
+/// [`Automaton::new`] once every edit is applied.
+struct Draft {
+    kin: Kinematics,
+    trims: Vec<Trim>,
+    mans: Vec<Maneuver>,
+    model: Option<ManeuverModel>,
+}
+
+fn invalid(item: &str, what: String) -> AutomatonError {
+    AutomatonError::Invalid { item: item.to_string(), what }
+}
+
+impl Draft {
+    fn known(&self) -> String {
+        id_list(self.trims.iter().map(|t| t.id))
+    }
+
+    /// `UnknownTrim` for maneuver `from -> to` unless both trims exist.
+    fn check_trims(&self, from: TrimId, to: TrimId) -> Result<(), AutomatonError> {
+        for id in [from, to] {
+            if !self.trims.iter().any(|t| t.id == id) {
+                return Err(AutomatonError::UnknownTrim { from, to, missing: id, known: self.known() });
+            }
+        }
+        Ok(())
+    }
+
+    fn remove_trim(&mut self, id: TrimId, item: &str) -> Result<(), AutomatonError> {
+        if !self.trims.iter().any(|t| t.id == id) {
+            return Err(invalid(item, format!("there is no trim {id}; known trims: {}", self.known())));
+        }
+        self.trims.retain(|t| t.id != id);
+        self.mans.retain(|m| m.from != id && m.to != id);
+        Ok(())
+    }
+
+    fn remove_maneuver(&mut self, from: TrimId, to: TrimId, item: &str) -> Result<(), AutomatonError> {
+        let before = self.mans.len();
+        self.mans.retain(|m| !(m.from == from && m.to == to));
+        if self.mans.len() == before {
+            let have: Vec<String> = self.mans.iter().filter(|m| m.from == from).map(|m| m.to.to_string()).collect();
+            return Err(invalid(
+                item,
+                format!(
+                    "there is no maneuver {from} -> {to}; maneuvers from trim {from} go to: {}",
+                    if have.is_empty() { "(none)".to_string() } else { have.join(", ") }
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A new trim with maneuvers to `to` and from `from`, derived by the maneuver model.
+    fn add_trim(&mut self, trim: &Trim, to: &[TrimId], from: &[TrimId], item: &str) -> Result<(), AutomatonError> {
+        if self.trims.iter().any(|t| t.id == trim.id) {
+            return Err(AutomatonError::DuplicateTrim(trim.id));
+        }
+        let Some(md) = self.model else {
+            return Err(invalid(
+                item,
+                "the automaton has no maneuver model to derive the new trim's maneuvers; \
+                 add the trim with empty `to`/`from` lists and add-maneuver edits"
+                    .into(),
+            ));
+        };
+        let kin = self.kin;
+        let pairs = to.iter().map(|&t| (trim.id, t)).chain(from.iter().map(|&f| (f, trim.id)));
+        let mut seen = HashSet::new();
+        let mut new = Vec::new();
+        self.trims.push(trim.clone());
+        for (f, t) in pairs {
+            self.check_trims(f, t)?;
+            if f == t {
+                return Err(invalid(item, "a trim cannot have a maneuver to itself".into()));
+            }
+            if !seen.insert((f, t)) {
+                return Err(AutomatonError::DuplicateManeuver { from: f, to: t });
+            }
+            let tf = self.trims.iter().find(|x| x.id == f);
+            let tt = self.trims.iter().find(|x| x.id == t);
+            let m = tf.zip(tt).and_then(|(tf, tt)| md.derive(kin, tf, tt)).ok_or_else(|| {
+                invalid(item, format!("the maneuver model cannot derive maneuver {f} -> {t} for kinematics \"{kin}\""))
+            })?;
+            new.push(m);
+        }
+        for m in new {
+            insert_grouped(&mut self.mans, &self.trims, m);
+        }
+        Ok(())
+    }
+
+    fn add_maneuver(&mut self, m: &Maneuver, item: &str) -> Result<(), AutomatonError> {
+        self.check_trims(m.from, m.to)?;
+        if self.mans.iter().any(|x| x.from == m.from && x.to == m.to) {
+            return Err(invalid(
+                item,
+                format!("maneuver {} -> {} exists already; remove it first to replace it", m.from, m.to),
+            ));
+        }
+        insert_grouped(&mut self.mans, &self.trims, m.clone());
+        Ok(())
+    }
+
+    /// New limits of the constant-acceleration model; the derived maneuvers are derived again.
+    fn set_accel_limits(&mut self, accel_min: f64, accel_max: f64, item: &str) -> Result<(), AutomatonError> {
+        for (field, v, ok, valid) in [
+            ("accel_min", accel_min, accel_min < 0.0, "a finite deceleration < 0 ft/s^2"),
+            ("accel_max", accel_max, accel_max > 0.0, "a finite acceleration > 0 ft/s^2"),
+        ] {
+            if !(ok && v.is_finite()) {
+                return Err(AutomatonError::BadValue {
+                    item: item.to_string(),
+                    field: field.into(),
+                    value: v,
+                    valid: valid.into(),
+                });
+            }
+        }
+        let kin = self.kin;
+        if kin != Kinematics::Line {
+            return Err(invalid(
+                item,
+                format!("acceleration limits need kinematics \"line\"; this automaton is \"{kin}\""),
+            ));
+        }
+        if let Some(ManeuverModel::Instantaneous) = self.model {
+            return Err(invalid(
+                item,
+                "the maneuver model is \"instantaneous\"; acceleration limits apply to \"constant-acceleration\""
+                    .into(),
+            ));
+        }
+        let md = ManeuverModel::ConstantAcceleration { accel_min, accel_max };
+        self.model = Some(md);
+        let by_id: HashMap<TrimId, &Trim> = self.trims.iter().map(|t| (t.id, t)).collect();
+        for m in self.mans.iter_mut().filter(|m| m.derived) {
+            if let Some(d) = by_id.get(&m.from).zip(by_id.get(&m.to)).and_then(|(f, t)| md.derive(kin, f, t)) {
+                *m = d;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// A trim present in both automata with different fields.

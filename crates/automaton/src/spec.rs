@@ -439,203 +439,30 @@ pub(crate) fn id_list(ids: impl IntoIterator<Item = TrimId>) -> String {
 /// [`SpecError`] naming the file, the line, the item and what would be valid.
 pub fn parse_spec(text: &str, origin: &str) -> Result<Automaton, SpecError> {
     let src = Source { text, origin };
-    let err_origin = || origin.to_string();
-
     // 1. The format version first, so that a file of another version is
     //    reported as such rather than as a list of unknown fields.
-    let head: RawHead = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
-    match &head.format {
-        None => {
-            return Err(SpecError::Format {
-                origin: err_origin(),
-                line: 1,
-                found: "missing".into(),
-                expected: SPEC_FORMAT.into(),
-            })
-        }
-        Some(f) if f.get_ref().as_str() != Some(SPEC_FORMAT) => {
-            return Err(SpecError::Format {
-                origin: err_origin(),
-                line: src.line(f.span().start),
-                found: f.get_ref().to_string(),
-                expected: SPEC_FORMAT.into(),
-            })
-        }
-        Some(_) => {}
-    }
-
+    src.check_format()?;
     // 2. The whole file, with unknown fields denied.
     let raw: RawSpec = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
     let kinematics = *raw.kinematics.get_ref();
-    let line_of = |s: std::ops::Range<usize>| src.line(s.start);
-
-    let bad = |line: usize, item: &str, field: &str, value: f64, valid: &str| SpecError::BadValue {
-        origin: err_origin(),
-        line,
-        item: item.to_string(),
-        field: field.to_string(),
-        value,
-        valid: valid.to_string(),
-    };
-    let finite = |x: &Spanned<f64>, item: &str, field: &str| {
-        if x.get_ref().is_finite() {
-            Ok(*x.get_ref())
-        } else {
-            Err(bad(line_of(x.span()), item, field, *x.get_ref(), "a finite number"))
-        }
-    };
-    let opt_finite = |x: &Option<Spanned<f64>>, item: &str, field: &str, default: f64| match x {
-        Some(x) => finite(x, item, field),
-        None => Ok(default),
-    };
-
     // 3. Trims.
-    if raw.trim.is_empty() {
-        return Err(SpecError::Empty { origin: err_origin(), line: line_of(raw.kinematics.span()) });
-    }
-    let mut trims = Vec::with_capacity(raw.trim.len());
-    let mut trim_line: HashMap<TrimId, usize> = HashMap::new();
-    for t in &raw.trim {
-        let id = *t.id.get_ref();
-        let line = line_of(t.id.span());
-        if let Some(&first_line) = trim_line.get(&id) {
-            return Err(SpecError::DuplicateTrim { origin: err_origin(), line, id, first_line });
-        }
-        trim_line.insert(id, line);
-        let item = format!("trim {id}");
-        let coast = opt_finite(&t.coast_cost_rate, &item, "coast_cost_rate", 1.0)?;
-        if coast < 0.0 {
-            let l = t.coast_cost_rate.as_ref().map_or(line, |c| line_of(c.span()));
-            return Err(bad(l, &item, "coast_cost_rate", coast, "a finite number >= 0"));
-        }
-        trims.push(Trim {
-            id,
-            name: t.name.clone(),
-            velocity: finite(&t.velocity, &item, "velocity")?,
-            flight_path_deg: opt_finite(&t.flight_path_deg, &item, "flight_path_deg", 0.0)?,
-            turn_rate_deg_s: opt_finite(&t.turn_rate_deg_s, &item, "turn_rate_deg_s", 0.0)?,
-            coast_cost_rate: coast,
-        });
-    }
-    let known = || id_list(trims.iter().map(|t| t.id));
-    let by_id: HashMap<TrimId, usize> = trims.iter().enumerate().map(|(i, t)| (t.id, i)).collect();
-
+    let trims = src.trims(&raw)?;
     // 4. The maneuver model.
     let model = match &raw.maneuver_model {
         None => None,
         Some(m) => Some(parse_model(&src, m, kinematics)?),
     };
-
     // 5. Explicit maneuvers.
-    let mut explicit: Vec<(Maneuver, usize)> = Vec::with_capacity(raw.maneuver.len());
+    let mut explicit: Vec<Maneuver> = Vec::with_capacity(raw.maneuver.len());
     let mut explicit_line: HashMap<(TrimId, TrimId), usize> = HashMap::new();
     for m in &raw.maneuver {
-        let (from, to) = (*m.from.get_ref(), *m.to.get_ref());
-        let line = line_of(m.from.span());
-        let item = format!("maneuver {from} -> {to}");
-        for (id, span) in [(from, m.from.span()), (to, m.to.span())] {
-            if !by_id.contains_key(&id) {
-                return Err(SpecError::UnknownTrim {
-                    origin: err_origin(),
-                    line: line_of(span),
-                    item,
-                    missing: id,
-                    known: known(),
-                });
-            }
-        }
-        if from == to {
-            return Err(SpecError::SelfLoop { origin: err_origin(), line, item });
-        }
-        if let Some(&first_line) = explicit_line.get(&(from, to)) {
-            return Err(SpecError::DuplicateManeuver { origin: err_origin(), line, item, first_line });
-        }
-        explicit_line.insert((from, to), line);
-        let nonneg = |x: &Spanned<f64>, field: &str, valid: &str| {
-            let v = *x.get_ref();
-            if v.is_finite() && v >= 0.0 {
-                Ok(v)
-            } else {
-                Err(bad(line_of(x.span()), &item, field, v, valid))
-            }
-        };
-        let duration_s = nonneg(&m.duration_s, "duration_s", "a finite number of seconds >= 0")?;
-        let cost = match &m.cost {
-            Some(c) => nonneg(c, "cost", "a finite number >= 0")?,
-            None => duration_s,
-        };
-        let dim = kinematics.displacement_dim();
-        let displacement = match &m.displacement {
-            None => vec![0.0; dim],
-            Some(d) => {
-                let dl = line_of(d.span());
-                if d.get_ref().len() != dim {
-                    return Err(SpecError::DisplacementLength {
-                        origin: err_origin(),
-                        line: dl,
-                        item,
-                        found: d.get_ref().len(),
-                        expected: dim,
-                        kinematics,
-                        labels: displacement_labels(kinematics).into(),
-                    });
-                }
-                if let Some(&x) = d.get_ref().iter().find(|x| !x.is_finite()) {
-                    return Err(bad(dl, &item, "displacement", x, "finite numbers of feet"));
-                }
-                d.get_ref().clone()
-            }
-        };
-        let heading_change_deg = opt_finite(&m.heading_change_deg, &item, "heading_change_deg", 0.0)?;
-        explicit
-            .push((Maneuver { from, to, duration_s, cost, displacement, heading_change_deg, derived: false }, line));
+        explicit.push(src.explicit_maneuver(m, &trims, kinematics, &mut explicit_line)?);
     }
-
     // 6. `to` lists, assembled group by group with the explicit maneuvers.
     let mut maneuvers = Vec::new();
     for (t, trim) in raw.trim.iter().zip(&trims) {
-        let item = format!("trim {}", trim.id);
-        let mut group: Vec<Maneuver> = Vec::new();
-        if let Some(to) = &t.to {
-            let line = line_of(to.span());
-            let targets = parse_to_list(&src, to, trim.id, &trims, &item)?;
-            let asks = !matches!(to.get_ref(), toml::Value::String(s) if s == "none");
-            if asks && model.is_none() {
-                return Err(SpecError::ToWithoutModel { origin: err_origin(), line, item });
-            }
-            for target in targets {
-                if explicit_line.contains_key(&(trim.id, target)) {
-                    // Placeholder, replaced below by the explicit maneuver.
-                    group.push(Maneuver {
-                        from: trim.id,
-                        to: target,
-                        duration_s: 0.0,
-                        cost: 0.0,
-                        displacement: Vec::new(),
-                        heading_change_deg: 0.0,
-                        derived: false,
-                    });
-                    continue;
-                }
-                let derived = model.as_ref().and_then(|m| m.derive(kinematics, trim, &trims[by_id[&target]]));
-                match derived {
-                    Some(m) => group.push(m),
-                    None => {
-                        return Err(SpecError::Invalid {
-                            origin: err_origin(),
-                            line,
-                            item,
-                            what: format!(
-                                "the maneuver model cannot derive maneuver {} -> {target} for kinematics \"{kinematics}\"; \
-                                 list it as a [[maneuver]] table instead",
-                                trim.id
-                            ),
-                        })
-                    }
-                }
-            }
-        }
-        for (m, _) in explicit.iter().filter(|(m, _)| m.from == trim.id) {
+        let mut group = src.derived_group(t, trim, &trims, model.as_ref(), kinematics, &explicit_line)?;
+        for m in explicit.iter().filter(|m| m.from == trim.id) {
             match group.iter_mut().find(|g| g.to == m.to) {
                 Some(slot) => *slot = m.clone(),
                 None => group.push(m.clone()),
@@ -643,10 +470,222 @@ pub fn parse_spec(text: &str, origin: &str) -> Result<Automaton, SpecError> {
         }
         maneuvers.extend(group);
     }
-
     let automaton = Automaton::new(raw.name, kinematics, model, trims, maneuvers)
-        .map_err(|source| SpecError::Automaton { origin: err_origin(), source })?;
+        .map_err(|source| SpecError::Automaton { origin: origin.to_string(), source })?;
     Ok(automaton.with_description(raw.description))
+}
+
+/// The steps of [`parse_spec`].
+impl Source<'_> {
+    fn origin(&self) -> String {
+        self.origin.to_string()
+    }
+
+    fn line_of(&self, s: std::ops::Range<usize>) -> usize {
+        self.line(s.start)
+    }
+
+    /// The format line: present and [`SPEC_FORMAT`].
+    fn check_format(&self) -> Result<(), SpecError> {
+        let head: RawHead = toml::from_str(self.text).map_err(|e| self.toml_error(&e))?;
+        match &head.format {
+            None => Err(SpecError::Format {
+                origin: self.origin(),
+                line: 1,
+                found: "missing".into(),
+                expected: SPEC_FORMAT.into(),
+            }),
+            Some(f) if f.get_ref().as_str() != Some(SPEC_FORMAT) => Err(SpecError::Format {
+                origin: self.origin(),
+                line: self.line(f.span().start),
+                found: f.get_ref().to_string(),
+                expected: SPEC_FORMAT.into(),
+            }),
+            Some(_) => Ok(()),
+        }
+    }
+
+    fn bad(&self, line: usize, item: &str, field: &str, value: f64, valid: &str) -> SpecError {
+        SpecError::BadValue {
+            origin: self.origin(),
+            line,
+            item: item.to_string(),
+            field: field.to_string(),
+            value,
+            valid: valid.to_string(),
+        }
+    }
+
+    fn finite(&self, x: &Spanned<f64>, item: &str, field: &str) -> Result<f64, SpecError> {
+        if x.get_ref().is_finite() {
+            Ok(*x.get_ref())
+        } else {
+            Err(self.bad(self.line_of(x.span()), item, field, *x.get_ref(), "a finite number"))
+        }
+    }
+
+    fn opt_finite(&self, x: &Option<Spanned<f64>>, item: &str, field: &str, default: f64) -> Result<f64, SpecError> {
+        match x {
+            Some(x) => self.finite(x, item, field),
+            None => Ok(default),
+        }
+    }
+
+    /// The `[[trim]]` tables: ids unique, numbers finite, coasting costs >= 0.
+    fn trims(&self, raw: &RawSpec) -> Result<Vec<Trim>, SpecError> {
+        if raw.trim.is_empty() {
+            return Err(SpecError::Empty { origin: self.origin(), line: self.line_of(raw.kinematics.span()) });
+        }
+        let mut trims = Vec::with_capacity(raw.trim.len());
+        let mut trim_line: HashMap<TrimId, usize> = HashMap::new();
+        for t in &raw.trim {
+            let id = *t.id.get_ref();
+            let line = self.line_of(t.id.span());
+            if let Some(&first_line) = trim_line.get(&id) {
+                return Err(SpecError::DuplicateTrim { origin: self.origin(), line, id, first_line });
+            }
+            trim_line.insert(id, line);
+            let item = format!("trim {id}");
+            let coast = self.opt_finite(&t.coast_cost_rate, &item, "coast_cost_rate", 1.0)?;
+            if coast < 0.0 {
+                let l = t.coast_cost_rate.as_ref().map_or(line, |c| self.line_of(c.span()));
+                return Err(self.bad(l, &item, "coast_cost_rate", coast, "a finite number >= 0"));
+            }
+            trims.push(Trim {
+                id,
+                name: t.name.clone(),
+                velocity: self.finite(&t.velocity, &item, "velocity")?,
+                flight_path_deg: self.opt_finite(&t.flight_path_deg, &item, "flight_path_deg", 0.0)?,
+                turn_rate_deg_s: self.opt_finite(&t.turn_rate_deg_s, &item, "turn_rate_deg_s", 0.0)?,
+                coast_cost_rate: coast,
+            });
+        }
+        Ok(trims)
+    }
+
+    /// One `[[maneuver]]` table, recorded with its line in `seen` (a second
+    /// table for the same pair is an error).
+    fn explicit_maneuver(
+        &self,
+        m: &RawManeuver,
+        trims: &[Trim],
+        kinematics: Kinematics,
+        seen: &mut HashMap<(TrimId, TrimId), usize>,
+    ) -> Result<Maneuver, SpecError> {
+        let (from, to) = (*m.from.get_ref(), *m.to.get_ref());
+        let line = self.line_of(m.from.span());
+        let item = format!("maneuver {from} -> {to}");
+        for (id, span) in [(from, m.from.span()), (to, m.to.span())] {
+            if !trims.iter().any(|t| t.id == id) {
+                return Err(SpecError::UnknownTrim {
+                    origin: self.origin(),
+                    line: self.line_of(span),
+                    item,
+                    missing: id,
+                    known: id_list(trims.iter().map(|t| t.id)),
+                });
+            }
+        }
+        if from == to {
+            return Err(SpecError::SelfLoop { origin: self.origin(), line, item });
+        }
+        if let Some(&first_line) = seen.get(&(from, to)) {
+            return Err(SpecError::DuplicateManeuver { origin: self.origin(), line, item, first_line });
+        }
+        seen.insert((from, to), line);
+        let nonneg = |x: &Spanned<f64>, field: &str, valid: &str| {
+            let v = *x.get_ref();
+            if v.is_finite() && v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(self.bad(self.line_of(x.span()), &item, field, v, valid))
+            }
+        };
+        let duration_s = nonneg(&m.duration_s, "duration_s", "a finite number of seconds >= 0")?;
+        let cost = match &m.cost {
+            Some(c) => nonneg(c, "cost", "a finite number >= 0")?,
+            None => duration_s,
+        };
+        let displacement = self.displacement(m, &item, kinematics)?;
+        let heading_change_deg = self.opt_finite(&m.heading_change_deg, &item, "heading_change_deg", 0.0)?;
+        Ok(Maneuver { from, to, duration_s, cost, displacement, heading_change_deg, derived: false })
+    }
+
+    /// A maneuver's displacement: as many finite components as the kinematics has (zero if absent).
+    fn displacement(&self, m: &RawManeuver, item: &str, kinematics: Kinematics) -> Result<Vec<f64>, SpecError> {
+        let dim = kinematics.displacement_dim();
+        let Some(d) = &m.displacement else { return Ok(vec![0.0; dim]) };
+        let dl = self.line_of(d.span());
+        if d.get_ref().len() != dim {
+            return Err(SpecError::DisplacementLength {
+                origin: self.origin(),
+                line: dl,
+                item: item.to_string(),
+                found: d.get_ref().len(),
+                expected: dim,
+                kinematics,
+                labels: displacement_labels(kinematics).into(),
+            });
+        }
+        if let Some(&x) = d.get_ref().iter().find(|x| !x.is_finite()) {
+            return Err(self.bad(dl, item, "displacement", x, "finite numbers of feet"));
+        }
+        Ok(d.get_ref().clone())
+    }
+
+    /// The maneuvers of a trim's `to` list, derived by the maneuver model;
+    /// pairs with an explicit table get a placeholder its table replaces.
+    fn derived_group(
+        &self,
+        t: &RawTrim,
+        trim: &Trim,
+        trims: &[Trim],
+        model: Option<&ManeuverModel>,
+        kinematics: Kinematics,
+        explicit_line: &HashMap<(TrimId, TrimId), usize>,
+    ) -> Result<Vec<Maneuver>, SpecError> {
+        let item = format!("trim {}", trim.id);
+        let mut group: Vec<Maneuver> = Vec::new();
+        let Some(to) = &t.to else { return Ok(group) };
+        let line = self.line_of(to.span());
+        let targets = parse_to_list(self, to, trim.id, trims, &item)?;
+        let asks = !matches!(to.get_ref(), toml::Value::String(s) if s == "none");
+        if asks && model.is_none() {
+            return Err(SpecError::ToWithoutModel { origin: self.origin(), line, item });
+        }
+        for target in targets {
+            if explicit_line.contains_key(&(trim.id, target)) {
+                // Placeholder, replaced by the explicit maneuver.
+                group.push(Maneuver {
+                    from: trim.id,
+                    to: target,
+                    duration_s: 0.0,
+                    cost: 0.0,
+                    displacement: Vec::new(),
+                    heading_change_deg: 0.0,
+                    derived: false,
+                });
+                continue;
+            }
+            let to_trim = trims.iter().find(|x| x.id == target).expect("checked by parse_to_list");
+            match model.and_then(|m| m.derive(kinematics, trim, to_trim)) {
+                Some(m) => group.push(m),
+                None => {
+                    return Err(SpecError::Invalid {
+                        origin: self.origin(),
+                        line,
+                        item,
+                        what: format!(
+                            "the maneuver model cannot derive maneuver {} -> {target} for kinematics \"{kinematics}\"; \
+                             list it as a [[maneuver]] table instead",
+                            trim.id
+                        ),
+                    })
+                }
+            }
+        }
+        Ok(group)
+    }
 }
 
 fn displacement_labels(k: Kinematics) -> &'static str {

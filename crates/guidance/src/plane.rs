@@ -35,7 +35,7 @@ use automaton::Kinematics;
 use dp::{
     DpError, HybridProblem, InfinityRule, Observer, Progress, Solution, Solver, SolverSettings, Termination, NO_ACTION,
 };
-use grid::ValueTable;
+use grid::{Grid, ValueTable};
 use rayon::prelude::*;
 
 use crate::capture::first_entry;
@@ -140,122 +140,154 @@ struct Kernel<'p, 'a> {
     goal_h: f64,
 }
 
+/// Every move of every trim (coasting steps, then timed maneuvers) and the
+/// instantaneous switches; per move row, per heading of the grid, the
+/// displacement `(dx, dy)` and the heading after the move.
+#[allow(clippy::type_complexity)]
+fn moves_of(problem: &MaProblem<'_>) -> (Vec<Vec<Move>>, Vec<Sw>, Vec<Vec<[f64; 3]>>) {
+    let a = problem.automaton();
+    let m = a.n_trims();
+    let psi = problem.grid().axes()[2].points();
+    let mut moves: Vec<Vec<Move>> = (0..m).map(|_| Vec::new()).collect();
+    let mut disp_rows: Vec<Vec<[f64; 3]>> = Vec::new(); // per row: per k (dx, dy, heading after)
+    for (q, trim) in a.trims().iter().enumerate() {
+        if trim.velocity != 0.0 || trim.turn_rate_deg_s != 0.0 {
+            for &tau in problem.coast_steps(q) {
+                let row = disp_rows.len();
+                disp_rows.push(
+                    psi.iter()
+                        .map(|&h| {
+                            let mut out = [0.0; 3];
+                            coast(Kinematics::HorizontalPlane, trim, &[0.0, 0.0, h], tau, &mut out);
+                            [out[0], out[1], h + trim.turn_rate_deg_s * tau]
+                        })
+                        .collect(),
+                );
+                let cost = trim.coast_cost_rate * tau;
+                moves[q].push(Move { label: COAST, cost, tau: Some(tau), to_mode: q, row });
+            }
+        }
+    }
+    let mut switches = Vec::new();
+    for q in 0..m {
+        for e in problem.edges_from(q) {
+            if e.is_switch() {
+                switches.push(Sw { from: q, to: e.to_mode, cost: e.cost, label: e.label });
+                continue;
+            }
+            let row = disp_rows.len();
+            disp_rows.push(
+                psi.iter()
+                    .map(|&h| {
+                        let (sn, cs) = h.to_radians().sin_cos();
+                        let (f, l) = (e.d[0], e.d[1]);
+                        [f * cs - l * sn, f * sn + l * cs, h + e.heading_change_deg]
+                    })
+                    .collect(),
+            );
+            moves[q].push(Move { label: e.label, cost: e.cost, tau: None, to_mode: e.to_mode, row });
+        }
+    }
+    (moves, switches, disp_rows)
+}
+
+/// Per move row and heading slice, where a move lands on each axis (translation invariance):
+/// the x cells per `(row, i, k)`, the y cells per `(row, j, k)`, the heading cell and the
+/// displacement per `(row, k)`.
+#[allow(clippy::type_complexity)]
+fn landing_cells(g: &Grid, disp_rows: &[Vec<[f64; 3]>]) -> (Vec<Cell1>, Vec<Cell1>, Vec<Cell1>, Vec<[f64; 3]>) {
+    let (ax, ay, ah) = (&g.axes()[0], &g.axes()[1], &g.axes()[2]);
+    let (nx, ny, nk) = (ax.len(), ay.len(), ah.len());
+    let rows = disp_rows.len();
+    let mut xs = vec![Cell1 { lo: OUT, hi: OUT, t: 0.0 }; rows * nk * nx];
+    let mut ys = vec![Cell1 { lo: OUT, hi: OUT, t: 0.0 }; rows * nk * ny];
+    let mut hs = vec![Cell1 { lo: OUT, hi: OUT, t: 0.0 }; rows * nk];
+    let mut disp = vec![[0.0; 3]; rows * nk];
+    let cell = |c: Option<(usize, usize, f64)>| match c {
+        Some((i, j, t)) => Cell1 { lo: i as u32, hi: j as u32, t },
+        None => Cell1 { lo: OUT, hi: OUT, t: 0.0 },
+    };
+    for (row, per_k) in disp_rows.iter().enumerate() {
+        for (k, d) in per_k.iter().enumerate() {
+            let rk = row * nk + k;
+            disp[rk] = *d;
+            hs[rk] = cell(ah.locate(d[2]));
+            for (i, &x) in ax.points().iter().enumerate() {
+                xs[(row * nx + i) * nk + k] = cell(ax.locate(x + d[0]));
+            }
+            for (j, &y) in ay.points().iter().enumerate() {
+                ys[(row * ny + j) * nk + k] = cell(ay.locate(y + d[1]));
+            }
+        }
+    }
+    (xs, ys, hs, disp)
+}
+
+/// Least switch cost from each of `m` modes into a goal trim (0 for a goal trim).
+fn switch_cost_to_goal(m: usize, goal_trims: &[usize], switches: &[Sw]) -> Vec<f64> {
+    let mut to_goal: Vec<f64> = (0..m).map(|q| if goal_trims.contains(&q) { 0.0 } else { f64::INFINITY }).collect();
+    for _ in 0..m {
+        for s in switches {
+            let c = s.cost + to_goal[s.to];
+            if c < to_goal[s.from] {
+                to_goal[s.from] = c;
+            }
+        }
+    }
+    to_goal
+}
+
+/// Per `(mode, node)`: the terminal value, and the capture time of the coasting steps (inf:
+/// none).
+fn terminal_and_capture(problem: &MaProblem<'_>) -> (Vec<Option<f64>>, Vec<f64>) {
+    let (a, g) = (problem.automaton(), problem.grid());
+    let (m, n) = (a.n_trims(), g.len());
+    let capture = problem.capture_set();
+    let mut fixed = vec![None; m * n];
+    let mut entry = vec![f64::INFINITY; m * n];
+    fixed.par_chunks_mut(n).zip(entry.par_chunks_mut(n)).enumerate().for_each(|(q, (fx, en))| {
+        let trim = &a.trims()[q];
+        let longest = problem.coast_steps(q).last().copied().unwrap_or(0.0);
+        let mut c = [0.0; 3];
+        for node in 0..n {
+            g.node_coords(node, &mut c);
+            fx[node] = problem.terminal(q, &c);
+            if let Some(gs) = capture {
+                if let Some(t) = first_entry(gs, &c, trim.velocity, trim.turn_rate_deg_s, longest) {
+                    if t > 0.0 {
+                        en[node] = t;
+                    }
+                }
+            }
+        }
+    });
+    (fixed, entry)
+}
+
 impl<'p, 'a> Kernel<'p, 'a> {
     fn new(problem: &'p MaProblem<'a>, settings: &SolverSettings) -> Option<Self> {
         if !applies(problem, settings) {
             return None;
         }
-        let a = problem.automaton();
         let g = problem.grid();
-        let (ax, ay, ah) = (&g.axes()[0], &g.axes()[1], &g.axes()[2]);
-        let (nx, ny, nk) = (ax.len(), ay.len(), ah.len());
-        let m = a.n_trims();
-        let n = g.len();
-        let mut moves: Vec<Vec<Move>> = (0..m).map(|_| Vec::new()).collect();
-        let mut disp_rows: Vec<Vec<[f64; 3]>> = Vec::new(); // per row: per k (dx, dy, heading after)
-        let psi = ah.points();
-        for (q, trim) in a.trims().iter().enumerate() {
-            if trim.velocity != 0.0 || trim.turn_rate_deg_s != 0.0 {
-                for &tau in problem.coast_steps(q) {
-                    let row = disp_rows.len();
-                    disp_rows.push(
-                        psi.iter()
-                            .map(|&h| {
-                                let mut out = [0.0; 3];
-                                coast(Kinematics::HorizontalPlane, trim, &[0.0, 0.0, h], tau, &mut out);
-                                [out[0], out[1], h + trim.turn_rate_deg_s * tau]
-                            })
-                            .collect(),
-                    );
-                    let cost = trim.coast_cost_rate * tau;
-                    moves[q].push(Move { label: COAST, cost, tau: Some(tau), to_mode: q, row });
-                }
-            }
-        }
-        let mut switches = Vec::new();
-        for q in 0..m {
-            for e in problem.edges_from(q) {
-                if e.is_switch() {
-                    switches.push(Sw { from: q, to: e.to_mode, cost: e.cost, label: e.label });
-                    continue;
-                }
-                let row = disp_rows.len();
-                disp_rows.push(
-                    psi.iter()
-                        .map(|&h| {
-                            let (sn, cs) = h.to_radians().sin_cos();
-                            let (f, l) = (e.d[0], e.d[1]);
-                            [f * cs - l * sn, f * sn + l * cs, h + e.heading_change_deg]
-                        })
-                        .collect(),
-                );
-                moves[q].push(Move { label: e.label, cost: e.cost, tau: None, to_mode: e.to_mode, row });
-            }
-        }
+        let (nx, ny, nk) = (g.axes()[0].len(), g.axes()[1].len(), g.axes()[2].len());
+        let m = problem.automaton().n_trims();
+        let (moves, switches, disp_rows) = moves_of(problem);
         let good = |c: f64| c.is_finite() && c >= 0.0;
         if !moves.iter().flatten().all(|mv| good(mv.cost)) || !switches.iter().all(|s| good(s.cost)) {
             return None; // the generic solver reports bad costs
         }
-        let rows = disp_rows.len();
-        let mut xs = vec![Cell1 { lo: OUT, hi: OUT, t: 0.0 }; rows * nk * nx];
-        let mut ys = vec![Cell1 { lo: OUT, hi: OUT, t: 0.0 }; rows * nk * ny];
-        let mut hs = vec![Cell1 { lo: OUT, hi: OUT, t: 0.0 }; rows * nk];
-        let mut disp = vec![[0.0; 3]; rows * nk];
-        let cell = |c: Option<(usize, usize, f64)>| match c {
-            Some((i, j, t)) => Cell1 { lo: i as u32, hi: j as u32, t },
-            None => Cell1 { lo: OUT, hi: OUT, t: 0.0 },
-        };
-        for (row, per_k) in disp_rows.iter().enumerate() {
-            for (k, d) in per_k.iter().enumerate() {
-                let rk = row * nk + k;
-                disp[rk] = *d;
-                hs[rk] = cell(ah.locate(d[2]));
-                for (i, &x) in ax.points().iter().enumerate() {
-                    xs[(row * nx + i) * nk + k] = cell(ax.locate(x + d[0]));
-                }
-                for (j, &y) in ay.points().iter().enumerate() {
-                    ys[(row * ny + j) * nk + k] = cell(ay.locate(y + d[1]));
-                }
-            }
-        }
-        // least switch cost into a goal trim
-        let goal = problem.goal();
-        let mut to_goal: Vec<f64> = (0..m).map(|q| if goal.trims.contains(&q) { 0.0 } else { f64::INFINITY }).collect();
-        for _ in 0..m {
-            for s in &switches {
-                let c = s.cost + to_goal[s.to];
-                if c < to_goal[s.from] {
-                    to_goal[s.from] = c;
-                }
-            }
-        }
+        let (xs, ys, hs, disp) = landing_cells(g, &disp_rows);
+        let to_goal = switch_cost_to_goal(m, &problem.goal().trims, &switches);
+        let (fixed, entry) = terminal_and_capture(problem);
         let dp_goal = problem.dp_goal();
-        let capture = problem.capture_set();
-        let mut fixed = vec![None; m * n];
-        let mut entry = vec![f64::INFINITY; m * n];
-        fixed.par_chunks_mut(n).zip(entry.par_chunks_mut(n)).enumerate().for_each(|(q, (fx, en))| {
-            let trim = &a.trims()[q];
-            let longest = problem.coast_steps(q).last().copied().unwrap_or(0.0);
-            let mut c = [0.0; 3];
-            for node in 0..n {
-                g.node_coords(node, &mut c);
-                fx[node] = problem.terminal(q, &c);
-                if let Some(gs) = capture {
-                    if let Some(t) = first_entry(gs, &c, trim.velocity, trim.turn_rate_deg_s, longest) {
-                        if t > 0.0 {
-                            en[node] = t;
-                        }
-                    }
-                }
-            }
-        });
         Some(Self {
             problem,
             m,
             nx,
             ny,
             nk,
-            n,
+            n: g.len(),
             moves,
             xs,
             ys,

@@ -247,6 +247,54 @@ pub fn parse_model(text: &str, origin: &str) -> Result<LinearModel, ModelError> 
 }
 
 fn validate(m: RawModel) -> Result<LinearModel, String> {
+    let (kinematics, discrete) = header(&m)?;
+    let (n, nu) = dimensions(&m)?;
+    let state_names = names(&m.states, n, "states", "x")?;
+    let input_names = names(&m.inputs, nu, "inputs", "u")?;
+    bounds(&m, n, nu, &state_names, &input_names)?;
+    let position = position_map(&m, kinematics, &state_names)?;
+    let a_in = DMatrix::from_fn(n, n, |i, j| m.a[i][j]);
+    let b_in = DMatrix::from_fn(n, nu, |i, j| m.b[i][j]);
+    let drift = drift_states(&m, position, &a_in, &state_names)?;
+    let (a_d, b_d, a_c, b_c) = if discrete {
+        (a_in.clone(), b_in.clone(), None, None)
+    } else {
+        let (ad, bd) = zoh(&a_in, &b_in, m.dt);
+        (ad, bd, Some(a_in.clone()), Some(b_in.clone()))
+    };
+    let model = Rates { a: &a_in, b: &b_in, discrete, drift: &drift, position };
+    let mut trims = model_trims(&m, &model, &state_names, &input_names)?;
+    to_lists(&m, &mut trims)?;
+    let input_weights = cost(&m, nu)?;
+    let (b, c) = (&m.bounds, &m.cost);
+    Ok(LinearModel {
+        name: m.name,
+        description: m.description,
+        kinematics,
+        discrete,
+        dt: m.dt,
+        state_names,
+        input_names,
+        a_continuous: a_c,
+        b_continuous: b_c,
+        a: a_d,
+        b: b_d,
+        drift,
+        position,
+        state_min: b.state_min.clone(),
+        state_max: b.state_max.clone(),
+        input_min: b.input_min.clone(),
+        input_max: b.input_max.clone(),
+        trims,
+        time_weight: c.time,
+        fuel_weight: c.fuel,
+        input_weights,
+        max_duration_s: c.max_duration_s,
+    })
+}
+
+/// The format, kinematics and time base.
+fn header(m: &RawModel) -> Result<(Kinematics, bool), String> {
     if m.format != MODEL_FORMAT {
         return Err(format!("`format` is {:?}; this reader understands format = {MODEL_FORMAT:?}", m.format));
     }
@@ -266,6 +314,11 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
     if !(m.dt.is_finite() && m.dt > 0.0) {
         return Err(format!("`dt` = {}; expected a finite sample time > 0 s", m.dt));
     }
+    Ok((kinematics, discrete))
+}
+
+/// The state and input counts of `A` (n x n) and `B` (n x nu), every entry finite.
+fn dimensions(m: &RawModel) -> Result<(usize, usize), String> {
     let n = m.a.len();
     if n == 0 {
         return Err("`A` is empty; give the n x n state matrix as a list of rows".into());
@@ -294,21 +347,26 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
             }
         }
     }
-    let names = |given: &[String], count: usize, what: &str, prefix: &str| -> Result<Vec<String>, String> {
-        if given.is_empty() {
-            return Ok((1..=count).map(|i| format!("{prefix}{i}")).collect());
-        }
-        if given.len() != count {
-            return Err(format!("`{what}` names {} {what}; the model has {count}", given.len()));
-        }
-        let mut seen = HashSet::new();
-        if let Some(dup) = given.iter().find(|s| !seen.insert(s.as_str())) {
-            return Err(format!("`{what}` names {dup:?} twice; names must be unique"));
-        }
-        Ok(given.to_vec())
-    };
-    let state_names = names(&m.states, n, "states", "x")?;
-    let input_names = names(&m.inputs, nu, "inputs", "u")?;
+    Ok((n, nu))
+}
+
+/// The names of `count` states or inputs: as given (unique), or `prefix1`, `prefix2`, ...
+fn names(given: &[String], count: usize, what: &str, prefix: &str) -> Result<Vec<String>, String> {
+    if given.is_empty() {
+        return Ok((1..=count).map(|i| format!("{prefix}{i}")).collect());
+    }
+    if given.len() != count {
+        return Err(format!("`{what}` names {} {what}; the model has {count}", given.len()));
+    }
+    let mut seen = HashSet::new();
+    if let Some(dup) = given.iter().find(|s| !seen.insert(s.as_str())) {
+        return Err(format!("`{what}` names {dup:?} twice; names must be unique"));
+    }
+    Ok(given.to_vec())
+}
+
+/// The drift-state indices and the state and input bounds: right lengths, finite, ordered.
+fn bounds(m: &RawModel, n: usize, nu: usize, state_names: &[String], input_names: &[String]) -> Result<(), String> {
     if let Some(&i) = m.drift_states.iter().find(|&&i| i >= n) {
         return Err(format!("`drift_states` has index {i}; state indices are 0..{}", n - 1));
     }
@@ -329,10 +387,14 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
             ));
         }
     }
-    ordered("state", &state_names, &b.state_min, &b.state_max)?;
-    ordered("input", &input_names, &b.input_min, &b.input_max)?;
+    ordered("state", state_names, &b.state_min, &b.state_max)?;
+    ordered("input", input_names, &b.input_min, &b.input_max)?;
 
-    // Position map.
+    Ok(())
+}
+
+/// The `[position]` table: which states give the displacement of a maneuver.
+fn position_map(m: &RawModel, kinematics: Kinematics, state_names: &[String]) -> Result<Position, String> {
     let state_ref = |key: &str, value: &Option<String>| -> Result<usize, String> {
         let Some(name) = value else {
             return Err(format!(
@@ -387,6 +449,18 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
             }
         }
     };
+    Ok(position)
+}
+
+/// The states that drift at a trim (`drift_states` and the position's), none feeding back
+/// into the others.
+fn drift_states(
+    m: &RawModel,
+    position: Position,
+    a_in: &DMatrix<f64>,
+    state_names: &[String],
+) -> Result<Vec<usize>, String> {
+    let n = a_in.nrows();
     let mut drift: Vec<usize> = m.drift_states.clone();
     match position {
         Position::Line { state } => drift.push(state),
@@ -396,8 +470,6 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
     drift.sort_unstable();
     drift.dedup();
 
-    let a_in = DMatrix::from_fn(n, n, |i, j| m.a[i][j]);
-    let b_in = DMatrix::from_fn(n, nu, |i, j| m.b[i][j]);
     // A drifting state may not feed back into the others: otherwise a trim
     // would not be a relative equilibrium.
     for &j in &drift {
@@ -417,13 +489,29 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
             }
         }
     }
-    let (a_d, b_d, a_c, b_c) = if discrete {
-        (a_in.clone(), b_in.clone(), None, None)
-    } else {
-        let (ad, bd) = zoh(&a_in, &b_in, m.dt);
-        (ad, bd, Some(a_in.clone()), Some(b_in.clone()))
-    };
+    Ok(drift)
+}
 
+/// The model as written, for the rates at a trim.
+struct Rates<'a> {
+    a: &'a DMatrix<f64>,
+    b: &'a DMatrix<f64>,
+    discrete: bool,
+    drift: &'a [usize],
+    position: Position,
+}
+
+/// The `[[trim]]` tables: equilibria of the model within the bounds, their
+/// speed, flight-path angle and turn rate from the model (`to` lists later).
+fn model_trims(
+    m: &RawModel,
+    model: &Rates<'_>,
+    state_names: &[String],
+    input_names: &[String],
+) -> Result<Vec<ModelTrim>, String> {
+    let (n, nu) = (model.a.nrows(), model.b.ncols());
+    let (a_in, b_in, discrete, drift, position) = (model.a, model.b, model.discrete, model.drift, model.position);
+    let b = &m.bounds;
     if m.trims.len() < 2 {
         return Err(format!(
             "{} [[trim]] table(s); give at least two trims (state/input equilibria) to synthesise maneuvers between",
@@ -447,12 +535,12 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
         if t.state.iter().chain(&t.input).any(|v| !v.is_finite()) {
             return Err(format!("{item}: state and input must be finite"));
         }
-        within(&item, "state", &state_names, &t.state, &b.state_min, &b.state_max)?;
-        within(&item, "input", &input_names, &t.input, &b.input_min, &b.input_max)?;
+        within(&item, "state", state_names, &t.state, &b.state_min, &b.state_max)?;
+        within(&item, "input", input_names, &t.input, &b.input_min, &b.input_max)?;
         // Rates at the trim, from the model as written.
         let x = DVector::from_column_slice(&t.state);
         let u = DVector::from_column_slice(&t.input);
-        let mut rate = &a_in * &x + &b_in * &u;
+        let mut rate = a_in * &x + b_in * &u;
         if discrete {
             rate = (rate - &x) / m.dt;
         }
@@ -498,6 +586,11 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
             to: Vec::new(),
         });
     }
+    Ok(trims)
+}
+
+/// Each trim's `to` list as trim indices (default: every other trim).
+fn to_lists(m: &RawModel, trims: &mut [ModelTrim]) -> Result<(), String> {
     for (k, t) in m.trims.iter().enumerate() {
         let item = format!("[[trim]] id {}", t.id);
         let to = match &t.to {
@@ -521,6 +614,11 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
         };
         trims[k].to = to;
     }
+    Ok(())
+}
+
+/// The cost weights: finite, not all zero; the input weights (default 1 each).
+fn cost(m: &RawModel, nu: usize) -> Result<Vec<f64>, String> {
     let c = &m.cost;
     for (k, v) in [("time", c.time), ("fuel", c.fuel), ("max_duration_s", c.max_duration_s)] {
         if !(v.is_finite() && v >= 0.0) {
@@ -545,30 +643,7 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
             w.clone()
         }
     };
-    Ok(LinearModel {
-        name: m.name,
-        description: m.description,
-        kinematics,
-        discrete,
-        dt: m.dt,
-        state_names,
-        input_names,
-        a_continuous: a_c,
-        b_continuous: b_c,
-        a: a_d,
-        b: b_d,
-        drift,
-        position,
-        state_min: b.state_min.clone(),
-        state_max: b.state_max.clone(),
-        input_min: b.input_min.clone(),
-        input_max: b.input_max.clone(),
-        trims,
-        time_weight: c.time,
-        fuel_weight: c.fuel,
-        input_weights,
-        max_duration_s: c.max_duration_s,
-    })
+    Ok(input_weights)
 }
 
 /// `lo[i] < hi[i]` for every component.

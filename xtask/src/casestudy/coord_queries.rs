@@ -400,28 +400,10 @@ pub struct AllocationReport {
     pub lines: Vec<String>,
 }
 
-pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, String> {
-    let vf = |s: &[f64; 3]| c.vf(s);
-    let pl = |s: &[f64; 3]| c.planner(s);
-    let ex = |s: &[f64; 3]| c.exact(s);
-    let timed = |f: &dyn Fn(&[f64; 3]) -> f64| {
-        let t0 = Instant::now();
-        let mut k = build(f);
-        for _ in 1..BUILD_REPS {
-            k = build(f);
-        }
-        (k, t0.elapsed().as_secs_f64() / BUILD_REPS as f64)
-    };
-    let (k_vf, wall_vf) = timed(&vf);
-    let (k_pl, wall_pl) = timed(&pl);
-    let k_ex = build(&ex);
-    let lookups = {
-        let (cs, at) = (classify_set().len(), attack_set().len());
-        3 * 2 * (cs + at) + 3 * 2 * 2 * at
-    };
-
-    // Sensor-geometry queries of the example against brute force (exact Dubins time over the
-    // same samples, computed in the world frame): the classify legs from the start.
+/// Sensor-geometry queries of the example against brute force (exact Dubins time over the same
+/// samples, computed in the world frame): the classify legs from the start, on the value
+/// function (`k_vf`) and the exact costs (`k_ex`).
+fn classify_checks(res: &mut Results, c: &Coord<'_>, k_vf: &Costs, k_ex: &Costs) {
     let mut worst = (0.0f64, 0.0f64, String::new());
     for (v, veh) in VEHICLES.iter().enumerate() {
         for (t, tg) in TARGETS.iter().enumerate() {
@@ -454,6 +436,29 @@ pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, 
         worst.0.abs() <= LEG_TOL_S,
         format!("largest {:+.3} s ({:+.2} %, {})", worst.0, worst.1 * 100.0, worst.2),
     );
+}
+
+pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, String> {
+    let vf = |s: &[f64; 3]| c.vf(s);
+    let pl = |s: &[f64; 3]| c.planner(s);
+    let ex = |s: &[f64; 3]| c.exact(s);
+    let timed = |f: &dyn Fn(&[f64; 3]) -> f64| {
+        let t0 = Instant::now();
+        let mut k = build(f);
+        for _ in 1..BUILD_REPS {
+            k = build(f);
+        }
+        (k, t0.elapsed().as_secs_f64() / BUILD_REPS as f64)
+    };
+    let (k_vf, wall_vf) = timed(&vf);
+    let (k_pl, wall_pl) = timed(&pl);
+    let k_ex = build(&ex);
+    let lookups = {
+        let (cs, at) = (classify_set().len(), attack_set().len());
+        3 * 2 * (cs + at) + 3 * 2 * 2 * at
+    };
+
+    classify_checks(res, c, &k_vf, &k_ex);
 
     let a_vf = assign(&k_vf).ok_or("allocation: no finite assignment on the coordination function")?;
     let a_pl = assign(&k_pl).ok_or("allocation: no finite assignment on the planner")?;

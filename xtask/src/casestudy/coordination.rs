@@ -128,6 +128,46 @@ fn numeric_row(res: &mut Results, case: &str, strategy: &str, time: f64, thesis:
 }
 
 pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), String> {
+    let table = planner_table()?;
+    // Eq. 4.1 with the guidance value function of the LOCAAS automaton.
+    let (values, straight, solve_note, n_axis) = coordination_vf(res)?;
+    let set_targets = goal_poses(GoalSet { position_ft: GOAL_TOL_FT, heading_deg: GOAL_TOL_DEG }, SAMPLING);
+    let mut worst = Worst::default();
+    for trial in TRIALS {
+        trial_rows(res, trial, &table, &values, straight, &set_targets, &mut worst);
+    }
+    let worst_tab = worst.tab;
+    res.assert(
+        STUDY,
+        "Table 4.2: the tabulated coordination function stays within 1 s of the planner (thesis: 0.636 s worst)",
+        worst_tab <= 1.0,
+        format!("worst difference {worst_tab:.3} s"),
+    );
+    let summary = format!(
+        "largest error {:.3} s (trial {}) on the planner-optimal trials other than {OPEN_TRIALS:?}, {:.2} % \
+         (trial {}) on the three-arc trials",
+        worst.vf.0,
+        worst.vf.1,
+        worst.vf_3arc.0 * 100.0,
+        worst.vf_3arc.1
+    );
+    eprintln!("[casestudy]   coordination-vf: {summary}");
+
+    // What the coordination function is for: many queries (thesis 4.5.1-4.5.2, Fig. 4-4).
+    let c = Coord { values: &values, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE };
+    let q = coord_queries::random_queries(res, &c);
+    let alloc = coord_queries::allocation(res, &c)?;
+    if figures {
+        coord_queries::figures(&c, dir)?;
+    }
+    let mut text = report_text(&solve_note, n_axis, &summary);
+    text.push_str(&queries_text(&q, &alloc));
+    res.report.push((STUDY.into(), text));
+    Ok(())
+}
+
+/// Eq. 4.1: the kinematic planner's cost, tabulated off-line.
+fn planner_table() -> Result<ValueTable, String> {
     // Eq. 4.1: the planner's cost, tabulated off-line.
     let t0 = Instant::now();
     let tab_grid = Grid::new(vec![
@@ -149,121 +189,114 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), String> {
         t0.elapsed().as_secs_f64()
     );
 
-    // Eq. 4.1 with the guidance value function of the LOCAAS automaton.
-    let (values, straight, solve_note, n_axis) = coordination_vf(res)?;
-    let set_targets = goal_poses(GoalSet { position_ft: GOAL_TOL_FT, heading_deg: GOAL_TOL_DEG }, SAMPLING);
-    let mut worst_tab = 0.0f64;
-    let mut worst_vf = (0.0f64, 0u32);
-    let mut worst_vf_3arc = (0.0f64, 0u32);
-    for (n, dpsi, dx, dy, kin_thesis, coord_thesis) in TRIALS {
-        let case = format!("trial-{n}");
-        let s = relative(dx, dy, dpsi);
-        let exact = min_time(Pose::new(0.0, 0.0, 0.0), Pose::new(dx, dy, dpsi), SPEED, TURN_RATE);
-        let kin = planner(&s);
-        let tab = table.interpolate(0, &s);
-        worst_tab = worst_tab.max((tab - kin).abs());
-        let note = if n == 27 { " (dx = +2500, see docs/CASESTUDIES.md)" } else { "" };
-        numeric_row(res, &case, "kinematic", kin, kin_thesis, exact, format!("shortest turn-straight-turn path{note}"));
-        numeric_row(
-            res,
-            &case,
-            "coordination",
-            tab,
-            coord_thesis,
-            exact,
-            format!("planner cost tabulated on 50 ft x 5 deg, interpolated (Eq. 4.1){note}"),
-        );
-        res.assert(
-            STUDY,
-            &format!("Table 4.2 trial {n}: kinematic planner within 0.002 s of the thesis ({kin_thesis} s)"),
-            (kin - kin_thesis).abs() <= 0.002,
-            format!("{kin:.4} s"),
-        );
-        let vf = guidance::view::read(&values, INF, straight, &s);
-        // exact optimum of the problem the DP solves: reach the goal set (the pose within
-        // GOAL_TOL_FT and GOAL_TOL_DEG), not the pose itself
-        let set = set_targets
-            .iter()
-            .map(|&t| min_time(Pose::new(s[0], s[1], s[2]), t, SPEED, TURN_RATE))
-            .fold(f64::INFINITY, f64::min);
-        let err = vf - exact;
-        numeric_row(
-            res,
-            &case,
-            "coordination-vf",
-            vf,
-            coord_thesis,
-            exact,
-            format!(
-                "guidance value function of the LOCAAS automaton (Eq. 4.1): {err:+.3} s from the Dubins time, \
-                 exact time to the {GOAL_TOL_FT} ft / {GOAL_TOL_DEG} deg goal set {set:.3} s{note}"
-            ),
-        );
-        if THREE_ARC.contains(&n) {
-            if err.abs() / exact >= worst_vf_3arc.0 {
-                worst_vf_3arc = (err.abs() / exact, n);
-            }
-            within(
-                res,
-                STUDY,
-                &format!("Table 4.2 trial {n} (three-arc optimum, missed by the planner): value function within 1 % of the Dubins time"),
-                vf.is_finite().then_some(vf),
-                exact,
-                0.01,
-                true,
-            );
-        } else {
-            if !OPEN_TRIALS.contains(&n) && err.abs() >= worst_vf.0 {
-                worst_vf = (err.abs(), n);
-            }
-            let passed = (vf - exact).abs() <= VF_TOL_S;
-            res.assert_or_open(
-                STUDY,
-                &format!(
-                    "Table 4.2 trial {n} (planner optimal): value function within {VF_TOL_S} s of the Dubins time"
-                ),
-                passed,
-                format!("{vf:.4} s vs exact {exact:.4} s: error {err:+.4} s"),
-                OPEN_TRIALS.contains(&n),
-            );
+    Ok(table)
+}
+
+/// The largest differences over the trials: tabulated planner against the planner, value
+/// function against Dubins (planner-optimal trials: error, trial; three-arc trials: relative
+/// error, trial).
+#[derive(Default)]
+struct Worst {
+    tab: f64,
+    vf: (f64, u32),
+    vf_3arc: (f64, u32),
+}
+
+/// The rows and checks of one trial of Table 4.2.
+fn trial_rows(
+    res: &mut Results,
+    (n, dpsi, dx, dy, kin_thesis, coord_thesis): (u32, f64, f64, f64, f64, f64),
+    table: &ValueTable,
+    values: &ValueTable,
+    straight: usize,
+    set_targets: &[Pose],
+    worst: &mut Worst,
+) {
+    let case = format!("trial-{n}");
+    let s = relative(dx, dy, dpsi);
+    let exact = min_time(Pose::new(0.0, 0.0, 0.0), Pose::new(dx, dy, dpsi), SPEED, TURN_RATE);
+    let kin = planner(&s);
+    let tab = table.interpolate(0, &s);
+    worst.tab = worst.tab.max((tab - kin).abs());
+    let note = if n == 27 { " (dx = +2500, see docs/CASESTUDIES.md)" } else { "" };
+    numeric_row(res, &case, "kinematic", kin, kin_thesis, exact, format!("shortest turn-straight-turn path{note}"));
+    numeric_row(
+        res,
+        &case,
+        "coordination",
+        tab,
+        coord_thesis,
+        exact,
+        format!("planner cost tabulated on 50 ft x 5 deg, interpolated (Eq. 4.1){note}"),
+    );
+    res.assert(
+        STUDY,
+        &format!("Table 4.2 trial {n}: kinematic planner within 0.002 s of the thesis ({kin_thesis} s)"),
+        (kin - kin_thesis).abs() <= 0.002,
+        format!("{kin:.4} s"),
+    );
+    let vf = guidance::view::read(values, INF, straight, &s);
+    // exact optimum of the problem the DP solves: reach the goal set (the pose within
+    // GOAL_TOL_FT and GOAL_TOL_DEG), not the pose itself
+    let set = set_targets
+        .iter()
+        .map(|&t| min_time(Pose::new(s[0], s[1], s[2]), t, SPEED, TURN_RATE))
+        .fold(f64::INFINITY, f64::min);
+    let err = vf - exact;
+    numeric_row(
+        res,
+        &case,
+        "coordination-vf",
+        vf,
+        coord_thesis,
+        exact,
+        format!(
+            "guidance value function of the LOCAAS automaton (Eq. 4.1): {err:+.3} s from the Dubins time, \
+             exact time to the {GOAL_TOL_FT} ft / {GOAL_TOL_DEG} deg goal set {set:.3} s{note}"
+        ),
+    );
+    if THREE_ARC.contains(&n) {
+        if err.abs() / exact >= worst.vf_3arc.0 {
+            worst.vf_3arc = (err.abs() / exact, n);
         }
-        // the DP's optimum is over the goal set: not (much) below its exact time
+        within(
+            res,
+            STUDY,
+            &format!("Table 4.2 trial {n} (three-arc optimum, missed by the planner): value function within 1 % of the Dubins time"),
+            vf.is_finite().then_some(vf),
+            exact,
+            0.01,
+            true,
+        );
+    } else {
+        if !OPEN_TRIALS.contains(&n) && err.abs() >= worst.vf.0 {
+            worst.vf = (err.abs(), n);
+        }
+        let passed = (vf - exact).abs() <= VF_TOL_S;
         res.assert_or_open(
             STUDY,
-            &format!(
-                "Table 4.2 trial {n}: value function not below the exact time to the goal set by more than \
-                 {SET_SLACK_S} s"
-            ),
-            vf >= set - SET_SLACK_S,
-            format!("{vf:.4} s vs {set:.4} s"),
+            &format!("Table 4.2 trial {n} (planner optimal): value function within {VF_TOL_S} s of the Dubins time"),
+            passed,
+            format!("{vf:.4} s vs exact {exact:.4} s: error {err:+.4} s"),
             OPEN_TRIALS.contains(&n),
         );
     }
-    res.assert(
+    // the DP's optimum is over the goal set: not (much) below its exact time
+    res.assert_or_open(
         STUDY,
-        "Table 4.2: the tabulated coordination function stays within 1 s of the planner (thesis: 0.636 s worst)",
-        worst_tab <= 1.0,
-        format!("worst difference {worst_tab:.3} s"),
+        &format!(
+            "Table 4.2 trial {n}: value function not below the exact time to the goal set by more than \
+             {SET_SLACK_S} s"
+        ),
+        vf >= set - SET_SLACK_S,
+        format!("{vf:.4} s vs {set:.4} s"),
+        OPEN_TRIALS.contains(&n),
     );
-    let summary = format!(
-        "largest error {:.3} s (trial {}) on the planner-optimal trials other than {OPEN_TRIALS:?}, {:.2} % \
-         (trial {}) on the three-arc trials",
-        worst_vf.0,
-        worst_vf.1,
-        worst_vf_3arc.0 * 100.0,
-        worst_vf_3arc.1
-    );
-    eprintln!("[casestudy]   coordination-vf: {summary}");
+}
 
-    // What the coordination function is for: many queries (thesis 4.5.1-4.5.2, Fig. 4-4).
-    let c = Coord { values: &values, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE };
-    let q = coord_queries::random_queries(res, &c);
-    let alloc = coord_queries::allocation(res, &c)?;
-    if figures {
-        coord_queries::figures(&c, dir)?;
-    }
-    let mut text = report_text(&solve_note, n_axis, &summary);
-    text.push_str(&format!(
+/// The report's paragraphs on the random queries and the allocation example.
+fn queries_text(q: &coord_queries::QueryStats, alloc: &coord_queries::AllocationReport) -> String {
+    format!(
         "\n\n**{} random queries** (seed fixed; uniform in |x|, |y| <= {QUERY_HALF_WIDTH_FT} ft about the target, \
          farther than 2R = {:.0} ft from it, any heading) read from the value function ({:.2} us per lookup) against \
          the exact Dubins time: |relative error| median {:.3} % (signed {:+.3} %), p95 {:.3} %, {:.1} % of the \
@@ -307,9 +340,7 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), String> {
         coord_queries::VEHICLES,
         coord_queries::TARGETS,
         alloc.lines.join("\n"),
-    ));
-    res.report.push((STUDY.into(), text));
-    Ok(())
+    )
 }
 
 /// The LOCAAS guidance value function, its straight trim, a note on the solve and the number of
