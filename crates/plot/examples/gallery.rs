@@ -48,46 +48,62 @@ fn write(dir: &Path, name: &str, svg: Result<String, PlotError>) -> Result<(), B
     Ok(())
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+type Res = Result<(), Box<dyn std::error::Error>>;
+
+fn lin(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect()
+}
+
+/// Horizon of the synthetic value functions, s: beyond it J is infinite.
+const HORIZON: f64 = 10.0;
+
+/// `J(x1, x2)` for thrust limit `a`, infinite beyond [`HORIZON`].
+fn jf(a: f64) -> impl Fn(f64, f64) -> f64 {
+    move |p: f64, q: f64| {
+        let t = min_time(p, q, a);
+        if t <= HORIZON {
+            t
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+fn main() -> Res {
     let dir = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "/tmp/gallery".into()));
     std::fs::create_dir_all(&dir)?;
-    let lin = |a: f64, b: f64, n: usize| (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect::<Vec<f64>>();
     // non-uniform x1 grid, denser near the origin
     let x1: Vec<f64> = lin(-1.0, 1.0, 97).into_iter().map(|s: f64| 6.0 * s.signum() * s.abs().powf(1.4)).collect();
     let x2 = lin(-4.0, 4.0, 81);
-    let horizon = 10.0;
-    let jf = |a: f64| {
-        move |p: f64, q: f64| {
-            let t = min_time(p, q, a);
-            if t <= horizon {
-                t
-            } else {
-                f64::INFINITY
-            }
-        }
-    };
-    let nominal = Field2::from_fn(x1.clone(), x2.clone(), jf(1.0)).with_labels(
+    let switching = Curve::double_integrator_switching_curve(-4.0, 4.0);
+    value_maps(&dir, &x1, &x2, &switching)?;
+    runs(&dir, &switching)?;
+    partition(&dir, &x1, &x2)?;
+    slices(&dir)
+}
+
+/// The heatmap, the difference map and the contours with `-grad J`.
+fn value_maps(dir: &Path, x1: &[f64], x2: &[f64], switching: &Curve) -> Res {
+    let nominal = Field2::from_fn(x1.to_vec(), x2.to_vec(), jf(1.0)).with_labels(
         "Minimum time to the origin, |u| \u{2264} 1 (horizon 10 s)",
         "position x\u{2081} (m)",
         "velocity x\u{2082} (m/s)",
         "J (s)",
     );
-    let failed = Field2::from_fn(x1.clone(), x2.clone(), jf(0.6)).with_labels(
+    let failed = Field2::from_fn(x1.to_vec(), x2.to_vec(), jf(0.6)).with_labels(
         "|u| \u{2264} 0.6",
         "position x\u{2081} (m)",
         "velocity x\u{2082} (m/s)",
         "J (s)",
     );
-    let switching = Curve::double_integrator_switching_curve(-4.0, 4.0);
-
     write(
-        &dir,
+        dir,
         "heatmap",
         heatmap(&nominal, &HeatmapStyle { overlays: vec![switching.clone()], ..Default::default() }),
     )?;
     let nominal_titled = Field2 { title: "|u| \u{2264} 1".into(), ..nominal.clone() };
     write(
-        &dir,
+        dir,
         "difference",
         difference_map(
             &nominal_titled,
@@ -108,7 +124,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let grad = VectorField::negative_gradient(&coarse)?;
     let levels: Vec<f64> = (1..=11).map(|k| k as f64).collect();
     write(
-        &dir,
+        dir,
         "contour",
         contour_with_vectors(
             &coarse,
@@ -118,6 +134,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
     )?;
 
+    Ok(())
+}
+
+/// Trajectories and time series of the nominal, reconfigured and recalculated runs.
+fn runs(dir: &Path, switching: &Curve) -> Res {
     let runs = [
         ("nominal (|u| \u{2264} 1)", simulate((5.0, 3.0), 1.0, 1.0, 30.0)),
         ("reconfigured (nominal VF, |u| \u{2264} 0.6)", simulate((5.0, 3.0), 1.0, 0.6, 30.0)),
@@ -126,7 +147,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let planar: Vec<Series> =
         runs.iter().map(|(n, r)| Series::new(*n, r.iter().map(|&(_, a, b)| (a, b)).collect())).collect();
     write(
-        &dir,
+        dir,
         "trajectories",
         trajectories(
             &planar,
@@ -144,7 +165,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let timed: Vec<Series> =
         runs.iter().map(|(n, r)| Series::new(*n, r.iter().map(|&(t, a, _)| (t, a)).collect())).collect();
     write(
-        &dir,
+        dir,
         "time_series",
         time_series(
             &timed,
@@ -158,11 +179,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
     )?;
 
+    Ok(())
+}
+
+/// Which primitive the policy uses where.
+fn partition(dir: &Path, x1: &[f64], x2: &[f64]) -> Res {
     let cats: Vec<Option<usize>> = x2
         .iter()
         .flat_map(|&q| x1.iter().map(move |&p| (p, q)))
         .map(|(p, q)| {
-            if min_time(p, q, 1.0) > horizon {
+            if min_time(p, q, 1.0) > HORIZON {
                 None
             } else {
                 let s = p + q * q.abs() / 2.0;
@@ -177,15 +203,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .collect();
     let part = CategoryField2 {
-        x: x1.clone(),
-        y: x2.clone(),
+        x: x1.to_vec(),
+        y: x2.to_vec(),
         categories: cats,
         title: "Primitive used by the optimal policy".into(),
         x_label: "position x\u{2081} (m)".into(),
         y_label: "velocity x\u{2082} (m/s)".into(),
     };
     write(
-        &dir,
+        dir,
         "partition",
         partition_map(
             &part,
@@ -194,6 +220,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
     )?;
 
+    Ok(())
+}
+
+/// One heatmap per thrust limit on one colour scale.
+fn slices(dir: &Path) -> Res {
     let slices: Vec<Field2> = [1.0, 0.8, 0.6, 0.4]
         .iter()
         .map(|&a| {
@@ -206,7 +237,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .collect();
     write(
-        &dir,
+        dir,
         "mode_slices",
         mode_slices(
             &slices,

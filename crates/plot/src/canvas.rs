@@ -1,17 +1,20 @@
-//! Thin drawing layer over plotters' SVG backend, in pixel coordinates.
+//! The SVG writer every figure draws with, in pixel coordinates: rectangles,
+//! polylines (solid or dashed), polygons, circles and text, written as SVG
+//! elements into a string (see the crate docs for why this is not plotters).
 
-use plotters::coord::Shift;
-use plotters::element::DashedPathElement;
-use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
-use plotters::style::FontTransform;
+use std::cell::RefCell;
+use std::fmt::Write as _;
+use std::marker::PhantomData;
 
 use crate::color::Rgb;
 use crate::data::LineDash;
 use crate::error::PlotError;
 
-/// The drawing surface every figure draws on.
-pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+/// The drawing surface every figure draws on: the SVG document being written.
+pub(crate) struct Area<'a> {
+    svg: RefCell<String>,
+    _figure: PhantomData<&'a ()>,
+}
 
 /// Font stack written into the SVG.
 pub(crate) const FONT: &str = "DejaVu Sans, Helvetica, Arial, sans-serif";
@@ -26,27 +29,150 @@ pub(crate) const LEGEND_PX: f64 = 12.0;
 /// Dark grey for frames and text.
 pub(crate) const INK: Rgb = Rgb(34, 34, 34);
 
-pub(crate) fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
-    PlotError::Draw(format!("{e:?}"))
-}
-
 /// Render a figure of `w` x `h` pixels into an SVG string.
 pub(crate) fn render(w: u32, h: u32, f: impl FnOnce(&Area<'_>) -> Result<(), PlotError>) -> Result<String, PlotError> {
     if !(120..=20_000).contains(&w) || !(100..=20_000).contains(&h) {
         return Err(PlotError::Invalid(format!("figure size {w}x{h} px outside 120x100 ... 20000x20000")));
     }
-    let mut buf = String::new();
-    {
-        let root = SVGBackend::with_string(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        f(&root)?;
-        root.present().map_err(draw_err)?;
-    }
-    Ok(buf)
+    let area = Area {
+        svg: RefCell::new(format!(
+            "<svg width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" xmlns=\"http://www.w3.org/2000/svg\">\n"
+        )),
+        _figure: PhantomData,
+    };
+    fill_rect(&area, 0.0, 0.0, f64::from(w), f64::from(h), Rgb(255, 255, 255))?;
+    f(&area)?;
+    let mut svg = area.svg.into_inner();
+    svg.push_str("</svg>\n");
+    Ok(svg)
 }
 
 fn p(x: f64, y: f64) -> (i32, i32) {
     (x.round() as i32, y.round() as i32)
+}
+
+/// `#RRGGBB`.
+fn hex(c: Rgb) -> String {
+    format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
+}
+
+/// `s` with the five XML special characters escaped.
+fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '&' => out.push_str("&amp;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            other => out.push(other),
+        }
+    }
+    out
+}
+
+/// `x,y ` for each point.
+fn points(pts: &[(i32, i32)]) -> String {
+    pts.iter().fold(String::new(), |mut s, (x, y)| {
+        let _ = write!(s, "{x},{y} ");
+        s
+    })
+}
+
+impl Area<'_> {
+    /// One element `<name a="v" ...>`: empty (`/>`) without `content`, else
+    /// with `content` (escaped) on its own line.
+    fn element(&self, name: &str, attrs: &[(&str, &str)], content: Option<&str>) {
+        let mut svg = self.svg.borrow_mut();
+        svg.push('<');
+        svg.push_str(name);
+        for (k, v) in attrs {
+            let _ = write!(svg, " {k}=\"{}\"", escape(v));
+        }
+        match content {
+            None => svg.push_str("/>\n"),
+            Some(c) => {
+                let _ = write!(svg, ">\n{}\n</{name}>\n", escape(c));
+            }
+        }
+    }
+
+    /// A rectangle between two corners, filled or outlined (no stroke width: 1 px).
+    fn rect(&self, a: (i32, i32), b: (i32, i32), c: Rgb, alpha: f64, filled: bool) {
+        if alpha == 0.0 {
+            return;
+        }
+        let (a, b) = ((a.0.min(b.0), a.1.min(b.1)), (a.0.max(b.0), a.1.max(b.1)));
+        let (fill, stroke) = if filled { (hex(c), "none".to_string()) } else { ("none".to_string(), hex(c)) };
+        self.element(
+            "rect",
+            &[
+                ("x", &a.0.to_string()),
+                ("y", &a.1.to_string()),
+                ("width", &(b.0 - a.0).to_string()),
+                ("height", &(b.1 - a.1).to_string()),
+                ("opacity", &alpha.to_string()),
+                ("fill", &fill),
+                ("stroke", &stroke),
+            ],
+            None,
+        );
+    }
+
+    fn path(&self, pts: &[(i32, i32)], c: Rgb, w: u32) {
+        let attrs = [
+            ("fill", "none"),
+            ("opacity", "1"),
+            ("stroke", &hex(c)),
+            ("stroke-width", &w.to_string()),
+            ("points", &points(pts)),
+        ];
+        self.element("polyline", &attrs, None);
+    }
+
+    /// A dashed path as one polyline per dash: dashes of `size` px and gaps of
+    /// `spacing` px measured along the path from its first point.
+    fn dashed_path(&self, pts: &[(i32, i32)], size: f32, spacing: f32, c: Rgb, w: u32) {
+        let to_i = |(x, y): (f32, f32)| (x.round() as i32, y.round() as i32);
+        let Some(&first) = pts.first() else { return };
+        let mut start = (first.0 as f32, first.1 as f32);
+        let (mut dist, mut solid) = (0.0f32, true);
+        let mut dash = vec![to_i(start)];
+        for &(x, y) in &pts[1..] {
+            let end = (x as f32, y as f32);
+            while start != end {
+                let (dx, dy) = (end.0 - start.0, end.1 - start.1);
+                let d = dx.hypot(dy);
+                let len = if solid { size } else { spacing };
+                let left = len - dist;
+                if left < d {
+                    let t = left / d;
+                    start = (start.0 + dx * t, start.1 + dy * t);
+                    dist += left;
+                } else {
+                    start = end;
+                    dist += d;
+                }
+                if solid {
+                    dash.push(to_i(start));
+                }
+                if len <= dist {
+                    if solid {
+                        self.path(&dash, c, w);
+                        dash.clear();
+                    } else {
+                        dash.push(to_i(start));
+                    }
+                    dist = 0.0;
+                    solid = !solid;
+                }
+            }
+        }
+        if dash.len() > 1 {
+            self.path(&dash, c, w);
+        }
+    }
 }
 
 /// Estimated advance width of `s` at `px` (DejaVu Sans metrics, slightly generous).
@@ -119,26 +245,43 @@ pub(crate) fn text(a: &Area<'_>, s: &str, x: f64, y: f64, o: Txt) -> Result<(), 
     if s.is_empty() {
         return Ok(());
     }
-    let color = o.color.to_plotters();
-    let font = if o.bold { (FONT, o.px * 1.24, FontStyle::Bold).into_font() } else { (FONT, o.px * 1.24).into_font() };
-    let h = match o.h {
-        H::Left => HPos::Left,
-        H::Center => HPos::Center,
-        H::Right => HPos::Right,
+    let (x, y) = p(x, y);
+    let anchor = match o.h {
+        H::Left => "start",
+        H::Center => "middle",
+        H::Right => "end",
     };
-    let v = match o.v {
-        V::Top => VPos::Top,
-        V::Center => VPos::Center,
+    let dy = match o.v {
+        V::Top => "0.76em",
+        V::Center => "0.5ex",
     };
-    let mut style = TextStyle::from(font).color(&color).pos(Pos::new(h, v));
-    if o.rotated {
-        style = style.transform(FontTransform::Rotate270);
+    // the size as plotters wrote it (its fonts were 1.24 times the text size)
+    let size = (o.px * 1.24 / 1.24).to_string();
+    let (xs, ys, color) = (x.to_string(), y.to_string(), hex(o.color));
+    let mut attrs = vec![
+        ("x", xs.as_str()),
+        ("y", ys.as_str()),
+        ("dy", dy),
+        ("text-anchor", anchor),
+        ("font-family", FONT),
+        ("font-size", size.as_str()),
+        ("opacity", "1"),
+        ("fill", color.as_str()),
+    ];
+    if o.bold {
+        attrs.push(("font-weight", "bold"));
     }
-    a.draw(&Text::new(s.to_string(), p(x, y), style)).map_err(draw_err)
+    let rotate = format!("rotate(270, {x}, {y})");
+    if o.rotated {
+        attrs.push(("transform", rotate.as_str()));
+    }
+    a.element("text", &attrs, Some(s));
+    Ok(())
 }
 
 pub(crate) fn fill_rect(a: &Area<'_>, l: f64, t: f64, r: f64, b: f64, c: Rgb) -> Result<(), PlotError> {
-    a.draw(&Rectangle::new([p(l, t), p(r, b)], c.to_plotters().filled())).map_err(draw_err)
+    a.rect(p(l, t), p(r, b), c, 1.0, true);
+    Ok(())
 }
 
 pub(crate) fn fill_rect_alpha(
@@ -150,11 +293,15 @@ pub(crate) fn fill_rect_alpha(
     c: Rgb,
     alpha: f64,
 ) -> Result<(), PlotError> {
-    a.draw(&Rectangle::new([p(l, t), p(r, b)], c.to_plotters().mix(alpha).filled())).map_err(draw_err)
+    a.rect(p(l, t), p(r, b), c, alpha, true);
+    Ok(())
 }
 
-pub(crate) fn stroke_rect(a: &Area<'_>, l: f64, t: f64, r: f64, b: f64, c: Rgb, w: u32) -> Result<(), PlotError> {
-    a.draw(&Rectangle::new([p(l, t), p(r, b)], c.to_plotters().stroke_width(w))).map_err(draw_err)
+/// An outlined rectangle (1 px: SVG viewers draw `w` as 1 here, as the
+/// figures always have).
+pub(crate) fn stroke_rect(a: &Area<'_>, l: f64, t: f64, r: f64, b: f64, c: Rgb, _w: u32) -> Result<(), PlotError> {
+    a.rect(p(l, t), p(r, b), c, 1.0, false);
+    Ok(())
 }
 
 pub(crate) fn polyline(a: &Area<'_>, pts: &[(f64, f64)], c: Rgb, w: u32, dash: LineDash) -> Result<(), PlotError> {
@@ -162,23 +309,36 @@ pub(crate) fn polyline(a: &Area<'_>, pts: &[(f64, f64)], c: Rgb, w: u32, dash: L
         return Ok(());
     }
     let ip: Vec<(i32, i32)> = pts.iter().map(|&(x, y)| p(x, y)).collect();
-    let style = c.to_plotters().stroke_width(w);
-    let w = w.max(1) as i32;
+    let d = w.max(1) as f32;
     match dash {
-        LineDash::Solid => a.draw(&PathElement::new(ip, style)).map_err(draw_err),
-        LineDash::Dashed => a.draw(&DashedPathElement::new(ip, 4 * w + 2, 2 * w + 2, style)).map_err(draw_err),
-        LineDash::Dotted => a.draw(&DashedPathElement::new(ip, w, 2 * w + 1, style)).map_err(draw_err),
+        LineDash::Solid => a.path(&ip, c, w),
+        LineDash::Dashed => a.dashed_path(&ip, 4.0 * d + 2.0, 2.0 * d + 2.0, c, w),
+        LineDash::Dotted => a.dashed_path(&ip, d, 2.0 * d + 1.0, c, w),
     }
+    Ok(())
 }
 
 pub(crate) fn polygon(a: &Area<'_>, pts: &[(f64, f64)], c: Rgb) -> Result<(), PlotError> {
     let ip: Vec<(i32, i32)> = pts.iter().map(|&(x, y)| p(x, y)).collect();
-    a.draw(&Polygon::new(ip, c.to_plotters().filled())).map_err(draw_err)
+    a.element("polygon", &[("opacity", "1"), ("fill", &hex(c)), ("points", &points(&ip))], None);
+    Ok(())
 }
 
 pub(crate) fn circle(a: &Area<'_>, x: f64, y: f64, r: f64, c: Rgb, filled: bool, w: u32) -> Result<(), PlotError> {
-    let style = if filled { c.to_plotters().filled() } else { c.to_plotters().stroke_width(w) };
-    a.draw(&Circle::new(p(x, y), r.round().max(1.0) as i32, style)).map_err(draw_err)
+    let (cx, cy) = p(x, y);
+    let (fill, stroke, w) = if filled { (hex(c), "none".to_string(), 1) } else { ("none".to_string(), hex(c), w) };
+    let attrs = [
+        ("cx", cx.to_string()),
+        ("cy", cy.to_string()),
+        ("r", (r.round().max(1.0) as u32).to_string()),
+        ("opacity", "1".to_string()),
+        ("fill", fill),
+        ("stroke", stroke),
+        ("stroke-width", w.to_string()),
+    ];
+    let attrs: Vec<(&str, &str)> = attrs.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    a.element("circle", &attrs, None);
+    Ok(())
 }
 
 /// Title centred at `cx`, shrunk (down to 11 px) or truncated to fit `max_w`.

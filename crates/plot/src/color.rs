@@ -31,10 +31,6 @@ impl Rgb {
         let f = |c: u8| (c as f64 + (255.0 - c as f64) * t).round() as u8;
         Rgb(f(self.0), f(self.1), f(self.2))
     }
-
-    pub(crate) fn to_plotters(self) -> plotters::style::RGBColor {
-        plotters::style::RGBColor(self.0, self.1, self.2)
-    }
 }
 
 /// A sequential colour map for scalar fields.

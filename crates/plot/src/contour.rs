@@ -2,8 +2,8 @@
 
 use std::collections::HashMap;
 
-use crate::axes::{self, plan, Aspect, AxisText, Rect};
-use crate::canvas::{self, render, text, text_width, Txt, H, TICK_PX, V};
+use crate::axes::{self, plan, Aspect, Axes, AxisText, Rect};
+use crate::canvas::{self, render, text, text_width, Area, Txt, H, TICK_PX, V};
 use crate::color::{ColorMap, Rgb};
 use crate::data::{Curve, Field2, LineDash, VectorField};
 use crate::error::PlotError;
@@ -176,17 +176,7 @@ pub fn contour_with_vectors(
     if let Some(i) = levels.iter().position(|l| !l.is_finite()) {
         return Err(PlotError::Invalid(format!("contour level {} (index {i}) must be finite", levels[i])));
     }
-    let frange = field.finite_range();
-    let mut levels: Vec<f64> = if levels.is_empty() {
-        match frange {
-            Some((lo, hi)) if hi > lo => ticks(lo, hi, 10).0.into_iter().filter(|&l| l > lo && l < hi).collect(),
-            _ => Vec::new(),
-        }
-    } else {
-        levels.to_vec()
-    };
-    levels.sort_by(f64::total_cmp);
-    levels.dedup();
+    let levels = contour_levels(field, levels);
     let level_step = levels.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
     let fmt_level = |l: f64| {
         if level_step.is_finite() && (l / level_step - (l / level_step).round()).abs() < 1e-6 {
@@ -251,102 +241,136 @@ pub fn contour_with_vectors(
                 canvas::polyline(a, &to_px(poly), level_color(*l), 2, LineDash::Solid)?;
             }
         }
-        // arrows
         if let Some(vf) = vectors {
-            let per = style.arrows_per_axis.max(1);
-            let (nx, ny) = (vf.x.len(), vf.y.len());
-            let (sx, sy) = (nx.div_ceil(per).max(1), ny.div_ceil(per).max(1));
-            let cell_px = (ax.rect.w() / (nx as f64 / sx as f64)).min(ax.rect.h() / (ny as f64 / sy as f64));
-            let len = (0.75 * cell_px).clamp(4.0, 40.0);
-            let (kx, ky) = ax.scale();
-            let mut picks = Vec::new();
-            let mut maxmag = 0.0f64;
-            for iy in (sy / 2..ny).step_by(sy) {
-                for ix in (sx / 2..nx).step_by(sx) {
-                    let k = iy * nx + ix;
-                    let (u, v) = (vf.u[k] * kx, -vf.v[k] * ky);
-                    let m = (u * u + v * v).sqrt();
-                    if !m.is_finite() || m == 0.0 {
-                        continue;
-                    }
-                    let (x, y) = (vf.x[ix], vf.y[iy]);
-                    if x < ax.x.0 || x > ax.x.1 || y < ax.y.0 || y > ax.y.1 {
-                        continue;
-                    }
-                    maxmag = maxmag.max(m);
-                    picks.push((ax.px(x, y), u / m, v / m, m));
-                }
-            }
-            for ((cx, cy), ux, uy, m) in picks {
-                let l = if style.normalize_arrows { len } else { len * m / maxmag };
-                if l < 2.0 {
-                    continue;
-                }
-                draw_arrow(
-                    a,
-                    (cx - ux * l / 2.0, cy - uy * l / 2.0),
-                    (cx + ux * l / 2.0, cy + uy * l / 2.0),
-                    style.arrow_color,
-                    1,
-                )?;
-            }
+            draw_vectors(a, &ax, vf, style)?;
         }
         axes::draw_overlays(a, &ax, &style.overlays)?;
-        // level labels on white boxes, avoiding each other
         if style.label_levels {
-            let mut placed: Vec<Rect> = Vec::new();
-            for (l, polys) in &lines {
-                let s = fmt_level(*l);
-                let (tw, th) = (text_width(&s, TICK_PX) + 6.0, TICK_PX + 4.0);
-                for poly in polys {
-                    let px = to_px(poly);
-                    let cum: Vec<f64> = std::iter::once(0.0)
-                        .chain(px.windows(2).scan(0.0, |acc, w| {
-                            *acc += ((w[1].0 - w[0].0).powi(2) + (w[1].1 - w[0].1).powi(2)).sqrt();
-                            Some(*acc)
-                        }))
-                        .collect();
-                    let total = *cum.last().unwrap_or(&0.0);
-                    if total < 2.5 * tw {
-                        continue;
-                    }
-                    let at = |target: f64| {
-                        let target = target.rem_euclid(total);
-                        let i = cum.partition_point(|&c| c < target).clamp(1, px.len() - 1);
-                        let seg = cum[i] - cum[i - 1];
-                        let t = if seg > 0.0 { (target - cum[i - 1]) / seg } else { 0.0 };
-                        (px[i - 1].0 + t * (px[i].0 - px[i - 1].0), px[i - 1].1 + t * (px[i].1 - px[i - 1].1))
-                    };
-                    let closed = poly.first() == poly.last();
-                    // candidate spots, straightest first (labels on cusps look wrong)
-                    let mut cands: Vec<(f64, f64)> = (1..20)
-                        .map(|k| total * k as f64 / 20.0)
-                        .filter(|&c| closed || (c > tw && c < total - tw))
-                        .map(|c| {
-                            let (p, q) = (at(c - tw), at(c + tw));
-                            let chord = ((q.0 - p.0).powi(2) + (q.1 - p.1).powi(2)).sqrt() / (2.0 * tw);
-                            (c, chord - 0.02 * ((c / total - 0.5).abs()))
-                        })
-                        .filter(|&(_, straight)| straight > 0.85)
-                        .collect();
-                    cands.sort_by(|p, q| q.1.total_cmp(&p.1));
-                    for (c, _) in cands {
-                        let (x, y) = at(c);
-                        let r = Rect::new(x - tw / 2.0, y - th / 2.0, x + tw / 2.0, y + th / 2.0);
-                        let inside = r.l > ax.rect.l && r.r < ax.rect.r && r.t > ax.rect.t && r.b < ax.rect.b;
-                        if inside && !placed.iter().any(|p| p.overlaps(&r)) {
-                            canvas::fill_rect_alpha(a, r.l, r.t, r.r, r.b, Rgb::WHITE, 0.85)?;
-                            text(a, &s, x, y, Txt::new(TICK_PX).anchor(H::Center, V::Center).color(Rgb(20, 20, 20)))?;
-                            placed.push(r);
-                            break;
-                        }
-                    }
-                }
-            }
+            draw_level_labels(a, &ax, &lines, &fmt_level)?;
         }
         axes::draw_axes(a, &ax, &labels)?;
         side.draw(a, ax.rect.r + SIDE_GAP, ax.rect.t, ax.rect.b)
     })
+}
+
+/// The contour levels: `given` sorted without repeats, or about ten nice
+/// levels inside the finite range of `field`.
+fn contour_levels(field: &Field2, given: &[f64]) -> Vec<f64> {
+    let mut levels: Vec<f64> = if given.is_empty() {
+        match field.finite_range() {
+            Some((lo, hi)) if hi > lo => ticks(lo, hi, 10).0.into_iter().filter(|&l| l > lo && l < hi).collect(),
+            _ => Vec::new(),
+        }
+    } else {
+        given.to_vec()
+    };
+    levels.sort_by(f64::total_cmp);
+    levels.dedup();
+    levels
+}
+
+/// Arrows of `vf` on a grid subsampled to about `style.arrows_per_axis` per axis, centred
+/// on their nodes, scaled to the longest (or all one length).
+fn draw_vectors(a: &Area<'_>, ax: &Axes, vf: &VectorField, style: &ContourStyle) -> Result<(), PlotError> {
+    let per = style.arrows_per_axis.max(1);
+    let (nx, ny) = (vf.x.len(), vf.y.len());
+    let (sx, sy) = (nx.div_ceil(per).max(1), ny.div_ceil(per).max(1));
+    let cell_px = (ax.rect.w() / (nx as f64 / sx as f64)).min(ax.rect.h() / (ny as f64 / sy as f64));
+    let len = (0.75 * cell_px).clamp(4.0, 40.0);
+    let (kx, ky) = ax.scale();
+    let mut picks = Vec::new();
+    let mut maxmag = 0.0f64;
+    for iy in (sy / 2..ny).step_by(sy) {
+        for ix in (sx / 2..nx).step_by(sx) {
+            let k = iy * nx + ix;
+            let (u, v) = (vf.u[k] * kx, -vf.v[k] * ky);
+            let m = (u * u + v * v).sqrt();
+            if !m.is_finite() || m == 0.0 {
+                continue;
+            }
+            let (x, y) = (vf.x[ix], vf.y[iy]);
+            if x < ax.x.0 || x > ax.x.1 || y < ax.y.0 || y > ax.y.1 {
+                continue;
+            }
+            maxmag = maxmag.max(m);
+            picks.push((ax.px(x, y), u / m, v / m, m));
+        }
+    }
+    for ((cx, cy), ux, uy, m) in picks {
+        let l = if style.normalize_arrows { len } else { len * m / maxmag };
+        if l < 2.0 {
+            continue;
+        }
+        draw_arrow(
+            a,
+            (cx - ux * l / 2.0, cy - uy * l / 2.0),
+            (cx + ux * l / 2.0, cy + uy * l / 2.0),
+            style.arrow_color,
+            1,
+        )?;
+    }
+    Ok(())
+}
+
+/// The level of each contour line written on a white box at its straightest spot, the boxes
+/// avoiding each other and the frame.
+fn draw_level_labels(
+    a: &Area<'_>,
+    ax: &Axes,
+    lines: &[(f64, Polylines)],
+    fmt_level: &dyn Fn(f64) -> String,
+) -> Result<(), PlotError> {
+    let to_px = |pts: &[(f64, f64)]| pts.iter().map(|&(x, y)| ax.px(x, y)).collect::<Vec<_>>();
+    let mut placed: Vec<Rect> = Vec::new();
+    for (l, polys) in lines {
+        let s = fmt_level(*l);
+        let (tw, th) = (text_width(&s, TICK_PX) + 6.0, TICK_PX + 4.0);
+        for poly in polys {
+            let px = to_px(poly);
+            let cum: Vec<f64> = std::iter::once(0.0)
+                .chain(px.windows(2).scan(0.0, |acc, w| {
+                    *acc += ((w[1].0 - w[0].0).powi(2) + (w[1].1 - w[0].1).powi(2)).sqrt();
+                    Some(*acc)
+                }))
+                .collect();
+            let total = *cum.last().unwrap_or(&0.0);
+            if total < 2.5 * tw {
+                continue;
+            }
+            let at = |target: f64| {
+                let target = target.rem_euclid(total);
+                let i = cum.partition_point(|&c| c < target).clamp(1, px.len() - 1);
+                let seg = cum[i] - cum[i - 1];
+                let t = if seg > 0.0 { (target - cum[i - 1]) / seg } else { 0.0 };
+                (px[i - 1].0 + t * (px[i].0 - px[i - 1].0), px[i - 1].1 + t * (px[i].1 - px[i - 1].1))
+            };
+            let closed = poly.first() == poly.last();
+            // candidate spots, straightest first (labels on cusps look wrong)
+            let mut cands: Vec<(f64, f64)> = (1..20)
+                .map(|k| total * k as f64 / 20.0)
+                .filter(|&c| closed || (c > tw && c < total - tw))
+                .map(|c| {
+                    let (p, q) = (at(c - tw), at(c + tw));
+                    let chord = ((q.0 - p.0).powi(2) + (q.1 - p.1).powi(2)).sqrt() / (2.0 * tw);
+                    (c, chord - 0.02 * ((c / total - 0.5).abs()))
+                })
+                .filter(|&(_, straight)| straight > 0.85)
+                .collect();
+            cands.sort_by(|p, q| q.1.total_cmp(&p.1));
+            for (c, _) in cands {
+                let (x, y) = at(c);
+                let r = Rect::new(x - tw / 2.0, y - th / 2.0, x + tw / 2.0, y + th / 2.0);
+                let inside = r.l > ax.rect.l && r.r < ax.rect.r && r.t > ax.rect.t && r.b < ax.rect.b;
+                if inside && !placed.iter().any(|p| p.overlaps(&r)) {
+                    canvas::fill_rect_alpha(a, r.l, r.t, r.r, r.b, Rgb::WHITE, 0.85)?;
+                    text(a, &s, x, y, Txt::new(TICK_PX).anchor(H::Center, V::Center).color(Rgb(20, 20, 20)))?;
+                    placed.push(r);
+                    break;
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -24,6 +24,23 @@
 //! [`svg_to_png`] rasterises a figure with `resvg` using the system fonts (DejaVu Sans is
 //! preferred; text is drawn in a `DejaVu Sans, Helvetica, Arial, sans-serif` font stack).
 //!
+//! ## Why no plotting library
+//!
+//! The figures are drawn by a small SVG writer of this crate's own (`canvas`: rectangles,
+//! polylines, dashed polylines, polygons, circles, text). Until issue 7 the same primitives
+//! went through plotters' SVG backend, and plotters did nothing else: the ticks (`ticks`), the
+//! frame and grid (`axes`), the legends (`legend`), the colour bars, contours, non-uniform
+//! cells and clipping were written here already, because plotters has no colour bar, contours
+//! or clipping, and its mesh and legend lay a figure out differently (a chart built on them is
+//! a different figure). So the choice was between using plotters' mesh and legend, which
+//! would change every figure and still leave the colour bar, contours and clipping here, or
+//! dropping plotters for the writer it was being used as. We dropped it. Measured: the
+//! seven gallery figures (`cargo run -p vfguide-plot --example gallery`) are byte-for-byte
+//! the same SVG before and after (the writer reproduces plotters' element and attribute
+//! order, its 1-px rectangle outlines and its dash algorithm); `canvas.rs` grew from 224 to
+//! 384 lines (160 lines: the writer replaces the plotters glue), and the build loses four
+//! crates (plotters, plotters-backend, plotters-svg, web-sys).
+//!
 //! What this crate does **not** do: no file or network IO (callers write the returned
 //! strings/bytes where they like), no interactive output, no 3-D surfaces, no computation of
 //! value functions or trajectories (it only draws what it is given; the one exception is the
