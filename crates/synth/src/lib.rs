@@ -470,14 +470,101 @@ fn check_steps(what: &'static str, n: usize) -> Result<(), SynthError> {
 /// the fuel stage `t_0..t_{N-1}` (m each).
 fn solve(p: &Problem, n_steps: usize, stage: Stage) -> Result<Option<Trajectory>, SynthError> {
     let (n, m, nn) = (p.n_states(), p.n_inputs(), n_steps);
-    let nx = n * (nn + 1);
-    let nu = m * nn;
-    let nt = if stage == Stage::Fuel { nu } else { 0 };
-    let nv = nx + nu + nt;
-    let xi = |k: usize, i: usize| k * n + i;
-    let ui = |k: usize, i: usize| nx + k * m + i;
-    let ti = |k: usize, i: usize| nx + nu + k * m + i;
+    let v = Vars::new(p, nn, stage);
+    let Lp { rows, cols, vals, rhs, q, n_eq, n_ineq } = lp(p, &v, stage);
+    let (row, nv) = (n_eq + n_ineq, v.nv);
+    let (xi, ui) = (|k, i| v.x(k, i), |k, i| v.u(k, i));
+    let a_mat = CscMatrix::new_from_triplets(row, nv, rows, cols, vals);
+    let p_mat = CscMatrix::<f64>::zeros((nv, nv));
+    debug_assert!(a_mat.check_format().is_ok());
+    debug_assert!(p_mat.check_format().is_ok());
+    let mut cones = vec![SupportedConeT::ZeroConeT(n_eq)];
+    if n_ineq > 0 {
+        cones.push(SupportedConeT::NonnegativeConeT(n_ineq));
+    }
+    let context = || {
+        let what = match stage {
+            Stage::Feasibility => "feasibility LP",
+            Stage::Fuel => "minimum-fuel LP",
+        };
+        format!("{what} with N = {nn}")
+    };
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .build()
+        .map_err(|e| SynthError::Settings { context: context(), message: e.to_string() })?;
+    let mut solver = DefaultSolver::new(&p_mat, &q, &a_mat, &rhs, &cones, settings)
+        .map_err(|source| SynthError::Setup { context: context(), source })?;
+    solver.solve();
+    let sol = &solver.solution;
+    match sol.status {
+        SolverStatus::Solved => {}
+        SolverStatus::PrimalInfeasible
+        | SolverStatus::DualInfeasible
+        | SolverStatus::AlmostPrimalInfeasible
+        | SolverStatus::AlmostDualInfeasible => return Ok(None),
+        status => return Err(SynthError::Solver { context: context(), status }),
+    }
+    let x = &sol.x;
+    Ok(Some(Trajectory {
+        states: (0..=nn).map(|k| x[xi(k, 0)..xi(k, 0) + n].to_vec()).collect(),
+        inputs: (0..nn).map(|k| x[ui(k, 0)..ui(k, 0) + m].to_vec()).collect(),
+    }))
+}
 
+/// Where each variable of Eq. 3.5 sits: `x_0..x_N` (n each), `u_0..u_{N-1}`
+/// (m each), and for the fuel stage `t_0..t_{N-1}` (m each).
+struct Vars {
+    n: usize,
+    m: usize,
+    /// Steps N.
+    nn: usize,
+    nx: usize,
+    nu: usize,
+    /// All variables.
+    nv: usize,
+}
+
+impl Vars {
+    fn new(p: &Problem, nn: usize, stage: Stage) -> Self {
+        let (n, m) = (p.n_states(), p.n_inputs());
+        let nx = n * (nn + 1);
+        let nu = m * nn;
+        let nt = if stage == Stage::Fuel { nu } else { 0 };
+        Self { n, m, nn, nx, nu, nv: nx + nu + nt }
+    }
+
+    /// Index of `x_k[i]`.
+    fn x(&self, k: usize, i: usize) -> usize {
+        k * self.n + i
+    }
+
+    /// Index of `u_k[i]`.
+    fn u(&self, k: usize, i: usize) -> usize {
+        self.nx + k * self.m + i
+    }
+
+    /// Index of `t_k[i]` (fuel stage).
+    fn t(&self, k: usize, i: usize) -> usize {
+        self.nx + self.nu + k * self.m + i
+    }
+}
+
+/// The LP of Eq. 3.5 in Clarabel's form: constraint triplets and right-hand
+/// sides (`n_eq` equalities, then `n_ineq` inequalities `a'z <= b`) and the cost `q`.
+struct Lp {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+    rhs: Vec<f64>,
+    q: Vec<f64>,
+    n_eq: usize,
+    n_ineq: usize,
+}
+
+fn lp(p: &Problem, v: &Vars, stage: Stage) -> Lp {
+    let (n, m, nn, nv) = (v.n, v.m, v.nn, v.nv);
+    let (xi, ui, ti) = (|k, i| v.x(k, i), |k, i| v.u(k, i), |k, i| v.t(k, i));
     let (mut rows, mut cols, mut vals, mut rhs) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut row = 0usize;
     let mut push = |r: usize, c: usize, v: f64| {
@@ -553,42 +640,7 @@ fn solve(p: &Problem, n_steps: usize, stage: Stage) -> Result<Option<Trajectory>
         }
     }
     let n_ineq = row - n_eq;
-    let a_mat = CscMatrix::new_from_triplets(row, nv, rows, cols, vals);
-    let p_mat = CscMatrix::<f64>::zeros((nv, nv));
-    debug_assert!(a_mat.check_format().is_ok());
-    debug_assert!(p_mat.check_format().is_ok());
-    let mut cones = vec![SupportedConeT::ZeroConeT(n_eq)];
-    if n_ineq > 0 {
-        cones.push(SupportedConeT::NonnegativeConeT(n_ineq));
-    }
-    let context = || {
-        let what = match stage {
-            Stage::Feasibility => "feasibility LP",
-            Stage::Fuel => "minimum-fuel LP",
-        };
-        format!("{what} with N = {nn}")
-    };
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .build()
-        .map_err(|e| SynthError::Settings { context: context(), message: e.to_string() })?;
-    let mut solver = DefaultSolver::new(&p_mat, &q, &a_mat, &rhs, &cones, settings)
-        .map_err(|source| SynthError::Setup { context: context(), source })?;
-    solver.solve();
-    let sol = &solver.solution;
-    match sol.status {
-        SolverStatus::Solved => {}
-        SolverStatus::PrimalInfeasible
-        | SolverStatus::DualInfeasible
-        | SolverStatus::AlmostPrimalInfeasible
-        | SolverStatus::AlmostDualInfeasible => return Ok(None),
-        status => return Err(SynthError::Solver { context: context(), status }),
-    }
-    let x = &sol.x;
-    Ok(Some(Trajectory {
-        states: (0..=nn).map(|k| x[xi(k, 0)..xi(k, 0) + n].to_vec()).collect(),
-        inputs: (0..nn).map(|k| x[ui(k, 0)..ui(k, 0) + m].to_vec()).collect(),
-    }))
+    Lp { rows, cols, vals, rhs, q, n_eq, n_ineq }
 }
 
 /// Feasibility LP of Eq. 3.5 with `n_steps` steps and zero cost.
