@@ -6,8 +6,16 @@
 //! * [`longitudinal`]: vertical-plane automata of Case Study II (section
 //!   3.3) and their exact minimum-cost oracle (sequence enumeration, coasting
 //!   by second-order cone programme);
+//! * [`dubins`]: shortest paths of a Dubins car (all six words), the exact
+//!   optimum of the lateral automaton with free switches (Case Study III,
+//!   section 3.4) and of the coordination queries (section 4.5);
 //! * [`lqr`]: the continuous-time LQR of section 3.2.2 by the matrix sign
 //!   function.
+//!
+//! The root re-exports the types and the LQR solver; the exact references
+//! (`di::min_time`, `di::ma_oracle`, `longitudinal::ma_oracle`,
+//! `dubins::min_time`, ...) keep their module paths, which say which system
+//! they are exact for.
 //!
 //! Units: ft, s (and ft/s, ft/s^2). No file IO.
 #![warn(missing_docs)]
@@ -16,3 +24,8 @@ pub mod di;
 pub mod dubins;
 pub mod longitudinal;
 pub mod lqr;
+
+pub use di::{ContinuousDi, TABLE_A1_VELOCITIES};
+pub use dubins::{Path as DubinsPath, Pose, Segment, Word};
+pub use longitudinal::PlaneOptimum;
+pub use lqr::{care, LqrError};
