@@ -1,6 +1,9 @@
 //! Unit tests of [`super`]: parsing, validation and error messages of automaton specs.
 
 use super::*;
+use std::collections::HashSet;
+
+use crate::{ManeuverModel, Trim};
 
 const GOOD: &str = r#"format = "vfguide-automaton/1"
 name = "small"
