@@ -37,6 +37,16 @@ pub enum Strategy {
 }
 
 impl Strategy {
+    /// Every strategy, the look-aheads with [`LookaheadSettings::DEFAULT`]:
+    /// nominal, reconfigured, recalculated, look-ahead, partition look-ahead.
+    pub const ALL: [Strategy; 5] = [
+        Strategy::Nominal,
+        Strategy::Reconfigured,
+        Strategy::Recalculated,
+        Strategy::Lookahead(LookaheadSettings::DEFAULT),
+        Strategy::LookaheadPartition(LookaheadSettings::DEFAULT),
+    ];
+
     /// The name used in results (`nominal`, `reconfigured`, `recalculated`,
     /// `reconfigured-lookahead`, `reconfigured-lookahead-partition`).
     pub fn name(&self) -> &'static str {

@@ -185,16 +185,8 @@ fn fmt_run(r: &Run) -> String {
     }
 }
 
-/// The strategies flown in every test, in the order of [`TestRuns`].
-const STRATEGIES: [Strategy; 5] = [
-    Strategy::Nominal,
-    Strategy::Reconfigured,
-    Strategy::Recalculated,
-    Strategy::Lookahead(LookaheadSettings::DEFAULT),
-    Strategy::LookaheadPartition(LookaheadSettings::DEFAULT),
-];
-
-/// Nominal, reconfigured, recalculated, look-ahead and partition look-ahead runs.
+/// The runs of every test: [`Strategy::ALL`] in its order (nominal, reconfigured,
+/// recalculated, look-ahead, partition look-ahead).
 type TestRuns = [Run; 5];
 
 /// The study's problems and value functions: every strategy flies the
@@ -300,7 +292,7 @@ impl Study<'_> {
     /// recalculation in flight, with their rows and checks.
     fn test(&self, res: &mut Results, t: &Test) -> Result<TestOutput, String> {
         let s0 = [-t.waypoint[0], -t.waypoint[1], 0.0];
-        let flights = fly_all(&self.scenario(), STRATEGIES, STRAIGHT, &s0)?;
+        let flights = fly_all(&self.scenario(), Strategy::ALL, STRAIGHT, &s0)?;
         let stats = |k: usize| flights[k].pilot.unwrap_or_default();
         let (f_la, f_lp) = (stats(3), stats(4));
         let pilot_note = format!(

@@ -13,7 +13,6 @@ use automaton::Automaton;
 use dp::usage::Usage;
 use grid::{Axis, Grid, ValueTable};
 use guidance::law::{Reader, Run, SimSettings};
-use guidance::lookahead::LookaheadSettings;
 use guidance::{CoastRule, Goal, MaProblem, ModeMap, Scenario, Strategy, ValueView};
 use models::longitudinal::ma_oracle;
 use plot::{DifferenceStyle, Field2, HeatmapStyle, TrajectoryStyle};
@@ -144,16 +143,8 @@ const FILES: [&str; 5] = [
     "longitudinal-test3.toml",
 ];
 
-/// The strategies flown in every test, in the order of [`TestRuns`].
-const STRATEGIES: [Strategy; 5] = [
-    Strategy::Nominal,
-    Strategy::Reconfigured,
-    Strategy::Recalculated,
-    Strategy::Lookahead(LookaheadSettings::DEFAULT),
-    Strategy::LookaheadPartition(LookaheadSettings::DEFAULT),
-];
-
-/// Nominal, reconfigured, recalculated, look-ahead and partition look-ahead runs.
+/// The runs of every test: [`Strategy::ALL`] in its order (nominal, reconfigured,
+/// recalculated, look-ahead, partition look-ahead).
 type TestRuns = [Run; 5];
 
 /// Every automaton of [`FILES`] with its value function, and the primitive
@@ -207,7 +198,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             nominal_usage: solved.usages[ni].as_ref(),
         };
         let s0 = [-t.waypoint[0], -t.waypoint[1]];
-        let runs = fly_all(&sc, STRATEGIES, START_TRIM, &s0)?.map(|f| f.run);
+        let runs = fly_all(&sc, Strategy::ALL, START_TRIM, &s0)?.map(|f| f.run);
         test_checks(res, t, &sc, rule, &runs);
         figure_runs.push((t, ni, ri, runs));
     }
