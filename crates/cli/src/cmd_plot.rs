@@ -551,12 +551,15 @@ impl Plot<'_> {
 
 #[cfg(test)]
 mod tests {
+    use automaton::{Automaton, Kinematics, ManeuverModel, Trim};
     use grid::storage::VfFile;
     use grid::{Axis, Grid, ValueTable};
-    use guidance::{ModeMap, ValueFile, ValueSource};
+    use guidance::{CoastRule, Goal, MaProblem, ModeMap, Scenario, SimSettings, Strategy, ValueFile, ValueSource};
 
     /// A renormalised table has values next to unreached nodes that a strict
-    /// read would call infinite; the plot must show what guidance flies.
+    /// read would call infinite; the plot must show what guidance flies. (The
+    /// strict read `vfguide plot` used before issue 7 fails the
+    /// `plot(0, [1.5]) == 2.0` and bit-equality assertions.)
     #[test]
     fn plot_reads_what_plan_flies() {
         let grid = Grid::new(vec![Axis::uniform(0.0, 2.0, 3).unwrap()]).unwrap();
@@ -568,6 +571,13 @@ mod tests {
         // what `vfguide plan` hands guidance::Scenario: the file's reader (nominal or
         // recalculated), seen through the mode map for a reconfigured automaton
         let (view, direct) = (vf.view(&map), vf.reader());
+        // and what the strategy runner itself reads, on a two-trim line automaton
+        let model = ManeuverModel::ConstantAcceleration { accel_min: -1.0, accel_max: 1.0 };
+        let a = Automaton::fully_connected("two", Kinematics::Line, model, vec![Trim::new(1, 0.0), Trim::new(2, 1.0)])
+            .unwrap();
+        let goal = Goal { trims: vec![0], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
+        let problem = MaProblem::new(&a, vf.table().grid(), goal, CoastRule::ToNextNode, 0.0);
+        let scenario = Scenario::nominal_only(&problem, vf.reader(), SimSettings::default());
         let plot = super::reader(&vf);
         let mut renormalised = 0;
         for m in 0..2 {
@@ -576,6 +586,10 @@ mod tests {
                 let j = plot(m, &s);
                 assert_eq!(j.to_bits(), view.value(m, &s).to_bits(), "mode {m} at {s:?}");
                 assert_eq!(j.to_bits(), direct.value(m, &s).to_bits(), "mode {m} at {s:?}");
+                for strategy in [Strategy::Nominal, Strategy::Reconfigured] {
+                    let flown = scenario.value(strategy, m, &s).unwrap();
+                    assert_eq!(j.to_bits(), flown.to_bits(), "{} mode {m} at {s:?}", strategy.name());
+                }
                 if j.is_finite() && table.interpolate(m, &s).is_infinite() {
                     renormalised += 1;
                 }
