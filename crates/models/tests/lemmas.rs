@@ -155,7 +155,7 @@ proptest! {
         let mask = removed_mask(&nom, &rcfg);
         let mut unchanged = 0;
         for (q, t) in nom.trims().iter().enumerate() {
-            let Some(r) = rcfg.trims().iter().position(|x| x.velocity == t.velocity) else { continue };
+            let Some(r) = rcfg.matching_trim(t) else { continue };
             for node in 0..g.len() {
                 let (a, b) = (jn.values.at(q, node), jr.values.at(r, node));
                 prop_assert!(b >= a - 1e-7, "removal lowered J at trim v = {} node {node}: {b} < {a}", t.velocity);
