@@ -272,6 +272,15 @@ pub fn run(args: PlanArgs) -> CmdResult {
             table.grid().dim()
         )));
     }
+    if vf.table().grid().dim() != nominal.kinematics().state_dim() {
+        return Err(input(format!(
+            "{} has {} axes, its automaton `{}` a {}-dimensional state",
+            args.vf.display(),
+            vf.table().grid().dim(),
+            nominal.name(),
+            nominal.kinematics().state_dim()
+        )));
+    }
     // the start and goal trims have counterparts in the flown automaton (matched by parameters)
     map_trim(&nominal, flown, args.trim, "--trim")?;
     let goal_idx = map_trim(&nominal, flown, fs.goal_id, "--goal")?;
