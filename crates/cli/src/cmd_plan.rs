@@ -4,10 +4,8 @@ use std::fmt::Write as _;
 
 use automaton::{Automaton, Kinematics};
 use dp::usage::Usage;
-use dp::{Solution, Termination};
 use guidance::lookahead::LookaheadSettings;
 use guidance::ma::label_maneuver;
-use guidance::partition::primitive_usage;
 use guidance::{CoastRule, Flight, Goal, MaProblem, ModeMap, Outcome, Run, Scenario, SimSettings, Strategy, ValueFile};
 use serde_json::json;
 
@@ -428,22 +426,13 @@ impl Report<'_> {
 /// The nominal policy's primitive usage (partition function), rebuilt from the
 /// `.vf`'s `policy` channel and the problem it records (`guidance::stored`).
 fn nominal_usage(vf: &ValueFile, nominal: &Automaton) -> Result<Usage, CliError> {
-    let policy = vf.policy().map_err(stored_error)?.ok_or_else(|| {
+    let solved = vf.solved_for_automaton(nominal.clone()).map_err(stored_error)?;
+    let problem = solved.problem(vf.table().grid());
+    vf.primitive_usage(&problem).map_err(stored_error)?.ok_or_else(|| {
         input(format!(
             "{}: no `policy` channel (per-node optimal primitive); --strategy lookahead-partition needs a value \
              function written by `vfguide solve`",
             vf.origin()
         ))
-    })?;
-    let solved = vf.solved_for_automaton(nominal.clone()).map_err(stored_error)?;
-    let problem = solved.problem(vf.table().grid());
-    let solution = Solution {
-        values: vf.table().clone(),
-        policy: policy.to_vec(),
-        iterations: 0,
-        residual: 0.0,
-        termination: Termination::Converged,
-        wall: std::time::Duration::ZERO,
-    };
-    Ok(primitive_usage(&problem, &solution))
+    })
 }
