@@ -6,19 +6,30 @@
 //! | offset | size | field                                                        |
 //! |-------:|-----:|--------------------------------------------------------------|
 //! | 0      | 8    | magic `b"VFGUIDE\0"`                                         |
-//! | 8      | 2    | format version, u16 little-endian ([`FORMAT_VERSION`] = 1)   |
-//! | 10     | 2    | flags, u16 LE (bit 0 [`FLAG_F32`]: values stored as `f32`)   |
+//! | 8      | 2    | format version, u16 little-endian (1, or 2 for `u16` tables) |
+//! | 10     | 2    | flags, u16 LE (bit 0 [`FLAG_F32`], bit 1 [`FLAG_U16`])       |
 //! | 12     | 4    | CRC-32 (IEEE, as `crc32fast`) of the payload, u32 LE         |
 //! | 16     | 8    | payload length in bytes, u64 LE                              |
 //! | 24     | n    | payload: [`VfPayload`] encoded with postcard                 |
 //!
-//! Values are stored as `f64` (exact) or `f32` ([`Precision`]): `f32`
-//! rounds each finite value `v` to the nearest `f32`, so the decoded value
-//! differs from `v` by at most `2^-24 |v|` (relative, ≈ 6e-8) for
-//! `|v| >= 2^-126`, and by at most `2^-150` (absolute) below that;
-//! `+inf` ("goal not reachable") is preserved exactly. A table holding a
-//! finite value beyond the `f32` range (`|v| > 3.4e38`) is stored as `f64`
+//! Values are stored as `f64` (exact), `f32` or quantised `u16`
+//! ([`Precision`]): `f32` rounds each finite value `v` to the nearest `f32`,
+//! so the decoded value differs from `v` by at most `2^-24 |v|` (relative,
+//! ≈ 6e-8) for `|v| >= 2^-126`, and by at most `2^-150` (absolute) below
+//! that; `+inf` ("goal not reachable") is preserved exactly. A table holding
+//! a finite value beyond the `f32` range (`|v| > 3.4e38`) is stored as `f64`
 //! even when `f32` was asked for, so a finite value never becomes infinite.
+//!
+//! `u16` ([`QuantisedValues`], format version 2) stores each mode `m` as
+//! codes `c` with `v = offset_m + c * step_m` for `c <= 65534` and `+inf`
+//! for the reserved code 65535; `offset_m` is the mode's least finite value
+//! and `step_m` its finite range over 65534. Every finite value is off by
+//! at most half a step plus a floating-point margin
+//! ([`QuantisedValues::mode_bound`]); the file states the largest such
+//! bound over the modes ([`QuantisedValues::max_abs_error`], in the units
+//! of the values: seconds for minimum-time tables), and [`decode`] checks
+//! that the statement is the one the steps imply. No code decodes to `NaN`
+//! or `-inf`.
 //!
 //! [`decode`] never panics: any byte string is either a valid [`VfFile`]
 //! or a [`StorageError`] that says what is wrong.
@@ -51,23 +62,50 @@ use crate::{Axis, Grid, ValueTable};
 
 /// The 8 bytes every `.vf` file starts with.
 pub const MAGIC: [u8; 8] = *b"VFGUIDE\0";
-/// The format version this build writes.
-pub const FORMAT_VERSION: u16 = 1;
+/// The newest format version this build writes: version 2 adds quantised
+/// `u16` tables ([`StoredValues::U16`]). A file is written at the oldest
+/// version that holds it ([`format_version`]): `f32` and `f64` tables stay
+/// version 1, byte for byte as before, so older builds keep reading them.
+pub const FORMAT_VERSION: u16 = 2;
 /// The format versions this build reads.
-pub const SUPPORTED_VERSIONS: &[u16] = &[1];
+pub const SUPPORTED_VERSIONS: &[u16] = &[1, 2];
 /// Length of the fixed header in bytes.
 pub const HEADER_LEN: usize = 24;
 /// Header flag: the table values are stored as `f32` (else `f64`).
 pub const FLAG_F32: u16 = 1;
+/// Header flag: the table values are quantised `u16` codes (format version
+/// 2 and later; never together with [`FLAG_F32`]).
+pub const FLAG_U16: u16 = 2;
 /// All flag bits this build understands; any other set bit is rejected.
-pub const KNOWN_FLAGS: u16 = FLAG_F32;
+pub const KNOWN_FLAGS: u16 = FLAG_F32 | FLAG_U16;
+/// The `u16` code of `+inf` (unreachable): the one reserved code.
+pub const U16_INFINITY: u16 = u16::MAX;
+/// The largest `u16` code of a finite value: a mode's finite range is cut
+/// into this many steps.
+pub const U16_MAX_FINITE: u16 = u16::MAX - 1;
+/// Floating-point margin of the `u16` error bound, relative to the largest
+/// magnitude of a mode (`2^-44`, about 5.7e-14): covers the rounding of
+/// encoding and decoding in `f64` (at most about `2^-50`), see
+/// [`QuantisedValues::mode_bound`].
+pub const U16_ROUNDING_MARGIN: f64 = 1.0 / 17_592_186_044_416.0; // 2^-44
 
-/// Floating-point precision of the stored table values.
+/// The format version a table stored at `precision` is written as: 2 for
+/// [`Precision::U16`], 1 otherwise.
+pub fn format_version(precision: Precision) -> u16 {
+    match precision {
+        Precision::U16 => 2,
+        Precision::F32 | Precision::F64 => 1,
+    }
+}
+
+/// Precision of the stored table values.
 ///
 /// `F32` (the default for files) halves the size; each finite value is
 /// rounded to the nearest `f32` (relative error at most `2^-24 ≈ 6e-8`,
 /// absolute `2^-150` for `|v| < 2^-126`), infinities are kept exactly.
-/// `F64` is lossless.
+/// `F64` is lossless. `U16` halves the `f32` size again: per-mode linear
+/// quantisation with an absolute bound stated in the file
+/// ([`QuantisedValues`]), infinities kept exactly by a reserved code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 pub enum Precision {
     /// 4 bytes per value, rounded to nearest.
@@ -75,15 +113,21 @@ pub enum Precision {
     F32,
     /// 8 bytes per value, exact.
     F64,
+    /// 2 bytes per value: per-mode offset and step, absolute error at most
+    /// half a step (stated in the file, [`QuantisedValues::max_abs_error`]).
+    U16,
 }
 
 impl Precision {
     /// The largest relative rounding error of a finite, normal value stored
-    /// at this precision (`2^-24` for `F32`, `0` for `F64`).
+    /// at this precision (`2^-24` for `F32`, `0` for `F64`; `+inf` for
+    /// `U16`, whose bound is absolute: a value within half a step of a
+    /// mode's least value may decode to it).
     pub fn relative_error_bound(self) -> f64 {
         match self {
             Precision::F32 => f64::powi(2.0, -24),
             Precision::F64 => 0.0,
+            Precision::U16 => f64::INFINITY,
         }
     }
 }
@@ -186,13 +230,167 @@ pub struct NamedChannel {
     pub data: ChannelData,
 }
 
-/// Table values as stored: `f32` or `f64`, mode-major like [`ValueTable::values`].
+/// Table values as stored: `f32`, `f64` or quantised `u16`, mode-major like
+/// [`ValueTable::values`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum StoredValues {
     /// Values rounded to `f32`.
     F32(Vec<f32>),
     /// Values as `f64`.
     F64(Vec<f64>),
+    /// Values quantised to `u16` codes (format version 2 and later).
+    U16(QuantisedValues),
+}
+
+/// A value table quantised to `u16` codes, one offset and step per mode.
+///
+/// Code `c` of mode `m` decodes to `offsets[m] + c as f64 * steps[m]` (in
+/// `f64`, in this order) for `c <= U16_MAX_FINITE` and to `+inf` for
+/// [`U16_INFINITY`]. The encoder takes `offsets[m]` = the least finite value
+/// of the mode, `steps[m]` = (greatest - least) / 65534 (0 when the mode has
+/// at most one distinct finite value, and then every finite code is 0), and
+/// rounds each finite value to the nearest code. A mode without finite
+/// values has offset 0 and step 0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct QuantisedValues {
+    /// Per mode: the value of code 0.
+    pub offsets: Vec<f64>,
+    /// Per mode: the value difference between consecutive codes (>= 0).
+    pub steps: Vec<f64>,
+    /// The stated worst-case absolute error of a finite value, in the units
+    /// of the values: the largest [`QuantisedValues::mode_bound`] over the
+    /// modes ([`decode`] rejects a file whose statement differs).
+    pub max_abs_error: f64,
+    /// The codes, mode-major, each as 2 bytes little-endian (postcard would
+    /// write a `u16` as a varint of up to 3 bytes).
+    pub codes: Vec<u8>,
+}
+
+impl QuantisedValues {
+    /// The error bound of a mode with this offset and step: half a step
+    /// plus [`U16_ROUNDING_MARGIN`] times the mode's largest magnitude
+    /// (`max(|offset|, |offset + 65534 step|)`), the rounding of
+    /// `(v - offset) / step` and of `offset + c * step` in `f64`.
+    pub fn mode_bound(offset: f64, step: f64) -> f64 {
+        let top = offset + f64::from(U16_MAX_FINITE) * step;
+        0.5 * step + U16_ROUNDING_MARGIN * offset.abs().max(top.abs())
+    }
+
+    /// The largest [`QuantisedValues::mode_bound`] over `offsets` and `steps` (0 for none).
+    pub fn bound(offsets: &[f64], steps: &[f64]) -> f64 {
+        offsets.iter().zip(steps).map(|(&o, &s)| Self::mode_bound(o, s)).fold(0.0, f64::max)
+    }
+
+    /// Quantise `t`, or `None` when it cannot be done within a meaningful
+    /// bound: a `NaN` or `-inf` value (not representable), a mode whose
+    /// finite range overflows `f64`, or whose step would be below the
+    /// smallest normal `f64` (finite values differing by less than 1.5e-304).
+    pub fn quantise(t: &ValueTable) -> Option<Self> {
+        let n = t.grid().len();
+        let modes = t.modes();
+        let mut offsets = Vec::with_capacity(modes);
+        let mut steps = Vec::with_capacity(modes);
+        let mut codes = Vec::with_capacity(2 * t.values().len());
+        for m in 0..modes {
+            let vals = &t.values()[m * n..(m + 1) * n];
+            let mut range: Option<(f64, f64)> = None;
+            for &v in vals {
+                if v.is_nan() || v == f64::NEG_INFINITY {
+                    return None;
+                }
+                if v.is_finite() {
+                    range = Some(range.map_or((v, v), |(a, b)| (a.min(v), b.max(v))));
+                }
+            }
+            let (lo, hi) = range.unwrap_or((0.0, 0.0));
+            let width = hi - lo;
+            let step = if width > 0.0 { width / f64::from(U16_MAX_FINITE) } else { 0.0 };
+            if !width.is_finite() || (step != 0.0 && !step.is_normal()) {
+                return None;
+            }
+            if !(lo + f64::from(U16_MAX_FINITE) * step).is_finite() {
+                return None;
+            }
+            for &v in vals {
+                let c = if v.is_infinite() {
+                    U16_INFINITY
+                } else if step == 0.0 {
+                    0
+                } else {
+                    // in [0, 65534] up to rounding; the clamp makes it exact
+                    ((v - lo) / step).round().clamp(0.0, f64::from(U16_MAX_FINITE)) as u16
+                };
+                codes.extend_from_slice(&c.to_le_bytes());
+            }
+            offsets.push(lo);
+            steps.push(step);
+        }
+        let max_abs_error = Self::bound(&offsets, &steps);
+        Some(Self { offsets, steps, max_abs_error, codes })
+    }
+
+    /// Number of values (codes).
+    pub fn len(&self) -> usize {
+        self.codes.len() / 2
+    }
+
+    /// True when there are no codes.
+    pub fn is_empty(&self) -> bool {
+        self.codes.len() < 2
+    }
+
+    /// Check the per-mode data against `modes` and `nodes` and decode to
+    /// `f64` values (mode-major). Allocates only after the sizes agree.
+    fn decode_values(&self, modes: u64, nodes: u64) -> Result<Vec<f64>, StorageError> {
+        let bad = |why: String| Err(StorageError::Invalid(format!("u16 table: {why}")));
+        if !self.codes.len().is_multiple_of(2) {
+            return bad(format!("{} code bytes, expected 2 per value", self.codes.len()));
+        }
+        let got = self.len() as u64;
+        if modes == 0 || nodes.checked_mul(modes) != Some(got) {
+            return Err(StorageError::TableSizeMismatch { got, nodes, modes });
+        }
+        if self.offsets.len() as u64 != modes || self.steps.len() as u64 != modes {
+            return bad(format!(
+                "{} offsets and {} steps for {modes} modes (one each per mode)",
+                self.offsets.len(),
+                self.steps.len()
+            ));
+        }
+        for (m, (&o, &s)) in self.offsets.iter().zip(&self.steps).enumerate() {
+            let top = o + f64::from(U16_MAX_FINITE) * s;
+            if !o.is_finite() || !(s == 0.0 || (s.is_normal() && s > 0.0)) || !top.is_finite() {
+                return bad(format!(
+                    "mode {m}: offset {o} and step {s} (the offset must be finite, the step 0 or a positive                      normal number, and the largest finite code must decode to a finite value)"
+                ));
+            }
+        }
+        let implied = Self::bound(&self.offsets, &self.steps);
+        if self.max_abs_error.to_bits() != implied.to_bits() {
+            return bad(format!(
+                "the stated error bound {:e} differs from the {implied:e} the steps imply",
+                self.max_abs_error
+            ));
+        }
+        let n = usize::try_from(nodes).map_err(|_| StorageError::TableSizeMismatch { got, nodes, modes })?;
+        let mut values = Vec::with_capacity(self.len());
+        for (i, pair) in self.codes.chunks_exact(2).enumerate() {
+            let c = u16::from_le_bytes([pair[0], pair[1]]);
+            let m = i / n;
+            let (o, s) = (self.offsets[m], self.steps[m]);
+            values.push(if c == U16_INFINITY {
+                f64::INFINITY
+            } else if s == 0.0 && c != 0 {
+                return bad(format!(
+                    "{}: code {c} in a mode of step 0 (only 0 and {U16_INFINITY} are valid)",
+                    table_location(i, n)
+                ));
+            } else {
+                o + f64::from(c) * s
+            });
+        }
+        Ok(values)
+    }
 }
 
 /// The value table as stored in the payload.
@@ -237,6 +435,7 @@ struct TableRef<'a> {
 enum ValuesRef<'a> {
     F32(Vec<f32>),
     F64(&'a [f64]),
+    U16(QuantisedValues),
 }
 
 /// A value function with its metadata and extra channels, as held in memory.
@@ -291,9 +490,12 @@ pub struct VfHeader {
 }
 
 impl VfHeader {
-    /// Precision of the stored values, from the flags.
+    /// Precision of the stored values, from the flags ([`read_header`]
+    /// rejects both flags set).
     pub fn precision(&self) -> Precision {
-        if self.flags & FLAG_F32 != 0 {
+        if self.flags & FLAG_U16 != 0 {
+            Precision::U16
+        } else if self.flags & FLAG_F32 != 0 {
             Precision::F32
         } else {
             Precision::F64
@@ -366,7 +568,7 @@ pub enum StorageError {
         /// CRC of the payload bytes.
         computed: u32,
     },
-    /// The payload passed the checksum but is not a valid version-1 payload.
+    /// The payload passed the checksum but is not a valid payload of its version.
     #[error("corrupt .vf file: cannot decode the payload: {0}")]
     Decode(String),
     /// The payload decodes but is inconsistent (bad axis, flags vs data, mode ids, channels...).
@@ -437,18 +639,28 @@ fn fmt_versions(v: &[u16]) -> String {
 ///
 /// With [`Precision::F32`] each finite value is rounded to the nearest `f32`
 /// (see the module docs for the bound); if a finite value does not fit in
-/// `f32` the table is stored as `f64` instead. The table is not validated:
-/// a `NaN` put in through [`ValueTable::values_mut`] is written and
-/// [`decode`] will reject it; [`write_atomic`] validates first.
+/// `f32` the table is stored as `f64` instead. With [`Precision::U16`] the
+/// table is quantised ([`QuantisedValues::quantise`]) and written as format
+/// version 2; when it cannot be (a `NaN` or `-inf`, or a finite range
+/// beyond `f64`, or below 1.5e-304 without being 0) it is stored as `f64`
+/// instead. The header flags always say what was stored. The table is not
+/// validated: a `NaN` put in through [`ValueTable::values_mut`] is written
+/// (as `f64` when `u16` was asked for) and [`decode`] will reject it;
+/// [`write_atomic`] validates first.
 pub fn encode(file: &VfFile, precision: Precision) -> Vec<u8> {
     let t = &file.table;
     let values = match precision {
         Precision::F32 if t.values().iter().all(|v| !v.is_finite() || v.abs() <= f32::MAX as f64) => {
             ValuesRef::F32(t.values().iter().map(|&v| v as f32).collect())
         }
+        Precision::U16 => QuantisedValues::quantise(t).map_or(ValuesRef::F64(t.values()), ValuesRef::U16),
         _ => ValuesRef::F64(t.values()),
     };
-    let flags = if matches!(values, ValuesRef::F32(_)) { FLAG_F32 } else { 0 };
+    let (flags, stored) = match values {
+        ValuesRef::F32(_) => (FLAG_F32, Precision::F32),
+        ValuesRef::F64(_) => (0, Precision::F64),
+        ValuesRef::U16(_) => (FLAG_U16, Precision::U16),
+    };
     let payload = PayloadRef {
         metadata: &file.metadata,
         table: TableRef { grid: t.grid(), modes: t.modes() as u64, values },
@@ -457,8 +669,12 @@ pub fn encode(file: &VfFile, precision: Precision) -> Vec<u8> {
     // Serializing plain data into a Vec cannot fail in postcard (all our
     // sequences have known lengths and the output grows as needed).
     let body = postcard::to_allocvec(&payload).expect("postcard serialization of a VfPayload cannot fail");
-    let header =
-        VfHeader { version: FORMAT_VERSION, flags, crc32: crc32fast::hash(&body), payload_len: body.len() as u64 };
+    let header = VfHeader {
+        version: format_version(stored),
+        flags,
+        crc32: crc32fast::hash(&body),
+        payload_len: body.len() as u64,
+    };
     let mut out = Vec::with_capacity(HEADER_LEN + body.len());
     out.extend_from_slice(&header.to_bytes());
     out.extend_from_slice(&body);
@@ -473,8 +689,9 @@ pub fn encode(file: &VfFile, precision: Precision) -> Vec<u8> {
 ///
 /// # Errors
 /// [`StorageError::NotVfFile`], [`StorageError::UnsupportedVersion`],
-/// [`StorageError::UnsupportedFlags`] or [`StorageError::Truncated`] when
-/// fewer than 24 bytes are given.
+/// [`StorageError::UnsupportedFlags`], [`StorageError::Invalid`] for both
+/// precision flags set or the `u16` flag in a version-1 file, or
+/// [`StorageError::Truncated`] when fewer than 24 bytes are given.
 pub fn read_header(bytes: &[u8]) -> Result<VfHeader, StorageError> {
     let n = bytes.len().min(MAGIC.len());
     if bytes[..n] != MAGIC[..n] {
@@ -503,6 +720,21 @@ pub fn read_header(bytes: &[u8]) -> Result<VfHeader, StorageError> {
     if header.flags & !KNOWN_FLAGS != 0 {
         return Err(StorageError::UnsupportedFlags { flags: header.flags });
     }
+    if header.flags & FLAG_F32 != 0 && header.flags & FLAG_U16 != 0 {
+        return Err(StorageError::Invalid(format!(
+            "header flags {:#06x} say both f32 and u16 values (at most one precision flag may be set)",
+            header.flags
+        )));
+    }
+    if header.flags & FLAG_U16 != 0 && header.version < format_version(Precision::U16) {
+        return Err(StorageError::Invalid(format!(
+            "header flags {:#06x} say u16 values, which format version {} does not have (u16 tables are \
+             version {} and later)",
+            header.flags,
+            header.version,
+            format_version(Precision::U16)
+        )));
+    }
     Ok(header)
 }
 
@@ -514,6 +746,27 @@ pub fn read_header(bytes: &[u8]) -> Result<VfHeader, StorageError> {
 /// # Errors
 /// A [`StorageError`] saying what is wrong (see its variants).
 pub fn decode(bytes: &[u8]) -> Result<VfFile, StorageError> {
+    decode_with_bound(bytes).map(|(file, _)| file)
+}
+
+/// How a decoded file's values were stored, and what storing them lost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StoredPrecision {
+    /// The precision the values were stored at (the header flags).
+    pub precision: Precision,
+    /// For [`Precision::U16`], the stated worst-case absolute error of a
+    /// finite value ([`QuantisedValues::max_abs_error`], checked against the
+    /// steps; in the units of the values); `None` for `f32` (relative bound,
+    /// [`Precision::relative_error_bound`]) and `f64` (exact).
+    pub max_abs_error: Option<f64>,
+}
+
+/// [`decode`], also saying how the values were stored
+/// ([`StoredPrecision`]: the stated error bound of a `u16` table).
+///
+/// # Errors
+/// As [`decode`].
+pub fn decode_with_bound(bytes: &[u8]) -> Result<(VfFile, StoredPrecision), StorageError> {
     let header = read_header(bytes)?;
     let got = bytes.len() as u64;
     let expected = header.file_len();
@@ -536,11 +789,12 @@ pub fn decode(bytes: &[u8]) -> Result<VfFile, StorageError> {
     from_payload(payload, header.precision())
 }
 
-fn from_payload(p: VfPayload, precision: Precision) -> Result<VfFile, StorageError> {
+fn from_payload(p: VfPayload, precision: Precision) -> Result<(VfFile, StoredPrecision), StorageError> {
     let VfPayload { metadata, table, extra } = p;
     let stored_precision = match table.values {
         StoredValues::F32(_) => Precision::F32,
         StoredValues::F64(_) => Precision::F64,
+        StoredValues::U16(_) => Precision::U16,
     };
     if stored_precision != precision {
         return Err(StorageError::Invalid(format!(
@@ -554,6 +808,7 @@ fn from_payload(p: VfPayload, precision: Precision) -> Result<VfFile, StorageErr
     let got = match &table.values {
         StoredValues::F32(v) => v.len(),
         StoredValues::F64(v) => v.len(),
+        StoredValues::U16(q) => q.len(),
     } as u64;
     let modes = table.modes;
     if modes == 0 || nodes.checked_mul(modes) != Some(got) {
@@ -561,16 +816,21 @@ fn from_payload(p: VfPayload, precision: Precision) -> Result<VfFile, StorageErr
     }
     // got == nodes * modes fits in memory, so modes fits in usize
     let modes_usize = usize::try_from(modes).map_err(|_| StorageError::TableSizeMismatch { got, nodes, modes })?;
+    let mut max_abs_error = None;
     let values: Vec<f64> = match table.values {
         StoredValues::F32(v) => v.into_iter().map(f64::from).collect(),
         StoredValues::F64(v) => v,
+        StoredValues::U16(q) => {
+            max_abs_error = Some(q.max_abs_error);
+            q.decode_values(modes, nodes)?
+        }
     };
     let n = table.grid.len();
     check_values(values.iter().copied(), n)?;
     check_metadata(&metadata, modes_usize)?;
     check_channels(&extra, n, modes_usize)?;
     let table = ValueTable::new(table.grid, modes_usize, values).map_err(|e| StorageError::Invalid(e.to_string()))?;
-    Ok(VfFile { metadata, table, extra })
+    Ok((VfFile { metadata, table, extra }, StoredPrecision { precision, max_abs_error }))
 }
 
 /// An axis decoded by serde is trusted blindly by `Axis`; accept it only if
@@ -757,6 +1017,14 @@ fn write_raw(path: &Path, bytes: &[u8]) -> Result<(), StorageError> {
 /// # Errors
 /// [`StorageError::Io`] with the path, or any [`decode`] error.
 pub fn read(path: &Path) -> Result<VfFile, StorageError> {
+    read_with_bound(path).map(|(file, _)| file)
+}
+
+/// Read and [`decode_with_bound`] a `.vf` file.
+///
+/// # Errors
+/// [`StorageError::Io`] with the path, or any [`decode`] error.
+pub fn read_with_bound(path: &Path) -> Result<(VfFile, StoredPrecision), StorageError> {
     let bytes = fs::read(path).map_err(|source| StorageError::Io { op: "read", path: path.to_path_buf(), source })?;
-    decode(&bytes)
+    decode_with_bound(&bytes)
 }

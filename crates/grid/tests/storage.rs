@@ -49,7 +49,9 @@ fn f64_round_trip_is_exact() {
     let back = decode(&bytes).unwrap();
     assert_eq!(back, f);
     let h = read_header(&bytes).unwrap();
-    assert_eq!(h.version, FORMAT_VERSION);
+    // f64 and f32 tables are still written as format version 1 (older builds read them)
+    assert_eq!(h.version, 1);
+    assert!(h.version < FORMAT_VERSION);
     assert_eq!(h.precision(), Precision::F64);
     assert_eq!(h.file_len(), bytes.len() as u64);
 }
@@ -159,11 +161,11 @@ fn foreign_bytes_are_not_a_vf_file() {
 #[test]
 fn wrong_version_names_the_supported_ones() {
     let mut bytes = encode(&small_file(), Precision::F32);
-    bytes[8..10].copy_from_slice(&2u16.to_le_bytes());
+    bytes[8..10].copy_from_slice(&3u16.to_le_bytes());
     let e = decode(&bytes).unwrap_err();
-    assert!(matches!(e, StorageError::UnsupportedVersion { found: 2 }));
+    assert!(matches!(e, StorageError::UnsupportedVersion { found: 3 }));
     let msg = e.to_string();
-    assert!(msg.contains("version 2") && msg.contains("reads version(s) 1") && msg.contains("newer"), "{msg}");
+    assert!(msg.contains("version 3") && msg.contains("reads version(s) 1, 2") && msg.contains("newer"), "{msg}");
     bytes[8..10].copy_from_slice(&0u16.to_le_bytes());
     let msg = decode(&bytes).unwrap_err().to_string();
     assert!(msg.contains("version 0") && !msg.contains("newer"), "{msg}");
@@ -176,6 +178,9 @@ fn unknown_flags_and_trailing_bytes_are_rejected() {
     let mut bytes = encode(&small_file(), Precision::F32);
     bytes[10] |= 0x80;
     assert!(matches!(decode(&bytes), Err(StorageError::UnsupportedFlags { flags: 0x81 })));
+    let mut bytes = encode(&small_file(), Precision::F32);
+    bytes[10] |= 0x04;
+    assert!(matches!(decode(&bytes), Err(StorageError::UnsupportedFlags { flags: 0x05 })));
     let mut bytes = encode(&small_file(), Precision::F32);
     let n = bytes.len() as u64;
     bytes.push(0);
