@@ -96,6 +96,9 @@ pub enum PrecisionArg {
     F32,
     /// 8 bytes per value, lossless.
     F64,
+    /// 2 bytes per value: quantised per trim (offset + step), |error| <= half a step, stated in
+    /// the file (`vfguide inspect`); infinities exact.
+    U16,
 }
 
 /// How the solver reads values whose interpolation stencil touches unreached nodes.

@@ -2,14 +2,14 @@
 
 use std::io::Read;
 
-use grid::storage::{read_header, ChannelData, HEADER_LEN};
+use grid::storage::{read_header, read_with_bound, ChannelData, HEADER_LEN};
 use serde_json::json;
 
 use crate::cli::InspectArgs;
 use crate::error::{input, CmdResult};
 use guidance::stored::META_SPEC;
 
-use crate::files::read_vf;
+use crate::files::vf_error;
 
 pub fn run(args: InspectArgs) -> CmdResult {
     let path = &args.vf;
@@ -20,7 +20,7 @@ pub fn run(args: InspectArgs) -> CmdResult {
         .map_err(|e| input(format!("cannot read {}: {e}", path.display())))?;
     let h = read_header(&head).map_err(|e| input(format!("{}: {e}", path.display())))?;
     // the container only: inspect shows files whose contract keys are damaged too
-    let f = read_vf(path)?;
+    let (f, stored) = read_with_bound(path).map_err(|e| vf_error(path, e))?;
     let t = &f.table;
     let md = &f.metadata;
     let nodes = t.grid().len();
@@ -48,6 +48,7 @@ pub fn run(args: InspectArgs) -> CmdResult {
             "bytes": size,
             "format_version": h.version,
             "precision": format!("{:?}", h.precision()).to_lowercase(),
+            "max_abs_error": stored.max_abs_error,
             "crc32": format!("{:#010x}", h.crc32),
             "payload_bytes": h.payload_len,
             "automaton_name": md.automaton_name,
@@ -76,6 +77,10 @@ pub fn run(args: InspectArgs) -> CmdResult {
         h.payload_len,
         h.crc32
     );
+    if let Some(e) = stored.max_abs_error {
+        let unit = md.unit("cost").unwrap_or("cost units");
+        println!("  quantised: |stored - solved| <= {e:.3e} {unit} for every finite value (stated in the file)");
+    }
     println!("  automaton: `{}`, fingerprint {}", md.automaton_name, md.automaton_fingerprint);
     match spec_len {
         Some(n) => println!("  embedded spec: {n} bytes (plan and plot use it when --spec is omitted)"),

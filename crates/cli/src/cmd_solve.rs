@@ -171,6 +171,7 @@ pub fn run(args: SolveArgs) -> CmdResult {
     let precision = match args.precision {
         PrecisionArg::F32 => Precision::F32,
         PrecisionArg::F64 => Precision::F64,
+        PrecisionArg::U16 => Precision::U16,
     };
     let record = SolveRecord {
         solver: "value iteration (vfguide-dp: Gauss-Seidel sweeps; instantaneous trim switches as a closure per node)"
