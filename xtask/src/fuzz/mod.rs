@@ -330,6 +330,50 @@ mod tests {
         f
     }
 
+    /// A version-2 `.vf` with u16 values whose offsets (`which = 0`), steps
+    /// (1) or code bytes (2) claim `2^40` entries but hold a few bytes.
+    fn huge_u16_claim(which: usize) -> Vec<u8> {
+        let mut p = vec![0u8; 6];
+        varint(1, &mut p); // one axis
+        varint(0, &mut p);
+        varint(2, &mut p);
+        p.extend_from_slice(&0f64.to_le_bytes());
+        p.extend_from_slice(&1f64.to_le_bytes());
+        p.extend_from_slice(&[0, 1]);
+        p.extend_from_slice(&0f64.to_le_bytes());
+        p.extend_from_slice(&1f64.to_le_bytes());
+        varint(1, &mut p); // modes
+        varint(2, &mut p); // StoredValues::U16
+        for k in 0..2 {
+            varint(if which == k { 1 << 40 } else { 1 }, &mut p);
+            p.extend_from_slice(&0.5f64.to_le_bytes());
+        }
+        p.extend_from_slice(&0.25f64.to_le_bytes()); // stated bound
+        varint(if which == 2 { 1 << 40 } else { 4 }, &mut p);
+        p.extend_from_slice(&[0x3f; 16]);
+        let h = grid::storage::VfHeader {
+            version: 2,
+            flags: grid::storage::FLAG_U16,
+            crc32: mutate::crc32(&p),
+            payload_len: p.len() as u64,
+        };
+        let mut f = h.to_bytes().to_vec();
+        f.extend_from_slice(&p);
+        f
+    }
+
+    #[test]
+    fn a_u16_vf_claiming_2_pow_40_entries_is_rejected_without_allocating_them() {
+        let t = targets::all().into_iter().find(|t| t.name == "vf").unwrap();
+        let crash = alloc::CrashPath::new(&std::env::temp_dir().join("vfguide-fuzz-huge-u16"));
+        for which in 0..3 {
+            let bytes = huge_u16_claim(which);
+            let e = grid::storage::decode(&bytes).unwrap_err();
+            assert!(matches!(e, grid::storage::StorageError::Decode(_)), "{which}: {e}");
+            assert_eq!(run_one(&t, &bytes, &crash), Ok(false), "which = {which}");
+        }
+    }
+
     #[test]
     fn a_vf_claiming_2_pow_40_points_is_rejected_without_allocating_them() {
         let t = targets::all().into_iter().find(|t| t.name == "vf").unwrap();

@@ -340,6 +340,8 @@ fn vf_seeds() -> Vec<Vec<u8>> {
     for f in vf_seed_files() {
         v.push(encode(&f, Precision::F32));
         v.push(encode(&f, Precision::F64));
+        // quantised (format version 2): offsets, steps, stated bound and 2-byte codes
+        v.push(encode(&f, Precision::U16));
     }
     v
 }
@@ -461,6 +463,10 @@ fn run_vf(bytes: &[u8]) -> Result<(), Verdict> {
         Err(e) => return named(e.to_string()),
     };
     let table = vf.table();
+    // whatever decodes (f32, f64 or quantised u16) holds no NaN and no -inf
+    if let Some(i) = table.values().iter().position(|v| v.is_nan() || *v == f64::NEG_INFINITY) {
+        return Err(Verdict::Bad(format!("decoded value {i} is {}", table.values()[i])));
+    }
     let grid = table.grid();
     let mut probe = vec![0.0; grid.dim()];
     for m in 0..table.modes().min(4) {
