@@ -29,7 +29,8 @@
 //! bound over the modes ([`QuantisedValues::max_abs_error`], in the units
 //! of the values: seconds for minimum-time tables), and [`decode`] checks
 //! that the statement is the one the steps imply. No code decodes to `NaN`
-//! or `-inf`.
+//! or `-inf`. The codes are stored raw (2 bytes each) or as varint deltas
+//! along the fastest axis ([`Codes`]), whichever is shorter.
 //!
 //! [`decode`] never panics: any byte string is either a valid [`VfFile`]
 //! or a [`StorageError`] that says what is wrong.
@@ -113,7 +114,7 @@ pub enum Precision {
     F32,
     /// 8 bytes per value, exact.
     F64,
-    /// 2 bytes per value: per-mode offset and step, absolute error at most
+    /// 16-bit codes (at most 2 bytes per value, [`Codes`]): per-mode offset and step, absolute error at most
     /// half a step (stated in the file, [`QuantisedValues::max_abs_error`]).
     U16,
 }
@@ -261,9 +262,143 @@ pub struct QuantisedValues {
     /// of the values: the largest [`QuantisedValues::mode_bound`] over the
     /// modes ([`decode`] rejects a file whose statement differs).
     pub max_abs_error: f64,
-    /// The codes, mode-major, each as 2 bytes little-endian (postcard would
-    /// write a `u16` as a varint of up to 3 bytes).
-    pub codes: Vec<u8>,
+    /// The codes, mode-major.
+    pub codes: Codes,
+}
+
+/// How the `u16` codes of a [`QuantisedValues`] are laid out; the encoder
+/// writes whichever is shorter (value functions are smooth, so the delta
+/// form is usually about half the raw one).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Codes {
+    /// Each code as 2 bytes, little-endian (postcard would write a `u16` as
+    /// a varint of up to 3 bytes).
+    Raw(Vec<u8>),
+    /// Per mode, the difference of each code from the previous one (the
+    /// first from 0), as `u16` wrapping arithmetic, zigzag-mapped
+    /// (`0, -1, 1, -2 ... -> 0, 1, 2, 3 ...`) and written as an unsigned
+    /// LEB128 varint of 1 to 3 bytes (canonical: no trailing zero byte, at
+    /// most `0xffff`).
+    Delta(Vec<u8>),
+}
+
+fn zigzag(d: u16) -> u16 {
+    let d = d as i16;
+    ((d << 1) ^ (d >> 15)) as u16
+}
+
+fn unzigzag(z: u16) -> u16 {
+    (z >> 1) ^ (z & 1).wrapping_neg()
+}
+
+fn delta_bytes(z: u16) -> usize {
+    match z {
+        0..=0x7f => 1,
+        0x80..=0x3fff => 2,
+        _ => 3,
+    }
+}
+
+impl Codes {
+    /// Number of codes: half the bytes (raw), or the number of varints
+    /// (bytes without the continuation bit; delta).
+    pub fn len(&self) -> usize {
+        match self {
+            Codes::Raw(b) => b.len() / 2,
+            Codes::Delta(b) => b.iter().filter(|&&x| x & 0x80 == 0).count(),
+        }
+    }
+
+    /// True when there are no codes.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The shorter layout of `codes` (mode-major, `nodes` per mode).
+    fn pack(codes: &[u16], nodes: usize) -> Self {
+        let mut delta_len = 0;
+        for block in codes.chunks(nodes.max(1)) {
+            let mut prev = 0u16;
+            for &c in block {
+                delta_len += delta_bytes(zigzag(c.wrapping_sub(prev)));
+                prev = c;
+            }
+        }
+        if delta_len >= 2 * codes.len() {
+            return Codes::Raw(codes.iter().flat_map(|c| c.to_le_bytes()).collect());
+        }
+        let mut out = Vec::with_capacity(delta_len);
+        for block in codes.chunks(nodes.max(1)) {
+            let mut prev = 0u16;
+            for &c in block {
+                let mut z = zigzag(c.wrapping_sub(prev));
+                while z >= 0x80 {
+                    out.push((z as u8 & 0x7f) | 0x80);
+                    z >>= 7;
+                }
+                out.push(z as u8);
+                prev = c;
+            }
+        }
+        Codes::Delta(out)
+    }
+
+    /// The codes, checked: `n` of them, mode-major with `nodes` per mode.
+    /// Allocates `2 n` bytes, no more than the input holds (a raw code is
+    /// 2 bytes, a delta one at least 1).
+    ///
+    /// # Errors
+    /// What is wrong with the bytes: a raw length other than `2 n`, a delta
+    /// stream that ends early, has bytes left over, or holds a varint that is
+    /// longer than 3 bytes, not canonical or above `0xffff`.
+    pub fn unpack(&self, n: usize, nodes: usize) -> Result<Vec<u16>, String> {
+        match self {
+            Codes::Raw(b) => {
+                if b.len() != 2 * n {
+                    return Err(format!("{} code bytes, expected 2 for each of the {n} values", b.len()));
+                }
+                Ok(b.chunks_exact(2).map(|p| u16::from_le_bytes([p[0], p[1]])).collect())
+            }
+            Codes::Delta(b) => {
+                if b.len() < n {
+                    return Err(format!("{} delta bytes cannot hold {n} values (at least 1 byte each)", b.len()));
+                }
+                let mut out = Vec::with_capacity(n);
+                let mut at = 0;
+                let mut prev = 0u16;
+                for i in 0..n {
+                    if nodes > 0 && i % nodes == 0 {
+                        prev = 0;
+                    }
+                    let (mut z, mut shift) = (0u32, 0);
+                    loop {
+                        let Some(&byte) = b.get(at) else {
+                            return Err(format!("the delta codes end inside value {i} of {n}"));
+                        };
+                        at += 1;
+                        z |= u32::from(byte & 0x7f) << shift;
+                        shift += 7;
+                        if byte & 0x80 == 0 {
+                            if shift > 7 && byte == 0 {
+                                return Err(format!("value {i}: a delta varint with a trailing zero byte"));
+                            }
+                            break;
+                        }
+                        if shift >= 21 {
+                            return Err(format!("value {i}: a delta varint longer than 3 bytes"));
+                        }
+                    }
+                    let z = u16::try_from(z).map_err(|_| format!("value {i}: delta {z:#x} exceeds 0xffff"))?;
+                    prev = prev.wrapping_add(unzigzag(z));
+                    out.push(prev);
+                }
+                if at != b.len() {
+                    return Err(format!("{} delta bytes after the {n} values", b.len() - at));
+                }
+                Ok(out)
+            }
+        }
+    }
 }
 
 impl QuantisedValues {
@@ -290,7 +425,7 @@ impl QuantisedValues {
         let modes = t.modes();
         let mut offsets = Vec::with_capacity(modes);
         let mut steps = Vec::with_capacity(modes);
-        let mut codes = Vec::with_capacity(2 * t.values().len());
+        let mut codes: Vec<u16> = Vec::with_capacity(t.values().len());
         for m in 0..modes {
             let vals = &t.values()[m * n..(m + 1) * n];
             let mut range: Option<(f64, f64)> = None;
@@ -320,32 +455,29 @@ impl QuantisedValues {
                     // in [0, 65534] up to rounding; the clamp makes it exact
                     ((v - lo) / step).round().clamp(0.0, f64::from(U16_MAX_FINITE)) as u16
                 };
-                codes.extend_from_slice(&c.to_le_bytes());
+                codes.push(c);
             }
             offsets.push(lo);
             steps.push(step);
         }
         let max_abs_error = Self::bound(&offsets, &steps);
-        Some(Self { offsets, steps, max_abs_error, codes })
+        Some(Self { offsets, steps, max_abs_error, codes: Codes::pack(&codes, n) })
     }
 
     /// Number of values (codes).
     pub fn len(&self) -> usize {
-        self.codes.len() / 2
+        self.codes.len()
     }
 
     /// True when there are no codes.
     pub fn is_empty(&self) -> bool {
-        self.codes.len() < 2
+        self.codes.is_empty()
     }
 
     /// Check the per-mode data against `modes` and `nodes` and decode to
     /// `f64` values (mode-major). Allocates only after the sizes agree.
     fn decode_values(&self, modes: u64, nodes: u64) -> Result<Vec<f64>, StorageError> {
         let bad = |why: String| Err(StorageError::Invalid(format!("u16 table: {why}")));
-        if !self.codes.len().is_multiple_of(2) {
-            return bad(format!("{} code bytes, expected 2 per value", self.codes.len()));
-        }
         let got = self.len() as u64;
         if modes == 0 || nodes.checked_mul(modes) != Some(got) {
             return Err(StorageError::TableSizeMismatch { got, nodes, modes });
@@ -373,9 +505,14 @@ impl QuantisedValues {
             ));
         }
         let n = usize::try_from(nodes).map_err(|_| StorageError::TableSizeMismatch { got, nodes, modes })?;
-        let mut values = Vec::with_capacity(self.len());
-        for (i, pair) in self.codes.chunks_exact(2).enumerate() {
-            let c = u16::from_le_bytes([pair[0], pair[1]]);
+        // got fits in memory (the codes hold at least one byte per value)
+        let total = usize::try_from(got).map_err(|_| StorageError::TableSizeMismatch { got, nodes, modes })?;
+        let codes = match self.codes.unpack(total, n) {
+            Ok(c) => c,
+            Err(why) => return bad(why),
+        };
+        let mut values = Vec::with_capacity(total);
+        for (i, &c) in codes.iter().enumerate() {
             let m = i / n;
             let (o, s) = (self.offsets[m], self.steps[m]);
             values.push(if c == U16_INFINITY {
@@ -1027,4 +1164,52 @@ pub fn read(path: &Path) -> Result<VfFile, StorageError> {
 pub fn read_with_bound(path: &Path) -> Result<(VfFile, StoredPrecision), StorageError> {
     let bytes = fs::read(path).map_err(|source| StorageError::Io { op: "read", path: path.to_path_buf(), source })?;
     decode_with_bound(&bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zigzag_is_a_bijection_on_u16() {
+        for d in 0..=u16::MAX {
+            assert_eq!(unzigzag(zigzag(d)), d);
+        }
+        assert_eq!([zigzag(0), zigzag(u16::MAX), zigzag(1), zigzag(0xfffe)], [0, 1, 2, 3]);
+    }
+
+    #[test]
+    fn every_code_sequence_packs_and_unpacks() {
+        let seqs: Vec<Vec<u16>> = vec![
+            vec![],
+            vec![0, 1, 2, 3, 4, 5],
+            vec![U16_INFINITY, 0, U16_INFINITY, 65534, 0, 1],
+            (0..=u16::MAX).collect(),
+            (0..1000u32).map(|i| (i * 7919 % 65536) as u16).collect(),
+        ];
+        for codes in seqs {
+            for nodes in [1, 2, 3, 1000] {
+                let packed = Codes::pack(&codes, nodes);
+                assert_eq!(packed.len(), codes.len());
+                assert_eq!(packed.unpack(codes.len(), nodes).unwrap(), codes, "{nodes}");
+            }
+        }
+        // smooth codes take the delta form, noise the raw one
+        assert!(matches!(Codes::pack(&[10, 11, 12, 12, 13], 5), Codes::Delta(ref b) if b.len() == 5));
+        assert!(matches!(Codes::pack(&[0, 40000, 3, 60000], 4), Codes::Raw(ref b) if b.len() == 8));
+    }
+
+    #[test]
+    fn malformed_delta_codes_are_errors() {
+        let bad = |bytes: &[u8], n: usize| Codes::Delta(bytes.to_vec()).unpack(n, n.max(1)).unwrap_err();
+        assert!(bad(&[0x80, 0x00], 1).contains("trailing zero"));
+        assert!(bad(&[0xff, 0xff, 0x7f], 1).contains("exceeds 0xffff"));
+        assert!(bad(&[0x80, 0x80, 0x80, 0x01], 1).contains("longer than 3 bytes"));
+        assert!(bad(&[0x01, 0x81], 2).contains("end inside value 1"));
+        assert!(bad(&[0x01, 0x01, 0x01], 2).contains("1 delta bytes after"));
+        assert!(bad(&[0x01], 2).contains("cannot hold 2 values"));
+        assert!(Codes::Raw(vec![0; 3]).unpack(2, 2).unwrap_err().contains("3 code bytes"));
+        // the largest canonical delta varint is fine
+        assert_eq!(Codes::Delta(vec![0xff, 0xff, 0x03]).unpack(1, 1).unwrap(), vec![unzigzag(0xffff)]);
+    }
 }

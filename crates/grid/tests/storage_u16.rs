@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use vfguide_grid::storage::{
-    decode, decode_with_bound, encode, read_header, read_with_bound, write_atomic, ChannelData, NamedChannel,
+    decode, decode_with_bound, encode, read_header, read_with_bound, write_atomic, ChannelData, Codes, NamedChannel,
     Precision, QuantisedValues, StorageError, StoredValues, VfFile, VfHeader, VfMetadata, VfPayload, FLAG_F32,
     FLAG_U16, FORMAT_VERSION, HEADER_LEN, U16_INFINITY, U16_MAX_FINITE, U16_ROUNDING_MARGIN,
 };
@@ -62,6 +62,14 @@ fn quantised(p: &mut VfPayload) -> &mut QuantisedValues {
     }
 }
 
+/// The raw code bytes of a payload whose codes are raw.
+fn raw(p: &mut VfPayload) -> &mut Vec<u8> {
+    match &mut quantised(p).codes {
+        Codes::Raw(b) => b,
+        other => panic!("expected raw codes, got {other:?}"),
+    }
+}
+
 #[test]
 fn u16_round_trip_is_within_the_stated_bound_and_keeps_infinities() {
     let f = file();
@@ -92,11 +100,11 @@ fn u16_round_trip_is_within_the_stated_bound_and_keeps_infinities() {
     // the least finite value of each mode is exact (it is the offset)
     assert_eq!(back.table.values()[0], 1.0 / 3.0);
     assert_eq!(back.table.values()[12], 0.125);
-    // 2 bytes per value
+    // codes far apart (about 6,000 between neighbours): raw, 2 bytes per value
     let q = quantised(&mut payload(&bytes)).clone();
-    assert_eq!(q.codes.len(), 2 * 24);
+    assert!(matches!(q.codes, Codes::Raw(ref b) if b.len() == 2 * 24), "{:?}", q.codes);
     assert_eq!(q.offsets, vec![1.0 / 3.0, 0.125]);
-    assert_eq!(u16::from_le_bytes([q.codes[6], q.codes[7]]), U16_INFINITY);
+    assert_eq!(q.codes.unpack(24, 12).unwrap()[3], U16_INFINITY);
     // the non-u16 precisions state no absolute bound
     for p in [Precision::F32, Precision::F64] {
         let (_, s) = decode_with_bound(&encode(&f, p)).unwrap();
@@ -117,6 +125,32 @@ fn u16_table_bytes_are_half_the_f32_ones() {
     assert_eq!(b32 - grid_bytes, 4 * 3 * n);
     assert!(b16 - grid_bytes <= 2 * 3 * n + 64, "{b16} {grid_bytes}");
     assert!(2 * (b16 - grid_bytes) <= (b32 - grid_bytes) + 128);
+}
+
+#[test]
+fn smooth_tables_take_the_delta_form_under_half_of_raw() {
+    // a minimum-time-like field: |x| / v with a little curvature, unreachable beyond 0.9
+    let n = 20_001;
+    let values: Vec<f64> = (0..n)
+        .map(|i| {
+            let x = i as f64 / (n - 1) as f64;
+            if x > 0.9 {
+                f64::INFINITY
+            } else {
+                30.0 * x + 2.0 * (7.0 * x).sin()
+            }
+        })
+        .collect();
+    let f = VfFile::new(ValueTable::new(grid(n), 1, values.clone()).unwrap());
+    let bytes = encode(&f, Precision::U16);
+    let q = quantised(&mut payload(&bytes)).clone();
+    let Codes::Delta(ref d) = q.codes else { panic!("expected delta codes") };
+    // about 2.4 codes per node: 1 byte each, 2 jumps to and from +inf
+    assert!(d.len() <= n + 4, "{} delta bytes for {n} values", d.len());
+    let (back, s) = decode_with_bound(&bytes).unwrap();
+    for (a, b) in values.iter().zip(back.table.values()) {
+        assert!(if a.is_finite() { (a - b).abs() <= s.max_abs_error.unwrap() } else { *b == f64::INFINITY });
+    }
 }
 
 #[test]
@@ -212,8 +246,22 @@ fn crafted_u16_payloads_with_valid_checksums_are_rejected() {
     reject(&none, 2, FLAG_F32, "header flags say F32 values, the payload holds U16");
     reject(&none, 2, 0, "header flags say F64 values, the payload holds U16");
     // sizes
-    reject(&|p| quantised(p).codes.push(0), 2, FLAG_U16, "49 code bytes");
-    reject(&|p| quantised(p).codes.truncate(46), 2, FLAG_U16, "23 values, but the grid has 12 nodes times 2 modes");
+    reject(&|p| raw(p).push(0), 2, FLAG_U16, "49 code bytes, expected 2 for each of the 24 values");
+    reject(&|p| raw(p).truncate(46), 2, FLAG_U16, "23 values, but the grid has 12 nodes times 2 modes");
+    // delta codes: a varint that runs past the end, a bad varint, left-over bytes
+    let delta = |bytes: Vec<u8>| move |p: &mut VfPayload| quantised(p).codes = Codes::Delta(bytes.clone());
+    let mut d = vec![0u8; 23];
+    d.push(0x81);
+    reject(&delta(d), 2, FLAG_U16, "23 values, but the grid has 12 nodes times 2 modes");
+    let mut d = vec![0u8; 23];
+    d.extend([0xff, 0xff, 0x7f]);
+    reject(&delta(d), 2, FLAG_U16, "u16 table: value 23: delta 0x1fffff exceeds 0xffff");
+    let mut d = vec![0u8; 24];
+    d.push(0x80);
+    reject(&delta(d), 2, FLAG_U16, "1 delta bytes after the 24 values");
+    let mut p = good.clone();
+    quantised(&mut p).codes = Codes::Delta(vec![0; 24]);
+    assert!(decode(&wrap(&p, 2, FLAG_U16)).is_ok(), "24 zero deltas are 24 codes 0");
     reject(&|p| quantised(p).offsets.push(0.0), 2, FLAG_U16, "3 offsets and 2 steps for 2 modes");
     reject(&|p| quantised(p).steps.truncate(1), 2, FLAG_U16, "2 offsets and 1 steps");
     // per-mode data (the stated bound is recomputed so that only the edited field is wrong)
@@ -246,7 +294,7 @@ fn crafted_u16_payloads_with_valid_checksums_are_rejected() {
             let q = quantised(p);
             q.steps[0] = 0.0;
             refresh(q);
-            q.codes[2..4].copy_from_slice(&7u16.to_le_bytes());
+            raw(p)[2..4].copy_from_slice(&7u16.to_le_bytes());
         },
         2,
         FLAG_U16,
@@ -254,7 +302,7 @@ fn crafted_u16_payloads_with_valid_checksums_are_rejected() {
     );
     // an edit that keeps everything consistent decodes: the largest finite code is finite
     let mut p = good.clone();
-    quantised(&mut p).codes[0..2].copy_from_slice(&U16_MAX_FINITE.to_le_bytes());
+    raw(&mut p)[0..2].copy_from_slice(&U16_MAX_FINITE.to_le_bytes());
     let f = decode(&wrap(&p, 2, FLAG_U16)).unwrap();
     assert!(f.table.values()[0].is_finite());
 }
