@@ -96,7 +96,7 @@ pub enum PrecisionArg {
     F32,
     /// 8 bytes per value, lossless.
     F64,
-    /// 2 bytes per value: quantised per trim (offset + step), |error| <= half a step, stated in
+    /// 16-bit codes (at most 2 bytes per value): quantised per trim (offset + step), |error| <= half a step, stated in
     /// the file (`vfguide inspect`); infinities exact.
     U16,
 }
@@ -147,6 +147,11 @@ pub struct SolveArgs {
     /// Storage precision of the values.
     #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
     pub precision: PrecisionArg,
+    /// Write the value table without the `partition` and `policy` channels (the smallest file,
+    /// e.g. an onboard table with --precision u16: guidance, query and plot need only the values;
+    /// plan --strategy lookahead-partition and policy plots need the policy channel).
+    #[arg(long)]
+    pub values_only: bool,
     /// Output value-function file (written atomically).
     #[arg(short, long, value_name = "FILE.vf")]
     pub output: PathBuf,

@@ -188,7 +188,7 @@ pub fn run(args: SolveArgs) -> CmdResult {
         created_by: format!("vfguide {}", env!("CARGO_PKG_VERSION")),
     };
     let metadata = stored::metadata(&solved, &record);
-    let file = VfFile { metadata, table: sol.values, extra };
+    let file = VfFile { metadata, table: sol.values, extra: if args.values_only { Vec::new() } else { extra } };
     write_atomic(&args.output, &file, precision).map_err(|e| match e {
         grid::storage::StorageError::Io { .. } => runtime(e.to_string()),
         other => vf_error(&args.output, other),

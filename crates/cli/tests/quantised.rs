@@ -124,3 +124,45 @@ fn damaged_u16_files_are_rejected_naming_the_file() {
         }
     }
 }
+
+#[test]
+fn values_only_u16_table_flies_without_channels() {
+    let tmp = tempfile::tempdir().unwrap();
+    let full = solve_at(tmp.path(), "u16", "full.vf");
+    let spec = fixture("di-nominal.toml");
+    let o = vfguide(
+        tmp.path(),
+        &[
+            "solve",
+            spec.to_str().unwrap(),
+            "--grid",
+            "grid.toml",
+            "--goal",
+            "12",
+            "--precision",
+            "u16",
+            "--values-only",
+            "-q",
+            "-o",
+            "lean.vf",
+        ],
+    );
+    assert_code(&o, 0);
+    let lean = tmp.path().join("lean.vf");
+    let size = |p: &std::path::Path| std::fs::metadata(p).unwrap().len();
+    assert!(size(&lean) < size(&full), "{} vs {}", size(&lean), size(&full));
+    let o = vfguide(tmp.path(), &["inspect", "lean.vf", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["channels"].as_array().map(Vec::len), Some(0));
+    assert_eq!(v["precision"], "u16");
+    // the same values: query answers and the nominal flight agree with the full file
+    let q = b"{\"trim\": 21, \"state\": [5]}\n{\"trim\": 3, \"state\": [-7.25]}\n";
+    let a = |f: &str| stdout(&vfguide_stdin(tmp.path(), &["query", f], q));
+    assert_eq!(a("lean.vf"), a("full.vf"));
+    let fly = |f: &str| {
+        let o = vfguide(tmp.path(), &["plan", "--vf", f, "--from", "5", "--trim", "21", "--json"]);
+        assert_code(&o, 0);
+        serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()["time_s"].as_f64().unwrap()
+    };
+    assert_eq!(fly("lean.vf"), fly("full.vf"));
+}

@@ -10,10 +10,14 @@
 //! * `bench solvers [--threads 1,2] [--only NAME] [--json OUT]`: throughput
 //!   of the case-study solves (docs/PERFORMANCE.md), written to
 //!   `target/bench/results.json`.
+//! * `bench quantise [--only NAME] [--json OUT]`: the case-study tables
+//!   stored as f32 and as quantised u16 (bytes, stated and measured error,
+//!   the case-study flights with both), written to `target/bench/quantise.json`.
 
 mod lateral;
 pub mod poses;
 mod process;
+mod quantise;
 mod report;
 mod solvers;
 
@@ -28,6 +32,8 @@ pub enum BenchCmd {
     Lateral(LateralArgs),
     /// Throughput of the case-study solves on 1 and 2 threads (docs/PERFORMANCE.md).
     Solvers(solvers::SolversArgs),
+    /// Quantised u16 tables against f32 ones on the case-study tables (docs/PERFORMANCE.md).
+    Quantise(quantise::QuantiseArgs),
 }
 
 /// `cargo xtask bench lateral`.
@@ -55,6 +61,7 @@ pub fn run(cmd: BenchCmd) -> Result<bool, String> {
     match cmd {
         BenchCmd::Lateral(args) => lateral::run(&args),
         BenchCmd::Solvers(args) => solvers::run(&args),
+        BenchCmd::Quantise(args) => quantise::run(&args),
     }
 }
 

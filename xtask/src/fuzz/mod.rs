@@ -331,7 +331,8 @@ mod tests {
     }
 
     /// A version-2 `.vf` with u16 values whose offsets (`which = 0`), steps
-    /// (1) or code bytes (2) claim `2^40` entries but hold a few bytes.
+    /// (1), raw code bytes (2) or delta code bytes (3) claim `2^40` entries
+    /// but hold a few bytes.
     fn huge_u16_claim(which: usize) -> Vec<u8> {
         let mut p = vec![0u8; 6];
         varint(1, &mut p); // one axis
@@ -349,7 +350,8 @@ mod tests {
             p.extend_from_slice(&0.5f64.to_le_bytes());
         }
         p.extend_from_slice(&0.25f64.to_le_bytes()); // stated bound
-        varint(if which == 2 { 1 << 40 } else { 4 }, &mut p);
+        varint(if which == 3 { 1 } else { 0 }, &mut p); // Codes::Raw or Codes::Delta
+        varint(if which >= 2 { 1 << 40 } else { 4 }, &mut p);
         p.extend_from_slice(&[0x3f; 16]);
         let h = grid::storage::VfHeader {
             version: 2,
@@ -366,7 +368,7 @@ mod tests {
     fn a_u16_vf_claiming_2_pow_40_entries_is_rejected_without_allocating_them() {
         let t = targets::all().into_iter().find(|t| t.name == "vf").unwrap();
         let crash = alloc::CrashPath::new(&std::env::temp_dir().join("vfguide-fuzz-huge-u16"));
-        for which in 0..3 {
+        for which in 0..4 {
             let bytes = huge_u16_claim(which);
             let e = grid::storage::decode(&bytes).unwrap_err();
             assert!(matches!(e, grid::storage::StorageError::Decode(_)), "{which}: {e}");
