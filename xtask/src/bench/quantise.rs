@@ -216,19 +216,25 @@ fn trim_id(a: &Automaton, pred: impl Fn(&automaton::Trim) -> bool, what: &str) -
     a.trims().iter().find(|t| pred(t)).map(|t| t.id).ok_or(format!("{} has no {what}", a.name()))
 }
 
-/// Fly the strategies of a [`Scenario`] (nominal table `vf`) for each reconfigured automaton and start.
+/// A case flown: name, reconfigured automaton and its goal, start trim id, start state.
+type Case = (String, Automaton, Goal, u32, Vec<f64>);
+
+/// Fly the strategies of a [`Scenario`] for each case, once with the f32 and once with the u16
+/// table `t`: `t` is the nominal table, or with `recalculated_of = Some(nominal)` the
+/// recalculated one (and `nominal` the f64 nominal table).
 #[allow(clippy::too_many_arguments)]
 fn fly_scenarios(
     grid: &Grid,
     nominal: &Automaton,
     nominal_goal: &Goal,
-    cases: &[(String, Automaton, Goal, u32, Vec<f64>)],
+    cases: &[Case],
     strategies: &[Strategy],
     period: f64,
     sim: SimSettings,
     rule: InfinityRule,
     usage: Option<&dp::usage::Usage>,
     t: &Tables,
+    recalculated_of: Option<&ValueTable>,
 ) -> Result<Vec<Flight>, String> {
     let mut out = Vec::new();
     let mut flown_nominal: Vec<Vec<f64>> = Vec::new();
@@ -237,10 +243,10 @@ fn fly_scenarios(
             grid,
             nominal,
             nominal_goal: nominal_goal.clone(),
-            nominal_vf: vf,
+            nominal_vf: recalculated_of.unwrap_or(vf),
             reconfigured: rcfg,
             reconfigured_goal: rgoal.clone(),
-            recalculated_vf: None,
+            recalculated_vf: recalculated_of.map(|_| vf),
             period,
             sim,
             rule,
@@ -288,8 +294,30 @@ fn di_ma(rows: &mut Vec<Row>) -> Result<(), String> {
     }
     let sim = SimSettings { max_time: 300.0, max_decisions: 2_000_000, record_all: false };
     let strategies = [Strategy::Nominal, Strategy::Reconfigured, Strategy::Lookahead(LookaheadSettings::default())];
-    let flights = fly_scenarios(&grid, &a, &goal, &cases, &strategies, 0.001, sim, di::MA_INF, None, &t)?;
+    let flights = fly_scenarios(&grid, &a, &goal, &cases, &strategies, 0.001, sim, di::MA_INF, None, &t, None)?;
     rows.push(row("double-integrator-ma (23 trims)", &sol, &t, flights, wall));
+    // the recalculated tables of the three tests
+    for case in &cases {
+        let (name, rcfg, rg) = (&case.0, &case.1, &case.2);
+        let p = di::dp_problem(rcfg, &grid, rg);
+        let (rsol, wall) = timed(|| s.solve(&p, &mut Silent).map_err(|e| e.to_string()))?;
+        let rt = store(&rsol.values, channels(&rsol, Some(&p)))?;
+        let cs = std::slice::from_ref(case);
+        let flights = fly_scenarios(
+            &grid,
+            &a,
+            &goal,
+            cs,
+            &[Strategy::Recalculated],
+            0.001,
+            sim,
+            di::MA_INF,
+            None,
+            &rt,
+            Some(&sol.values),
+        )?;
+        rows.push(row(&format!("{name}-recalculated ({} trims)", rcfg.n_trims()), &rsol, &rt, flights, wall));
+    }
     Ok(())
 }
 
@@ -320,6 +348,27 @@ fn di_continuous(rows: &mut Vec<Row>) -> Result<(), String> {
         flights.push(flight(case, strategy, &fly(&t.f32), &fly(&t.u16)));
     }
     rows.push(row("double-integrator-continuous (fine grid)", &sol, &t, flights, wall));
+    // the recalculated tables of tests 1 and 2
+    for (case, flown) in [
+        ("ct-test1-velocity-limit", di::ct_problem(&di::CT_FINE, -1.0, 1.0, Some(-2.0))),
+        ("ct-test2-command-limits", di::ct_problem(&di::CT_FINE, -0.25, 0.5, None)),
+    ] {
+        let (rsol, wall) = timed(|| s.solve(&flown, &mut Silent).map_err(|e| e.to_string()))?;
+        let rt = store(&rsol.values, channels(&rsol, None))?;
+        let guide = flown.with_step(0.01);
+        let fly = |values: &ValueTable| {
+            simulate(
+                |m, s, _| decide(&guide, values, m, s),
+                |_, s| guide.in_goal(s),
+                0,
+                &[5.0, 3.0],
+                u32::MAX - 1,
+                &sim,
+            )
+        };
+        let flights = vec![flight(case, "recalculated", &fly(&rt.f32), &fly(&rt.u16))];
+        rows.push(row(&format!("{case}-recalculated (fine grid)"), &rsol, &rt, flights, wall));
+    }
     Ok(())
 }
 
@@ -351,8 +400,77 @@ fn longitudinal_tables(rows: &mut Vec<Row>, nine: bool, fifteen: bool) -> Result
         let strategies =
             [Strategy::Nominal, Strategy::Reconfigured, Strategy::Lookahead(la), Strategy::LookaheadPartition(la)];
         let flights =
-            fly_scenarios(&grid, &a, &goal, &cases, &strategies, 0.5, sim, longitudinal::INF, Some(&usage), &t)?;
+            fly_scenarios(&grid, &a, &goal, &cases, &strategies, 0.5, sim, longitudinal::INF, Some(&usage), &t, None)?;
         rows.push(row("longitudinal-nominal (9 trims)", &sol, &t, flights, wall));
+        // the tables of the reconfigured automata: their recalculated flights, and test 2's
+        // table as the nominal one of test 3 (maneuver addition)
+        let test3 = load("longitudinal-test3.toml")?;
+        let test3_goal = longitudinal::problem(&test3, &grid)?.goal().clone();
+        let test3_case: Case =
+            ("long-test3-maneuver-addition".into(), test3, test3_goal, start, vec![-14000.0, -1000.0]);
+        let mut test2_table = None;
+        for file in ["longitudinal-test1-part1.toml", "longitudinal-test1-part2.toml", "longitudinal-test2.toml"] {
+            let rcfg = load(file)?;
+            let rp = longitudinal::problem(&rcfg, &grid)?;
+            let (rsol, wall) = timed(|| guidance::plane::solve(&rp, &s, &mut Silent).map_err(|e| e.to_string()))?;
+            let rt = store(&rsol.values, channels(&rsol, Some(&rp)))?;
+            let mine: Vec<Case> = cases.iter().filter(|c| c.1.name() == rcfg.name()).cloned().collect();
+            let mut flights = fly_scenarios(
+                &grid,
+                &a,
+                &goal,
+                &mine,
+                &[Strategy::Recalculated],
+                0.5,
+                sim,
+                longitudinal::INF,
+                None,
+                &rt,
+                Some(&sol.values),
+            )?;
+            if file == "longitudinal-test2.toml" {
+                let rusage = guidance::partition::primitive_usage(&rp, &rsol);
+                let rgoal = rp.goal().clone();
+                flights.extend(fly_scenarios(
+                    &grid,
+                    &rcfg,
+                    &rgoal,
+                    std::slice::from_ref(&test3_case),
+                    &strategies,
+                    0.5,
+                    sim,
+                    longitudinal::INF,
+                    Some(&rusage),
+                    &rt,
+                    None,
+                )?);
+            }
+            let name = file.trim_end_matches(".toml");
+            rows.push(row(&format!("{name} ({} trims)", rcfg.n_trims()), &rsol, &rt, flights, wall));
+            if file == "longitudinal-test2.toml" {
+                test2_table = Some((rcfg, rsol));
+            }
+        }
+        // test 3's own table: its recalculated flight, with test 2's table as the nominal one
+        let (test2, test2_sol) = test2_table.ok_or("no test-2 table")?;
+        let rp = longitudinal::problem(&test3_case.1, &grid)?;
+        let (rsol, wall) = timed(|| guidance::plane::solve(&rp, &s, &mut Silent).map_err(|e| e.to_string()))?;
+        let rt = store(&rsol.values, channels(&rsol, Some(&rp)))?;
+        let t2goal = longitudinal::problem(&test2, &grid)?.goal().clone();
+        let flights = fly_scenarios(
+            &grid,
+            &test2,
+            &t2goal,
+            std::slice::from_ref(&test3_case),
+            &[Strategy::Recalculated],
+            0.5,
+            sim,
+            longitudinal::INF,
+            None,
+            &rt,
+            Some(&test2_sol.values),
+        )?;
+        rows.push(row(&format!("longitudinal-test3 ({} trims)", test3_case.1.n_trims()), &rsol, &rt, flights, wall));
     }
     if fifteen {
         let a = load("longitudinal-15.toml")?;
@@ -368,7 +486,7 @@ fn longitudinal_tables(rows: &mut Vec<Row>, nine: bool, fifteen: bool) -> Result
             })
             .collect();
         let flights =
-            fly_scenarios(&grid, &a, &goal, &cases, &[Strategy::Nominal], 0.5, sim, longitudinal::INF, None, &t)?;
+            fly_scenarios(&grid, &a, &goal, &cases, &[Strategy::Nominal], 0.5, sim, longitudinal::INF, None, &t, None)?;
         rows.push(row("longitudinal-15-trim", &sol, &t, flights, wall));
     }
     Ok(())
@@ -444,6 +562,18 @@ fn lateral_nominal(rows: &mut Vec<Row>) -> Result<(), String> {
         }
     }
     rows.push(row("lateral-nominal (3 trims, case-study grid)", &sol, &t, flights, wall));
+    // the reconfigured automaton's table (no right turn): its recalculated flights
+    let (rsol, wall) = timed(|| guidance::plane::solve(&pr, &s, &mut Silent).map_err(|e| e.to_string()))?;
+    let rt = store(&rsol.values, channels(&rsol, Some(&pr)))?;
+    let mut flights = Vec::new();
+    for (case, wp) in
+        [("lat-test1a-right-turn-lost", [2000.0, -500.0]), ("lat-test1b-right-turn-lost", [-3000.0, 2000.0])]
+    {
+        let s0 = [-wp[0], -wp[1], 0.0];
+        let fly = |table: &ValueTable| law(&pr, &Reader { table, rule }, &s0);
+        flights.push(flight(case, "recalculated", &fly(&rt.f32)?, &fly(&rt.u16)?));
+    }
+    rows.push(row("lateral-test1 (2 trims, case-study grid)", &rsol, &rt, flights, wall));
     Ok(())
 }
 
