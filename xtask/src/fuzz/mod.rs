@@ -365,6 +365,25 @@ mod tests {
     }
 
     #[test]
+    fn the_vf_seeds_hold_every_precision_and_both_u16_code_forms() {
+        use grid::storage::{Codes, Precision, StoredValues, VfPayload, HEADER_LEN};
+        let (mut raw, mut delta, mut precisions) = (0, 0, Vec::new());
+        for b in targets::vf_seed_bytes() {
+            precisions.push(grid::storage::read_header(&b).unwrap().precision());
+            let p: VfPayload = postcard::from_bytes(&b[HEADER_LEN..]).unwrap();
+            match p.table.values {
+                StoredValues::U16(q) if matches!(q.codes, Codes::Raw(_)) => raw += 1,
+                StoredValues::U16(_) => delta += 1,
+                _ => {}
+            }
+        }
+        assert_eq!((raw, delta), (3, 3));
+        for want in [Precision::F32, Precision::F64, Precision::U16] {
+            assert!(precisions.contains(&want), "{want:?}");
+        }
+    }
+
+    #[test]
     fn a_u16_vf_claiming_2_pow_40_entries_is_rejected_without_allocating_them() {
         let t = targets::all().into_iter().find(|t| t.name == "vf").unwrap();
         let crash = alloc::CrashPath::new(&std::env::temp_dir().join("vfguide-fuzz-huge-u16"));

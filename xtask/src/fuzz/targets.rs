@@ -340,10 +340,26 @@ fn vf_seeds() -> Vec<Vec<u8>> {
     for f in vf_seed_files() {
         v.push(encode(&f, Precision::F32));
         v.push(encode(&f, Precision::F64));
-        // quantised (format version 2): offsets, steps, stated bound and 2-byte codes
+        // quantised (format version 2): offsets, steps, stated bound and raw 2-byte codes
         v.push(encode(&f, Precision::U16));
+        // two plateaus per mode: neighbouring codes differ by at most 2 (wrapping, +inf included),
+        // so the codes take the varint-delta form
+        let mut g = f;
+        let n = g.table.grid().len();
+        for (i, x) in g.table.values_mut().iter_mut().enumerate() {
+            if x.is_finite() {
+                *x = if i % n < n / 2 { 1.0 } else { 2.0 };
+            }
+        }
+        v.push(encode(&g, Precision::U16));
     }
     v
+}
+
+/// The `.vf` seeds (for tests: both u16 code forms are among them).
+#[cfg(test)]
+pub fn vf_seed_bytes() -> Vec<Vec<u8>> {
+    vf_seeds()
 }
 
 fn text(bytes: &[u8]) -> std::borrow::Cow<'_, str> {
