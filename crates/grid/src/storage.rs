@@ -440,7 +440,8 @@ impl QuantisedValues {
             let (lo, hi) = range.unwrap_or((0.0, 0.0));
             let width = hi - lo;
             let step = if width > 0.0 { width / f64::from(U16_MAX_FINITE) } else { 0.0 };
-            if !width.is_finite() || (step != 0.0 && !step.is_normal()) {
+            // (a positive width whose step underflows, even to 0, is refused too)
+            if !width.is_finite() || (width > 0.0 && !step.is_normal()) {
                 return None;
             }
             if !(lo + f64::from(U16_MAX_FINITE) * step).is_finite() {

@@ -174,7 +174,12 @@ fn constant_and_unreachable_modes_are_exact() {
 #[test]
 fn u16_falls_back_to_f64_where_it_cannot_quantise() {
     // a finite range beyond f64, and a non-zero range below the normal step
-    for values in [vec![-1e308, 1e308, 0.0], vec![1.0, 1.0 + 2f64.powi(-52), 1.0], vec![0.0, 1e-305, 5e-306]] {
+    for values in [
+        vec![-1e308, 1e308, 0.0],
+        vec![1.0, 1.0 + 2f64.powi(-52), 1.0],
+        vec![0.0, 1e-305, 5e-306],
+        vec![0.0, 1e-320, 0.0],
+    ] {
         let f = VfFile::new(ValueTable::new(grid(3), 1, values.clone()).unwrap());
         let bytes = encode(&f, Precision::U16);
         let h = read_header(&bytes).unwrap();
