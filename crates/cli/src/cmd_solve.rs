@@ -403,10 +403,15 @@ pub fn run(args: SolveArgs) -> CmdResult {
     let precision = match args.precision {
         PrecisionArg::F32 => Precision::F32,
         PrecisionArg::F64 => Precision::F64,
+        PrecisionArg::U16 => Precision::U16,
     };
     let record =
         record(&args, settings, sol.iterations, sol.residual, sol.termination, sol.wall.as_secs_f64(), precision);
-    let file = VfFile { metadata: stored::metadata(solved, &record), table: sol.values, extra };
+    let file = VfFile {
+        metadata: stored::metadata(solved, &record),
+        table: sol.values,
+        extra: if args.values_only { Vec::new() } else { extra },
+    };
     write_atomic(&args.output, &file, precision).map_err(|e| match e {
         grid::storage::StorageError::Io { .. } => runtime(e.to_string()),
         other => vf_error(&args.output, other),

@@ -14,10 +14,14 @@
 //!   every single trim and maneuver loss, cold and warm-started from the
 //!   nominal value function; the `recalculation` list of
 //!   `target/bench/results.json`.
+//! * `bench quantise [--only NAME] [--json OUT]`: the case-study tables
+//!   stored as f32 and as quantised u16 (bytes, stated and measured error,
+//!   the case-study flights with both), written to `target/bench/quantise.json`.
 
 mod lateral;
 pub mod poses;
 mod process;
+mod quantise;
 mod recalc;
 mod report;
 mod solvers;
@@ -35,6 +39,8 @@ pub enum BenchCmd {
     Solvers(solvers::SolversArgs),
     /// Recalculation after every single trim and maneuver loss, cold and warm-started (docs/PERFORMANCE.md).
     Recalc(recalc::RecalcArgs),
+    /// Quantised u16 tables against f32 ones on the case-study tables (docs/PERFORMANCE.md).
+    Quantise(quantise::QuantiseArgs),
 }
 
 /// `cargo xtask bench lateral`.
@@ -63,6 +69,7 @@ pub fn run(cmd: BenchCmd) -> Result<bool, String> {
         BenchCmd::Lateral(args) => lateral::run(&args),
         BenchCmd::Solvers(args) => solvers::run(&args),
         BenchCmd::Recalc(args) => recalc::run(&args),
+        BenchCmd::Quantise(args) => quantise::run(&args),
     }
 }
 

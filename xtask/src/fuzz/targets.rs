@@ -340,8 +340,26 @@ fn vf_seeds() -> Vec<Vec<u8>> {
     for f in vf_seed_files() {
         v.push(encode(&f, Precision::F32));
         v.push(encode(&f, Precision::F64));
+        // quantised (format version 2): offsets, steps, stated bound and raw 2-byte codes
+        v.push(encode(&f, Precision::U16));
+        // two plateaus per mode: neighbouring codes differ by at most 2 (wrapping, +inf included),
+        // so the codes take the varint-delta form
+        let mut g = f;
+        let n = g.table.grid().len();
+        for (i, x) in g.table.values_mut().iter_mut().enumerate() {
+            if x.is_finite() {
+                *x = if i % n < n / 2 { 1.0 } else { 2.0 };
+            }
+        }
+        v.push(encode(&g, Precision::U16));
     }
     v
+}
+
+/// The `.vf` seeds (for tests: both u16 code forms are among them).
+#[cfg(test)]
+pub fn vf_seed_bytes() -> Vec<Vec<u8>> {
+    vf_seeds()
 }
 
 fn text(bytes: &[u8]) -> std::borrow::Cow<'_, str> {
@@ -461,6 +479,10 @@ fn run_vf(bytes: &[u8]) -> Result<(), Verdict> {
         Err(e) => return named(e.to_string()),
     };
     let table = vf.table();
+    // whatever decodes (f32, f64 or quantised u16) holds no NaN and no -inf
+    if let Some(i) = table.values().iter().position(|v| v.is_nan() || *v == f64::NEG_INFINITY) {
+        return Err(Verdict::Bad(format!("decoded value {i} is {}", table.values()[i])));
+    }
     let grid = table.grid();
     let mut probe = vec![0.0; grid.dim()];
     for m in 0..table.modes().min(4) {
