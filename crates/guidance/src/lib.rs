@@ -12,6 +12,12 @@
 //!   strategies of thesis 3.1 and 3.2.5;
 //! * [`inflight`]: recalculation in flight (the look-ahead flies while the
 //!   reconfigured value function is solved on another thread);
+//! * [`health`]: the health state a health monitor hands to guidance (lost
+//!   trims and maneuvers, changed limits, time of identification), the
+//!   reconfigured automaton it leaves, and the safe trim commanded until the
+//!   failure is identified (thesis 4.2.1, 4.3);
+//! * [`catalogue`]: pre-computed value functions for failure scenarios
+//!   (thesis 4.2.1): the plan, shards, the index and the lookup by health mask;
 //! * [`coord`]: coordination queries with sensor geometry (thesis 4.5): the best
 //!   approach over heading cones and standoffs as a minimum of value lookups;
 //! * [`partition`]: which trims the nominal policy relies on from each grid
@@ -25,7 +31,9 @@
 #![warn(missing_docs)]
 
 pub mod capture;
+pub mod catalogue;
 pub mod coord;
+pub mod health;
 pub mod inflight;
 pub mod law;
 pub mod lookahead;

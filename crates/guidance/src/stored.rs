@@ -23,7 +23,7 @@
 
 use automaton::{parse_spec, to_spec_toml, Automaton, Kinematics, SpecError, TrimId};
 use dp::{InfinityRule, Termination};
-use grid::storage::{ChannelData, Precision, VfFile, VfMetadata};
+use grid::storage::{ChannelData, NamedChannel, Precision, VfFile, VfMetadata};
 use grid::{Grid, ValueTable};
 
 use crate::law::{Reader, ValueSource};
@@ -297,6 +297,24 @@ pub fn metadata(solved: &SolvedFor, record: &SolveRecord) -> VfMetadata {
         solver,
         created_by: record.created_by.clone(),
     }
+}
+
+/// The channels `vfguide solve` stores beside a solved table: the partition
+/// function ([`CHANNEL_PARTITION`], `crate::partition::trim_usage`; only up to
+/// 64 trims) and the policy ([`CHANNEL_POLICY`]), in that order; and a note
+/// for each channel left out (why). `problem` is the problem `solution` solved.
+pub fn solution_channels(problem: &MaProblem<'_>, solution: &dp::Solution) -> (Vec<NamedChannel>, Vec<String>) {
+    let nt = problem.automaton().n_trims();
+    let mut channels = Vec::new();
+    let mut notes = Vec::new();
+    if nt <= 64 {
+        let usage = crate::partition::trim_usage(problem, solution);
+        channels.push(NamedChannel { name: CHANNEL_PARTITION.into(), data: ChannelData::U64(usage.raw().to_vec()) });
+    } else {
+        notes.push(format!("no partition channel: {nt} trims exceed the 64 bits of the channel"));
+    }
+    channels.push(NamedChannel { name: CHANNEL_POLICY.into(), data: ChannelData::U32(solution.policy.clone()) });
+    (channels, notes)
 }
 
 /// A read `.vf` file with the infinity rule its values are read with.
