@@ -48,6 +48,9 @@ pub enum Command {
     Plot(PlotArgs),
     /// Show what a .vf file holds: header, grid, automaton, solver settings, size.
     Inspect(InspectArgs),
+    /// Failure catalogue (thesis 4.2.1): value functions pre-computed per health state,
+    /// built in shards, merged, and looked up by health mask.
+    Catalogue(CatalogueArgs),
     /// Print the help of every subcommand as Markdown (docs/CLI.md).
     #[command(hide = true)]
     HelpMarkdown,
@@ -386,6 +389,146 @@ pub struct InspectArgs {
     pub json: bool,
 }
 
+/// `vfguide catalogue`.
+#[derive(Args, Debug)]
+pub struct CatalogueArgs {
+    /// The catalogue subcommand.
+    #[command(subcommand)]
+    pub command: CatalogueCommand,
+}
+
+/// Catalogue subcommands.
+#[derive(Subcommand, Debug)]
+pub enum CatalogueCommand {
+    /// Solve the value function of every failure scenario (or of one shard of them) into a directory.
+    Build(CatalogueBuildArgs),
+    /// Join the shards of a catalogue into one catalogue.
+    Merge(CatalogueMergeArgs),
+    /// Pick the catalogue's value function for a health state.
+    Lookup(CatalogueLookupArgs),
+}
+
+/// Which single-primitive losses a catalogue holds.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LossesArg {
+    /// Every trim and every maneuver of the goal's controllability core, one at a time.
+    Core,
+    /// Every trim and every maneuver, one at a time.
+    All,
+    /// None: the nominal table and the --scenarios list only.
+    None,
+}
+
+/// `vfguide catalogue build`.
+#[derive(Args, Debug)]
+#[command(after_help = "The plan: scenario 0 is `nominal`, then the single losses of --losses (trims in \
+trim order, then maneuvers in spec order; the loss of the goal trim is skipped), then the --scenarios list \
+in order. Scenario k belongs to shard k mod N: `--shard I/N` (0 <= I < N) builds that share only, so the N \
+tasks of a job array build the whole catalogue between them (docs/CATALOGUE.md).\n\n\
+Each scenario's table is solved on one thread (scenarios run in parallel, --jobs) so that its bytes do not \
+depend on the machine; it is written atomically to DIR/sKKK-NAME.vf as soon as it is solved, with its scenario \
+in the metadata. A re-run skips every scenario whose file is present and valid, so a killed build continues \
+where it stopped. When the share is complete the index is written: DIR/catalogue.json (with --shard: \
+catalogue-shard-I-of-N.json), and the build times to timings.json (timings-shard-I-of-N.json). Ctrl-C stops \
+the solves under way; finished scenarios are kept.\n\n\
+Exit codes: 0 the share is complete; 1 cancelled or a solve failed (finished scenarios are kept); 2 bad input.")]
+pub struct CatalogueBuildArgs {
+    /// Nominal automaton spec file.
+    pub spec: PathBuf,
+    /// Grid spec file (as for `vfguide solve`).
+    #[arg(long, value_name = "GRID")]
+    pub grid: PathBuf,
+    /// Goal trim id (default: a line automaton's trim at rest, or a plane automaton's only straight
+    /// and level trim).
+    #[arg(long, value_name = "TRIM")]
+    pub goal: Option<u32>,
+    /// Single-primitive losses to catalogue.
+    #[arg(long, value_enum, default_value_t = LossesArg::Core)]
+    pub losses: LossesArg,
+    /// More scenarios (TOML, or JSON for a .json file; format "vfguide-scenarios/1": [[scenario]]
+    /// tables with name, lost_trims, lost_maneuvers, accel_limits).
+    #[arg(long, value_name = "FILE")]
+    pub scenarios: Option<PathBuf>,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Build only share I of N (0-based): the scenarios k with k mod N = I.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Scenarios solved at the same time (default: the available cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Stop when the largest change of a value in one sweep is below this (cost units, s;
+    /// default: the grid spec's tolerance_s, else 1e-9).
+    #[arg(long, value_name = "T")]
+    pub tolerance: Option<f64>,
+    /// Iteration cap per scenario.
+    #[arg(long, default_value_t = 10_000, value_name = "N")]
+    pub max_iterations: usize,
+    /// Interpolation rule at the edge of the reached region (default: the grid spec's
+    /// `infinity`, else renormalize).
+    #[arg(long, value_enum)]
+    pub infinity: Option<InfinityArg>,
+    /// Least weight of reached nodes for --infinity renormalize, in (0, 1].
+    #[arg(long, default_value_t = 1e-6, value_name = "W")]
+    pub min_weight: f64,
+    /// Storage precision of the values.
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    pub precision: PrecisionArg,
+    /// No progress bar and no line per scenario.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `vfguide catalogue merge`.
+#[derive(Args, Debug)]
+#[command(after_help = "Reads every catalogue-shard-I-of-N.json (and catalogue.json) in the DIRs, checks that \
+they belong to one catalogue (same nominal automaton, grid, goal, solver settings and scenario plan) and one \
+shard count, that no scenario is missing, and that every file has the size and checksum its index gives; then \
+copies the files to --out (atomically) and writes catalogue.json and timings.json there. The result is the \
+catalogue a one-shot build writes, byte for byte (timings.json aside). Nothing is written when a scenario is \
+missing: the report names the scenarios and the shards to re-run.\n\n\
+Exit codes: 0 merged; 1 scenarios missing or a file cannot be written; 2 bad input (indexes that do not \
+belong together, damaged files).")]
+pub struct CatalogueMergeArgs {
+    /// Directories holding shards (a directory may hold several).
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Output directory (created if missing; may be one of the DIRs).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `vfguide catalogue lookup`.
+#[derive(Args, Debug)]
+#[command(after_help = "Prints the file of the scenario with exactly this health state, else of the scenario \
+with the fewest extra losses that contains every loss given (conservative: its values are achievable and an \
+upper bound, thesis Lemma 3.1; fly it on the automaton it embeds). Trim and maneuver ids are those of the \
+nominal automaton.\n\n\
+Exit codes: 0 a table was found; 1 no scenario covers the health state; 2 bad input.")]
+pub struct CatalogueLookupArgs {
+    /// Catalogue directory (with catalogue.json: a complete or merged catalogue).
+    pub dir: PathBuf,
+    /// A lost trim (repeatable).
+    #[arg(long, value_name = "ID")]
+    pub lost_trim: Vec<u32>,
+    /// A lost maneuver FROM:TO (repeatable).
+    #[arg(long, value_name = "A:B")]
+    pub lost_maneuver: Vec<String>,
+    /// Changed acceleration limits MIN:MAX, ft/s^2.
+    #[arg(long, value_name = "MIN:MAX", allow_hyphen_values = true)]
+    pub accel_limits: Option<String>,
+    /// Print the answer as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
 /// Exactly what `vfguide ARGS... --help` prints.
 fn help_of(args: &[&str]) -> String {
     let mut argv = vec!["vfguide"];
@@ -418,6 +561,12 @@ pub fn help_markdown() -> String {
         out.push_str(&format!("\n## `vfguide {name}`\n\n```text\n"));
         out.push_str(&help_of(&[name]));
         out.push_str("```\n");
+        for sub in s.get_subcommands().filter(|c| !c.is_hide_set() && c.get_name() != "help") {
+            let sub = sub.get_name();
+            out.push_str(&format!("\n### `vfguide {name} {sub}`\n\n```text\n"));
+            out.push_str(&help_of(&[name, sub]));
+            out.push_str("```\n");
+        }
     }
     out
 }

@@ -239,3 +239,26 @@ pub fn run(args: SolveArgs) -> CmdResult {
     }
     Ok(0)
 }
+
+/// The convergence tolerance and infinity rule `vfguide solve` uses (and
+/// `vfguide catalogue build`): the command line's, else the grid spec's
+/// `tolerance_s` and `infinity`, else 1e-9 s and renormalize with
+/// `min_weight`.
+pub(crate) fn tolerance_and_rule(
+    tolerance: Option<f64>,
+    infinity: Option<InfinityArg>,
+    min_weight: f64,
+    spec: &GridSpec,
+) -> (f64, InfinityRule) {
+    let tolerance = tolerance.or(spec.tolerance_s).unwrap_or(1e-9);
+    let from_spec = match spec.infinity.as_deref() {
+        Some("strict") => Some(InfinityArg::Strict),
+        Some(_) => Some(InfinityArg::Renormalize),
+        None => None,
+    };
+    let rule = match infinity.or(from_spec).unwrap_or(InfinityArg::Renormalize) {
+        InfinityArg::Strict => InfinityRule::Strict,
+        InfinityArg::Renormalize => InfinityRule::Renormalize { min_weight },
+    };
+    (tolerance, rule)
+}

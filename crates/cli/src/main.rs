@@ -2,6 +2,7 @@
 //! command line. See `docs/CLI.md` (generated from this file's `--help`).
 
 mod cli;
+mod cmd_catalogue;
 mod cmd_check;
 mod cmd_coord;
 mod cmd_edit;
@@ -39,6 +40,7 @@ fn main() -> ExitCode {
         Command::Diff(a) => cmd_edit::diff(a),
         Command::Plot(a) => cmd_plot::run(a),
         Command::Inspect(a) => cmd_inspect::run(a),
+        Command::Catalogue(a) => cmd_catalogue::run(a),
         Command::HelpMarkdown => {
             print!("{}", cli::help_markdown());
             Ok(error::EXIT_OK)
