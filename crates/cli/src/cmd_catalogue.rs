@@ -138,9 +138,8 @@ fn load_scenarios(path: &Path) -> Result<ScenarioList, CliError> {
     let text = read_text(path, "scenario list")?;
     let origin = path.display();
     let list: ScenarioList = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
-        serde_json::from_str(&text).map_err(|e| {
-            input(format!("invalid scenario list {origin}:{}:{}: {e}", e.line(), e.column()))
-        })?
+        serde_json::from_str(&text)
+            .map_err(|e| input(format!("invalid scenario list {origin}:{}:{}: {e}", e.line(), e.column())))?
     } else {
         toml::from_str(&text).map_err(|e| {
             let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
@@ -305,7 +304,10 @@ fn solve_scenario(
     let path = ctx.path(s);
     write_output(&path, &bytes)?;
     let built = built_file(&bytes, &file, &solved.automaton);
-    Ok(Some(Solved { built, time: ScenarioTime { name: s.name.clone(), solve_s, total_s: t0.elapsed().as_secs_f64() } }))
+    Ok(Some(Solved {
+        built,
+        time: ScenarioTime { name: s.name.clone(), solve_s, total_s: t0.elapsed().as_secs_f64() },
+    }))
 }
 
 fn mb(bytes: u64) -> String {
@@ -576,7 +578,12 @@ fn build(args: CatalogueBuildArgs) -> CmdResult {
     Ok(EXIT_OK)
 }
 
-fn make_index(plan: &Plan, ctx: &Context<'_>, shard: Option<Shard>, built: &BTreeMap<usize, BuiltFile>) -> CatalogueIndex {
+fn make_index(
+    plan: &Plan,
+    ctx: &Context<'_>,
+    shard: Option<Shard>,
+    built: &BTreeMap<usize, BuiltFile>,
+) -> CatalogueIndex {
     let scenarios: Vec<IndexEntry> = plan
         .scenarios
         .iter()
@@ -603,9 +610,8 @@ fn make_index(plan: &Plan, ctx: &Context<'_>, shard: Option<Shard>, built: &BTre
 
 fn read_index(path: &Path) -> Result<CatalogueIndex, CliError> {
     let text = read_text(path, "catalogue index")?;
-    let index: CatalogueIndex = serde_json::from_str(&text).map_err(|e| {
-        input(format!("invalid catalogue index {}:{}:{}: {e}", path.display(), e.line(), e.column()))
-    })?;
+    let index: CatalogueIndex = serde_json::from_str(&text)
+        .map_err(|e| input(format!("invalid catalogue index {}:{}:{}: {e}", path.display(), e.line(), e.column())))?;
     if index.format != CATALOGUE_FORMAT {
         return Err(input(format!(
             "invalid catalogue index {}: `format` is {:?}; this reader understands {CATALOGUE_FORMAT:?}",
@@ -619,8 +625,8 @@ fn read_index(path: &Path) -> Result<CatalogueIndex, CliError> {
 /// The index files of a directory: `catalogue.json` and every
 /// `catalogue-shard-I-of-N.json`, in name order.
 fn indexes_in(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
-    let entries =
-        std::fs::read_dir(dir).map_err(|e| input(format!("cannot read the catalogue directory {}: {e}", dir.display())))?;
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| input(format!("cannot read the catalogue directory {}: {e}", dir.display())))?;
     let mut out: Vec<PathBuf> = entries
         .flatten()
         .map(|e| e.path())
@@ -667,7 +673,10 @@ fn merge(args: CatalogueMergeArgs) -> CmdResult {
                 first.problem.goal_trim
             ))
         } else if ix.plan_key != first.plan_key {
-            Some(format!("scenario plan {} instead of {} (--losses or --scenarios differ)", ix.plan_key, first.plan_key))
+            Some(format!(
+                "scenario plan {} instead of {} (--losses or --scenarios differ)",
+                ix.plan_key, first.plan_key
+            ))
         } else if ix.shard.is_some() && first.shard.is_some() && ix.shard.map(|s| s.count) != Some(count) {
             Some(format!("{} shards instead of {count}", ix.shard.map_or(1, |s| s.count)))
         } else {
@@ -832,9 +841,11 @@ fn lookup(args: CatalogueLookupArgs) -> CmdResult {
     }
     let index = read_index(&path)?;
     // the nominal automaton: embedded in the nominal scenario's table
-    let nominal_entry = index.scenarios.iter().find(|e| e.mask.is_nominal()).ok_or_else(|| {
-        input(format!("{}: the catalogue has no nominal scenario", path.display()))
-    })?;
+    let nominal_entry = index
+        .scenarios
+        .iter()
+        .find(|e| e.mask.is_nominal())
+        .ok_or_else(|| input(format!("{}: the catalogue has no nominal scenario", path.display())))?;
     let nominal_vf = load_vf(&args.dir.join(&nominal_entry.file))?;
     let nominal = automaton_for_vf(&nominal_vf, None)?;
     if nominal.fingerprint() != index.problem.nominal_fingerprint {
@@ -858,7 +869,11 @@ fn lookup(args: CatalogueLookupArgs) -> CmdResult {
     };
     let mask = HealthMask {
         lost_trims: args.lost_trim.clone(),
-        lost_maneuvers: args.lost_maneuver.iter().map(|m| parse_pair(m, "--lost-maneuver")).collect::<Result<_, _>>()?,
+        lost_maneuvers: args
+            .lost_maneuver
+            .iter()
+            .map(|m| parse_pair(m, "--lost-maneuver"))
+            .collect::<Result<_, _>>()?,
         accel_limits,
     }
     .canonical(&nominal)

@@ -210,8 +210,10 @@ pub fn plan(
     listed: &[ListedScenario],
     origin: &str,
 ) -> Result<Plan, CatalogueError> {
-    let report = nominal.controllability(goal).map_err(|e| {
-        HealthError::NoSafeTrim { automaton: nominal.name().into(), goal, why: e.to_string() }
+    let report = nominal.controllability(goal).map_err(|e| HealthError::NoSafeTrim {
+        automaton: nominal.name().into(),
+        goal,
+        why: e.to_string(),
     })?;
     let mut out: Vec<CatalogueScenario> = Vec::new();
     let mut skipped = Vec::new();
@@ -244,7 +246,12 @@ pub fn plan(
         push(&mut out, format!("maneuver-{a}-{b}"), HealthMask::lose_maneuver(a, b));
     }
     for (i, s) in listed.iter().enumerate() {
-        let bad = |what: String| CatalogueError::Scenario { origin: origin.into(), number: i + 1, name: s.name.clone(), what };
+        let bad = |what: String| CatalogueError::Scenario {
+            origin: origin.into(),
+            number: i + 1,
+            name: s.name.clone(),
+            what,
+        };
         if !valid_name(&s.name) {
             return Err(bad("the name must be 1-64 characters of A-Z, a-z, 0-9, '.', '_' and '-'".into()));
         }
@@ -606,7 +613,12 @@ mod tests {
     }
 
     fn listed(name: &str, trims: &[TrimId], mans: &[(TrimId, TrimId)]) -> ListedScenario {
-        ListedScenario { name: name.into(), lost_trims: trims.to_vec(), lost_maneuvers: mans.to_vec(), accel_limits: None }
+        ListedScenario {
+            name: name.into(),
+            lost_trims: trims.to_vec(),
+            lost_maneuvers: mans.to_vec(),
+            accel_limits: None,
+        }
     }
 
     #[test]
@@ -745,7 +757,11 @@ mod tests {
         );
         assert_eq!(pick(HealthMask::lose_maneuver(1, 3)), Some(("trim-1", MatchKind::Conservative { extra: 1 })));
         let limits = Some(crate::health::AccelLimits { accel_min: -0.5, accel_max: 1.0 });
-        assert_eq!(pick(HealthMask { accel_limits: limits, ..HealthMask::nominal() }), None, "no table has these limits");
+        assert_eq!(
+            pick(HealthMask { accel_limits: limits, ..HealthMask::nominal() }),
+            None,
+            "no table has these limits"
+        );
         // the key ignores file names and the plan
         let mut other = index.problem.clone();
         other.spec_file = "elsewhere.toml".into();

@@ -608,7 +608,11 @@ mod tests {
     #[test]
     fn canonical_masks_sort_dedupe_and_drop_implied_maneuvers() {
         let a = di(&[-1.0, 0.0, 1.0, 2.0]);
-        let m = HealthMask { lost_trims: vec![4, 1, 4], lost_maneuvers: vec![(3, 2), (4, 2), (2, 3), (3, 2)], accel_limits: None };
+        let m = HealthMask {
+            lost_trims: vec![4, 1, 4],
+            lost_maneuvers: vec![(3, 2), (4, 2), (2, 3), (3, 2)],
+            accel_limits: None,
+        };
         let c = m.canonical(&a).unwrap();
         assert_eq!(c.lost_trims, vec![1, 4]);
         assert_eq!(c.lost_maneuvers, vec![(2, 3), (3, 2)]);
@@ -623,7 +627,8 @@ mod tests {
     #[test]
     fn available_vectors_round_trip_through_from_available() {
         let a = di(&[-1.0, 0.0, 1.0, 2.0]);
-        let m = HealthMask { lost_trims: vec![4], lost_maneuvers: vec![(1, 2)], accel_limits: None }.canonical(&a).unwrap();
+        let m =
+            HealthMask { lost_trims: vec![4], lost_maneuvers: vec![(1, 2)], accel_limits: None }.canonical(&a).unwrap();
         let t = m.available_trims(&a);
         let k = m.available_maneuvers(&a);
         assert_eq!(t, vec![true, true, true, false]);
@@ -673,7 +678,9 @@ mod tests {
             assert_eq!(HealthMask::from_metadata(&t).unwrap(), m, "{t}");
         }
         assert_eq!(HealthMask::nominal().to_metadata(), "lost_trims=;lost_maneuvers=;accel_limits=none");
-        for bad in ["", "lost_trims=x;lost_maneuvers=;accel_limits=none", "lost_trims=;lost_maneuvers=1-2;accel_limits=none"] {
+        for bad in
+            ["", "lost_trims=x;lost_maneuvers=;accel_limits=none", "lost_trims=;lost_maneuvers=1-2;accel_limits=none"]
+        {
             assert!(HealthMask::from_metadata(bad).is_err(), "{bad}");
         }
     }
