@@ -21,7 +21,9 @@ fn cli_md_matches_help() {
         "docs/CLI.md is out of date; run VFGUIDE_BLESS=1 cargo test -p vfguide-cli --test cli_doc"
     );
     // every subcommand's real --help output is in the document verbatim
-    for sub in ["check", "synth", "solve", "query", "coord", "plan", "reconfigure", "diff", "plot", "inspect"] {
+    for sub in
+        ["check", "synth", "solve", "query", "coord", "plan", "reconfigure", "diff", "plot", "inspect", "catalogue"]
+    {
         let o = vfguide(&dir, &[sub, "--help"]);
         assert_code(&o, 0);
         let help = stdout(&o);
