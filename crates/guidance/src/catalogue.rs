@@ -29,7 +29,7 @@ use grid::storage::VfMetadata;
 use grid::Grid;
 use serde::{Deserialize, Serialize};
 
-use crate::health::{reconfigure, AccelLimits, HealthError, HealthMask};
+use crate::health::{reconfigure, AccelLimits, HealthMask};
 use crate::stored::{StoredError, META_WALL_S};
 
 /// `format` of the index file (`catalogue.json`, `catalogue-shard-I-of-N.json`).
@@ -183,8 +183,15 @@ pub enum CatalogueError {
         what: String,
     },
     /// The goal trim is not a trim of the automaton.
-    #[error("{0}")]
-    Health(#[from] HealthError),
+    #[error("automaton `{automaton}`: goal trim {goal}: {what}")]
+    Goal {
+        /// Automaton name.
+        automaton: String,
+        /// The goal trim id given.
+        goal: TrimId,
+        /// What is wrong.
+        what: String,
+    },
 }
 
 fn valid_name(name: &str) -> bool {
@@ -202,7 +209,7 @@ fn valid_name(name: &str) -> bool {
 /// [`CatalogueError::Scenario`] for a listed scenario with a bad or
 /// duplicate name, a mask that names something `nominal` lacks or does not
 /// apply, a loss of the goal trim, or the same health state as an earlier
-/// scenario; [`CatalogueError::Health`] when `goal` is not a trim.
+/// scenario; [`CatalogueError::Goal`] when `goal` is not a trim.
 pub fn plan(
     nominal: &Automaton,
     goal: TrimId,
@@ -210,10 +217,10 @@ pub fn plan(
     listed: &[ListedScenario],
     origin: &str,
 ) -> Result<Plan, CatalogueError> {
-    let report = nominal.controllability(goal).map_err(|e| HealthError::NoSafeTrim {
+    let report = nominal.controllability(goal).map_err(|e| CatalogueError::Goal {
         automaton: nominal.name().into(),
         goal,
-        why: e.to_string(),
+        what: e.to_string(),
     })?;
     let mut out: Vec<CatalogueScenario> = Vec::new();
     let mut skipped = Vec::new();
@@ -634,6 +641,8 @@ mod tests {
         assert_eq!(all.scenarios.len(), 1 + 3 + 12);
         assert!(all.scenarios.iter().enumerate().all(|(k, s)| s.k == k));
         assert_eq!(plan(&a, 2, Losses::None, &[], "-").unwrap().scenarios.len(), 1);
+        let e = plan(&a, 9, Losses::Core, &[], "-").unwrap_err();
+        assert!(matches!(e, CatalogueError::Goal { goal: 9, .. }) && e.to_string().contains("goal trim 9"), "{e}");
     }
 
     #[test]

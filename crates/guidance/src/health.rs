@@ -113,7 +113,7 @@ pub enum HealthError {
         mask: String,
         /// What `apply_edits` reported.
         #[source]
-        source: AutomatonError,
+        source: Box<AutomatonError>,
     },
     /// The metadata text of a mask does not parse.
     #[error("health mask text {text:?}: {what}; expected `lost_trims=1,2;lost_maneuvers=2->1;accel_limits=none`")]
@@ -364,7 +364,7 @@ pub fn reconfigure(nominal: &Automaton, mask: &HealthMask) -> Result<Automaton, 
     apply_edits(nominal, &mask.edits()).map_err(|source| HealthError::Edit {
         automaton: nominal.name().into(),
         mask: mask.to_string(),
-        source,
+        source: Box::new(source),
     })
 }
 
