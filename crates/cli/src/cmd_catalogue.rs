@@ -256,6 +256,8 @@ fn solve_scenario(
     let t0 = Instant::now();
     let what = || format!("scenario {} (`{}`, {})", s.k, s.name, s.mask);
     let goal_trim = a.trim_index(ctx.goal).ok_or_else(|| runtime(format!("{}: the goal trim is lost", what())))?;
+    // named after its scenario (the fingerprint does not depend on the name)
+    let a = if s.mask.is_nominal() { a } else { a.with_name(format!("{}--{}", ctx.nominal.name(), s.name)) };
     let solved = SolvedFor {
         automaton: a,
         goal_trim,

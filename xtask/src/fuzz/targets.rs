@@ -138,7 +138,8 @@ fn read_dir_matching(dir: &str, keep: impl Fn(&str) -> bool) -> Vec<Vec<u8>> {
 }
 
 fn is_spec(name: &str) -> bool {
-    name.ends_with(".toml") && !name.contains("grid") && !name.contains("model")
+    // (catalogue scenario lists, `*-scenarios.toml`, are not automaton specs)
+    name.ends_with(".toml") && !name.contains("grid") && !name.contains("model") && !name.contains("scenarios")
 }
 
 fn spec_seeds() -> Vec<Vec<u8>> {
