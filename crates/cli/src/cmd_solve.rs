@@ -7,18 +7,17 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use dp::{Checkpoint, HybridProblem, InfinityRule, Progress, Solution, Solver, SolverSettings, Termination};
-use grid::storage::{write_atomic, ChannelData, NamedChannel, Precision, VfFile};
+use grid::storage::{write_atomic, Precision, VfFile};
 use grid::{Grid, ValueTable};
-use guidance::partition::trim_usage;
-use guidance::stored::{self, termination_name, SolveRecord, SolvedFor, CHANNEL_PARTITION, CHANNEL_POLICY};
+use guidance::stored::{self, termination_name, SolveRecord, SolvedFor, CHANNEL_POLICY};
 use guidance::MaProblem;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
-use crate::cli::{InfinityArg, PrecisionArg, SolveArgs};
+use crate::cli::{InfinityArg, SolveArgs};
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, runtime, CliError, CmdResult};
-use crate::files::{load_grid, load_spec, load_vf, stored_error, vf_error, LoadedGrid};
+use crate::files::{load_grid, load_spec, load_vf, stored_error, vf_error, GridSpec, LoadedGrid};
 
 /// What a solve is set up from: the problem as the `.vf` will record it,
 /// its grid and the solver settings.
@@ -54,16 +53,7 @@ fn setup(args: &SolveArgs) -> Result<Setup, CliError> {
             a.kinematics()
         ))
     })?;
-    let tolerance = args.tolerance.or(spec.tolerance_s).unwrap_or(1e-9);
-    let from_spec = match spec.infinity.as_deref() {
-        Some("strict") => Some(InfinityArg::Strict),
-        Some(_) => Some(InfinityArg::Renormalize),
-        None => None,
-    };
-    let infinity = match args.infinity.or(from_spec).unwrap_or(InfinityArg::Renormalize) {
-        InfinityArg::Strict => InfinityRule::Strict,
-        InfinityArg::Renormalize => InfinityRule::Renormalize { min_weight: args.min_weight },
-    };
+    let (tolerance, infinity) = tolerance_and_rule(args.tolerance, args.infinity, args.min_weight, &spec);
     let settings =
         SolverSettings { tolerance, max_iterations: args.max_iterations, infinity, ..SolverSettings::default() };
     let solved = SolvedFor {
@@ -315,20 +305,27 @@ fn record(
     }
 }
 
-/// The channels stored beside the values: the partition function (trim bit
-/// masks, up to 64 trims) and the policy; notes on what was left out.
-fn channels(problem: &MaProblem<'_>, sol: &Solution) -> (Vec<NamedChannel>, Vec<String>) {
-    let mut extra = Vec::new();
-    let mut notes = Vec::new();
-    let nt = problem.automaton().n_trims();
-    if nt <= 64 {
-        let usage = trim_usage(problem, sol);
-        extra.push(NamedChannel { name: CHANNEL_PARTITION.into(), data: ChannelData::U64(usage.raw().to_vec()) });
-    } else {
-        notes.push(format!("no partition channel: {nt} trims exceed the 64 bits of the channel"));
-    }
-    extra.push(NamedChannel { name: CHANNEL_POLICY.into(), data: ChannelData::U32(sol.policy.clone()) });
-    (extra, notes)
+/// The convergence tolerance and infinity rule `vfguide solve` uses (and
+/// `vfguide catalogue build`): the command line's, else the grid spec's
+/// `tolerance_s` and `infinity`, else 1e-9 s and renormalize with
+/// `min_weight`.
+pub(crate) fn tolerance_and_rule(
+    tolerance: Option<f64>,
+    infinity: Option<InfinityArg>,
+    min_weight: f64,
+    spec: &GridSpec,
+) -> (f64, InfinityRule) {
+    let tolerance = tolerance.or(spec.tolerance_s).unwrap_or(1e-9);
+    let from_spec = match spec.infinity.as_deref() {
+        Some("strict") => Some(InfinityArg::Strict),
+        Some(_) => Some(InfinityArg::Renormalize),
+        None => None,
+    };
+    let rule = match infinity.or(from_spec).unwrap_or(InfinityArg::Renormalize) {
+        InfinityArg::Strict => InfinityRule::Strict,
+        InfinityArg::Renormalize => InfinityRule::Renormalize { min_weight },
+    };
+    (tolerance, rule)
 }
 
 /// Warn when strict reads left most values unreached.
@@ -394,17 +391,13 @@ pub fn run(args: SolveArgs) -> CmdResult {
         (None, None) => Start::Cold,
     };
     let sol = solve(&problem, &setup, &start, &args, &cancel)?;
-    let (extra, notes) = channels(&problem, &sol);
+    let (extra, notes) = stored::solution_channels(&problem, &sol);
     if cancel.load(Ordering::SeqCst) {
         return Err(runtime(format!("cancelled; nothing was written to {}", args.output.display())));
     }
     let finite = sol.values.finite_count();
     warn_if_sparse(settings.infinity, finite, total);
-    let precision = match args.precision {
-        PrecisionArg::F32 => Precision::F32,
-        PrecisionArg::F64 => Precision::F64,
-        PrecisionArg::U16 => Precision::U16,
-    };
+    let precision = args.precision.precision();
     let record =
         record(&args, settings, sol.iterations, sol.residual, sol.termination, sol.wall.as_secs_f64(), precision);
     let file = VfFile {
