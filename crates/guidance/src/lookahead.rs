@@ -442,6 +442,7 @@ fn search<V: ValueSource + ?Sized>(
             // leaves. (Longer steps that come back to the cell, such as one full turn, are
             // dropped: they cost time and lead nowhere new.)
             let mut chained = 0;
+            let chain_start = nodes.len();
             while step.label == COAST
                 && step.to_mode == n.mode
                 && shortest == Some(step.duration)
@@ -465,6 +466,15 @@ fn search<V: ValueSource + ?Sized>(
             let h = if goal { 0.0 } else { values.value(step.to_mode, to) };
             if !h.is_finite() {
                 continue;
+            }
+            // a chained step can end where the value reads inf (an unreached corner inside the
+            // cell) while the chain ends at a finite one: score each by the chain's cost to its
+            // end plus that value, or a pilot flying the plan stops there (law::simulate ends a
+            // run at a decision of infinite score)
+            for c in &mut nodes[chain_start..] {
+                if let Some(st) = c.step.as_mut() {
+                    st.score = st.cost + (g - c.g) + h;
+                }
             }
             // (goal states are never duplicates: a cell can hold a goal state and states just
             // outside the goal set, and only the former ends a plan)
