@@ -116,6 +116,28 @@ impl PrecisionArg {
     }
 }
 
+/// The solver settings and storage precision of `vfguide solve` and `vfguide catalogue build`.
+#[derive(Args, Debug, Clone)]
+pub struct SolverArgs {
+    /// Stop when the largest change of a value in one sweep is below this (cost units, s;
+    /// default: the grid spec's tolerance_s, else 1e-9).
+    #[arg(long, value_name = "T")]
+    pub tolerance: Option<f64>,
+    /// Iteration cap (per solve).
+    #[arg(long, default_value_t = 10_000, value_name = "N")]
+    pub max_iterations: usize,
+    /// Interpolation rule at the edge of the reached region (default: the grid spec's
+    /// `infinity`, else renormalize).
+    #[arg(long, value_enum)]
+    pub infinity: Option<InfinityArg>,
+    /// Least weight of reached nodes for --infinity renormalize, in (0, 1].
+    #[arg(long, default_value_t = 1e-6, value_name = "W")]
+    pub min_weight: f64,
+    /// Storage precision of the values.
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    pub precision: PrecisionArg,
+}
+
 /// How the solver reads values whose interpolation stencil touches unreached nodes.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InfinityArg {
@@ -145,23 +167,9 @@ pub struct SolveArgs {
     /// Goal trim id (the goal is this trim at the origin, within the grid spec's tolerance).
     #[arg(long, value_name = "TRIM")]
     pub goal: u32,
-    /// Stop when the largest change of a value in one sweep is below this (cost units, s;
-    /// default: the grid spec's tolerance_s, else 1e-9).
-    #[arg(long, value_name = "T")]
-    pub tolerance: Option<f64>,
-    /// Iteration cap.
-    #[arg(long, default_value_t = 10_000, value_name = "N")]
-    pub max_iterations: usize,
-    /// Interpolation rule at the edge of the reached region (default: the grid spec's
-    /// `infinity`, else renormalize).
-    #[arg(long, value_enum)]
-    pub infinity: Option<InfinityArg>,
-    /// Least weight of reached nodes for --infinity renormalize, in (0, 1].
-    #[arg(long, default_value_t = 1e-6, value_name = "W")]
-    pub min_weight: f64,
-    /// Storage precision of the values.
-    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
-    pub precision: PrecisionArg,
+    /// Solver settings and storage precision.
+    #[command(flatten)]
+    pub solver: SolverArgs,
     /// Write the value table without the `partition` and `policy` channels (the smallest file,
     /// e.g. an onboard table with --precision u16: guidance, query and plot need only the values;
     /// plan --strategy lookahead-partition and policy plots need the policy channel).
@@ -496,23 +504,9 @@ pub struct CatalogueBuildArgs {
     /// Scenarios solved at the same time (default: the available cores).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
-    /// Stop when the largest change of a value in one sweep is below this (cost units, s;
-    /// default: the grid spec's tolerance_s, else 1e-9).
-    #[arg(long, value_name = "T")]
-    pub tolerance: Option<f64>,
-    /// Iteration cap per scenario.
-    #[arg(long, default_value_t = 10_000, value_name = "N")]
-    pub max_iterations: usize,
-    /// Interpolation rule at the edge of the reached region (default: the grid spec's
-    /// `infinity`, else renormalize).
-    #[arg(long, value_enum)]
-    pub infinity: Option<InfinityArg>,
-    /// Least weight of reached nodes for --infinity renormalize, in (0, 1].
-    #[arg(long, default_value_t = 1e-6, value_name = "W")]
-    pub min_weight: f64,
-    /// Storage precision of the values.
-    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
-    pub precision: PrecisionArg,
+    /// Solver settings and storage precision (per scenario).
+    #[command(flatten)]
+    pub solver: SolverArgs,
     /// No progress bar and no line per scenario.
     #[arg(short, long)]
     pub quiet: bool,

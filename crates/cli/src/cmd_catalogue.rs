@@ -323,19 +323,11 @@ fn build(args: CatalogueBuildArgs) -> CmdResult {
         Some(g) => nominal.trim(g).map(|t| t.id).ok_or_else(|| unknown_trim(&nominal, "--goal", g))?,
         None => default_goal(&nominal, &args.spec)?,
     };
-    let coast = gspec.coast_rule(&nominal).ok_or_else(|| {
-        input(format!(
-            "{}: automaton `{}` has {} kinematics: set `coast_s` (coasting time of one DP step, s) in the grid \
-             spec; only line automata can coast exactly from breakpoint to breakpoint",
-            args.grid.display(),
-            nominal.name(),
-            nominal.kinematics()
-        ))
-    })?;
-    let (tolerance, infinity) = tolerance_and_rule(args.tolerance, args.infinity, args.min_weight, &gspec);
+    let coast = gspec.coast_rule_or_error(&nominal, &args.grid)?;
+    let (tolerance, infinity) = tolerance_and_rule(&args.solver, &gspec);
     // one thread per solve: the bytes of a table do not depend on the machine (the
     // horizontal-plane kernel's parallel sweeps would); scenarios run in parallel instead
-    let settings = SolverSettings { tolerance, max_iterations: args.max_iterations, infinity, parallel: false };
+    let settings = SolverSettings { tolerance, max_iterations: args.solver.max_iterations, infinity, parallel: false };
     Solver::new(settings.clone()).map_err(|e| input(format!("solver settings: {e}")))?;
     let nominal_goal = guidance::Goal {
         trims: vec![nominal.trim_index(goal).expect("goal checked")],
@@ -344,7 +336,7 @@ fn build(args: CatalogueBuildArgs) -> CmdResult {
     };
     guidance::check_problem(&nominal, &grid, &nominal_goal, coast)
         .map_err(|e| input(format!("{} with {}: {e}", args.spec.display(), args.grid.display())))?;
-    let precision = args.precision.precision();
+    let precision = args.solver.precision.precision();
     let losses = match args.losses {
         LossesArg::Core => Losses::Core,
         LossesArg::All => Losses::All,
@@ -374,7 +366,7 @@ fn build(args: CatalogueBuildArgs) -> CmdResult {
         coast: coast.to_metadata(),
         infinity_rule: infinity_rule_text(infinity),
         tolerance,
-        max_iterations: args.max_iterations,
+        max_iterations: args.solver.max_iterations,
         precision: format!("{precision:?}").to_lowercase(),
         losses,
         scenarios_file: args.scenarios.as_deref().map(file_name_of),

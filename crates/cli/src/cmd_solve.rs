@@ -14,7 +14,7 @@ use guidance::MaProblem;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
-use crate::cli::{InfinityArg, SolveArgs};
+use crate::cli::{InfinityArg, SolveArgs, SolverArgs};
 use crate::cmd_check::unknown_trim;
 use crate::error::{input, runtime, CliError, CmdResult};
 use crate::files::{load_grid, load_spec, load_vf, stored_error, vf_error, GridSpec, LoadedGrid};
@@ -44,18 +44,10 @@ fn setup(args: &SolveArgs) -> Result<Setup, CliError> {
         )));
     }
     let goal_trim = a.trim_index(args.goal).ok_or_else(|| unknown_trim(&a, "--goal", args.goal))?;
-    let coast = spec.coast_rule(&a).ok_or_else(|| {
-        input(format!(
-            "{}: automaton `{}` has {} kinematics: set `coast_s` (coasting time of one DP step, s) in the grid \
-             spec; only line automata can coast exactly from breakpoint to breakpoint",
-            args.grid.display(),
-            a.name(),
-            a.kinematics()
-        ))
-    })?;
-    let (tolerance, infinity) = tolerance_and_rule(args.tolerance, args.infinity, args.min_weight, &spec);
+    let coast = spec.coast_rule_or_error(&a, &args.grid)?;
+    let (tolerance, infinity) = tolerance_and_rule(&args.solver, &spec);
     let settings =
-        SolverSettings { tolerance, max_iterations: args.max_iterations, infinity, ..SolverSettings::default() };
+        SolverSettings { tolerance, max_iterations: args.solver.max_iterations, infinity, ..SolverSettings::default() };
     let solved = SolvedFor {
         automaton: a,
         goal_trim,
@@ -250,7 +242,7 @@ fn solve(
         written: 0,
     });
     let mut observer = SolveObserver {
-        bar: progress_bar(args.quiet, args.max_iterations),
+        bar: progress_bar(args.quiet, args.solver.max_iterations),
         cancel,
         checkpoints,
         residual: f64::INFINITY,
@@ -293,7 +285,7 @@ fn record(
         solver: "value iteration (vfguide-dp: Gauss-Seidel sweeps; instantaneous trim switches as a closure per node)"
             .into(),
         tolerance: settings.tolerance,
-        max_iterations: args.max_iterations,
+        max_iterations: args.solver.max_iterations,
         iterations,
         residual,
         termination,
@@ -309,12 +301,8 @@ fn record(
 /// `vfguide catalogue build`): the command line's, else the grid spec's
 /// `tolerance_s` and `infinity`, else 1e-9 s and renormalize with
 /// `min_weight`.
-pub(crate) fn tolerance_and_rule(
-    tolerance: Option<f64>,
-    infinity: Option<InfinityArg>,
-    min_weight: f64,
-    spec: &GridSpec,
-) -> (f64, InfinityRule) {
+pub(crate) fn tolerance_and_rule(args: &SolverArgs, spec: &GridSpec) -> (f64, InfinityRule) {
+    let (tolerance, infinity, min_weight) = (args.tolerance, args.infinity, args.min_weight);
     let tolerance = tolerance.or(spec.tolerance_s).unwrap_or(1e-9);
     let from_spec = match spec.infinity.as_deref() {
         Some("strict") => Some(InfinityArg::Strict),
@@ -397,7 +385,7 @@ pub fn run(args: SolveArgs) -> CmdResult {
     }
     let finite = sol.values.finite_count();
     warn_if_sparse(settings.infinity, finite, total);
-    let precision = args.precision.precision();
+    let precision = args.solver.precision.precision();
     let record =
         record(&args, settings, sol.iterations, sol.residual, sol.termination, sol.wall.as_secs_f64(), precision);
     let file = VfFile {
@@ -413,7 +401,7 @@ pub fn run(args: SolveArgs) -> CmdResult {
         eprintln!(
             "warning: not converged: the iteration cap {} was reached with residual {:.3e} > tolerance {:e}; \
              the values are an upper bound of the fixed point",
-            args.max_iterations, sol.residual, settings.tolerance
+            args.solver.max_iterations, sol.residual, settings.tolerance
         );
     }
     for n in &notes {

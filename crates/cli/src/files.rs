@@ -189,6 +189,20 @@ impl GridSpec {
             (None, _, _) => None,
         }
     }
+
+    /// [`GridSpec::coast_rule`], or a bad-input error naming `path` (this
+    /// grid spec's file) and saying what to set.
+    pub fn coast_rule_or_error(&self, a: &automaton::Automaton, path: &Path) -> Result<guidance::CoastRule, CliError> {
+        self.coast_rule(a).ok_or_else(|| {
+            input(format!(
+                "{}: automaton `{}` has {} kinematics: set `coast_s` (coasting time of one DP step, s) in the grid \
+                 spec; only line automata can coast exactly from breakpoint to breakpoint",
+                path.display(),
+                a.name(),
+                a.kinematics()
+            ))
+        })
+    }
 }
 
 /// Read, validate and build a grid spec file.
