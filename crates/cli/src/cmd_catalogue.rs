@@ -407,6 +407,9 @@ fn build(args: CatalogueBuildArgs) -> CmdResult {
     }
     let present = built.len();
     let timings_path = args.out.join(timings_name(shard));
+    // a build killed while writing its timings or index leaves a temporary behind
+    remove_stale_temporaries(&timings_path);
+    remove_stale_temporaries(&args.out.join(index_name(shard)));
     let mut timings: Timings = std::fs::read(&timings_path)
         .ok()
         .and_then(|b| serde_json::from_slice::<Timings>(&b).ok())
