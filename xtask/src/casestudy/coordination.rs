@@ -347,14 +347,7 @@ fn queries_text(q: &coord_queries::QueryStats, alloc: &coord_queries::Allocation
 /// points per x/y axis.
 fn coordination_vf(res: &mut Results) -> Result<(ValueTable, usize, String, usize), String> {
     let a = load("locaas.toml")?;
-    let (h, r, m, w) = VF_XY;
-    let e = |e: grid::GridError| e.to_string();
-    let vf_grid = Grid::new(vec![
-        Axis::geometric_capped(0.0, h, r, m, w).map_err(e)?.named("x [ft]"),
-        Axis::geometric_capped(0.0, h, r, m, w).map_err(e)?.named("y [ft]"),
-        Axis::periodic(0.0, 360.0, VF_PSI_N).map_err(e)?.named("psi [deg]"),
-    ])
-    .map_err(e)?;
+    let vf_grid = vf_grid()?;
     let straight = a.trim_index(1).ok_or("locaas.toml has no trim 1")?;
     let goal = Goal { trims: vec![straight], position_tolerance: GOAL_TOL_FT, heading_tolerance_deg: GOAL_TOL_DEG };
     let p = MaProblem::new(&a, &vf_grid, goal, VF_COAST, GOAL_TOL_FT);
@@ -363,6 +356,18 @@ fn coordination_vf(res: &mut Results) -> Result<(ValueTable, usize, String, usiz
     let note =
         format!("{} nodes per trim, {} sweeps, {:.1} s", vf_grid.len(), sol.iterations, t0.elapsed().as_secs_f64());
     Ok((sol.values, straight, note, vf_grid.axes()[0].len()))
+}
+
+/// The grid of the value function (examples/locaas-grid.toml describes the same one).
+fn vf_grid() -> Result<Grid, String> {
+    let (h, r, m, w) = VF_XY;
+    let e = |e: grid::GridError| e.to_string();
+    Grid::new(vec![
+        Axis::geometric_capped(0.0, h, r, m, w).map_err(e)?.named("x [ft]"),
+        Axis::geometric_capped(0.0, h, r, m, w).map_err(e)?.named("y [ft]"),
+        Axis::periodic(0.0, 360.0, VF_PSI_N).map_err(e)?.named("psi [deg]"),
+    ])
+    .map_err(e)
 }
 
 fn report_text(solve_note: &str, n_axis: usize, summary: &str) -> String {
@@ -386,4 +391,25 @@ fn report_text(solve_note: &str, n_axis: usize, summary: &str) -> String {
         TAB_XY.2,
         TAB_XY.2,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// examples/locaas-grid.toml is the study's problem, for `vfguide solve`: the same grid,
+    /// coasting rule, goal, convergence tolerance and infinity rule.
+    #[test]
+    fn the_example_grid_file_is_the_study_formulation() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/locaas-grid.toml");
+        let loaded = vfguide_cli::files::load_grid(&path).unwrap();
+        assert_eq!(loaded.grid, vf_grid().unwrap());
+        let a = load("locaas.toml").unwrap();
+        assert_eq!(loaded.spec.coast_rule(&a), Some(VF_COAST));
+        assert_eq!(loaded.spec.goal.position_tolerance_ft, GOAL_TOL_FT);
+        assert_eq!(loaded.spec.goal.heading_tolerance_deg, GOAL_TOL_DEG);
+        assert_eq!(loaded.spec.tolerance_s, Some(SOLVE_TOL));
+        assert_eq!(INF, dp::InfinityRule::Strict);
+        assert_eq!(loaded.spec.infinity.as_deref(), Some("strict"));
+    }
 }

@@ -1,0 +1,119 @@
+//! Coordination lookups against flown guidance and the exact Dubins time (thesis 4.5).
+//!
+//! Reads a horizontal-plane value function solved for the LOCAAS automaton (goal: the straight
+//! trim at the origin heading East) and draws random relative poses the way the coordination
+//! study's 10,000 queries are drawn (|x|, |y| <= 4000 ft, farther than 2R from the target, any
+//! heading; another seed). For each it compares with the exact Dubins time to the target pose:
+//!
+//! * the lookup (the value read at the pose, the table's own infinity rule);
+//! * the flown time (Eq. 2.2 flown from the pose to the goal set);
+//! * the lookup replaced by the flown time where the cell of the pose straddles a jump (its
+//!   corner values more than a threshold apart).
+//!
+//! ```text
+//! vfguide solve examples/locaas.toml --grid examples/locaas-grid.toml --goal 1 -o locaas.vf
+//! cargo run --release -p vfguide-models --example coord_rollout -- locaas.vf 2000
+//! ```
+//!
+//! Units: ft, deg, s. docs/CASESTUDIES.md (coordination, trials 10 and 18) quotes its output.
+
+use std::error::Error;
+use std::time::Instant;
+
+use dp::HybridProblem;
+use grid::Stencil;
+use guidance::law::{decide, simulate, Reader, SimSettings, ValueSource};
+use guidance::stored::ValueFile;
+use guidance::COAST;
+use vfguide_models::dubins::{min_time, Pose};
+
+/// LOCAAS speed, ft/s, and turn rate, deg/s (thesis Table 4.1).
+const SPEED: f64 = 393.7;
+const TURN_RATE: f64 = 13.269;
+
+/// One query: lookup, spread of its cell's corners, flown time, exact time (s).
+struct Query {
+    lookup: f64,
+    spread: f64,
+    flown: f64,
+    exact: f64,
+}
+
+/// A deterministic xorshift generator of uniform numbers in [0, 1).
+struct Xorshift(u64);
+
+impl Xorshift {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn main() -> Result<(), Box<dyn Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let path = args.get(1).ok_or("usage: coord_rollout LOCAAS.vf [QUERIES]")?;
+    let n: usize = args.get(2).map_or(Ok(2000), |s| s.parse())?;
+    let file = grid::storage::decode(&std::fs::read(path)?)?;
+    let vf = ValueFile::new(file, path.clone())?;
+    let solved = vf.solved_for()?;
+    let grid = vf.table().grid().clone();
+    let problem = solved.problem(&grid);
+    let (kinematics, goal) = (solved.kinematics(), problem.goal().clone());
+    let reader = Reader { table: vf.table(), rule: vf.rule() };
+    let mode = solved.goal_trim;
+    let sim = SimSettings { max_time: 300.0, max_decisions: 100_000, record_all: false };
+    let two_r = 2.0 * SPEED / TURN_RATE.to_radians();
+    let mut rng = Xorshift(987_654_321);
+    let (mut queries, mut stencil, mut flying) = (Vec::with_capacity(n), Stencil::default(), 0.0);
+    while queries.len() < n {
+        let s = [-4000.0 + 8000.0 * rng.next(), -4000.0 + 8000.0 * rng.next(), 360.0 * rng.next()];
+        if s[0].hypot(s[1]) <= two_r {
+            continue;
+        }
+        grid.stencil(&s, &mut stencil);
+        let corners = vf.table().mode(mode);
+        let (lo, hi) = stencil
+            .nodes()
+            .iter()
+            .zip(stencil.weights())
+            .filter(|(_, &w)| w > 0.0)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (&k, _)| (lo.min(corners[k]), hi.max(corners[k])));
+        let t0 = Instant::now();
+        let at_goal = |m: usize, x: &[f64]| problem.terminal(m, x).is_some() || goal.contains(kinematics, m, x);
+        let run = simulate(|m, x, _| decide(&problem, &reader, m, x), at_goal, mode, &s, COAST, &sim);
+        flying += t0.elapsed().as_secs_f64();
+        queries.push(Query {
+            lookup: reader.value(mode, &s),
+            spread: hi - lo,
+            flown: run.time_to_goal().unwrap_or(f64::INFINITY),
+            exact: min_time(Pose::new(s[0], s[1], s[2]), Pose::new(0.0, 0.0, 0.0), SPEED, TURN_RATE),
+        });
+    }
+    println!("{n} queries; flying them took {:.1} us each", flying / n as f64 * 1e6);
+    println!("|relative error| against the exact Dubins time to the target pose:");
+    report("lookup", &queries, |q| q.lookup);
+    report("flown", &queries, |q| q.flown);
+    for threshold in [1.0, 2.0, 3.0] {
+        let share = queries.iter().filter(|q| q.spread > threshold).count() as f64 / n as f64 * 100.0;
+        let name = format!("flown where spread > {threshold} s ({share:.1} %)");
+        report(&name, &queries, |q| if q.spread > threshold { q.flown } else { q.lookup });
+    }
+    Ok(())
+}
+
+/// Median, p95, p99 and largest relative error of `cost`, and how many are over 1 s below exact.
+fn report(name: &str, queries: &[Query], cost: impl Fn(&Query) -> f64) {
+    let mut e: Vec<f64> = queries.iter().map(|q| ((cost(q) - q.exact) / q.exact).abs()).collect();
+    e.sort_by(f64::total_cmp);
+    let at = |p: f64| e[((e.len() - 1) as f64 * p) as usize] * 100.0;
+    let low = queries.iter().filter(|q| cost(q) < q.exact - 1.0).count();
+    println!(
+        "  {name:40} median {:.2} %  p95 {:.2} %  p99 {:.2} %  max {:.1} %  {low} more than 1 s below",
+        at(0.5),
+        at(0.95),
+        at(0.99),
+        at(1.0)
+    );
+}
