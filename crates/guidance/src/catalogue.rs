@@ -611,13 +611,7 @@ impl CatalogueIndex {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use automaton::{Kinematics, ManeuverModel, Trim};
-
-    fn di(vs: &[f64]) -> Automaton {
-        let trims = vs.iter().enumerate().map(|(i, &v)| Trim::new(i as TrimId + 1, v)).collect();
-        let model = ManeuverModel::ConstantAcceleration { accel_min: -1.0, accel_max: 1.0 };
-        Automaton::fully_connected("di", Kinematics::Line, model, trims).unwrap()
-    }
+    use crate::test_support::di;
 
     fn listed(name: &str, trims: &[TrimId], mans: &[(TrimId, TrimId)]) -> ListedScenario {
         ListedScenario {

@@ -597,13 +597,8 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::di;
     use automaton::{Kinematics, ManeuverModel, Trim};
-
-    fn di(vs: &[f64]) -> Automaton {
-        let trims = vs.iter().enumerate().map(|(i, &v)| Trim::new(i as TrimId + 1, v)).collect();
-        let model = ManeuverModel::ConstantAcceleration { accel_min: -1.0, accel_max: 1.0 };
-        Automaton::fully_connected("di", Kinematics::Line, model, trims).unwrap()
-    }
 
     #[test]
     fn canonical_masks_sort_dedupe_and_drop_implied_maneuvers() {

@@ -47,6 +47,9 @@ pub mod stored;
 pub mod strategy;
 pub mod view;
 
+#[cfg(test)]
+mod test_support;
+
 pub use law::{decide, simulate, Decision, Outcome, Run, Sample, SimSettings, ValueSource};
 pub use ma::{check_problem, CoastRule, Goal, MaProblem, ProblemError, COAST};
 pub use stored::{SolvedFor, ValueFile};
