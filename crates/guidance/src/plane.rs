@@ -75,9 +75,7 @@ pub fn solve_from(
         Some(k) => {
             let (m, n) = (problem.n_modes(), problem.grid().len());
             if let Some(t) = initial {
-                if t.modes() != m || t.grid().len() != n {
-                    return Err(mismatch(t.values().len(), m, n));
-                }
+                check_start_shape(problem, t.grid().len(), &[t.values().len()])?;
             }
             let start = Checkpoint {
                 iterations: 0,
@@ -91,8 +89,16 @@ pub fn solve_from(
     }
 }
 
-fn mismatch(values: usize, modes: usize, nodes: usize) -> DpError {
-    DpError::InitialMismatch { got_modes: values / nodes.max(1), got_nodes: nodes, modes, nodes }
+/// Error unless a start of the kernel fits `problem`: its grid has `nodes`
+/// nodes, the problem's, and each of its `channels` (values; for a
+/// checkpoint also policy and solver state) holds one entry per (mode, node).
+fn check_start_shape(problem: &MaProblem<'_>, nodes: usize, channels: &[usize]) -> Result<(), DpError> {
+    let (modes, n) = (problem.n_modes(), problem.grid().len());
+    if nodes != n || channels.iter().any(|&c| c != modes * n) {
+        let values = channels.first().copied().unwrap_or(0);
+        return Err(DpError::InitialMismatch { got_modes: values / n.max(1), got_nodes: n, modes, nodes: n });
+    }
+    Ok(())
 }
 
 /// [`solve`] continued from a checkpoint that it handed to the observer
@@ -111,11 +117,8 @@ pub fn resume(
 ) -> Result<Solution, DpError> {
     match Kernel::new(problem, solver.settings()) {
         Some(k) => {
-            let (m, n) = (problem.n_modes(), problem.grid().len());
             let c = checkpoint;
-            if c.values.len() != m * n || c.policy.len() != m * n || c.aux.len() != m * n {
-                return Err(mismatch(c.values.len(), m, n));
-            }
+            check_start_shape(problem, problem.grid().len(), &[c.values.len(), c.policy.len(), c.aux.len()])?;
             k.run(solver.settings(), c.clone(), observer)
         }
         None => solver.resume(problem, checkpoint, observer),
