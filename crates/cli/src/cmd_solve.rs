@@ -89,7 +89,7 @@ fn warm_start(path: &Path, problem: &MaProblem<'_>, grid_file: &Path) -> Result<
 
 /// A Ctrl-C flag (a second handler cannot be installed in the same process;
 /// that case is ignored).
-fn cancel_flag() -> Arc<AtomicBool> {
+pub(crate) fn cancel_flag() -> Arc<AtomicBool> {
     let cancel = Arc::new(AtomicBool::new(false));
     let c = cancel.clone();
     let _ = ctrlc::set_handler(move || c.store(true, Ordering::SeqCst));
@@ -97,12 +97,18 @@ fn cancel_flag() -> Arc<AtomicBool> {
 }
 
 fn progress_bar(quiet: bool, max_iterations: usize) -> ProgressBar {
+    counting_bar(quiet, max_iterations, "sweep")
+}
+
+/// A progress bar on stderr counting `len` of `what` (`sweep 3/100`, with
+/// the elapsed time and a message), hidden when `quiet`.
+pub(crate) fn counting_bar(quiet: bool, len: usize, what: &str) -> ProgressBar {
     if quiet {
         return ProgressBar::hidden();
     }
-    let b = ProgressBar::with_draw_target(Some(max_iterations as u64), ProgressDrawTarget::stderr());
+    let b = ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::stderr());
     b.set_style(
-        ProgressStyle::with_template("{spinner} sweep {pos}/{len} [{elapsed_precise}] {msg}")
+        ProgressStyle::with_template(&format!("{{spinner}} {what} {{pos}}/{{len}} [{{elapsed_precise}}] {{msg}}"))
             .expect("template")
             .tick_chars("-\\|/ "),
     );

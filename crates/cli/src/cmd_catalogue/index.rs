@@ -34,10 +34,12 @@ pub(super) fn indexes_in(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     Ok(out)
 }
 
-pub(super) fn merge(args: CatalogueMergeArgs) -> CmdResult {
-    let t0 = Instant::now();
+/// The indexes of every directory of `dirs`, each with its path; a
+/// directory without one is an error (a share writes its index when it is
+/// complete).
+fn read_shares(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, CatalogueIndex)>, CliError> {
     let mut found: Vec<(PathBuf, CatalogueIndex)> = Vec::new();
-    for d in &args.dirs {
+    for d in dirs {
         let list = indexes_in(d)?;
         if list.is_empty() {
             return Err(input(format!(
@@ -51,6 +53,12 @@ pub(super) fn merge(args: CatalogueMergeArgs) -> CmdResult {
             found.push((p, index));
         }
     }
+    Ok(found)
+}
+
+/// Error unless every index of `found` is a share of the first one's
+/// catalogue (same key, plan and shard count); the shard count.
+fn check_shares_belong(found: &[(PathBuf, CatalogueIndex)]) -> Result<usize, CliError> {
     let (first_path, first) = &found[0];
     let count = first.shard.map_or(1, |s| s.count);
     for (p, ix) in &found[1..] {
@@ -81,10 +89,14 @@ pub(super) fn merge(args: CatalogueMergeArgs) -> CmdResult {
             return Err(input(format!("{} does not belong with {}: {w}", p.display(), first_path.display())));
         }
     }
-    // every scenario from the first index that holds it
-    let plan = &first.scenarios;
+    Ok(count)
+}
+
+/// Every built scenario, by `k`, from the first index that holds it: its
+/// file and what the index says of it; error when two shares disagree.
+fn scenario_sources(found: &[(PathBuf, CatalogueIndex)]) -> Result<BTreeMap<usize, (PathBuf, BuiltFile)>, CliError> {
     let mut source: BTreeMap<usize, (PathBuf, BuiltFile)> = BTreeMap::new();
-    for (p, ix) in &found {
+    for (p, ix) in found {
         let dir = p.parent().map(Path::to_path_buf).unwrap_or_default();
         for e in &ix.scenarios {
             if let Some(b) = &e.built {
@@ -107,32 +119,39 @@ pub(super) fn merge(args: CatalogueMergeArgs) -> CmdResult {
             }
         }
     }
-    let missing: Vec<&IndexEntry> = plan.iter().filter(|e| !source.contains_key(&e.k)).collect();
-    if !missing.is_empty() {
-        let mut shards: Vec<usize> = missing.iter().map(|e| e.k % count).collect();
-        shards.dedup();
-        shards.sort_unstable();
-        shards.dedup();
-        let list: Vec<String> =
-            missing.iter().map(|e| format!("{} (k = {}, shard {}/{count})", e.file, e.k, e.k % count)).collect();
-        let json_missing: Vec<_> = missing.iter().map(|e| json!({"k": e.k, "name": e.name, "file": e.file})).collect();
-        if args.json {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&json!({"merged": false, "missing": json_missing})).expect("JSON")
-            );
-        }
-        eprintln!(
-            "error: {} of {} scenarios missing: {}; build shard(s) {} of {count} (`--shard I/{count}`) and merge \
-             again; nothing was written",
-            missing.len(),
-            plan.len(),
-            list.join(", "),
-            shards.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
-        );
-        return Ok(EXIT_FAILURE);
+    Ok(source)
+}
+
+/// Say which scenarios of `plan` no share holds, and which shards to build.
+fn report_missing(json_out: bool, plan: &[IndexEntry], missing: &[&IndexEntry], count: usize) -> CmdResult {
+    let mut shards: Vec<usize> = missing.iter().map(|e| e.k % count).collect();
+    shards.dedup();
+    shards.sort_unstable();
+    shards.dedup();
+    let list: Vec<String> =
+        missing.iter().map(|e| format!("{} (k = {}, shard {}/{count})", e.file, e.k, e.k % count)).collect();
+    let json_missing: Vec<_> = missing.iter().map(|e| json!({"k": e.k, "name": e.name, "file": e.file})).collect();
+    if json_out {
+        println!("{}", serde_json::to_string_pretty(&json!({"merged": false, "missing": json_missing})).expect("JSON"));
     }
-    // check every file, then copy
+    eprintln!(
+        "error: {} of {} scenarios missing: {}; build shard(s) {} of {count} (`--shard I/{count}`) and merge \
+         again; nothing was written",
+        missing.len(),
+        plan.len(),
+        list.join(", "),
+        shards.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
+    );
+    Ok(EXIT_FAILURE)
+}
+
+/// Read every scenario's file and check its size and checksum against its
+/// index: (source, bytes, destination in `out`), in plan order.
+fn checked_payloads(
+    plan: &[IndexEntry],
+    source: &BTreeMap<usize, (PathBuf, BuiltFile)>,
+    out: &Path,
+) -> Result<Vec<(PathBuf, Vec<u8>, PathBuf)>, CliError> {
     let mut payloads: Vec<(PathBuf, Vec<u8>, PathBuf)> = Vec::new();
     for e in plan {
         let (src, b) = &source[&e.k];
@@ -148,12 +167,15 @@ pub(super) fn merge(args: CatalogueMergeArgs) -> CmdResult {
                 b.crc32
             )));
         }
-        payloads.push((src.clone(), bytes, args.out.join(&e.file)));
+        payloads.push((src.clone(), bytes, out.join(&e.file)));
     }
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| runtime(format!("cannot create the output directory {}: {e}", args.out.display())))?;
+    Ok(payloads)
+}
+
+/// Write the payloads that are not already in place; how many were copied.
+fn copy_payloads(payloads: &[(PathBuf, Vec<u8>, PathBuf)]) -> Result<usize, CliError> {
     let mut copied = 0;
-    for (src, bytes, dst) in &payloads {
+    for (src, bytes, dst) in payloads {
         let same = match (src.canonicalize(), dst.canonicalize()) {
             (Ok(a), Ok(b)) => a == b,
             _ => false,
@@ -164,6 +186,38 @@ pub(super) fn merge(args: CatalogueMergeArgs) -> CmdResult {
             copied += 1;
         }
     }
+    Ok(copied)
+}
+
+/// The timings the shares of `found` recorded, joined under `key`.
+fn merged_timings(found: &[(PathBuf, CatalogueIndex)], key: &str) -> Timings {
+    let mut timings = Timings { format: TIMINGS_FORMAT.into(), key: key.into(), ..Timings::default() };
+    for (p, ix) in found {
+        let tp = p.with_file_name(timings_name(ix.shard));
+        if let Some(t) = std::fs::read(&tp).ok().and_then(|b| serde_json::from_slice::<Timings>(&b).ok()) {
+            timings.runs.extend(t.runs);
+            timings.scenarios.extend(t.scenarios);
+        }
+    }
+    timings
+}
+
+pub(super) fn merge(args: CatalogueMergeArgs) -> CmdResult {
+    let t0 = Instant::now();
+    let found = read_shares(&args.dirs)?;
+    let count = check_shares_belong(&found)?;
+    let first = &found[0].1;
+    let plan = &first.scenarios;
+    let source = scenario_sources(&found)?;
+    let missing: Vec<&IndexEntry> = plan.iter().filter(|e| !source.contains_key(&e.k)).collect();
+    if !missing.is_empty() {
+        return report_missing(args.json, plan, &missing, count);
+    }
+    // check every file, then copy
+    let payloads = checked_payloads(plan, &source, &args.out)?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| runtime(format!("cannot create the output directory {}: {e}", args.out.display())))?;
+    let copied = copy_payloads(&payloads)?;
     let scenarios: Vec<IndexEntry> =
         plan.iter().map(|e| IndexEntry { built: Some(source[&e.k].1.clone()), ..e.clone() }).collect();
     let index = CatalogueIndex {
@@ -174,15 +228,7 @@ pub(super) fn merge(args: CatalogueMergeArgs) -> CmdResult {
         ..first.clone()
     };
     write_output(&args.out.join("catalogue.json"), &to_json(&index))?;
-    // timings: what the shares recorded
-    let mut timings = Timings { format: TIMINGS_FORMAT.into(), key: index.key.clone(), ..Timings::default() };
-    for (p, ix) in &found {
-        let tp = p.with_file_name(timings_name(ix.shard));
-        if let Some(t) = std::fs::read(&tp).ok().and_then(|b| serde_json::from_slice::<Timings>(&b).ok()) {
-            timings.runs.extend(t.runs);
-            timings.scenarios.extend(t.scenarios);
-        }
-    }
+    let timings = merged_timings(&found, &index.key);
     write_output(&args.out.join("timings.json"), &to_json(&timings))?;
     let wall_max = timings.runs.iter().map(|r| r.wall_s).fold(0.0, f64::max);
     let solve_sum: f64 = timings.scenarios.values().map(|t| t.solve_s).sum();
@@ -220,6 +266,55 @@ pub(super) fn parse_pair(text: &str, what: &str) -> Result<(TrimId, TrimId), Cli
     Ok((a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?))
 }
 
+/// The catalogue's nominal automaton: the one embedded in the table of its
+/// nominal scenario (in `dir`; `path` is the index), checked against the
+/// index.
+fn catalogue_nominal(index: &CatalogueIndex, dir: &Path, path: &Path) -> Result<Automaton, CliError> {
+    let nominal_entry = index
+        .scenarios
+        .iter()
+        .find(|e| e.mask.is_nominal())
+        .ok_or_else(|| input(format!("{}: the catalogue has no nominal scenario", path.display())))?;
+    let nominal_vf = load_vf(&dir.join(&nominal_entry.file))?;
+    let nominal = automaton_for_vf(&nominal_vf, None)?;
+    if nominal.fingerprint() != index.problem.nominal_fingerprint {
+        return Err(input(format!(
+            "{}: its automaton (fingerprint {}) is not the catalogue's nominal automaton ({})",
+            nominal_vf.origin(),
+            nominal.fingerprint(),
+            index.problem.nominal_fingerprint
+        )));
+    }
+    Ok(nominal)
+}
+
+/// The health mask of `--lost-trim`, `--lost-maneuver` and `--accel-limits`,
+/// canonical for `nominal`.
+fn parse_mask(args: &CatalogueLookupArgs, nominal: &Automaton) -> Result<HealthMask, CliError> {
+    let accel_limits = match &args.accel_limits {
+        None => None,
+        Some(t) => {
+            let bad = || input(format!("--accel-limits {t:?}: expected MIN:MAX in ft/s^2, e.g. -0.5:1"));
+            let (a, b) = t.split_once(':').ok_or_else(bad)?;
+            Some(AccelLimits {
+                accel_min: a.trim().parse().map_err(|_| bad())?,
+                accel_max: b.trim().parse().map_err(|_| bad())?,
+            })
+        }
+    };
+    HealthMask {
+        lost_trims: args.lost_trim.clone(),
+        lost_maneuvers: args
+            .lost_maneuver
+            .iter()
+            .map(|m| parse_pair(m, "--lost-maneuver"))
+            .collect::<Result<_, _>>()?,
+        accel_limits,
+    }
+    .canonical(nominal)
+    .map_err(|e| input(e.to_string()))
+}
+
 pub(super) fn lookup(args: CatalogueLookupArgs) -> CmdResult {
     let path = args.dir.join("catalogue.json");
     if !path.exists() {
@@ -235,44 +330,8 @@ pub(super) fn lookup(args: CatalogueLookupArgs) -> CmdResult {
         )));
     }
     let index = read_index(&path)?;
-    // the nominal automaton: embedded in the nominal scenario's table
-    let nominal_entry = index
-        .scenarios
-        .iter()
-        .find(|e| e.mask.is_nominal())
-        .ok_or_else(|| input(format!("{}: the catalogue has no nominal scenario", path.display())))?;
-    let nominal_vf = load_vf(&args.dir.join(&nominal_entry.file))?;
-    let nominal = automaton_for_vf(&nominal_vf, None)?;
-    if nominal.fingerprint() != index.problem.nominal_fingerprint {
-        return Err(input(format!(
-            "{}: its automaton (fingerprint {}) is not the catalogue's nominal automaton ({})",
-            nominal_vf.origin(),
-            nominal.fingerprint(),
-            index.problem.nominal_fingerprint
-        )));
-    }
-    let accel_limits = match &args.accel_limits {
-        None => None,
-        Some(t) => {
-            let bad = || input(format!("--accel-limits {t:?}: expected MIN:MAX in ft/s^2, e.g. -0.5:1"));
-            let (a, b) = t.split_once(':').ok_or_else(bad)?;
-            Some(AccelLimits {
-                accel_min: a.trim().parse().map_err(|_| bad())?,
-                accel_max: b.trim().parse().map_err(|_| bad())?,
-            })
-        }
-    };
-    let mask = HealthMask {
-        lost_trims: args.lost_trim.clone(),
-        lost_maneuvers: args
-            .lost_maneuver
-            .iter()
-            .map(|m| parse_pair(m, "--lost-maneuver"))
-            .collect::<Result<_, _>>()?,
-        accel_limits,
-    }
-    .canonical(&nominal)
-    .map_err(|e| input(e.to_string()))?;
+    let nominal = catalogue_nominal(&index, &args.dir, &path)?;
+    let mask = parse_mask(&args, &nominal)?;
     if mask.lost_trims.contains(&index.problem.goal_trim) {
         eprintln!(
             "{mask} loses the goal trim {} of the catalogue: there is no goal to guide to",
