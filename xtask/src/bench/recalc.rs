@@ -15,6 +15,7 @@ use std::time::Instant;
 use automaton::{apply_edits, Automaton, Edit};
 use dp::{InfinityRule, Silent, Solution, Solver, SolverSettings, Termination};
 use grid::{Axis, Grid};
+use guidance::catalogue::Losses;
 use guidance::MaProblem;
 use serde::Serialize;
 
@@ -65,17 +66,19 @@ pub struct Entry {
     pub slowest: String,
 }
 
-/// Every single trim loss except `keep`'s, then every single maneuver loss.
-fn single_losses(a: &Automaton, keep: &[automaton::TrimId]) -> Vec<Edit> {
-    let mut edits: Vec<Edit> =
-        a.trims().iter().filter(|t| !keep.contains(&t.id)).map(|t| Edit::RemoveTrim(t.id)).collect();
-    edits.extend(
-        (0..a.maneuvers().len()).map(|k| Edit::RemoveManeuver {
-            from: a.trims()[a.source_index(k)].id,
-            to: a.trims()[a.target_index(k)].id,
-        }),
-    );
-    edits
+/// Every single trim loss except the goal trims', then every single
+/// maneuver loss: the single-loss scenarios of the failure catalogue
+/// ([`guidance::catalogue::plan`] with [`Losses::All`]: trims in trim order,
+/// then maneuvers in spec order), as edits.
+fn single_losses(a: &Automaton, goal: &[automaton::TrimId]) -> Result<Vec<Edit>, String> {
+    let &first = goal.first().ok_or("no goal trim")?;
+    let plan = guidance::catalogue::plan(a, first, Losses::All, &[], "bench recalc").map_err(|e| e.to_string())?;
+    Ok(plan
+        .scenarios
+        .iter()
+        .filter(|s| !s.mask.is_nominal() && !s.mask.lost_trims.iter().any(|t| goal.contains(t)))
+        .flat_map(|s| s.mask.edits())
+        .collect())
 }
 
 /// `n` items spread evenly over `items` (all of them when `n >= len`).
@@ -100,7 +103,7 @@ fn measure(name: &str, pn: &MaProblem<'_>, s: &Solver, max: Option<usize>) -> Re
     let nominal = solve(pn, s, None).map_err(|e| format!("{name}: nominal: {e}"))?;
     let usage = guidance::partition::primitive_usage(pn, &nominal);
     let keep: Vec<_> = pn.goal().trims.iter().map(|&q| a.trims()[q].id).collect();
-    let edits = spread(&single_losses(a, &keep), max);
+    let edits = spread(&single_losses(a, &keep).map_err(|e| format!("{name}: {e}"))?, max);
     let (mut warm_t, mut cold_t, mut warm_n, mut cold_n, mut shares) = (vec![], vec![], vec![], vec![], vec![]);
     let (mut max_diff, mut mismatches, mut slowest) = (0.0f64, 0usize, (0.0, String::new()));
     for (i, e) in edits.iter().enumerate() {
