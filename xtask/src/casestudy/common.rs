@@ -7,6 +7,7 @@ use grid::storage::{encode, Precision, VfFile};
 use guidance::law::Run;
 use guidance::{Flight, Scenario, Strategy};
 
+use super::error::{InItem, StudyError};
 use super::{Results, Row, Solve};
 use crate::project_root;
 
@@ -18,9 +19,9 @@ pub fn solve<P: dp::HybridProblem>(
     parallel: bool,
     tol: f64,
     infinity: InfinityRule,
-) -> Result<Solution, String> {
-    let solver = solver(parallel, tol, infinity)?;
-    let sol = solver.solve(p, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
+) -> Result<Solution, StudyError> {
+    let solver = solver(parallel, tol, infinity).in_item(study, name)?;
+    let sol = solver.solve(p, &mut Silent).in_item(study, name)?;
     record(res, study, name, p, sol)
 }
 
@@ -34,15 +35,14 @@ pub fn solve_ma(
     parallel: bool,
     tol: f64,
     infinity: InfinityRule,
-) -> Result<Solution, String> {
-    let solver = solver(parallel, tol, infinity)?;
-    let sol = guidance::plane::solve(p, &solver, &mut Silent).map_err(|e| format!("{name}: {e}"))?;
+) -> Result<Solution, StudyError> {
+    let solver = solver(parallel, tol, infinity).in_item(study, name)?;
+    let sol = guidance::plane::solve(p, &solver, &mut Silent).in_item(study, name)?;
     record(res, study, name, p, sol)
 }
 
-fn solver(parallel: bool, tol: f64, infinity: InfinityRule) -> Result<Solver, String> {
+fn solver(parallel: bool, tol: f64, infinity: InfinityRule) -> Result<Solver, dp::DpError> {
     Solver::new(SolverSettings { tolerance: tol, max_iterations: 20_000, parallel, infinity })
-        .map_err(|e| e.to_string())
 }
 
 /// Log a solve, add it to `res.solves`, and fail unless it converged.
@@ -52,7 +52,7 @@ fn record<P: dp::HybridProblem>(
     name: &str,
     p: &P,
     sol: Solution,
-) -> Result<Solution, String> {
+) -> Result<Solution, StudyError> {
     let bytes = encode(&VfFile::new(sol.values.clone()), Precision::F32).len();
     eprintln!(
         "[casestudy]   solve {name}: {} x {} points, {} iterations, residual {:.1e}, {:.3} s, {} finite",
@@ -74,7 +74,7 @@ fn record<P: dp::HybridProblem>(
         bytes,
     });
     if sol.termination != dp::Termination::Converged {
-        return Err(format!("{name}: solver stopped with {:?}", sol.termination));
+        return Err(StudyError::item(study, name, format!("solver stopped with {:?}", sol.termination)));
     }
     Ok(sol)
 }
@@ -125,24 +125,25 @@ pub fn within(res: &mut Results, study: &str, name: &str, got: Option<f64>, exac
     res.assert(study, name, passed, detail);
 }
 
-pub fn load(name: &str) -> Result<Automaton, String> {
+/// The automaton fixture `fixtures/automata/NAME`.
+pub fn load(name: &str) -> Result<Automaton, StudyError> {
     let path = project_root().join("fixtures").join("automata").join(name);
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    parse_spec(&text, &path.display().to_string()).map_err(|e| e.to_string())
+    let text = std::fs::read_to_string(&path).map_err(|e| StudyError::file("read", &path, e))?;
+    Ok(parse_spec(&text, &path.display().to_string())?)
 }
 
 /// Fly each of `strategies` in `sc` from nominal trim `start` at `s0`
-/// (`guidance::Scenario::fly`, the one strategy runner).
+/// (`guidance::Scenario::fly`, the one strategy runner); an error names
+/// `study` and the strategy.
 pub fn fly_all<const N: usize>(
+    study: &str,
     sc: &Scenario<'_>,
     strategies: [Strategy; N],
     start: TrimId,
     s0: &[f64],
-) -> Result<[Flight; N], String> {
-    let flights = strategies
-        .iter()
-        .map(|&s| sc.fly(s, start, s0).map_err(|e| format!("{}: {e}", s.name())))
-        .collect::<Result<Vec<_>, _>>()?;
+) -> Result<[Flight; N], StudyError> {
+    let flights =
+        strategies.iter().map(|&s| sc.fly(s, start, s0).in_item(study, s.name())).collect::<Result<Vec<_>, _>>()?;
     Ok(flights.try_into().unwrap_or_else(|_| unreachable!("one flight per strategy")))
 }
 

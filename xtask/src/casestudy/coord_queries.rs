@@ -18,7 +18,7 @@ use guidance::coord::{best_approach, ApproachSet, Best};
 use models::dubins::{min_time, shortest, shortest_csc, Pose};
 use plot::{Curve, DifferenceStyle, Field2, LineDash, Rgb};
 
-use super::{Results, Row};
+use super::{Results, Row, StudyError};
 
 const STUDY: &str = "coordination";
 
@@ -217,7 +217,7 @@ fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 
 /// Difference maps (value function minus exact Dubins time) over the start x-y plane for fixed
 /// relative headings, with the 2R circle.
-pub fn figures(c: &Coord<'_>, dir: &Path) -> Result<(), String> {
+pub fn figures(c: &Coord<'_>, dir: &Path) -> Result<(), StudyError> {
     let w = QUERY_HALF_WIDTH_FT;
     let r2 = QUERY_MIN_RADII * c.radius();
     for psi in [0.0, 180.0] {
@@ -438,7 +438,7 @@ fn classify_checks(res: &mut Results, c: &Coord<'_>, k_vf: &Costs, k_ex: &Costs)
     );
 }
 
-pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, String> {
+pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, StudyError> {
     let vf = |s: &[f64; 3]| c.vf(s);
     let pl = |s: &[f64; 3]| c.planner(s);
     let ex = |s: &[f64; 3]| c.exact(s);
@@ -460,9 +460,10 @@ pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, 
 
     classify_checks(res, c, &k_vf, &k_ex);
 
-    let a_vf = assign(&k_vf).ok_or("allocation: no finite assignment on the coordination function")?;
-    let a_pl = assign(&k_pl).ok_or("allocation: no finite assignment on the planner")?;
-    let a_ex = assign(&k_ex).ok_or("allocation: no finite assignment on the exact costs")?;
+    let none = |on: &str| StudyError::item(STUDY, "allocation", format!("no finite assignment on the {on}"));
+    let a_vf = assign(&k_vf).ok_or_else(|| none("coordination function"))?;
+    let a_pl = assign(&k_pl).ok_or_else(|| none("planner"))?;
+    let a_ex = assign(&k_ex).ok_or_else(|| none("exact costs"))?;
     let mut lines = Vec::new();
     for (strategy, k, a, wall, what) in [
         ("coordination-vf", &k_vf, &a_vf, Some(wall_vf), "LOCAAS value function lookups"),

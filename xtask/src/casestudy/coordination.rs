@@ -29,7 +29,7 @@ use guidance::{CoastRule, Goal, MaProblem};
 use models::dubins::{min_time, shortest_csc, Pose};
 
 use super::coord_queries::{self, Coord, QUERY_HALF_WIDTH_FT};
-use super::{load, solve_ma, within, Results, Row};
+use super::{load, solve_ma, within, InItem, Results, Row, StudyError};
 use crate::bench::poses::{goal_poses, GoalSet, SAMPLING};
 
 const STUDY: &str = "coordination";
@@ -127,7 +127,7 @@ fn numeric_row(res: &mut Results, case: &str, strategy: &str, time: f64, thesis:
     });
 }
 
-pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), String> {
+pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyError> {
     let table = planner_table()?;
     // Eq. 4.1 with the guidance value function of the LOCAAS automaton.
     let (values, straight, solve_note, n_axis) = coordination_vf(res)?;
@@ -167,22 +167,23 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), String> {
 }
 
 /// Eq. 4.1: the kinematic planner's cost, tabulated off-line.
-fn planner_table() -> Result<ValueTable, String> {
+fn planner_table() -> Result<ValueTable, StudyError> {
     // Eq. 4.1: the planner's cost, tabulated off-line.
     let t0 = Instant::now();
+    let item = "planner table";
     let tab_grid = Grid::new(vec![
-        Axis::uniform(TAB_XY.0, TAB_XY.1, TAB_XY.2).map_err(|e| e.to_string())?.named("x [ft]"),
-        Axis::uniform(TAB_XY.0, TAB_XY.1, TAB_XY.2).map_err(|e| e.to_string())?.named("y [ft]"),
-        Axis::periodic(0.0, 360.0, TAB_PSI).map_err(|e| e.to_string())?.named("psi [deg]"),
+        Axis::uniform(TAB_XY.0, TAB_XY.1, TAB_XY.2).in_item(STUDY, item)?.named("x [ft]"),
+        Axis::uniform(TAB_XY.0, TAB_XY.1, TAB_XY.2).in_item(STUDY, item)?.named("y [ft]"),
+        Axis::periodic(0.0, 360.0, TAB_PSI).in_item(STUDY, item)?.named("psi [deg]"),
     ])
-    .map_err(|e| e.to_string())?;
+    .in_item(STUDY, item)?;
     let mut values = vec![0.0; tab_grid.len()];
     let mut c = [0.0; 3];
     for (k, v) in values.iter_mut().enumerate() {
         tab_grid.node_coords(k, &mut c);
         *v = planner(&c);
     }
-    let table = ValueTable::new(tab_grid, 1, values).map_err(|e| e.to_string())?;
+    let table = ValueTable::new(tab_grid, 1, values).in_item(STUDY, item)?;
     eprintln!(
         "[casestudy]   coordination table: {} poses of the kinematic planner in {:.2} s",
         table.grid().len(),
@@ -345,17 +346,18 @@ fn queries_text(q: &coord_queries::QueryStats, alloc: &coord_queries::Allocation
 
 /// The LOCAAS guidance value function, its straight trim, a note on the solve and the number of
 /// points per x/y axis.
-fn coordination_vf(res: &mut Results) -> Result<(ValueTable, usize, String, usize), String> {
+fn coordination_vf(res: &mut Results) -> Result<(ValueTable, usize, String, usize), StudyError> {
     let a = load("locaas.toml")?;
     let (h, r, m, w) = VF_XY;
-    let e = |e: grid::GridError| e.to_string();
+    let e = |e: grid::GridError| StudyError::item(STUDY, "value-function grid", e);
     let vf_grid = Grid::new(vec![
         Axis::geometric_capped(0.0, h, r, m, w).map_err(e)?.named("x [ft]"),
         Axis::geometric_capped(0.0, h, r, m, w).map_err(e)?.named("y [ft]"),
         Axis::periodic(0.0, 360.0, VF_PSI_N).map_err(e)?.named("psi [deg]"),
     ])
     .map_err(e)?;
-    let straight = a.trim_index(1).ok_or("locaas.toml has no trim 1")?;
+    let straight =
+        a.trim_index(1).ok_or_else(|| StudyError::item(STUDY, "straight trim", "locaas.toml has no trim 1"))?;
     let goal = Goal { trims: vec![straight], position_tolerance: GOAL_TOL_FT, heading_tolerance_deg: GOAL_TOL_DEG };
     let p = MaProblem::new(&a, &vf_grid, goal, VF_COAST, GOAL_TOL_FT);
     let t0 = Instant::now();

@@ -12,7 +12,7 @@ use models::di::{ma_oracle, min_time, min_time_with_vmin, ContinuousDi};
 use nalgebra::DMatrix;
 
 use super::figures;
-use super::{ends_not_faster, fly_all, load, row, solve, within, Results};
+use super::{ends_not_faster, fly_all, load, row, solve, within, InItem, Results, StudyError};
 
 const STUDY: &str = "double-integrator";
 
@@ -165,7 +165,7 @@ fn lqr_fly(h: &DMatrix<f64>) -> Run {
     Run { outcome: guidance::Outcome::TimeLimit, time: t, cost: t, decisions: k, samples }
 }
 
-pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
+pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), StudyError> {
     continuous(res, with_figures, fig_dir)?;
     maneuver_automaton(res, with_figures, fig_dir)?;
     let axes = |g: &CtGrid| {
@@ -201,12 +201,12 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     Ok(())
 }
 
-fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
+fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), StudyError> {
     // LQR gain (thesis 3.2.2): K = [[sqrt3, 1], [1, sqrt3]]
     let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
     let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
-    let (k, h) =
-        models::lqr::care(&a, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1)).map_err(|e| e.to_string())?;
+    let (k, h) = models::lqr::care(&a, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1))
+        .in_item(STUDY, "LQR Riccati solution")?;
     let s3 = 3f64.sqrt();
     let kerr = (&k - DMatrix::from_row_slice(2, 2, &[s3, 1.0, 1.0, s3])).norm();
     res.assert(
@@ -314,12 +314,16 @@ fn continuous(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(
     Ok(())
 }
 
-pub(crate) fn zero_trim(a: &Automaton) -> Result<usize, String> {
-    a.matching_trim(&Trim::new(0, 0.0)).ok_or(format!("{} has no v = 0 trim", a.name()))
+/// The index of `a`'s trim at rest (the goal trim).
+pub(crate) fn zero_trim(a: &Automaton) -> Result<usize, StudyError> {
+    a.matching_trim(&Trim::new(0, 0.0))
+        .ok_or_else(|| StudyError::item(STUDY, "goal trim", format!("{} has no v = 0 trim", a.name())))
 }
 
-fn velocity_trim(a: &Automaton, v: f64) -> Result<u32, String> {
-    let q = a.matching_trim(&Trim::new(0, v)).ok_or(format!("{} has no trim at {v} ft/s", a.name()))?;
+fn velocity_trim(a: &Automaton, v: f64) -> Result<u32, StudyError> {
+    let q = a
+        .matching_trim(&Trim::new(0, v))
+        .ok_or_else(|| StudyError::item(STUDY, "start trim", format!("{} has no trim at {v} ft/s", a.name())))?;
     Ok(a.trims()[q].id)
 }
 
@@ -333,7 +337,7 @@ fn flight_problem<'a>(a: &'a Automaton, grid: &'a Grid, g: &Goal) -> MaProblem<'
     MaProblem::new(a, grid, g.clone(), CoastRule::Fixed(MA_PERIOD), 0.0)
 }
 
-fn ma_goal(a: &Automaton) -> Result<Goal, String> {
+fn ma_goal(a: &Automaton) -> Result<Goal, StudyError> {
     Ok(Goal { trims: vec![zero_trim(a)?], position_tolerance: MA_TOL, heading_tolerance_deg: 0.0 })
 }
 
@@ -388,9 +392,9 @@ const MA_STRATEGIES: [Strategy; 4] = [
 /// Nominal, reconfigured, recalculated and look-ahead runs of one test.
 type MaRuns = [Run; 4];
 
-fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
-    let grid = Grid::new(vec![Axis::uniform(-MA_X, MA_X, MA_NODES).map_err(|e| e.to_string())?.named("x [ft]")])
-        .map_err(|e| e.to_string())?;
+fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), StudyError> {
+    let axis = Axis::uniform(-MA_X, MA_X, MA_NODES).in_item(STUDY, "MA grid")?;
+    let grid = Grid::new(vec![axis.named("x [ft]")]).in_item(STUDY, "MA grid")?;
     let nominal = load("di-nominal.toml")?;
     let nominal_goal = ma_goal(&nominal)?;
     let nominal_sol =
@@ -421,7 +425,7 @@ fn maneuver_automaton(res: &mut Results, with_figures: bool, fig_dir: &Path) -> 
             nominal_usage: None,
         };
         let start = velocity_trim(&nominal, t.v0)?;
-        let runs = fly_all(&sc, MA_STRATEGIES, start, &[t.x0])?.map(|f| f.run);
+        let runs = fly_all(STUDY, &sc, MA_STRATEGIES, start, &[t.x0])?.map(|f| f.run);
         ma_checks(res, &nominal, &rcfg, t, start, &runs)?;
         traj_sets.push((t.case.to_string(), rcfg.clone(), runs.to_vec()));
         recalcs.push((t.case.to_string(), rcfg.clone(), rsol));
@@ -440,12 +444,14 @@ fn ma_checks(
     t: &MaTest,
     start: u32,
     runs: &MaRuns,
-) -> Result<(), String> {
+) -> Result<(), StudyError> {
     let [r_nom, r_rcf, r_rec, r_la] = runs;
     let (table, case, thesis) = (t.table, t.case, &t.thesis);
     let nstart = nominal.trim_index(start).expect("start");
     let exact_nom = ma_oracle(nominal, nstart, t.x0, zero_trim(nominal)?, 3, -MA_X, MA_X).0;
-    let rstart = rcfg.matching_trim(&nominal.trims()[nstart]).ok_or(format!("{} has no start trim", rcfg.name()))?;
+    let rstart = rcfg
+        .matching_trim(&nominal.trims()[nstart])
+        .ok_or_else(|| StudyError::item(STUDY, case, format!("{} has no start trim", rcfg.name())))?;
     let rgoal = zero_trim(rcfg)?;
     let exact_rec = ma_oracle(rcfg, rstart, t.x0, rgoal, 3, -MA_X, MA_X).0;
     // Exact time to the goal *set* (|x| <= MA_TOL): for a fixed primitive sequence the

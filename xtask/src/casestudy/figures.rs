@@ -11,15 +11,15 @@ use plot::{
     TrajectoryStyle, VectorField,
 };
 
-use super::write;
+use super::{write, StudyError};
 
-pub(super) fn save(dir: &Path, name: &str, svg: Result<String, plot::PlotError>) -> Result<(), String> {
-    let svg = svg.map_err(|e| format!("figure {name}: {e}"))?;
+pub(super) fn save(dir: &Path, name: &str, svg: Result<String, plot::PlotError>) -> Result<(), StudyError> {
+    let figure = |e: &dyn std::fmt::Display| StudyError::Figure { name: name.into(), what: e.to_string() };
+    let svg = svg.map_err(|e| figure(&e))?;
     write(&dir.join(format!("{name}.svg")), &svg)?;
     // PNG is a convenience (needs system fonts); the SVG is the figure
     match plot::svg_to_png(&svg, 1.0) {
-        Ok(png) => grid::storage::write_bytes_atomic(&dir.join(format!("{name}.png")), &png)
-            .map_err(|e| format!("figure {name}: {e}")),
+        Ok(png) => grid::storage::write_bytes_atomic(&dir.join(format!("{name}.png")), &png).map_err(|e| figure(&e)),
         Err(e) => {
             eprintln!("[casestudy] warning: {name}.png not written: {e}");
             Ok(())
@@ -85,11 +85,12 @@ pub fn ct_figures(
     runs1: &[(&str, &Run)],
     runs2: &[(&str, &Run)],
     rule: dp::InfinityRule,
-) -> Result<(), String> {
+) -> Result<(), StudyError> {
     let hm = |overlays: Vec<Curve>| HeatmapStyle { overlays, ..Default::default() };
     let fc = ct_field(coarse, rule, "Continuous double integrator: value function, coarse grid (Fig. 3-2)");
     save(dir, "di-ct-vf-coarse", plot::heatmap(&fc, &hm(vec![switching(-1.0, 1.0)])))?;
-    let vf = VectorField::negative_gradient(&fc).map_err(|e| e.to_string())?;
+    let vf = VectorField::negative_gradient(&fc)
+        .map_err(|e| StudyError::Figure { name: "di-ct-contour".into(), what: e.to_string() })?;
     let mut fcc = fc.clone();
     fcc.title = "Contours of J and -grad J (Fig. 3-3)".into();
     let sc = switching(-1.0, 1.0).color(Rgb::BLACK);
@@ -209,7 +210,7 @@ pub fn ma_figures(
     recalcs: &[(String, Automaton, Solution)],
     traj_sets: &[(String, Automaton, Vec<Run>)],
     rule: dp::InfinityRule,
-) -> Result<(), String> {
+) -> Result<(), StudyError> {
     let nv = &nominal_sol.values;
     // every table read with the infinity rule of the DP that computed it
     let fnom = ma_field(

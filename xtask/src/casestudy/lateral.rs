@@ -35,7 +35,7 @@ use guidance::{CoastRule, Goal, MaProblem, ModeMap, Scenario, Strategy, ValueVie
 use models::dubins::{min_time, path, Pose, Word};
 use plot::{Curve, DifferenceStyle, Field2, HeatmapStyle, LineDash, Rgb, Series, TrajectoryStyle};
 
-use super::{fly_all, load, row, solve_ma, within, Results};
+use super::{fly_all, load, row, solve_ma, within, InItem, Results, StudyError};
 
 const STUDY: &str = "lateral";
 
@@ -109,9 +109,10 @@ const TESTS: [Test; 2] = [
 /// (start 3500 ft East, 1000 ft North of the goal), heading East; Dubins 88.52 s.
 const FIG_3_37: [f64; 2] = [-3500.0, -1000.0];
 
-pub(crate) fn fine_grid() -> Result<Grid, String> {
+/// The fine grid of the study (geometric in x and y about the goal).
+pub(crate) fn fine_grid() -> Result<Grid, StudyError> {
     let (h, r, m, w) = FINE_XY;
-    let e = |e: grid::GridError| e.to_string();
+    let e = |e: grid::GridError| StudyError::item(STUDY, "fine grid", e);
     Grid::new(vec![
         Axis::geometric_capped(0.0, h, r, m, w).map_err(e)?.named("x [ft]"),
         Axis::geometric_capped(0.0, h, r, m, w).map_err(e)?.named("y [ft]"),
@@ -120,8 +121,8 @@ pub(crate) fn fine_grid() -> Result<Grid, String> {
     .map_err(e)
 }
 
-fn coarse_grid() -> Result<Grid, String> {
-    let e = |e: grid::GridError| e.to_string();
+fn coarse_grid() -> Result<Grid, StudyError> {
+    let e = |e: grid::GridError| StudyError::item(STUDY, "coarse grid", e);
     Grid::new(vec![
         Axis::uniform(COARSE_X.0, COARSE_X.1, COARSE_X.2).map_err(e)?.named("x [ft]"),
         Axis::uniform(COARSE_Y.0, COARSE_Y.1, COARSE_Y.2).map_err(e)?.named("y [ft]"),
@@ -130,8 +131,13 @@ fn coarse_grid() -> Result<Grid, String> {
     .map_err(e)
 }
 
-fn goal_of(a: &Automaton, tol_ft: f64, tol_deg: f64) -> Result<Goal, String> {
-    let q = a.trim_index(STRAIGHT).ok_or(format!("{} has no trim {STRAIGHT}", a.name()))?;
+/// The straight trim of `a` is missing.
+fn no_straight(a: &Automaton) -> StudyError {
+    StudyError::item(STUDY, "straight trim", format!("{} has no trim {STRAIGHT}", a.name()))
+}
+
+fn goal_of(a: &Automaton, tol_ft: f64, tol_deg: f64) -> Result<Goal, StudyError> {
+    let q = a.trim_index(STRAIGHT).ok_or_else(|| no_straight(a))?;
     Ok(Goal { trims: vec![q], position_tolerance: tol_ft, heading_tolerance_deg: tol_deg })
 }
 
@@ -140,17 +146,17 @@ pub(crate) fn problem<'a>(
     grid: &'a Grid,
     coast: CoastRule,
     tol: (f64, f64),
-) -> Result<MaProblem<'a>, String> {
+) -> Result<MaProblem<'a>, StudyError> {
     Ok(MaProblem::new(a, grid, goal_of(a, tol.0, tol.1)?, coast, tol.0))
 }
 
 /// Time of the left turn - straight - left turn path to `waypoint` (heading East at both ends):
 /// the optimum without the right turn.
-fn lsl_time(waypoint: [f64; 2]) -> Result<f64, String> {
+fn lsl_time(waypoint: [f64; 2]) -> Result<f64, StudyError> {
     let r = SPEED / TURN_RATE.to_radians();
     path(Pose::new(0.0, 0.0, 0.0), Pose::new(waypoint[0], waypoint[1], 0.0), r, Word::Lsl)
         .map(|p| p.length() / SPEED)
-        .ok_or(format!("no LSL path to {waypoint:?}"))
+        .ok_or_else(|| StudyError::item(STUDY, "LSL time", format!("no LSL path to {waypoint:?}")))
 }
 
 fn dubins_time(waypoint: [f64; 2]) -> f64 {
@@ -211,7 +217,7 @@ struct TestOutput {
     inflight_note: String,
 }
 
-pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
+pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), StudyError> {
     let grid = fine_grid()?;
     let nominal = load("lateral-nominal.toml")?;
     let rcfg = load("lateral-test1.toml")?;
@@ -256,7 +262,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             nv: &sol_n.values,
             rv: &sol_r.values,
             runs: &figure_runs,
-            coarse: coarse_run.as_ref().ok_or("no coarse run")?,
+            coarse: coarse_run.as_ref().ok_or_else(|| StudyError::item(STUDY, "figures", "no coarse run"))?,
             fig_3_37: &r37,
         };
         figs.draw()?;
@@ -290,9 +296,9 @@ impl Study<'_> {
 
     /// Fly one test: every strategy, the coarse-grid nominal run (Table 3.12) and the
     /// recalculation in flight, with their rows and checks.
-    fn test(&self, res: &mut Results, t: &Test) -> Result<TestOutput, String> {
+    fn test(&self, res: &mut Results, t: &Test) -> Result<TestOutput, StudyError> {
         let s0 = [-t.waypoint[0], -t.waypoint[1], 0.0];
-        let flights = fly_all(&self.scenario(), Strategy::ALL, STRAIGHT, &s0)?;
+        let flights = fly_all(STUDY, &self.scenario(), Strategy::ALL, STRAIGHT, &s0)?;
         let stats = |k: usize| flights[k].pilot.unwrap_or_default();
         let (f_la, f_lp) = (stats(3), stats(4));
         let pilot_note = format!(
@@ -306,7 +312,7 @@ impl Study<'_> {
         let coarse = if t.table == "3.12" {
             // coarse versus fine: the nominal run on the coarse grid
             let sc = Scenario::nominal_only(self.coarse, Reader { table: self.coarse_vf, rule: COARSE_RULE }, self.sim);
-            let r = sc.fly(Strategy::Nominal, STRAIGHT, &s0).map_err(|e| e.to_string())?.run;
+            let r = sc.fly(Strategy::Nominal, STRAIGHT, &s0).in_item(STUDY, "nominal on the coarse grid")?.run;
             row(res, STUDY, t.table, t.case, "nominal-coarse-50ft-grid", &r, None, Some(dubins), 0.05);
             Some(r)
         } else {
@@ -318,7 +324,7 @@ impl Study<'_> {
 
     /// Recalculation in flight: the look-ahead flies (in real time) while the left-only value
     /// function is solved on another thread, then Eq. 2.2 with it.
-    fn inflight(&self, res: &mut Results, t: &Test, s0: &[f64; 3]) -> Result<String, String> {
+    fn inflight(&self, res: &mut Results, t: &Test, s0: &[f64; 3]) -> Result<String, StudyError> {
         let (nominal, rcfg) = (self.nominal.automaton(), self.rcfg.automaton());
         let map = ModeMap::between(nominal, rcfg);
         let view = ValueView::new(self.nominal_vf, &map).with_rule(FINE_RULE);
@@ -328,13 +334,13 @@ impl Study<'_> {
             parallel: true,
             infinity: FINE_RULE,
         })
-        .map_err(|e| e.to_string())?;
+        .in_item(STUDY, "in-flight solver")?;
         let settings = InFlightSettings { lookahead: LookaheadSettings::DEFAULT, time_scale: 1.0, sim: self.sim };
-        let mode0 = rcfg.trim_index(STRAIGHT).ok_or(format!("{} has no trim {STRAIGHT}", rcfg.name()))?;
+        let mode0 = rcfg.trim_index(STRAIGHT).ok_or_else(|| no_straight(rcfg))?;
         let (goal, kin) = (self.rcfg.goal().clone(), rcfg.kinematics());
         let inflight =
             fly_recalculating(self.rcfg, &view, &solver, |m, s| goal.contains(kin, m, s), mode0, s0, &settings)
-                .map_err(|e| format!("Table {} recalculation in flight: {e}", t.table))?;
+                .in_item(STUDY, format!("Table {} recalculation in flight", t.table))?;
         let lsl = lsl_time(t.waypoint)?;
         row(res, STUDY, t.table, t.case, "recalculated-in-flight", &inflight.run, None, Some(lsl), 0.5);
         within(
@@ -355,9 +361,9 @@ impl Study<'_> {
     }
 
     /// Fig. 3-37: a nominal run from further away, with its checks.
-    fn fig_3_37(&self, res: &mut Results) -> Result<Run, String> {
+    fn fig_3_37(&self, res: &mut Results) -> Result<Run, StudyError> {
         let s37 = [-FIG_3_37[0], -FIG_3_37[1], 0.0];
-        let r37 = self.scenario().fly(Strategy::Nominal, STRAIGHT, &s37).map_err(|e| e.to_string())?.run;
+        let r37 = self.scenario().fly(Strategy::Nominal, STRAIGHT, &s37).in_item(STUDY, "Fig. 3-37")?.run;
         let d37 = dubins_time(FIG_3_37);
         let set37 = set_goal_time(&s37);
         row(res, STUDY, "3-37", "lat-fig3-37-nominal", "nominal", &r37, None, Some(d37), 0.05);
@@ -382,7 +388,7 @@ impl Study<'_> {
 
 /// The rows of one test's strategies and their checks against Dubins, LSL and the exact time to
 /// the goal set.
-fn test_checks(res: &mut Results, t: &Test, s0: &[f64; 3], runs: &TestRuns) -> Result<(), String> {
+fn test_checks(res: &mut Results, t: &Test, s0: &[f64; 3], runs: &TestRuns) -> Result<(), StudyError> {
     let [r_nom, r_rcf, r_rec, r_la, r_lp] = runs;
     let dubins = dubins_time(t.waypoint);
     let lsl = lsl_time(t.waypoint)?;
@@ -551,7 +557,7 @@ fn tail_inside(pts: &[(f64, f64)], w: f64) -> Vec<(f64, f64)> {
 }
 
 impl Figures<'_> {
-    fn draw(&self) -> Result<(), String> {
+    fn draw(&self) -> Result<(), StudyError> {
         let (nominal, rcfg, nv, rv) = (self.nominal, self.rcfg, self.nv, self.rv);
         let save = |name: &str, svg| super::figures::save(self.dir, name, svg);
         let q = nominal.trim_index(STRAIGHT).expect("straight");

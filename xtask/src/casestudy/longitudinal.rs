@@ -17,7 +17,7 @@ use guidance::{CoastRule, Goal, MaProblem, ModeMap, Scenario, Strategy, ValueVie
 use models::longitudinal::ma_oracle;
 use plot::{DifferenceStyle, Field2, HeatmapStyle, TrajectoryStyle};
 
-use super::{ends_not_faster, fly_all, load, row, solve, within, Results};
+use super::{ends_not_faster, fly_all, load, row, solve, within, InItem, Results, StudyError};
 
 const STUDY: &str = "longitudinal";
 
@@ -50,20 +50,27 @@ const ORACLE_DEPTH: usize = 5;
 /// (interpolation on a 25 ft x 10 ft grid, 0.5 s coasting steps).
 const VF_REL_TOL: f64 = 0.03;
 
-pub(crate) fn grid() -> Result<Grid, String> {
+/// The study's grid (dx, dz).
+pub(crate) fn grid() -> Result<Grid, StudyError> {
     Grid::new(vec![
-        Axis::uniform(DX.0, DX.1, DX.2).map_err(|e| e.to_string())?.named("dx [ft]"),
-        Axis::uniform(DZ.0, DZ.1, DZ.2).map_err(|e| e.to_string())?.named("dz [ft]"),
+        Axis::uniform(DX.0, DX.1, DX.2).in_item(STUDY, "grid")?.named("dx [ft]"),
+        Axis::uniform(DZ.0, DZ.1, DZ.2).in_item(STUDY, "grid")?.named("dz [ft]"),
     ])
-    .map_err(|e| e.to_string())
+    .in_item(STUDY, "grid")
 }
 
-fn goal_of(a: &Automaton) -> Result<Goal, String> {
-    let q = a.trim_index(GOAL_TRIM).ok_or(format!("{} has no trim {GOAL_TRIM}", a.name()))?;
+/// The goal trim of `a` is missing.
+fn no_trim(a: &Automaton, trim: u32) -> StudyError {
+    StudyError::item(STUDY, "goal trim", format!("{} has no trim {trim}", a.name()))
+}
+
+fn goal_of(a: &Automaton) -> Result<Goal, StudyError> {
+    let q = a.trim_index(GOAL_TRIM).ok_or_else(|| no_trim(a, GOAL_TRIM))?;
     Ok(Goal { trims: vec![q], position_tolerance: GOAL_TOL, heading_tolerance_deg: 0.0 })
 }
 
-pub(crate) fn problem<'a>(a: &'a Automaton, grid: &'a Grid) -> Result<MaProblem<'a>, String> {
+/// The DP problem of `a` on `grid`.
+pub(crate) fn problem<'a>(a: &'a Automaton, grid: &'a Grid) -> Result<MaProblem<'a>, StudyError> {
     Ok(MaProblem::new(a, grid, goal_of(a)?, CoastRule::Fixed(COAST_S), GOAL_TOL))
 }
 
@@ -155,7 +162,7 @@ struct Solved {
     usages: Vec<Option<Usage>>,
 }
 
-fn solve_all(res: &mut Results, grid: &Grid, rule: dp::InfinityRule) -> Result<Solved, String> {
+fn solve_all(res: &mut Results, grid: &Grid, rule: dp::InfinityRule) -> Result<Solved, StudyError> {
     let mut out = Solved { automata: Vec::new(), values: Vec::new(), usages: Vec::new() };
     for f in FILES {
         let a = load(f)?;
@@ -174,11 +181,11 @@ fn solve_all(res: &mut Results, grid: &Grid, rule: dp::InfinityRule) -> Result<S
 }
 
 /// The problem guidance flies on `a`: coasting steps of `period`, the goal of [`goal_of`].
-fn flight_problem<'a>(a: &'a Automaton, grid: &'a Grid, period: f64) -> Result<MaProblem<'a>, String> {
+fn flight_problem<'a>(a: &'a Automaton, grid: &'a Grid, period: f64) -> Result<MaProblem<'a>, StudyError> {
     Ok(MaProblem::new(a, grid, goal_of(a)?, CoastRule::Fixed(period), 0.0))
 }
 
-pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), String> {
+pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), StudyError> {
     let grid = grid()?;
     let (rule, period) = settings();
     let solved = solve_all(res, &grid, rule)?;
@@ -198,7 +205,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             nominal_usage: solved.usages[ni].as_ref(),
         };
         let s0 = [-t.waypoint[0], -t.waypoint[1]];
-        let runs = fly_all(&sc, Strategy::ALL, START_TRIM, &s0)?.map(|f| f.run);
+        let runs = fly_all(STUDY, &sc, Strategy::ALL, START_TRIM, &s0)?.map(|f| f.run);
         test_checks(res, t, &sc, rule, &runs);
         figure_runs.push((t, ni, ri, runs));
     }
@@ -310,8 +317,8 @@ fn report_text() -> String {
 
 /// The DP problem of the 15-trim automaton: goal trim 6 (300 ft/s level),
 /// otherwise as [`problem`].
-pub(crate) fn problem_15<'a>(a: &'a Automaton, grid: &'a Grid) -> Result<MaProblem<'a>, String> {
-    let q = a.trim_index(LEVEL_300_15).ok_or(format!("{} has no trim {LEVEL_300_15}", a.name()))?;
+pub(crate) fn problem_15<'a>(a: &'a Automaton, grid: &'a Grid) -> Result<MaProblem<'a>, StudyError> {
+    let q = a.trim_index(LEVEL_300_15).ok_or_else(|| no_trim(a, LEVEL_300_15))?;
     let goal = Goal { trims: vec![q], position_tolerance: GOAL_TOL, heading_tolerance_deg: 0.0 };
     Ok(MaProblem::new(a, grid, goal, CoastRule::Fixed(COAST_S), GOAL_TOL))
 }
@@ -325,7 +332,7 @@ fn fifteen_trims(
     rule: dp::InfinityRule,
     period: f64,
     sim: SimSettings,
-) -> Result<(), String> {
+) -> Result<(), StudyError> {
     let a = load("longitudinal-15.toml")?;
     let p = problem_15(&a, grid)?;
     let goal = p.goal().clone();
@@ -336,7 +343,7 @@ fn fifteen_trims(
     for waypoint in [[14000.0, 800.0], [14000.0, 1000.0]] {
         let s0 = [-waypoint[0], -waypoint[1]];
         let case = format!("15-trim-waypoint-{}-{}", waypoint[0], waypoint[1]);
-        let run = sc.fly(Strategy::Nominal, LEVEL_300_15, &s0).map_err(|e| e.to_string())?.run;
+        let run = sc.fly(Strategy::Nominal, LEVEL_300_15, &s0).in_item(STUDY, &case)?.run;
         let exact = ma_oracle(&a, q, s0, q, GOAL_TOL, ORACLE_DEPTH_15).map(|o| o.cost);
         row(res, STUDY, "15-trim", &case, "nominal", &run, None, exact, 0.05);
         let Some(exact) = exact else {
@@ -365,7 +372,7 @@ fn figures(
     files: &[&str],
     runs: &[FigureRun<'_>],
     rule: dp::InfinityRule,
-) -> Result<(), String> {
+) -> Result<(), StudyError> {
     let nominal = &automata[0];
     let q4 = nominal.trim_index(GOAL_TRIM).expect("trim 4");
     let vf = &values[0];
@@ -417,11 +424,12 @@ fn figures(
 
 /// Time histories of the LP-synthesised maneuvers out of trim 4 (300 ft/s level): speed and
 /// flight-path angle (the thesis shows none; its maneuvers come from reference [19]).
-fn maneuver_figures(dir: &Path) -> Result<(), String> {
+fn maneuver_figures(dir: &Path) -> Result<(), StudyError> {
     let path = crate::project_root().join("examples/longitudinal-model.toml");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let model = synth::parse_model(&text, "examples/longitudinal-model.toml").map_err(|e| e.to_string())?;
-    let s = synth::synthesize_automaton(&model, &|| {}).map_err(|e| e.to_string())?;
+    let text = std::fs::read_to_string(&path).map_err(|e| StudyError::file("read", &path, e))?;
+    let item = "maneuver figures: synthesis";
+    let model = synth::parse_model(&text, "examples/longitudinal-model.toml").in_item(STUDY, item)?;
+    let s = synth::synthesize_automaton(&model, &|| {}).in_item(STUDY, item)?;
     let colors = [plot::Rgb::BLUE, plot::Rgb::RED, plot::Rgb::GREEN, plot::Rgb::BLACK, plot::Rgb::from_hex(0xE6_7E_22)];
     for (state, file, label) in [(0, "long-maneuvers-speed", "v [ft/s]"), (2, "long-maneuvers-gamma", "gamma [deg]")] {
         let series: Vec<plot::Series> = s

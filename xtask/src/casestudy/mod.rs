@@ -5,6 +5,7 @@ mod common;
 mod coord_queries;
 mod coordination;
 pub(crate) mod di;
+mod error;
 mod figures;
 pub(crate) mod lateral;
 pub(crate) mod longitudinal;
@@ -20,6 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::project_root;
 
 pub use common::{ends_not_faster, fly_all, load, row, solve, solve_ma, within};
+pub use error::{InItem, StudyError};
 
 /// One result row (results.json contract).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -132,11 +134,11 @@ fn fixture_path(study: &str) -> PathBuf {
 }
 
 /// Run the studies; `Ok(false)` when `--check` found a regression.
-pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<bool, String> {
+pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<bool, StudyError> {
     let selected = select(only)?;
     let overrides = crate::overrides::active();
     if bless {
-        crate::overrides::refuse_bless(&overrides)?;
+        crate::overrides::refuse_bless(&overrides).map_err(StudyError::Overrides)?;
     }
     for (k, v) in &overrides {
         eprintln!("[casestudy] developer override {k}={v:?} in effect (recorded in results.json)");
@@ -145,10 +147,11 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
         eprintln!("[casestudy] {d} is set: diagnostics only, no number changes");
     }
     let out = out_dir();
-    fs::create_dir_all(out.join("figures")).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    fs::create_dir_all(out.join("figures")).map_err(|e| StudyError::file("create", &out, e))?;
     let mut all = Results { overrides, ..Results::default() };
     let not_built = run_selected(&selected, &mut all, figures, &out.join("figures"))?;
-    let json = serde_json::to_string_pretty(&all).map_err(|e| e.to_string())?;
+    let json =
+        serde_json::to_string_pretty(&all).map_err(|e| StudyError::file("write", &out.join("results.json"), e))?;
     write(&out.join("results.json"), &json)?;
     let (mut check_lines, open_lines) = assertion_lines(&all);
     for study in selected.iter().filter(|s| !not_built.iter().any(|n| n == *s)) {
@@ -160,8 +163,8 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
         if check && IN_PROGRESS.contains(study) && !path.exists() {
             eprintln!("[casestudy] {study}: no committed fixture yet (in progress); rows not compared");
         } else if check {
-            let text = fs::read_to_string(&path).map_err(|e| format!("cannot read fixture {}: {e}", path.display()))?;
-            let fx: Fixture = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+            let text = fs::read_to_string(&path).map_err(|e| StudyError::file("read fixture", &path, e))?;
+            let fx: Fixture = serde_json::from_str(&text).map_err(|e| StudyError::file("parse fixture", &path, e))?;
             check_lines.extend(compare(&fx, &rows, &path));
         }
     }
@@ -190,10 +193,10 @@ pub fn run(only: &[String], check: bool, bless: bool, figures: bool) -> Result<b
 }
 
 /// The studies to run: those named by `--only`, else every finished one.
-fn select(only: &[String]) -> Result<Vec<&'static str>, String> {
+fn select(only: &[String]) -> Result<Vec<&'static str>, StudyError> {
     for s in only {
         if !STUDIES.contains(&s.as_str()) {
-            return Err(format!("unknown study `{s}`; valid: {}", STUDIES.join(", ")));
+            return Err(StudyError::UnknownStudy { name: s.clone(), valid: STUDIES.join(", ") });
         }
     }
     // Studies still being built run only when asked for by name (`--only`), so that the
@@ -212,7 +215,12 @@ fn select(only: &[String]) -> Result<Vec<&'static str>, String> {
 }
 
 /// Run each selected study into `all`; the names of those not implemented yet.
-fn run_selected(selected: &[&str], all: &mut Results, figures: bool, fig_dir: &Path) -> Result<Vec<String>, String> {
+fn run_selected(
+    selected: &[&str],
+    all: &mut Results,
+    figures: bool,
+    fig_dir: &Path,
+) -> Result<Vec<String>, StudyError> {
     let mut not_built = Vec::new();
     for study in selected {
         let t0 = Instant::now();
@@ -257,7 +265,7 @@ fn assertion_lines(all: &Results) -> (Vec<String>, Vec<String>) {
 }
 
 /// Rewrite the committed fixture of `study` from this run's rows (`--bless`).
-fn bless_fixture(study: &str, rows: &[&Row], path: &Path) -> Result<(), String> {
+fn bless_fixture(study: &str, rows: &[&Row], path: &Path) -> Result<(), StudyError> {
     let fx = Fixture {
         study: study.to_string(),
         note:
@@ -276,7 +284,8 @@ fn bless_fixture(study: &str, rows: &[&Row], path: &Path) -> Result<(), String> 
             })
             .collect(),
     };
-    write(path, &(serde_json::to_string_pretty(&fx).map_err(|e| e.to_string())? + "\n"))?;
+    let text = serde_json::to_string_pretty(&fx).map_err(|e| StudyError::file("write fixture", path, e))?;
+    write(path, &(text + "\n"))?;
     eprintln!("[casestudy] blessed {}", path.display());
     Ok(())
 }
@@ -413,11 +422,12 @@ fn report(all: &Results, check_lines: &[String], check: bool, not_built: &[Strin
     s
 }
 
-pub fn write(path: &Path, text: &str) -> Result<(), String> {
+/// Write `text` to `path` atomically, creating its directory.
+pub fn write(path: &Path, text: &str) -> Result<(), StudyError> {
     if let Some(p) = path.parent() {
-        fs::create_dir_all(p).map_err(|e| format!("cannot create {}: {e}", p.display()))?;
+        fs::create_dir_all(p).map_err(|e| StudyError::file("create", p, e))?;
     }
-    grid::storage::write_bytes_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
+    Ok(grid::storage::write_bytes_atomic(path, text.as_bytes())?)
 }
 
 #[cfg(test)]
