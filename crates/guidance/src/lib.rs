@@ -50,5 +50,5 @@ pub mod view;
 pub use law::{decide, simulate, Decision, Outcome, Run, Sample, SimSettings, ValueSource};
 pub use ma::{check_problem, CoastRule, Goal, MaProblem, ProblemError, COAST};
 pub use stored::{SolvedFor, ValueFile};
-pub use strategy::{Flight, GuidanceError, Scenario, Strategy};
+pub use strategy::{BackgroundFlight, Flight, GuidanceError, Scenario, Strategy};
 pub use view::{ModeMap, ValueView};

@@ -3,7 +3,13 @@
 //! * nominal: nominal value function, nominal automaton;
 //! * reconfigured: nominal value function, reconfigured automaton (Eq. 2.2);
 //! * recalculated: value function recomputed for the reconfigured automaton;
-//! * look-ahead: reconfigured, planning over several decisions ([`crate::lookahead`]).
+//! * look-ahead: reconfigured, planning over several decisions ([`crate::lookahead`]);
+//! * catalogue ([`Scenario::fly_catalogue`], thesis 4.2.1): the safe trim
+//!   until the failure is identified, then Eq. 2.2 with the value function
+//!   pre-computed for it;
+//! * background recalculation ([`Scenario::fly_background`], thesis 4.2-4.3):
+//!   the look-ahead until the recalculated value function is available, then
+//!   Eq. 2.2 with it.
 //!
 //! [`Scenario::fly`] is the one place a strategy is flown: `vfguide plan`,
 //! the case studies and library users all call it, each with the problems
@@ -13,6 +19,7 @@
 
 use automaton::TrimId;
 
+use crate::health::{fly_with_health, HealthRun, SafeTrim};
 use crate::law::{decide, simulate, Reader, Run, SimSettings, ValueSource};
 use crate::lookahead::{Achievable, FlownPartition, LookaheadPilot, LookaheadSettings, PilotStats};
 use crate::ma::{MaProblem, COAST};
@@ -105,6 +112,18 @@ pub struct Scenario<'a> {
     /// Primitive usage of the nominal policy ([`crate::partition::primitive_usage`]),
     /// for [`Strategy::LookaheadPartition`].
     pub nominal_usage: Option<&'a dp::usage::Usage>,
+}
+
+/// The background-recalculation strategy flown ([`Scenario::fly_background`]).
+#[derive(Debug, Clone)]
+pub struct BackgroundFlight {
+    /// The closed-loop run (time 0 is the failure).
+    pub run: Run,
+    /// Simulated time of the first decision taken with the recalculated value
+    /// function, s (`None`: the run ended first).
+    pub switch_time_s: Option<f64>,
+    /// What the look-ahead pilot did before the switch.
+    pub pilot: PilotStats,
 }
 
 /// One strategy flown ([`Scenario::fly`]).
@@ -223,6 +242,104 @@ impl<'a> Scenario<'a> {
         })
     }
 
+    /// The catalogue strategy (thesis 4.2.1) from nominal trim `start` at
+    /// `s0`, time 0 being the failure: over the reconfigured automaton, the
+    /// safe-trim command of `safe` (coasting steps of at most `hold_s` s)
+    /// until the failure is identified at `identified_at_s`, then Eq. 2.2
+    /// with the value function the catalogue holds for the identified health
+    /// state, which is the value function recomputed for the reconfigured
+    /// automaton: [`Scenario::recalculated_vf`] ([`crate::health::fly_with_health`]).
+    ///
+    /// # Errors
+    /// [`GuidanceError`] when the start trim or the recalculated value
+    /// function is missing, or `s0` has the wrong dimension.
+    pub fn fly_catalogue(
+        &self,
+        start: TrimId,
+        s0: &[f64],
+        safe: &SafeTrim,
+        identified_at_s: f64,
+        hold_s: f64,
+    ) -> Result<HealthRun, GuidanceError> {
+        let (problem, mode0) = self.reconfigured_start(start, s0)?;
+        let values = self.recalculated()?;
+        let (goal, kin) = (problem.goal(), problem.automaton().kinematics());
+        Ok(fly_with_health(
+            problem,
+            safe,
+            identified_at_s,
+            hold_s,
+            |m, s, _| decide(problem, values, m, s),
+            |m, s| goal.contains(kin, m, s),
+            mode0,
+            s0,
+            &self.sim,
+        ))
+    }
+
+    /// The background-recalculation strategy (thesis 4.2-4.3, issue 8 item 3)
+    /// from nominal trim `start` at `s0`, time 0 being the failure: the
+    /// look-ahead of `settings` over the reconfigured automaton with the
+    /// nominal value function while the recalculation runs, then, from the
+    /// first decision at or after `available_at_s` (simulated s, when the
+    /// recalculated value function is ready), Eq. 2.2 with
+    /// [`Scenario::recalculated_vf`]. A decision under way at
+    /// `available_at_s` is finished first. `available_at_s = 0` is the
+    /// recalculated strategy, `inf` the look-ahead.
+    ///
+    /// This is the switch of [`crate::inflight::fly_recalculating`] with the
+    /// solve's duration given instead of measured on a paced clock, so that a
+    /// failure solved once can be flown from many starts, reproducibly.
+    ///
+    /// # Errors
+    /// [`GuidanceError`] when the start trim or the recalculated value
+    /// function is missing, or `s0` has the wrong dimension.
+    pub fn fly_background(
+        &self,
+        start: TrimId,
+        s0: &[f64],
+        settings: LookaheadSettings,
+        available_at_s: f64,
+    ) -> Result<BackgroundFlight, GuidanceError> {
+        let (problem, mode0) = self.reconfigured_start(start, s0)?;
+        let values = self.recalculated()?;
+        let map = self.mode_map();
+        let view = self.view(&map);
+        let mut pilot = LookaheadPilot::new(problem, &view, settings);
+        let mut switch = None;
+        let (goal, kin) = (problem.goal(), problem.automaton().kinematics());
+        let run = simulate(
+            |m, s, t| {
+                if t >= available_at_s {
+                    switch.get_or_insert(t);
+                    decide(problem, values, m, s)
+                } else {
+                    pilot.choose(m, s, t)
+                }
+            },
+            |m, s| goal.contains(kin, m, s),
+            mode0,
+            s0,
+            COAST,
+            &self.sim,
+        );
+        Ok(BackgroundFlight { run, switch_time_s: switch, pilot: pilot.stats() })
+    }
+
+    /// The reconfigured problem and the mode a run from nominal trim `start` at `s0` starts in.
+    fn reconfigured_start(&self, start: TrimId, s0: &[f64]) -> Result<(&'a MaProblem<'a>, usize), GuidanceError> {
+        let problem = self.reconfigured;
+        let a = problem.automaton();
+        if s0.len() != a.kinematics().state_dim() {
+            return Err(GuidanceError::StateDim {
+                got: s0.len(),
+                expected: a.kinematics().state_dim(),
+                automaton: a.name().into(),
+            });
+        }
+        Ok((problem, self.start_mode(Strategy::Reconfigured, start)?))
+    }
+
     fn recalculated(&self) -> Result<&Reader<'a>, GuidanceError> {
         self.recalculated_vf.as_ref().ok_or(GuidanceError::NoRecalculated)
     }
@@ -260,5 +377,100 @@ impl<'a> Scenario<'a> {
         let run =
             simulate(|m, s, t| pilot.choose(m, s, t), |m, s| goal.contains(kin, m, s), mode0, s0, COAST, &self.sim);
         Flight { run, pilot: Some(pilot.stats()) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ma::{CoastRule, Goal};
+    use dp::{InfinityRule, Silent, Solver, SolverSettings};
+    use grid::{Axis, Grid};
+
+    fn four_speeds() -> automaton::Automaton {
+        let trims = [-1.0, 0.0, 1.0, 2.0].iter().enumerate().map(|(i, &v)| automaton::Trim::new(i as TrimId + 1, v));
+        let model = automaton::ManeuverModel::ConstantAcceleration { accel_min: -0.5, accel_max: 0.5 };
+        automaton::Automaton::fully_connected("four-speeds", automaton::Kinematics::Line, model, trims.collect())
+            .unwrap()
+    }
+
+    const RULE: InfinityRule = InfinityRule::Renormalize { min_weight: 1e-6 };
+
+    /// Fly `check` on the four-speed line automaton after the loss of its fastest trim (v = 2 ft/s),
+    /// from trim 3 (v = 1 ft/s) at x = -10 ft, goal trim 2 (v = 0) at the origin.
+    fn with_scenario(check: impl FnOnce(&Scenario<'_>, &SafeTrim)) {
+        let a = four_speeds();
+        let b = automaton::apply_edits(&a, &[automaton::Edit::RemoveTrim(4)]).unwrap();
+        let grid = Grid::new(vec![Axis::uniform(-20.0, 20.0, 161).unwrap()]).unwrap();
+        let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 0.25, heading_tolerance_deg: 0.0 };
+        let pn = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.25);
+        let pr = pn.for_automaton(&b).unwrap();
+        let s = Solver::new(SolverSettings { tolerance: 1e-9, max_iterations: 10_000, parallel: false, infinity: RULE })
+            .unwrap();
+        let vn = crate::plane::solve(&pn, &s, &mut Silent).unwrap();
+        let vr = crate::plane::solve(&pr, &s, &mut Silent).unwrap();
+        let sc = Scenario {
+            nominal: &pn,
+            nominal_vf: Reader { table: &vn.values, rule: RULE },
+            reconfigured: &pr,
+            recalculated_vf: Some(Reader { table: &vr.values, rule: RULE }),
+            sim: SimSettings { max_time: 200.0, max_decisions: 100_000, record_all: false },
+            nominal_usage: None,
+        };
+        let safe = SafeTrim::select(&a, 2).unwrap();
+        check(&sc, &safe);
+    }
+
+    #[test]
+    fn background_recalculation_switches_from_the_lookahead_to_the_recalculated_law() {
+        with_scenario(|sc, _| {
+            let la = LookaheadSettings::DEFAULT;
+            let rec = sc.fly(Strategy::Recalculated, 3, &[-10.0]).unwrap().run;
+            let look = sc.fly(Strategy::Lookahead(la), 3, &[-10.0]).unwrap().run;
+            assert!(rec.reached() && look.reached());
+            // available at once: the recalculated strategy, decision for decision
+            let now = sc.fly_background(3, &[-10.0], la, 0.0).unwrap();
+            assert_eq!(now.switch_time_s, Some(0.0));
+            assert_eq!(now.run.time, rec.time);
+            assert_eq!(now.run.decisions, rec.decisions);
+            // never available: the look-ahead
+            let never = sc.fly_background(3, &[-10.0], la, f64::INFINITY).unwrap();
+            assert_eq!(never.switch_time_s, None);
+            assert_eq!(never.run.time, look.time);
+            // in between: the switch is the first decision at or after the time given
+            let mid = sc.fly_background(3, &[-10.0], la, 1.0).unwrap();
+            let t = mid.switch_time_s.expect("the run lasts longer than 1 s");
+            assert!(t >= 1.0, "switched at {t} s");
+            assert!(mid.run.reached());
+            assert!(mid.run.time >= rec.time - 1e-9, "{} s beats the recalculated {} s", mid.run.time, rec.time);
+            assert!(mid.pilot.plans >= 1);
+            // errors: a lost start trim, a wrong dimension, no recalculated values
+            assert!(matches!(sc.fly_background(4, &[-10.0], la, 0.0), Err(GuidanceError::StartTrim(4, _))));
+            assert!(matches!(sc.fly_background(3, &[1.0, 2.0], la, 0.0), Err(GuidanceError::StateDim { .. })));
+            let bare = Scenario { recalculated_vf: None, ..sc.clone() };
+            assert!(matches!(bare.fly_background(3, &[-10.0], la, 0.0), Err(GuidanceError::NoRecalculated)));
+        });
+    }
+
+    #[test]
+    fn the_catalogue_holds_the_safe_trim_until_identification_then_flies_its_value_function() {
+        with_scenario(|sc, safe| {
+            assert_eq!(safe.trim(), 2, "the goal trim is the safe trim of an all-to-all automaton");
+            let rec = sc.fly(Strategy::Recalculated, 3, &[-10.0]).unwrap().run;
+            // identified at once: the recalculated strategy
+            let now = sc.fly_catalogue(3, &[-10.0], safe, 0.0, 0.5).unwrap();
+            assert_eq!(now.run.time, rec.time);
+            assert_eq!(now.switch_time_s, Some(0.0));
+            // identified after 4 s: the vehicle goes to the safe trim (v = 0) and holds, then flies on
+            let late = sc.fly_catalogue(3, &[-10.0], safe, 4.0, 0.5).unwrap();
+            assert!(late.run.reached(), "{:?}", late.run.outcome);
+            assert_eq!(late.identified_at_s, 4.0);
+            let switch = late.switch_time_s.expect("identified before the goal");
+            assert!(switch >= 4.0);
+            assert!(late.in_safe_trim_s.is_some_and(|t| t <= 4.0), "{:?}", late.in_safe_trim_s);
+            assert!(late.run.time > rec.time, "the hold costs time: {} s vs {} s", late.run.time, rec.time);
+            let bare = Scenario { recalculated_vf: None, ..sc.clone() };
+            assert!(matches!(bare.fly_catalogue(3, &[-10.0], safe, 0.0, 0.5), Err(GuidanceError::NoRecalculated)));
+        });
     }
 }
