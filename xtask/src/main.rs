@@ -43,7 +43,7 @@ struct Cli {
 enum Cmd {
     /// Reproduce the thesis case studies as regression fixtures.
     Casestudy {
-        /// Run only these studies (double-integrator, longitudinal, lateral, coordination).
+        /// Run only these studies (double-integrator, longitudinal, lateral, coordination, strategies).
         #[arg(long = "only", value_name = "STUDY")]
         only: Vec<String>,
         /// Compare with fixtures/casestudy/*.json and fail on any regression.

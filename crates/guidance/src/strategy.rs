@@ -405,8 +405,9 @@ mod tests {
         let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 0.25, heading_tolerance_deg: 0.0 };
         let pn = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.25);
         let pr = pn.for_automaton(&b).unwrap();
-        let s = Solver::new(SolverSettings { tolerance: 1e-9, max_iterations: 10_000, parallel: false, infinity: RULE })
-            .unwrap();
+        let s =
+            Solver::new(SolverSettings { tolerance: 1e-9, max_iterations: 10_000, parallel: false, infinity: RULE })
+                .unwrap();
         let vn = crate::plane::solve(&pn, &s, &mut Silent).unwrap();
         let vr = crate::plane::solve(&pr, &s, &mut Silent).unwrap();
         let sc = Scenario {

@@ -333,7 +333,7 @@ fn flight_problem<'a>(a: &'a Automaton, grid: &'a Grid, g: &Goal) -> MaProblem<'
     MaProblem::new(a, grid, g.clone(), CoastRule::Fixed(MA_PERIOD), 0.0)
 }
 
-fn ma_goal(a: &Automaton) -> Result<Goal, String> {
+pub(crate) fn ma_goal(a: &Automaton) -> Result<Goal, String> {
     Ok(Goal { trims: vec![zero_trim(a)?], position_tolerance: MA_TOL, heading_tolerance_deg: 0.0 })
 }
 

@@ -28,8 +28,8 @@ const DZ: (f64, f64, usize) = (-1500.0, 1500.0, 301); // 10 ft
 const COAST_S: f64 = 0.5;
 /// Goal: trim 4 (300 ft/s level) within this distance of the waypoint, ft.
 const GOAL_TOL: f64 = 100.0;
-const GOAL_TRIM: u32 = 4;
-const START_TRIM: u32 = 4;
+pub(crate) const GOAL_TRIM: u32 = 4;
+pub(crate) const START_TRIM: u32 = 4;
 /// The 15-trim automaton (examples/longitudinal-15-model.toml): its level
 /// 300 ft/s trim is the goal and the start.
 const LEVEL_300_15: u32 = 6;
@@ -38,7 +38,7 @@ const LEVEL_300_15: u32 = 6;
 const ORACLE_DEPTH_15: usize = 4;
 /// Guidance decision period (coasting step of Eq. 2.2), s: the DP's coasting
 /// step, so guidance offers the options the DP priced.
-const PERIOD: f64 = COAST_S;
+pub(crate) const PERIOD: f64 = COAST_S;
 /// Unreached corners in the DP, and how guidance reads the tables (the same
 /// rule): strict. Time-optimal climbs ride the edge of the reachable set;
 /// renormalised reading lets that edge creep outwards by up to a cell, and
@@ -174,7 +174,7 @@ fn solve_all(res: &mut Results, grid: &Grid, rule: dp::InfinityRule) -> Result<S
 }
 
 /// The problem guidance flies on `a`: coasting steps of `period`, the goal of [`goal_of`].
-fn flight_problem<'a>(a: &'a Automaton, grid: &'a Grid, period: f64) -> Result<MaProblem<'a>, String> {
+pub(crate) fn flight_problem<'a>(a: &'a Automaton, grid: &'a Grid, period: f64) -> Result<MaProblem<'a>, String> {
     Ok(MaProblem::new(a, grid, goal_of(a)?, CoastRule::Fixed(period), 0.0))
 }
 
