@@ -157,7 +157,7 @@ fn single_losses(a: &Automaton, goal: TrimId) -> Vec<Edit> {
     edits
 }
 
-impl<'a> Setup<'a> {
+impl Setup<'_> {
     /// Recalculate `b`'s value function, warm-started from the nominal solve (its primitive
     /// usage `usage`) where that fits; `None` when the failure changes no value (the warm start
     /// keeps every finite nominal value: the nominal policy never uses what was lost).
@@ -509,8 +509,7 @@ fn checks(res: &mut Results, label: &str, summaries: &[(&str, &str, Summary)]) {
 /// value function itself misses reachable starts on the longitudinal and lateral automata (issue 8
 /// item 6), the safe-trim hold before identification loses more, and its cost is larger than
 /// the greedy law's median loss on the double integrator and the longitudinal automaton.
-const KNOWN_OPEN: [(&str, &str, &str); 7] = [
-    ("double-integrator-ma", "catalogue", "arrives"),
+const KNOWN_OPEN: [(&str, &str, &str); 6] = [
     ("double-integrator-ma", "catalogue", "beats greedy"),
     ("longitudinal-9-trim", "catalogue", "arrives"),
     ("longitudinal-9-trim", "catalogue", "beats greedy"),
