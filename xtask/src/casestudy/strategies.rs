@@ -433,7 +433,10 @@ fn run_setup(res: &mut Results, setup: &Setup<'_>, report: &mut String) -> Resul
             );
             println!("{} {line}", setup.label);
             let _ = writeln!(report, "{line}");
-            let tol = if *name == "background-recalculation" { 4.0 } else { 1.0 } * setup.sim_tolerance();
+            // the plane kernel's values move within the solver tolerance from run to run (threads),
+            // and a median of long runs moves with them: 1 % of the median time at least
+            let base = setup.sim_tolerance().max(0.01 * sum.median_time_s.unwrap_or(0.0));
+            let tol = if *name == "background-recalculation" { 4.0 } else { 1.0 } * base;
             res.rows.push(Row {
                 study: STUDY.into(),
                 table: setup.label.into(),
