@@ -337,7 +337,7 @@ fn flight_problem<'a>(a: &'a Automaton, grid: &'a Grid, g: &Goal) -> MaProblem<'
     MaProblem::new(a, grid, g.clone(), CoastRule::Fixed(MA_PERIOD), 0.0)
 }
 
-fn ma_goal(a: &Automaton) -> Result<Goal, StudyError> {
+pub(crate) fn ma_goal(a: &Automaton) -> Result<Goal, StudyError> {
     Ok(Goal { trims: vec![zero_trim(a)?], position_tolerance: MA_TOL, heading_tolerance_deg: 0.0 })
 }
 
