@@ -22,6 +22,9 @@
 //!   approach over heading cones and standoffs as a minimum of value lookups;
 //! * [`recalc`]: recalculation warm-started from the nominal value function
 //!   (Lemmas 3.1 and 3.4: the nominal value where it stays valid, a supersolution);
+//! * [`tracking`]: feedback around the trim trajectories and a replanning
+//!   period for a plant that does not follow the automaton (thesis 4.3-4.4),
+//!   and the altitude feedback and climb spiral of the mission (Fig. 4-3);
 //! * [`partition`]: which trims the nominal policy relies on from each grid
 //!   point (the partition function, thesis 4.2.2);
 //! * [`stored`]: the `.vf` contract: the metadata keys and channels, the
@@ -45,6 +48,7 @@ pub mod plane;
 pub mod recalc;
 pub mod stored;
 pub mod strategy;
+pub mod tracking;
 pub mod view;
 
 pub use law::{decide, simulate, Decision, Outcome, Run, Sample, SimSettings, ValueSource};

@@ -10,7 +10,10 @@
 //!   optimum of the lateral automaton with free switches (Case Study III,
 //!   section 3.4) and of the coordination queries (section 4.5);
 //! * [`lqr`]: the continuous-time LQR of section 3.2.2 by the matrix sign
-//!   function.
+//!   function;
+//! * [`pointmass`]: a nonlinear point-mass aircraft with an inner loop
+//!   tracking trim commands, and the disturbances of sections 4.3-4.4 (wind,
+//!   command delay, maneuver execution error).
 //!
 //! The root re-exports the types and the LQR solver; the exact references
 //! (`di::min_time`, `di::ma_oracle`, `longitudinal::ma_oracle`,
@@ -24,6 +27,7 @@ pub mod di;
 pub mod dubins;
 pub mod longitudinal;
 pub mod lqr;
+pub mod pointmass;
 
 pub use di::{ContinuousDi, TABLE_A1_VELOCITIES};
 pub use dubins::{Path as DubinsPath, Pose, Segment, Word};
