@@ -14,9 +14,11 @@
 //!   the trim's commands proportionally, within a limited authority: turn rate
 //!   `r = r_trim - clamp(k_psi e_psi + k_y e_cross)`, airspeed
 //!   `v = v_trim - clamp(k_x e_along)`;
-//! * **a replanning period** (thesis 4.3: "we increased the frequency at which
-//!   the guidance system calculated the vehicle's trajectory"): plan again
-//!   from the measured pose every `replan_s` s ([`fly_leg`]).
+//! * **replanning** from the measured pose ([`fly_leg`]): every `replan_s` s
+//!   (thesis 4.3: "we increased the frequency at which the guidance system
+//!   calculated the vehicle's trajectory"), or only when the vehicle is off the
+//!   reference by more than a threshold (thesis 4.4: small errors are the
+//!   feedback's, large ones are replanned).
 //!
 //! A leg ends when the vehicle crosses the goal's *gate*, the line through the
 //! goal position perpendicular to the goal heading, in that heading's
@@ -229,6 +231,19 @@ pub struct LegSettings {
     /// Plan again from the measured pose this often, s (`None`: plan once at
     /// the start of the leg, and again only when the plan has ended).
     pub replan_s: Option<f64>,
+    /// Plan again when the vehicle is farther than this from the reference:
+    /// `(position ft, heading deg)` (thesis 4.4: feedback corrects small errors
+    /// "without replanning"; "for large heading and position errors, the system
+    /// can replan the vehicle's trajectory from the new position"). `None`: never.
+    pub replan_error: Option<(f64, f64)>,
+    /// The finishing region of thesis 4.4 ("the planner can calculate a
+    /// reference trajectory ... to a finishing region by which the vehicle can
+    /// use the feedback commands to reach the goal"): `(depth ft, half width ft,
+    /// heading deg)`, the box up to `depth` before the gate, within `half width`
+    /// of the goal's axis and `heading` of its heading. Inside it guidance stops
+    /// planning and tracks the goal's axis in a straight trim. `None`: plan to
+    /// the goal all the way.
+    pub final_region: Option<(f64, f64, f64)>,
     /// Plan again when the plan has ended and the gate is not crossed
     /// (`false`: fly on in the last trim, the open-loop execution of one plan).
     pub replan_at_end: bool,
@@ -306,7 +321,9 @@ pub fn absolute(rel: &[f64; 3], goal: &[f64; 3]) -> [f64; 3] {
 /// over `automaton` from the vehicle's pose relative to the goal
 /// ([`crate::coord::relative`]) in the trim it flies; the run is tracked as a
 /// [`Reference`] with `settings.gains` and planned again every
-/// `settings.replan_s`. The track is recorded every `record_s` s.
+/// `settings.replan_s`, when the vehicle is off the reference by more than
+/// `settings.replan_error`, and when the plan has ended
+/// (`settings.replan_at_end`). The track is recorded every `record_s` s.
 ///
 /// # Errors
 /// [`TrackingError`] when a plan cannot be a reference.
@@ -334,11 +351,32 @@ where
     let mut plans = 0;
     let mut points = Vec::new();
     let mut next_record = t;
+    let mut finishing = false;
+    let straight = automaton.trims().iter().position(|q| q.turn_rate_deg_s == 0.0);
     loop {
+        if let (Some((depth, half, deg)), Some(q)) = (settings.final_region, straight) {
+            let e_psi = ((rel[2] + 180.0).rem_euclid(360.0) - 180.0).abs();
+            let inside = |k: f64| rel[0] < 0.0 && rel[0] >= -k * depth && rel[1].abs() <= k * half && e_psi <= k * deg;
+            if !finishing && inside(1.0) {
+                // the goal's axis, in the straight trim, from abeam the vehicle
+                reference = Some(Reference::from_run(automaton, &axis_run(q, rel[0]), t)?);
+                finishing = true;
+            } else if finishing && !inside(2.0) {
+                // blown out of the region (twice its size): plan again
+                finishing = false;
+                reference = None;
+            }
+        }
         let due = match (&reference, settings.replan_s) {
+            _ if finishing => false,
             (None, _) => true,
             (Some(r), every) => {
-                every.is_some_and(|p| t >= planned_at + p - 1e-9) || (settings.replan_at_end && t >= r.end_time())
+                let off = settings.replan_error.is_some_and(|(ft, deg)| {
+                    let (along, cross, e_psi) = errors(&rel, &r.pose(t));
+                    along.hypot(cross) > ft || e_psi.abs() > deg
+                });
+                off || every.is_some_and(|p| t >= planned_at + p - 1e-9)
+                    || (settings.replan_at_end && t >= r.end_time())
             }
         };
         if due {
@@ -374,6 +412,13 @@ where
         }
         rel = next;
     }
+}
+
+/// The goal's axis from `x` ft (negative: before the goal) on, in trim `mode`: a run of one
+/// sample, which a [`Reference`] continues in that trim.
+fn axis_run(mode: usize, x: f64) -> Run {
+    let start = crate::law::Sample { t: 0.0, mode, state: vec![x, 0.0, 0.0], label: dp::NO_ACTION };
+    Run { outcome: crate::law::Outcome::Reached, time: 0.0, cost: 0.0, decisions: 0, samples: vec![start] }
 }
 
 #[cfg(test)]
@@ -523,6 +568,8 @@ mod tests {
         let settings = LegSettings {
             dt_s: 0.05,
             replan_s: None,
+            replan_error: None,
+            final_region: None,
             replan_at_end: false,
             gains: None,
             gate_half_width_ft: 200.0,

@@ -75,6 +75,8 @@ fn feedback_and_replanning_keep_the_error_under_the_bound_that_open_loop_exceeds
     let open = LegSettings {
         dt_s: 0.05,
         replan_s: None,
+        replan_error: None,
+        final_region: None,
         replan_at_end: false,
         gains: None,
         gate_half_width_ft: 2000.0,

@@ -8,6 +8,7 @@ pub(crate) mod di;
 mod figures;
 pub(crate) mod lateral;
 pub(crate) mod longitudinal;
+mod mission;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -117,7 +118,7 @@ struct FixtureRow {
     tolerance_s: f64,
 }
 
-pub const STUDIES: [&str; 4] = ["double-integrator", "longitudinal", "lateral", "coordination"];
+pub const STUDIES: [&str; 5] = ["double-integrator", "longitudinal", "lateral", "coordination", "mission"];
 
 /// Studies that run (with `--only`) but are not finished: no committed fixture yet, known
 /// failures documented in docs/CASESTUDIES.md.
@@ -222,6 +223,7 @@ fn run_selected(selected: &[&str], all: &mut Results, figures: bool, fig_dir: &P
             "longitudinal" => longitudinal::run(all, figures, fig_dir)?,
             "lateral" => lateral::run(all, figures, fig_dir)?,
             "coordination" => coordination::run(all, figures, fig_dir)?,
+            "mission" => mission::run(all, figures, fig_dir)?,
             other => {
                 eprintln!("[casestudy] {other}: not implemented yet (arrives with its issue); skipped");
                 not_built.push(other.to_string());
