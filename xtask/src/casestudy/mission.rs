@@ -505,12 +505,15 @@ fn report_text(strategies: &[Strategy<'_>], flown: &[Mission], recalc_wall: f64,
          bank, +-10 deg flight-path angle, lags 2 s / 0.5 s / 1 s) flies a race-track (waypoints {WAYPOINTS:?}, \
          East ft, North ft, heading deg, altitude ft) in a {:?} ft/s wind with {} s of command delay and turn rates \
          {} % high and {} deg/s biased. Horizontal guidance: the lateral value function on {} (goal = next \
-         waypoint pose), planned again every {REPLAN_S} s and tracked with feedback around the trims; vertical: \
-         altitude feedback ({ALTITUDE_GAIN} deg/ft), spirals in the left turn when the climb does not fit. At \
+         waypoint pose), tracked with feedback around the trims and planned again every {REPLAN_CLOSED_S} s, when \
+         off the reference by {REPLAN_ERROR:?} (ft, deg) and not in the finishing region {FINAL_REGION:?} (depth ft, \
+         half width ft, deg) before the gate (the -only rows: feedback alone, or replanning every {REPLAN_S} s \
+         alone; open loop: neither); vertical: altitude feedback ({ALTITUDE_GAIN} deg/ft), spirals in the left turn when the climb does not fit. At \
          {FAILURE_S} s the right turn is lost (residual {RESIDUAL_RIGHT_DEG_S} deg/s), the straight trim is held \
          until identification at {} s; background recalculation switches {RECALC_LATENCY_S} s after \
          identification (the recalculated solve took {recalc_wall:.1} s here). Gate: {GATE_HALF_WIDTH_FT} ft, \
-         {GATE_HEADING_DEG} deg. Figures: target/casestudy/figures/mission-tracks.svg, mission-feedback.svg.\n\n",
+         {GATE_HEADING_DEG} deg. Figures: target/casestudy/figures/mission-tracks.svg, mission-feedback.svg.\n\n\
+         ![flown tracks](figures/mission-tracks.svg)\n\n![feedback and replanning](figures/mission-feedback.svg)\n\n",
         DISTURBANCE.wind_ft_s,
         DISTURBANCE.command_delay_s,
         DISTURBANCE.turn_rate_scale_error * 100.0,
@@ -522,14 +525,14 @@ fn report_text(strategies: &[Strategy<'_>], flown: &[Mission], recalc_wall: f64,
     s.push_str("|---|---|---|---|---|---|---|\n");
     for (st, m) in strategies.iter().zip(flown) {
         s.push_str(&format!(
-            "| {} | {} | {} | {}/{} | {:.1} | {:.1} | {} |\n",
+            "| {} | {} | {} | {}/{} | {} | {} | {} |\n",
             st.case,
             st.name,
             fmt_opt(m.time()),
             m.passes.len(),
             WAYPOINTS.len(),
-            m.worst_error(),
-            m.worst_altitude(),
+            if m.passes.is_empty() { "-".into() } else { format!("{:.1}", m.worst_error()) },
+            if m.passes.is_empty() { "-".into() } else { format!("{:.1}", m.worst_altitude()) },
             m.plans
         ));
     }
