@@ -9,7 +9,10 @@
 //! Guidance runs around the plant as thesis 4.4 suggests (`guidance::tracking`):
 //! the plan of Eq. 2.2 from the measured pose is a reference of trim segments,
 //! tracked by proportional feedback around the trim, and planned again every
-//! [`REPLAN_S`]. A waypoint is reached when the vehicle crosses its gate (the
+//! [`REPLAN_CLOSED_S`] and when the vehicle is off it by [`REPLAN_ERROR`], but
+//! not in the finishing region [`FINAL_REGION`] before a gate ([`CLOSED`]).
+//! Open loop, feedback only and replanning only are flown on the nominal
+//! mission for comparison (item 4). A waypoint is reached when the vehicle crosses its gate (the
 //! line through it perpendicular to its heading, in that direction, within
 //! [`GATE_HALF_WIDTH_FT`]); its position error is the distance from the
 //! waypoint there. When the value function's time to go is too short for the
