@@ -9,6 +9,7 @@ mod error;
 mod figures;
 pub(crate) mod lateral;
 pub(crate) mod longitudinal;
+mod mission;
 mod strategies;
 
 use std::collections::BTreeMap;
@@ -120,7 +121,8 @@ struct FixtureRow {
     tolerance_s: f64,
 }
 
-pub const STUDIES: [&str; 5] = ["double-integrator", "longitudinal", "lateral", "coordination", "strategies"];
+pub const STUDIES: [&str; 6] =
+    ["double-integrator", "longitudinal", "lateral", "coordination", "strategies", "mission"];
 
 /// Studies that run (with `--only`) but are not finished: no committed fixture yet, known
 /// failures documented in docs/CASESTUDIES.md.
@@ -232,6 +234,7 @@ fn run_selected(
             "lateral" => lateral::run(all, figures, fig_dir)?,
             "coordination" => coordination::run(all, figures, fig_dir)?,
             "strategies" => strategies::run(all)?,
+            "mission" => mission::run(all, figures, fig_dir)?,
             other => {
                 eprintln!("[casestudy] {other}: not implemented yet (arrives with its issue); skipped");
                 not_built.push(other.to_string());
