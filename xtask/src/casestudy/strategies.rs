@@ -288,23 +288,78 @@ fn fly_sample(
 /// Run the study on one automaton; its summaries go into `res` and the report text.
 fn run_setup(res: &mut Results, setup: &Setup<'_>, report: &mut String) -> Result<(), StudyError> {
     let t0 = Instant::now();
-    let nominal_sol =
-        solve_ma(res, STUDY, &format!("{}-nominal", setup.label), &setup.dp, true, setup.tolerance, setup.rule)?;
-    let usage = guidance::partition::primitive_usage(&setup.dp, &nominal_sol);
-    let pn = (setup.flight)(setup.nominal, setup.grid)?;
-    let nominal_reader = Reader { table: &nominal_sol.values, rule: setup.rule };
-    let safe = SafeTrim::select(setup.nominal, setup.goal_trim).in_item(STUDY, "safe trim")?;
-
+    let nominal_sol = solve_ma(
+        res,
+        STUDY,
+        &format!("{}-nominal", setup.label),
+        &setup.dp,
+        setup.parallel,
+        setup.tolerance,
+        setup.rule,
+    )?;
+    let nominal = Nominal {
+        usage: guidance::partition::primitive_usage(&setup.dp, &nominal_sol),
+        flight: (setup.flight)(setup.nominal, setup.grid)?,
+        safe: SafeTrim::select(setup.nominal, setup.goal_trim).in_item(STUDY, "safe trim")?,
+        solution: &nominal_sol,
+    };
     // the failures: the case studies', then a shuffled list of single losses
-    let mut failures = Vec::new();
-    let mut samples = Vec::new();
+    let (mut failures, mut samples) = (Vec::new(), Vec::new());
+    case_samples(setup, &nominal, &mut failures, &mut samples)?;
+    let drawn = random_samples(setup, &nominal, &mut failures, &mut samples)?;
+    let solve_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let outcomes = fly_samples(setup, &nominal, &failures, &samples)?;
+    let fly_s = t1.elapsed().as_secs_f64();
+    write_header(report, setup, &failures, &drawn, solve_s, fly_s);
+    eprintln!("[casestudy]   strategies {}: solves {solve_s:.1} s, flights {fly_s:.1} s", setup.label);
+    let summaries = table(res, setup, report, &samples, &outcomes);
+    let _ = writeln!(report);
+    checks(res, setup.label, &summaries);
+    Ok(())
+}
+
+/// The nominal solve of an automaton and what the strategies need of it.
+struct Nominal<'s, 'p> {
+    solution: &'s Solution,
+    usage: dp::usage::Usage,
+    /// The problem guidance flies on the nominal automaton.
+    flight: MaProblem<'p>,
+    safe: SafeTrim,
+}
+
+impl Nominal<'_, '_> {
+    fn reader(&self, rule: InfinityRule) -> Reader<'_> {
+        Reader { table: &self.solution.values, rule }
+    }
+}
+
+/// How the random samples were drawn: starts flown, starts the failure disconnects, losses that
+/// change no value, losses that raise it at no drawn start.
+#[derive(Default)]
+struct Drawn {
+    flown: usize,
+    disconnected: usize,
+    unchanged: usize,
+    skipped: usize,
+}
+
+/// The case studies' failures and starts.
+fn case_samples(
+    setup: &Setup<'_>,
+    nominal: &Nominal<'_, '_>,
+    failures: &mut Vec<Failure>,
+    samples: &mut Vec<Sample>,
+) -> Result<(), StudyError> {
     for (case, spec, start, s0) in &setup.cases {
         let b = load(spec)?;
         // the same automaton as an earlier case's: its value function is the same
         let k = match failures.iter().position(|f: &Failure| f.automaton.fingerprint() == b.fingerprint()) {
             Some(k) => k,
             None => {
-                let f = setup.recalculate(&nominal_sol, &usage, case.to_string(), b, true)?.expect("always solved");
+                let f = setup
+                    .recalculate(nominal.solution, &nominal.usage, case.to_string(), b, true)?
+                    .expect("always solved");
                 failures.push(f);
                 failures.len() - 1
             }
@@ -317,20 +372,32 @@ fn run_setup(res: &mut Results, setup: &Setup<'_>, report: &mut String) -> Resul
         let optimum = Reader { table: &f.values, rule: setup.rule }.value(q, s0);
         samples.push(Sample { set: CASE_SET, failure: k, start: *start, s0: s0.clone(), optimum });
     }
+    Ok(())
+}
+
+/// Random single losses (shuffled with a fixed seed) and starts where the loss raises the
+/// optimum, until [`N_RANDOM`] starts are drawn.
+fn random_samples(
+    setup: &Setup<'_>,
+    nominal: &Nominal<'_, '_>,
+    failures: &mut Vec<Failure>,
+    samples: &mut Vec<Sample>,
+) -> Result<Drawn, StudyError> {
     let mut rng = SplitMix64::new(SEED ^ setup.label.len() as u64);
     let mut losses = single_losses(setup.nominal, setup.goal_trim);
     for i in (1..losses.len()).rev() {
         let j = (rng.next_u64() % (i as u64 + 1)) as usize;
         losses.swap(i, j);
     }
-    let (mut disconnected, mut skipped, mut n_random, mut unchanged) = (0usize, 0usize, 0usize, 0usize);
+    let nominal_reader = nominal.reader(setup.rule);
+    let mut drawn = Drawn::default();
     for e in &losses {
-        if n_random >= N_RANDOM {
+        if drawn.flown >= N_RANDOM {
             break;
         }
         let b = apply_edits(setup.nominal, std::slice::from_ref(e)).in_item(STUDY, e.to_string())?;
-        let Some(f) = setup.recalculate(&nominal_sol, &usage, e.to_string(), b, false)? else {
-            unchanged += 1;
+        let Some(f) = setup.recalculate(nominal.solution, &nominal.usage, e.to_string(), b, false)? else {
+            drawn.unchanged += 1;
             continue;
         };
         let rec = Reader { table: &f.values, rule: setup.rule };
@@ -352,44 +419,51 @@ fn run_setup(res: &mut Results, setup: &Setup<'_>, report: &mut String) -> Resul
                 continue;
             }
             if !optimum.is_finite() {
-                disconnected += 1;
+                drawn.disconnected += 1;
                 continue;
             }
             samples.push(Sample { set: RANDOM_SET, failure: failures.len(), start, s0, optimum });
             got += 1;
         }
         if got == 0 {
-            skipped += 1;
+            drawn.skipped += 1;
         }
-        n_random += got;
+        drawn.flown += got;
         failures.push(f);
     }
-    let solve_s = t0.elapsed().as_secs_f64();
+    Ok(drawn)
+}
 
-    // fly every sample (in parallel: one scenario per failure)
+/// Fly every sample with every strategy (in parallel: one scenario per sample).
+fn fly_samples(
+    setup: &Setup<'_>,
+    nominal: &Nominal<'_, '_>,
+    failures: &[Failure],
+    samples: &[Sample],
+) -> Result<Vec<[Outcome; 6]>, StudyError> {
     let problems: Vec<MaProblem<'_>> =
         failures.iter().map(|f| (setup.flight)(&f.automaton, setup.grid)).collect::<Result<_, _>>()?;
-    let t1 = Instant::now();
-    let outcomes: Vec<[Outcome; 6]> = samples
+    samples
         .par_iter()
         .map(|s| {
             let f = &failures[s.failure];
             let sc = Scenario {
-                nominal: &pn,
-                nominal_vf: nominal_reader,
+                nominal: &nominal.flight,
+                nominal_vf: nominal.reader(setup.rule),
                 reconfigured: &problems[s.failure],
                 recalculated_vf: Some(Reader { table: &f.values, rule: setup.rule }),
                 sim: setup.sim,
-                nominal_usage: Some(&usage),
+                nominal_usage: Some(&nominal.usage),
             };
             let available = f.sweeps as f64 * f.n_values as f64 / UPDATES_PER_S;
-            fly_sample(setup, &sc, &safe, available, s)
+            fly_sample(setup, &sc, &nominal.safe, available, s)
                 .map_err(|e| StudyError::item(STUDY, format!("{} {}", setup.label, f.name), e))
         })
-        .collect::<Result<_, _>>()?;
-    let fly_s = t1.elapsed().as_secs_f64();
+        .collect()
+}
 
-    // the table
+/// The report's paragraph on an automaton's solves and samples, and its table header.
+fn write_header(report: &mut String, setup: &Setup<'_>, failures: &[Failure], drawn: &Drawn, solve_s: f64, fly_s: f64) {
     let mut walls: Vec<f64> = failures.iter().map(|f| f.wall_s).collect();
     let mut avail: Vec<f64> = failures.iter().map(|f| f.sweeps as f64 * f.n_values as f64 / UPDATES_PER_S).collect();
     let rate: f64 = failures.iter().map(|f| (f.sweeps * f.n_values) as f64).sum::<f64>() / walls.iter().sum::<f64>();
@@ -405,10 +479,10 @@ fn run_setup(res: &mut Results, setup: &Setup<'_>, report: &mut String) -> Resul
         rate,
         median(&mut avail),
         UPDATES_PER_S,
-        n_random,
-        disconnected,
-        unchanged,
-        skipped,
+        drawn.flown,
+        drawn.disconnected,
+        drawn.unchanged,
+        drawn.skipped,
         solve_s,
         fly_s
     );
@@ -417,7 +491,16 @@ fn run_setup(res: &mut Results, setup: &Setup<'_>, report: &mut String) -> Resul
         "| set | strategy | runs | reached | share | reachable, not reached | median ratio | worst ratio | median \
          time (s) | median switch (s) |\n|---|---|---|---|---|---|---|---|---|---|"
     );
-    eprintln!("[casestudy]   strategies {}: solves {solve_s:.1} s, flights {fly_s:.1} s", setup.label);
+}
+
+/// One table line, one row and one summary per (set, strategy).
+fn table(
+    res: &mut Results,
+    setup: &Setup<'_>,
+    report: &mut String,
+    samples: &[Sample],
+    outcomes: &[[Outcome; 6]],
+) -> Vec<(&'static str, &'static str, Summary)> {
     let mut summaries = Vec::new();
     for set in [CASE_SET, RANDOM_SET] {
         let idx: Vec<usize> = (0..samples.len()).filter(|&i| samples[i].set == set).collect();
@@ -438,8 +521,8 @@ fn run_setup(res: &mut Results, setup: &Setup<'_>, report: &mut String) -> Resul
             );
             println!("{} {line}", setup.label);
             let _ = writeln!(report, "{line}");
-            // the plane kernel's values move within the solver tolerance from run to run (threads),
-            // and a median of long runs moves with them: 1 % of the median time at least
+            // a median of long runs moves with small changes of the values: 1 % of the median
+            // time at least
             let base = setup.sim_tolerance().max(0.01 * sum.median_time_s.unwrap_or(0.0));
             let tol = if *name == "background-recalculation" { 4.0 } else { 1.0 } * base;
             res.rows.push(Row {
@@ -466,9 +549,7 @@ fn run_setup(res: &mut Results, setup: &Setup<'_>, report: &mut String) -> Resul
             summaries.push((set, *name, sum));
         }
     }
-    let _ = writeln!(report);
-    checks(res, setup.label, &summaries);
-    Ok(())
+    summaries
 }
 
 impl Setup<'_> {
@@ -626,8 +707,9 @@ pub fn run(res: &mut Results) -> Result<(), StudyError> {
             grid: &grid,
             rule: InfinityRule::Strict,
             tolerance: tol,
-            // one thread per solve: the horizontal-plane kernel's rows race on two threads, so
-            // the tables (and the greedy runs that graze their edges) would differ run to run
+            // one thread per solve (the nominal one too): the horizontal-plane kernel's rows race
+            // on two threads, so the tables (and the greedy runs that graze their edges) would
+            // differ run to run
             parallel: false,
             sim: SimSettings { max_time: 600.0, max_decisions: 100_000, record_all: false },
             goal_trim: lateral::STRAIGHT,
