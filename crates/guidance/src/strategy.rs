@@ -215,14 +215,8 @@ impl<'a> Scenario<'a> {
         let nominal = self.nominal.automaton();
         nominal.trim_index(start).ok_or(GuidanceError::StartTrim(start, nominal.name().into()))?;
         let problem = self.problem(strategy);
+        check_state_dim(problem, s0)?;
         let a = problem.automaton();
-        if s0.len() != a.kinematics().state_dim() {
-            return Err(GuidanceError::StateDim {
-                got: s0.len(),
-                expected: a.kinematics().state_dim(),
-                automaton: a.name().into(),
-            });
-        }
         let mode0 = self.start_mode(strategy, start)?;
         let law = |values: &Reader<'_>| Flight { run: self.fly_law(problem, values, mode0, s0), pilot: None };
         let map = self.mode_map();
@@ -329,14 +323,7 @@ impl<'a> Scenario<'a> {
     /// The reconfigured problem and the mode a run from nominal trim `start` at `s0` starts in.
     fn reconfigured_start(&self, start: TrimId, s0: &[f64]) -> Result<(&'a MaProblem<'a>, usize), GuidanceError> {
         let problem = self.reconfigured;
-        let a = problem.automaton();
-        if s0.len() != a.kinematics().state_dim() {
-            return Err(GuidanceError::StateDim {
-                got: s0.len(),
-                expected: a.kinematics().state_dim(),
-                automaton: a.name().into(),
-            });
-        }
+        check_state_dim(problem, s0)?;
         Ok((problem, self.start_mode(Strategy::Reconfigured, start)?))
     }
 
@@ -378,6 +365,16 @@ impl<'a> Scenario<'a> {
             simulate(|m, s, t| pilot.choose(m, s, t), |m, s| goal.contains(kin, m, s), mode0, s0, COAST, &self.sim);
         Flight { run, pilot: Some(pilot.stats()) }
     }
+}
+
+/// [`GuidanceError::StateDim`] unless `s0` is a continuous state of `problem`'s automaton.
+fn check_state_dim(problem: &MaProblem<'_>, s0: &[f64]) -> Result<(), GuidanceError> {
+    let a = problem.automaton();
+    let expected = a.kinematics().state_dim();
+    if s0.len() != expected {
+        return Err(GuidanceError::StateDim { got: s0.len(), expected, automaton: a.name().into() });
+    }
+    Ok(())
 }
 
 #[cfg(test)]
