@@ -255,6 +255,24 @@ pub struct LegSettings {
     pub gate_heading_deg: f64,
 }
 
+impl LegSettings {
+    /// Open-loop execution of one plan: no feedback, no replanning, no
+    /// finishing region; commands every `dt_s` s, a gate `gate_half_width_ft`
+    /// ft either side of the goal taking headings within `gate_heading_deg` deg.
+    pub fn open_loop(dt_s: f64, gate_half_width_ft: f64, gate_heading_deg: f64) -> Self {
+        Self {
+            dt_s,
+            replan_s: None,
+            replan_error: None,
+            final_region: None,
+            replan_at_end: false,
+            gains: None,
+            gate_half_width_ft,
+            gate_heading_deg,
+        }
+    }
+}
+
 /// How a leg ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LegEnd {
@@ -565,16 +583,7 @@ mod tests {
             samples: vec![sample(0.0, m, [s[0], 0.0, 0.0], COAST), sample(-s[0] / 50.0, m, [0.0; 3], NO_ACTION)],
         };
         let goal = [2000.0, 0.0, 0.0];
-        let settings = LegSettings {
-            dt_s: 0.05,
-            replan_s: None,
-            replan_error: None,
-            final_region: None,
-            replan_at_end: false,
-            gains: None,
-            gate_half_width_ft: 200.0,
-            gate_heading_deg: 30.0,
-        };
+        let settings = LegSettings::open_loop(0.05, 200.0, 30.0);
         let mut v = Ideal::new((0.0, 3.0));
         let leg = fly_leg(&a, &goal, &mut v, 1, plan, &settings, (0.0, 60.0), 1.0).unwrap();
         // 40 s of a 3 ft/s crosswind: 120 ft off at the gate, open loop

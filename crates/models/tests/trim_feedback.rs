@@ -72,16 +72,7 @@ fn feedback_and_replanning_keep_the_error_under_the_bound_that_open_loop_exceeds
     assert_eq!(sol.termination, Termination::Converged);
     let values = Reader { table: &sol.values, rule: InfinityRule::Strict };
 
-    let open = LegSettings {
-        dt_s: 0.05,
-        replan_s: None,
-        replan_error: None,
-        final_region: None,
-        replan_at_end: false,
-        gains: None,
-        gate_half_width_ft: 2000.0,
-        gate_heading_deg: 90.0,
-    };
+    let open = LegSettings::open_loop(0.05, 2000.0, 90.0);
     let feedback = LegSettings { gains: Some(TrackingGains::LATERAL_50FT_S), ..open };
     let replan = LegSettings { replan_s: Some(2.0), replan_at_end: true, ..open };
     let both = LegSettings { gains: Some(TrackingGains::LATERAL_50FT_S), ..replan };
