@@ -167,7 +167,7 @@ pub(crate) fn sweep_mode<P: HybridProblem, S: Store>(
 /// When `step` is given it receives the minimising action (for the policy
 /// evaluation sweeps).
 #[inline]
-fn update_node<P: HybridProblem, S: Store>(
+pub(crate) fn update_node<P: HybridProblem, S: Store>(
     problem: &P,
     mode: usize,
     node: usize,

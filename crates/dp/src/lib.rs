@@ -40,6 +40,9 @@
 //! - `bellman`: the generic Bellman update and the Gauss-Seidel sweep of
 //!   one mode;
 //! - `shift`: the translation fast path of [`HybridProblem::shifts`];
+//! - `rows`: that fast path a grid row at a time on two axes;
+//! - `causal`: the causal row schedule across modes, one sweep to the fixed
+//!   point when every action moves downstream along axis 0;
 //! - `switch`: the node-by-node sweep with the switch closure of
 //!   [`HybridProblem::switches`];
 //! - `evaluate`: the policy evaluation sweeps between Bellman sweeps;
@@ -48,6 +51,7 @@
 #![warn(missing_docs)]
 
 mod bellman;
+mod causal;
 mod evaluate;
 mod observe;
 mod order;

@@ -23,7 +23,7 @@ use grid::MAX_DIMS;
 use crate::bellman::finish_node;
 use crate::evaluate::PolicyStep;
 use crate::shift::{CompiledShifts, ModeShifts, NO_SHIFT};
-use crate::store::Store;
+use crate::store::{Store, Values};
 use crate::{DpError, NO_ACTION, TIE};
 
 /// Per-row scratch: the running minimum of each node of the row.
@@ -67,47 +67,74 @@ impl RowSweep<'_> {
         scratch: &mut RowScratch,
         mut generic: impl FnMut(usize, &mut S, &mut u32) -> Result<(f64, bool), DpError>,
     ) -> Result<(f64, usize), DpError> {
-        let (n0, n1) = (self.n0, self.n1);
+        let n0 = self.n0;
         let mut residual: f64 = 0.0;
         let mut finite = 0;
         for r in 0..n0 {
             let i0 = if self.rev0 { n0 - 1 - r } else { r };
-            let row = i0 * n1;
-            self.row_minimum(&*store, i0, scratch);
-            self.mark_generic(i0, scratch);
-            for c in 0..n1 {
-                let j = if self.rev1 { n1 - 1 - c } else { c };
-                let node = row + j;
-                if let Some(v) = fixed[node] {
-                    finite += usize::from(v.is_finite());
-                    continue;
-                }
-                let (d, fin) = if scratch.generic[j] {
-                    if let Some(s) = shift_steps.as_deref_mut() {
-                        s[node] = NO_SHIFT;
-                    }
-                    generic(node, store, &mut pol[node])?
-                } else {
-                    let best = scratch.best[j];
-                    if let Some(s) = shift_steps.as_deref_mut() {
-                        s[node] = if best.is_finite() {
-                            (self.fm.start() + scratch.arg[j] as usize) as u32
-                        } else {
-                            NO_SHIFT
-                        };
-                    }
-                    finish_node(node, store, &mut pol[node], None, best, scratch.label[j], PolicyStep::NONE)
-                };
-                residual = residual.max(d);
-                finite += usize::from(fin);
+            self.prepare(&*store, i0, scratch);
+            let (d, fin) = self.write_row(i0, store, pol, shift_steps.as_deref_mut(), fixed, scratch, &mut generic)?;
+            residual = residual.max(d);
+            finite += fin;
+        }
+        Ok((residual, finite))
+    }
+
+    /// The read half of row `i0`: the minimum over the shifts of every node
+    /// of the row from the values in `store` (the row itself unwritten),
+    /// and which nodes take the generic path.
+    pub(crate) fn prepare<V: Values + ?Sized>(&self, store: &V, i0: usize, scratch: &mut RowScratch) {
+        self.row_minimum(store, i0, scratch);
+        self.mark_generic(i0, scratch);
+    }
+
+    /// The write half of row `i0` after [`RowSweep::prepare`]: store each
+    /// node's minimum (and its shift record), update the generic nodes.
+    /// Returns (residual, finite count) of the row.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn write_row<S: Store>(
+        &self,
+        i0: usize,
+        store: &mut S,
+        pol: &mut [u32],
+        mut shift_steps: Option<&mut [u32]>,
+        fixed: &[Option<f64>],
+        scratch: &RowScratch,
+        generic: &mut impl FnMut(usize, &mut S, &mut u32) -> Result<(f64, bool), DpError>,
+    ) -> Result<(f64, usize), DpError> {
+        let n1 = self.n1;
+        let row = i0 * n1;
+        let mut residual: f64 = 0.0;
+        let mut finite = 0;
+        for c in 0..n1 {
+            let j = if self.rev1 { n1 - 1 - c } else { c };
+            let node = row + j;
+            if let Some(v) = fixed[node] {
+                finite += usize::from(v.is_finite());
+                continue;
             }
+            let (d, fin) = if scratch.generic[j] {
+                if let Some(s) = shift_steps.as_deref_mut() {
+                    s[node] = NO_SHIFT;
+                }
+                generic(node, store, &mut pol[node])?
+            } else {
+                let best = scratch.best[j];
+                if let Some(s) = shift_steps.as_deref_mut() {
+                    s[node] =
+                        if best.is_finite() { (self.fm.start() + scratch.arg[j] as usize) as u32 } else { NO_SHIFT };
+                }
+                finish_node(node, store, &mut pol[node], None, best, scratch.label[j], PolicyStep::NONE)
+            };
+            residual = residual.max(d);
+            finite += usize::from(fin);
         }
         Ok((residual, finite))
     }
 
     /// The minimum over the mode's shifts of every node of row `i0`, from
     /// the values in `store` (the row itself unwritten).
-    fn row_minimum<S: Store>(&self, store: &S, i0: usize, s: &mut RowScratch) {
+    fn row_minimum<V: Values + ?Sized>(&self, store: &V, i0: usize, s: &mut RowScratch) {
         let n1 = self.n1;
         s.best.fill(f64::INFINITY);
         s.label.fill(NO_ACTION);

@@ -109,6 +109,10 @@ pub(crate) struct CompiledShift {
     pub(crate) label: u32,
     /// Mode after the shift.
     pub(crate) to_mode: usize,
+    /// Axis-0 index offsets `(first, last)` of the rows of the
+    /// successor's interpolation corners (of weight > 0) from the node's
+    /// row: what the causal row schedule ([`crate::causal`]) checks.
+    pub(crate) rows0: (isize, isize),
     /// Multi-indices `lo[a] <= i[a] <= hi[a]` land inside the domain.
     pub(crate) lo: [isize; MAX_DIMS],
     /// See `lo`.
@@ -277,6 +281,7 @@ impl CompiledShift {
             to_mode: sh.to_mode,
             to_off: sh.to_mode * grid.len(),
             off: 0,
+            rows0: (0, 0),
             lo: [0; MAX_DIMS],
             hi: [-1; MAX_DIMS],
             t0: 0.0,
@@ -298,6 +303,9 @@ impl CompiledShift {
                     c.hi[a] = len - 1 - k - isize::from(f > 0.0);
                     c.off += k * grid.strides()[a] as isize;
                     t[a] = f;
+                    if a == 0 {
+                        c.rows0 = (k, k + isize::from(f > 0.0));
+                    }
                 }
                 _ => valid = false,
             }
@@ -353,6 +361,11 @@ impl CompiledShift {
     #[inline(always)]
     pub(crate) fn quad_corners(&self) -> &[(u32, f64)] {
         &self.quad[..self.n_quad as usize]
+    }
+
+    /// Whether some node of the grid has its successor inside the domain.
+    pub(crate) fn lands(&self, dim: usize) -> bool {
+        (0..dim).all(|a| self.lo[a] <= self.hi[a])
     }
 
     /// [`CompiledShifts::inside`] on two axes.

@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 use grid::{Grid, ValueTable};
 use rayon::prelude::*;
 
-use crate::bellman::{sweep_mode, Visit};
+use crate::bellman::{sweep_mode, update_node, Visit};
+use crate::causal::CausalRows;
 use crate::evaluate::{PolicyEvaluation, PolicyRecords};
 use crate::order::fast_sweep_orders;
 use crate::shift::CompiledShifts;
@@ -138,7 +139,8 @@ impl Solver {
         // finish the geometric tail (when the action records fit the budget).
         // Not with switches: there a Bellman sweep interpolates about once
         // per value, as an evaluation sweep does
-        let mut records = PolicyRecords::new(m, n, plan.switched.is_none(), &plan.shifts);
+        // Not with the causal row schedule either: its first sweep is exact
+        let mut records = PolicyRecords::new(m, n, plan.switched.is_none() && plan.causal.is_none(), &plan.shifts);
 
         while iterations < self.settings.max_iterations {
             let (sweep_residual, finite) =
@@ -195,6 +197,23 @@ impl Solver {
         let (m, n) = (plan.m, plan.n);
         let rule = self.settings.infinity;
         let reverse = iteration % 2 == 1;
+        if let Some(causal) = &plan.causal {
+            let grid = plan.grid;
+            let mut coords = [0.0; 2];
+            return causal.sweep(
+                grid,
+                &plan.shifts,
+                next,
+                policy,
+                &plan.fixed,
+                rule,
+                self.settings.parallel,
+                |mode, node, store, pol| {
+                    grid.node_coords(node, &mut coords);
+                    update_node(problem, mode, node, store, pol, None, &coords)
+                },
+            );
+        }
         let results: Vec<Result<(f64, usize), DpError>> = if let Some(sw) = &plan.switched {
             vec![sw.sweep(problem, next, policy, &plan.fixed, plan.fast_order(iteration), reverse, rule)]
         } else if self.settings.parallel {
@@ -280,6 +299,9 @@ struct SweepPlan<'a> {
     /// ([`crate::rows`]) visit axis 0 and axis 1 backward (the direction in
     /// which the key falls, as its order does).
     key_rows: Vec<Option<(bool, bool)>>,
+    /// The causal row schedule across modes ([`crate::causal`]), when
+    /// every action moves downstream along axis 0.
+    causal: Option<CausalRows>,
 }
 
 impl<'a> SweepPlan<'a> {
@@ -301,7 +323,8 @@ impl<'a> SweepPlan<'a> {
             CompiledShifts::compile(problem, grid, rule)
         };
         let key_rows = (0..m).map(|mode| key_rows(problem, mode, orders[mode].is_some())).collect();
-        Ok(SweepPlan { grid, m, n, fixed, orders, fast, switched, shifts, key_rows })
+        let causal = CausalRows::detect(grid, &shifts, rule, switched.is_some());
+        Ok(SweepPlan { grid, m, n, fixed, orders, fast, switched, shifts, key_rows, causal })
     }
 
     /// How sweep `iteration` visits the nodes of `mode`.

@@ -12,14 +12,17 @@ pub(crate) fn interp(grid: &Grid, values: &[f64], x: &[f64], rule: InfinityRule)
     rule.interpolate(grid, values, x)
 }
 
-/// Where a sweep reads and writes values.
-pub(crate) trait Store {
-    /// Interpolated value of `to_mode` at `x`.
-    fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64;
-
+/// Where a sweep reads node values.
+pub(crate) trait Values {
     /// The node values of `to_mode`, as [`Store::read`] sees them, as a
     /// slice and the offset of the mode in it (`to_off = to_mode * n`).
     fn values(&self, to_mode: usize, to_off: usize) -> (&[f64], usize);
+}
+
+/// Where a sweep reads and writes values.
+pub(crate) trait Store: Values {
+    /// Interpolated value of `to_mode` at `x`.
+    fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64;
 
     /// Current value of a node of the mode being swept.
     fn get(&self, node: usize) -> f64;
@@ -42,6 +45,17 @@ pub(crate) struct JacobiStore<'a> {
     pub(crate) rule: InfinityRule,
 }
 
+impl Values for JacobiStore<'_> {
+    #[inline]
+    fn values(&self, to_mode: usize, to_off: usize) -> (&[f64], usize) {
+        if to_mode == self.mode {
+            (self.block, 0)
+        } else {
+            (self.old, to_off)
+        }
+    }
+}
+
 impl Store for JacobiStore<'_> {
     #[inline]
     fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64 {
@@ -49,15 +63,6 @@ impl Store for JacobiStore<'_> {
             interp(grid, self.block, x, self.rule)
         } else {
             interp(grid, &self.old[to_mode * self.n..(to_mode + 1) * self.n], x, self.rule)
-        }
-    }
-
-    #[inline]
-    fn values(&self, to_mode: usize, to_off: usize) -> (&[f64], usize) {
-        if to_mode == self.mode {
-            (self.block, 0)
-        } else {
-            (self.old, to_off)
         }
     }
 
@@ -83,15 +88,17 @@ pub(crate) struct InPlaceStore<'a> {
     pub(crate) rule: InfinityRule,
 }
 
+impl Values for InPlaceStore<'_> {
+    #[inline]
+    fn values(&self, _to_mode: usize, to_off: usize) -> (&[f64], usize) {
+        (self.all, to_off)
+    }
+}
+
 impl Store for InPlaceStore<'_> {
     #[inline]
     fn read(&self, grid: &Grid, to_mode: usize, x: &[f64]) -> f64 {
         interp(grid, &self.all[to_mode * self.n..(to_mode + 1) * self.n], x, self.rule)
-    }
-
-    #[inline]
-    fn values(&self, _to_mode: usize, to_off: usize) -> (&[f64], usize) {
-        (self.all, to_off)
     }
 
     #[inline]
@@ -101,5 +108,16 @@ impl Store for InPlaceStore<'_> {
     #[inline]
     fn set(&mut self, node: usize, v: f64) {
         self.all[self.mode * self.n + node] = v;
+    }
+}
+
+/// The whole table, read only (the read phase of the causal row schedule,
+/// shared by the threads).
+pub(crate) struct Frozen<'a>(pub(crate) &'a [f64]);
+
+impl Values for Frozen<'_> {
+    #[inline]
+    fn values(&self, _to_mode: usize, to_off: usize) -> (&[f64], usize) {
+        (self.0, to_off)
     }
 }

@@ -90,6 +90,45 @@ fn shift_fast_path_matches_generic_1d() {
     fast_path_matches_generic(grid, shifts);
 }
 
+/// Every shift moves at least one cell along axis 0, all the same way
+/// (`sign`), with mode changes in both directions between three modes:
+/// the causal row schedule applies, so the fast path reaches the fixed
+/// point in one sweep and confirms it with a second (the mode-by-mode
+/// schedule needs a sweep per mode change along a path), with the generic
+/// path's values and policy.
+fn causal_rows_case(sign: f64) {
+    let grid = Grid::new(vec![Axis::uniform(-2.0, 2.0, 41).unwrap(), Axis::uniform(-0.8, 0.8, 17).unwrap()]).unwrap();
+    let h = 0.1 * sign;
+    let shifts = vec![
+        vec![shift(0, 0.1, 0, &[h, 0.0]), shift(1, 0.4, 1, &[2.3 * h, 0.1]), shift(2, 0.3, 2, &[1.0 * h, -0.1])],
+        vec![shift(0, 0.2, 1, &[1.7 * h, 0.0]), shift(3, 0.1, 0, &[1.2 * h, -0.2]), shift(4, 0.1, 2, &[h, 0.1])],
+        vec![shift(0, 0.3, 2, &[3.0 * h, 0.0]), shift(5, 0.05, 1, &[1.5 * h, -0.1]), shift(6, 0.2, 0, &[h, 0.3])],
+    ];
+    fast_path_matches_generic(grid.clone(), shifts.clone());
+    for parallel in [false, true] {
+        let settings = SolverSettings { tolerance: 1e-10, parallel, ..Default::default() };
+        let fast = Translations { grid: grid.clone(), shifts: shifts.clone(), fast: true };
+        let a = Solver::new(settings.clone()).unwrap().solve(&fast, &mut Silent).unwrap();
+        assert_eq!(a.termination, Termination::Converged);
+        assert_eq!(a.iterations, 2, "sign {sign} parallel {parallel}: residual {}", a.residual);
+        assert_eq!(a.residual, 0.0);
+        // the mode-by-mode schedule (generic path) needs more sweeps here
+        let slow = Translations { grid: grid.clone(), shifts: shifts.clone(), fast: false };
+        let b = Solver::new(settings).unwrap().solve(&slow, &mut Silent).unwrap();
+        assert!(b.iterations > 2, "the case must need mode changes: {} sweeps", b.iterations);
+    }
+}
+
+#[test]
+fn causal_rows_reach_the_fixed_point_in_one_sweep_downstream_up() {
+    causal_rows_case(1.0);
+}
+
+#[test]
+fn causal_rows_reach_the_fixed_point_in_one_sweep_downstream_down() {
+    causal_rows_case(-1.0);
+}
+
 #[test]
 fn shift_fast_path_matches_generic_2d() {
     let grid = Grid::new(vec![Axis::uniform(-1.0, 1.0, 21).unwrap(), Axis::uniform(-0.8, 0.8, 17).unwrap()]).unwrap();

@@ -1,0 +1,136 @@
+//! The causal row schedule: one Bellman sweep that visits the rows of a
+//! two-axis grid (axis 0 fixed) across *all* modes, downstream first, when
+//! every action of every mode moves the state at least one cell along
+//! axis 0 in the same direction.
+//!
+//! Then the value of a node depends only on rows that are strictly
+//! downstream of its own, in any mode (the successor's interpolation
+//! corners all lie there), so a sweep that finishes a row in every mode
+//! before it moves upstream computes each row from final values: one sweep
+//! reaches the fixed point of the Bellman equation, and a second one
+//! confirms it (residual zero). The mode-by-mode sweeps need one more sweep
+//! for every mode change along the optimal path, plus policy evaluation.
+//! The vertical plane of a fixed-wing maneuver automaton is the case in
+//! point: every trim and maneuver flies forward, so downrange distance is
+//! such an axis.
+//!
+//! Each row is done in two halves. The read half
+//! ([`RowSweep::prepare`]) computes the minimum over the shifts of every
+//! node of the row from the table as it is, for all modes, in parallel when
+//! the solver is (it only reads, and nothing it reads is written in that
+//! row's sweep). The write half stores the results mode after mode and
+//! updates the nodes next to the goal on the generic path
+//! ([`crate::shift::ModeShifts::near_terminal`]), in place and in order, so
+//! that the answer does not depend on the number of threads. The arithmetic
+//! per node is the row sweep's ([`crate::rows`]), so values are those of
+//! the mode-by-mode schedule's fixed point.
+
+use grid::Grid;
+use rayon::prelude::*;
+
+use crate::rows::{RowScratch, RowSweep};
+use crate::shift::CompiledShifts;
+use crate::store::{Frozen, InPlaceStore};
+use crate::{DpError, InfinityRule};
+
+/// The causal row schedule of a problem, when it has one.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CausalRows {
+    /// Visit axis 0 from its last node down (successors lie at larger
+    /// indices).
+    pub(crate) rev0: bool,
+}
+
+impl CausalRows {
+    /// The schedule, if it applies: a two-axis grid, strict reads, no
+    /// switches (the caller's `switched`), every mode on the translation
+    /// fast path with valid costs, and every shift that can land inside the
+    /// domain moving at least one full row along axis 0, all in the same
+    /// direction.
+    pub(crate) fn detect(grid: &Grid, shifts: &CompiledShifts, rule: InfinityRule, switched: bool) -> Option<Self> {
+        if switched || grid.dim() != 2 || rule != InfinityRule::Strict || shifts.modes.is_empty() {
+            return None;
+        }
+        let mut direction = 0isize;
+        for fm in &shifts.modes {
+            let fm = fm.as_ref()?;
+            if fm.bad().is_some() {
+                return None;
+            }
+            for sh in &shifts.list[fm.range()] {
+                if !sh.lands(2) {
+                    continue;
+                }
+                let (first, last) = sh.rows0;
+                let d = if first >= 1 {
+                    1
+                } else if last <= -1 {
+                    -1
+                } else {
+                    return None;
+                };
+                if direction != 0 && d != direction {
+                    return None;
+                }
+                direction = d;
+            }
+        }
+        (direction != 0).then_some(CausalRows { rev0: direction > 0 })
+    }
+
+    /// One Bellman sweep of every mode in place in `values`, row by row
+    /// downstream first; `generic(mode, node, store, policy)` updates a
+    /// node next to the goal. Returns (residual, finite count).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn sweep(
+        &self,
+        grid: &Grid,
+        shifts: &CompiledShifts,
+        values: &mut [f64],
+        policy: &mut [u32],
+        fixed: &[Option<f64>],
+        rule: InfinityRule,
+        parallel: bool,
+        mut generic: impl FnMut(usize, usize, &mut InPlaceStore<'_>, &mut u32) -> Result<(f64, bool), DpError>,
+    ) -> Result<(f64, usize), DpError> {
+        let (n0, n1) = (grid.axes()[0].len(), grid.axes()[1].len());
+        let n = n0 * n1;
+        let m = shifts.modes.len();
+        let rows: Vec<RowSweep<'_>> = shifts
+            .modes
+            .iter()
+            .map(|fm| RowSweep {
+                shifts,
+                fm: fm.as_ref().expect("detect: every mode has shifts"),
+                n0,
+                n1,
+                rev0: self.rev0,
+                rev1: false,
+            })
+            .collect();
+        let mut scratch: Vec<RowScratch> = (0..m).map(|_| RowScratch::new(n1)).collect();
+        let mut residual: f64 = 0.0;
+        let mut finite = 0;
+        for r in 0..n0 {
+            let i0 = if self.rev0 { n0 - 1 - r } else { r };
+            {
+                let frozen = Frozen(values);
+                let prepare = |(mode, s): (usize, &mut RowScratch)| rows[mode].prepare(&frozen, i0, s);
+                if parallel {
+                    scratch.par_iter_mut().enumerate().for_each(prepare);
+                } else {
+                    scratch.iter_mut().enumerate().for_each(prepare);
+                }
+            }
+            for (mode, (rs, s)) in rows.iter().zip(&scratch).enumerate() {
+                let (lo, hi) = (mode * n, (mode + 1) * n);
+                let mut store = InPlaceStore { all: &mut *values, mode, n, rule };
+                let mut g = |node: usize, st: &mut InPlaceStore<'_>, p: &mut u32| generic(mode, node, st, p);
+                let (d, fin) = rs.write_row(i0, &mut store, &mut policy[lo..hi], None, &fixed[lo..hi], s, &mut g)?;
+                residual = residual.max(d);
+                finite += fin;
+            }
+        }
+        Ok((residual, finite))
+    }
+}
