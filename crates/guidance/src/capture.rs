@@ -40,6 +40,15 @@ fn heading_error_deg(psi: f64) -> f64 {
     ((psi + 180.0).rem_euclid(360.0) - 180.0).abs()
 }
 
+/// Entries sooner than this, s, are the pose itself: a vehicle that the
+/// last step left on the boundary of the capture set (which lies a hair
+/// inside the goal set) is in the goal already, and a step of this length
+/// would not move it (found: a left-turn trim at the goal after the loss of
+/// a right turn took 100,000 steps of 1e-14 s there instead of switching to
+/// the goal trim). Capture steps are offered, by guidance and the DP alike,
+/// only for entries later than this.
+pub const CAPTURE_MIN_S: f64 = 1e-9;
+
 /// The first time `t` in `[0, tau]` at which a vehicle coasting from `pose`
 /// at `speed` ft/s with `turn_rate_deg_s` is inside `goal`, or `None`.
 ///

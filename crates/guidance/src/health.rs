@@ -534,6 +534,9 @@ pub struct HealthRun {
     /// decision at or after identification: a maneuver under way at
     /// identification is finished first); `None` if the run ended before.
     pub switch_time_s: Option<f64>,
+    /// Mode and state at that decision: where the identified law takes
+    /// over (`None` if the run ended before).
+    pub switch_pose: Option<(usize, Vec<f64>)>,
     /// First time the vehicle was in the safe trim, s (`None`: never).
     pub in_safe_trim_s: Option<f64>,
 }
@@ -566,6 +569,7 @@ where
     let a = problem.automaton();
     let safe_mode = a.trim_index(safe.trim());
     let mut switch = None;
+    let mut switch_pose = None;
     let mut in_safe = None;
     let run = simulate(
         |m, s, t| {
@@ -578,7 +582,10 @@ where
                 let step = if left < hold { left } else { hold };
                 Some(safe.command(problem, m, s, step))
             } else {
-                switch.get_or_insert(t);
+                if switch.is_none() {
+                    switch = Some(t);
+                    switch_pose = Some((m, s.to_vec()));
+                }
                 identified(m, s, t)
             }
         },
@@ -591,7 +598,14 @@ where
     if in_safe.is_none() && run.samples.last().is_some_and(|x| Some(x.mode) == safe_mode) {
         in_safe = run.samples.last().map(|x| x.t);
     }
-    HealthRun { run, safe_trim: safe.trim(), identified_at_s: t_id, switch_time_s: switch, in_safe_trim_s: in_safe }
+    HealthRun {
+        run,
+        safe_trim: safe.trim(),
+        identified_at_s: t_id,
+        switch_time_s: switch,
+        switch_pose,
+        in_safe_trim_s: in_safe,
+    }
 }
 
 #[cfg(test)]

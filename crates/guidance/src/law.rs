@@ -22,6 +22,37 @@ pub trait ValueSource {
     fn lower_bound(&self, _mode: usize, _s: &[f64]) -> f64 {
         0.0
     }
+
+    /// The value [`decide`] falls back on where every option reads
+    /// infinite ([`EDGE_RULE`]); the default, `inf`, has no fallback.
+    #[inline]
+    fn edge_value(&self, _mode: usize, _s: &[f64]) -> f64 {
+        f64::INFINITY
+    }
+}
+
+/// How strict tables are read where every option of a decision reads
+/// infinite: over the finite corners, renormalised.
+///
+/// A strict read is infinite as soon as one interpolation corner is
+/// unreached. The DP guarantees every reached *node* an action whose
+/// successor reads finite, but a vehicle between nodes at the edge of the
+/// reachable set (where time-optimal paths run: the longitudinal climbs
+/// that end just inside the altitude window, the last arc into a small
+/// goal) can find every successor's stencil touching an unreached node,
+/// although the nodes around it are reached. Rather than give up ("no
+/// solution") there, the law decides on the reached corners alone; it
+/// still never prefers such an option to one that reads finite strictly.
+pub const EDGE_RULE: dp::InfinityRule = dp::InfinityRule::Renormalize { min_weight: 1e-3 };
+
+/// A value source read by its [`ValueSource::edge_value`].
+struct Edge<'v, V: ?Sized>(&'v V);
+
+impl<V: ValueSource + ?Sized> ValueSource for Edge<'_, V> {
+    #[inline]
+    fn value(&self, mode: usize, s: &[f64]) -> f64 {
+        self.0.edge_value(mode, s)
+    }
 }
 
 impl ValueSource for ValueTable {
@@ -53,6 +84,14 @@ impl ValueSource for Reader<'_> {
     }
 
     #[inline]
+    fn edge_value(&self, mode: usize, s: &[f64]) -> f64 {
+        match self.rule {
+            dp::InfinityRule::Strict => crate::view::read(self.table, EDGE_RULE, mode, s),
+            dp::InfinityRule::Renormalize { .. } => f64::INFINITY,
+        }
+    }
+
+    #[inline]
     fn lower_bound(&self, mode: usize, s: &[f64]) -> f64 {
         crate::view::read_bound(self.table, self.rule, mode, s)
     }
@@ -62,6 +101,11 @@ impl ValueSource for ValueView<'_> {
     #[inline]
     fn value(&self, mode: usize, s: &[f64]) -> f64 {
         ValueView::value(self, mode, s)
+    }
+
+    #[inline]
+    fn edge_value(&self, mode: usize, s: &[f64]) -> f64 {
+        ValueView::edge_value(self, mode, s)
     }
 
     #[inline]
@@ -114,7 +158,10 @@ impl Decision {
 
 /// Thesis Eq. 2.2: `argmin_u g(x, u) + J(f(x, u))` over the actions the
 /// problem offers from `(mode, s)`, with whatever value function is given.
-/// Goal states score their terminal cost. `None` when no option is finite.
+/// Goal states score their terminal cost. Where no option is finite, the
+/// same minimum over [`ValueSource::edge_value`] (strict tables read on
+/// their reached corners, [`EDGE_RULE`]); `None` when that has no finite
+/// option either.
 ///
 /// Instantaneous switches ([`HybridProblem::switches`], e.g. the zero-time
 /// trim changes of a lateral automaton) do not move the vehicle, so scoring
@@ -125,6 +172,17 @@ impl Decision {
 /// better than flying this one.
 #[inline]
 pub fn decide<P: HybridProblem, V: ValueSource + ?Sized>(
+    problem: &P,
+    values: &V,
+    mode: usize,
+    s: &[f64],
+) -> Option<Decision> {
+    decide_by(problem, values, mode, s).or_else(|| decide_by(problem, &Edge(values), mode, s))
+}
+
+/// [`decide`] without the edge fallback.
+#[inline]
+fn decide_by<P: HybridProblem, V: ValueSource + ?Sized>(
     problem: &P,
     values: &V,
     mode: usize,

@@ -5,7 +5,7 @@ use automaton::{Automaton, Kinematics};
 use dp::{Action, HybridProblem, Shift, Switch};
 use grid::{Grid, MAX_DIMS};
 
-use crate::capture::{first_entry, GoalSet};
+use crate::capture::{first_entry, GoalSet, CAPTURE_MIN_S};
 
 mod check;
 pub use check::{check_problem, ProblemError};
@@ -519,7 +519,7 @@ impl MaProblem<'_> {
         let entry = self
             .capture
             .and_then(|g| first_entry(g, state, trim.velocity, trim.turn_rate_deg_s, longest))
-            .filter(|&t| t > 0.0);
+            .filter(|&t| t > CAPTURE_MIN_S);
         let table = self.heading_table.as_ref().and_then(|t| t.get(mode, steps.len(), state[2]));
         // elsewhere in the plane: the body-frame steps rotated by the heading
         let body = match (table, self.body_steps.get(mode)) {

@@ -39,7 +39,7 @@ use dp::{
 use grid::{Grid, ValueTable};
 use rayon::prelude::*;
 
-use crate::capture::first_entry;
+use crate::capture::{first_entry, CAPTURE_MIN_S};
 use crate::ma::{coast, CoastRule, MaProblem, COAST};
 
 /// Developer override: the number of policy-evaluation sweeps the kernel runs
@@ -320,7 +320,7 @@ fn terminal_and_capture(problem: &MaProblem<'_>) -> (Vec<Option<f64>>, Vec<f64>)
             fx[node] = problem.terminal(q, &c);
             if let Some(gs) = capture {
                 if let Some(t) = first_entry(gs, &c, trim.velocity, trim.turn_rate_deg_s, longest) {
-                    if t > 0.0 {
+                    if t > CAPTURE_MIN_S {
                         en[node] = t;
                     }
                 }

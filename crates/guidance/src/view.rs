@@ -143,6 +143,17 @@ impl<'a> ValueView<'a> {
         }
     }
 
+    /// [`ValueView::value`] read over the reached corners only
+    /// ([`crate::law::EDGE_RULE`]) when the view reads strictly, `inf`
+    /// otherwise: what [`crate::law::decide`] falls back on where every
+    /// option reads infinite.
+    pub fn edge_value(&self, trim: usize, s: &[f64]) -> f64 {
+        match self.rule {
+            InfinityRule::Strict => self.with_rule(crate::law::EDGE_RULE).value(trim, s),
+            InfinityRule::Renormalize { .. } => f64::INFINITY,
+        }
+    }
+
     /// A lower bound of [`ValueView::value`] at the same point, without
     /// reading the table ([`read_bound`] of each stored mode read).
     #[inline]

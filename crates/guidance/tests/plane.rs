@@ -85,12 +85,16 @@ fn renormalised_problems_take_the_generic_solver() {
     assert!(!uses_kernel(&p, &s));
 }
 
-/// A value source without the lower bound: every option is read.
+/// A value source without the lower bound: every option is read (with the
+/// same edge fallback).
 struct Unbounded<'a>(vfguide_guidance::law::Reader<'a>);
 
 impl vfguide_guidance::ValueSource for Unbounded<'_> {
     fn value(&self, mode: usize, s: &[f64]) -> f64 {
         self.0.value(mode, s)
+    }
+    fn edge_value(&self, mode: usize, s: &[f64]) -> f64 {
+        self.0.edge_value(mode, s)
     }
 }
 

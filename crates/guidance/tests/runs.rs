@@ -191,3 +191,42 @@ fn free_switches_do_not_make_the_law_cycle() {
         assert!(run.time <= j0 + 10.0, "from {s0:?}: flown {} s, J = {j0} s", run.time);
     }
 }
+
+/// At the edge of the reachable set a strict read is infinite as soon as one
+/// interpolation corner is unreached, although the vehicle sits between
+/// reached nodes. There `decide` falls back on the reached corners
+/// (`law::EDGE_RULE`), and still prefers any option that reads finite
+/// strictly.
+#[test]
+fn strict_reads_fall_back_on_the_reached_corners_at_the_edge() {
+    use vfguide_guidance::law::{Reader, EDGE_RULE};
+    use vfguide_guidance::ValueSource;
+    let a = line(&[-1.0, 0.0, 1.0], -1.0, 1.0);
+    let grid = Grid::new(vec![Axis::uniform(-5.0, 5.0, 11).unwrap()]).unwrap();
+    let n = grid.len();
+    // coasting at -1 ft/s (trim 0) from x = 2.5 for 0.25 s lands at 2.25, between
+    // the reached node x = 2 and the unreached x = 3; every node of the other trims
+    // is unreached
+    let mut v = vec![f64::INFINITY; a.n_trims() * n];
+    for (i, x) in grid.axes()[0].points().iter().enumerate() {
+        if *x <= 2.0 {
+            v[i] = 10.0 + x;
+        }
+    }
+    let table = ValueTable::new(grid.clone(), a.n_trims(), v).unwrap();
+    let p = MaProblem::new(&a, &grid, goal(&a, 0.01), CoastRule::Fixed(0.25), 0.0);
+    let strict = Reader { table: &table, rule: InfinityRule::Strict };
+    let s = [2.5];
+    assert_eq!(strict.value(0, &[2.25]), f64::INFINITY);
+    assert_eq!(strict.edge_value(0, &[2.25]), table.mode(0)[7]);
+    assert_eq!(EDGE_RULE.interpolate(&grid, table.mode(0), &[2.25]), 12.0);
+    let d = decide(&p, &strict, 0, &s).expect("the reached corner decides");
+    assert_eq!((d.to_mode, d.label), (0, COAST));
+    assert!((d.score - 12.25).abs() < 1e-12, "score {}", d.score);
+    // renormalised tables have no fallback: their reads already skip unreached corners
+    let renorm = Reader { table: &table, rule: InfinityRule::Renormalize { min_weight: 1e-6 } };
+    assert_eq!(renorm.edge_value(0, &[2.25]), f64::INFINITY);
+    // from x = 2.25 the strict read of the coasting step (to 2.0) is finite: no fallback
+    let d = decide(&p, &strict, 0, &[2.25]).unwrap();
+    assert!((d.score - 12.25).abs() < 1e-12, "score {}", d.score);
+}

@@ -253,6 +253,36 @@ fn a_coast_through_the_goal_ends_there() {
     assert_eq!(coasts.len(), 7); // 0.5 .. 16 s, then the capture at 19.8 s
 }
 
+/// A capture step ends on the boundary of the capture set; from there the
+/// next capture would be an entry after a rounding-sized time that does not
+/// move the vehicle. No capture step shorter than `CAPTURE_MIN_S` is
+/// offered: the vehicle is in the goal (or switches into the goal trim).
+#[test]
+fn no_capture_step_from_the_capture_boundary() {
+    use crate::capture::CAPTURE_MIN_S;
+    let a = lateral();
+    let grid = lateral_grid(5, 36);
+    let goal = Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+    let rule = CoastRule::Geometric { min_s: 0.5, max_s: 40.0, ratio: 2.0 };
+    let p = MaProblem::new(&a, &grid, goal, rule, 10.0);
+    let coasts = |m: usize, s: &[f64]| {
+        let mut out = Vec::new();
+        p.actions(m, s, |act| {
+            if act.label == COAST {
+                out.push((act.duration, act.to_state.to_vec()));
+            }
+        });
+        out
+    };
+    // a left turn (trim index 0, 20 deg/s) on the boundary of the capture set: heading
+    // error 5 (1 - 1e-9) deg, heading unwrapped past two turns (as a long flight leaves it;
+    // found so in the strategies study, where the vehicle then made 100,000 steps of 1e-14 s)
+    let end = [2.2769824815312028, 1.1539926346995726, 715.000000005];
+    let again = coasts(0, &end);
+    assert!(!again.is_empty());
+    assert!(again.iter().all(|(d, _)| *d > CAPTURE_MIN_S), "{again:?}");
+}
+
 #[test]
 fn lateral_trims_agree_and_the_policy_has_no_switch_cycles() {
     let a = lateral();
