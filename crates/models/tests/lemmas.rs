@@ -81,7 +81,7 @@ fn index_of(a: &Automaton, v: f64) -> usize {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
     /// Lemma 3.1, first bullet: adding primitives to a connected automaton
     /// (U_nom subset of U_rcfg) never raises the cost-to-go:
