@@ -676,7 +676,7 @@ impl Outcome {
             }
             panic!("{kind}: {claim} was checked on {} cases only: the shared run stopped at a counterexample of another claim: {f}", t.cases);
         }
-        assert!(exercised(t), "{kind}: {claim} was never exercised: {t:?}");
+        assert!(exercised(t), "{kind}: {claim} was never exercised (or, Lemma 3.4, equal on too few nodes): {t:?}");
     }
 }
 
