@@ -384,7 +384,7 @@ const LEMMA_3_4_TOL: f64 = 1e-3;
 
 /// Least share of the region's nodes on which [`lemma_3_4`] must find
 /// `J_rcfg = J_nom` over a run (measured over seven runs of 256 cases:
-/// 99.35-99.87 % longitudinal, every node lateral but 8 of 168,026 once).
+/// 99.35-99.87 % longitudinal, lateral all nodes, or all but 4 to 8 in 10^5).
 const LEMMA_3_4_EQUAL_SHARE: f64 = 0.97;
 
 /// What [`lemma_3_4`] found on a case.
