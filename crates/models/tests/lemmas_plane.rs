@@ -99,6 +99,21 @@ fn same(a: f64, b: f64) -> bool {
     a.is_finite() && b.is_finite() && (a - b).abs() <= 1e-3 * a.abs().max(1.0)
 }
 
+/// Eq. 2.2 as the thesis states it: without the law's fallback onto the
+/// reached corners where every option reads infinite
+/// (`guidance::law::EDGE_RULE`), so that a run ends where the value function
+/// says no option is finite. The claims below are statements about that law.
+struct NoEdge<'v, V>(&'v V);
+
+impl<V: ValueSource> ValueSource for NoEdge<'_, V> {
+    fn value(&self, mode: usize, s: &[f64]) -> f64 {
+        self.0.value(mode, s)
+    }
+    fn lower_bound(&self, mode: usize, s: &[f64]) -> f64 {
+        self.0.lower_bound(mode, s)
+    }
+}
+
 /// The reads and tests both lemmas use.
 struct Env<'c, 's> {
     case: &'c Case,
@@ -346,7 +361,7 @@ fn lemma_3_3(env: &Env<'_, '_>, picks: &[usize]) -> Result<usize, TestCaseError>
     for pick in picks {
         let (mode, y) = &candidates[pick % candidates.len()];
         let rec = simulate(
-            |m, x, _| decide(pr, &env.recalculated, m, x),
+            |m, x, _| decide(pr, &NoEdge(&env.recalculated), m, x),
             |m, x| env.at_goal(m, x),
             *mode,
             y,
@@ -502,7 +517,14 @@ fn nominal_runs(env: &Env<'_, '_>, picks: &[usize]) -> Vec<Run> {
         .iter()
         .map(|pick| {
             let (mode, y) = &candidates[pick % candidates.len()];
-            simulate(|m, x, _| decide(pn, &env.own, m, x), |m, x| env.at_goal_nominal(m, x), *mode, y, COAST, &sim)
+            simulate(
+                |m, x, _| decide(pn, &NoEdge(&env.own), m, x),
+                |m, x| env.at_goal_nominal(m, x),
+                *mode,
+                y,
+                COAST,
+                &sim,
+            )
         })
         .collect()
 }
