@@ -18,7 +18,9 @@
 //! ([`RowSweep::prepare`]) computes the minimum over the shifts of every
 //! node of the row from the table as it is, for all modes, in parallel when
 //! the solver is (it only reads, and nothing it reads is written in that
-//! row's sweep). The write half stores the results mode after mode and
+//! row's sweep); when every action moves at least `gap` rows, `gap`
+//! consecutive rows read nothing of each other and their read halves run
+//! together (the longitudinal 0.5 s coasting step moves 6 rows or more). The write half stores the results mode after mode and
 //! updates the nodes next to the goal on the generic path
 //! ([`crate::shift::ModeShifts::near_terminal`]), in place and in order, so
 //! that the answer does not depend on the number of threads. The arithmetic
@@ -39,6 +41,9 @@ pub(crate) struct CausalRows {
     /// Visit axis 0 from its last node down (successors lie at larger
     /// indices).
     pub(crate) rev0: bool,
+    /// The fewest rows any action moves downstream: this many consecutive
+    /// rows read nothing of each other, so their read halves run together.
+    pub(crate) gap: usize,
 }
 
 impl CausalRows {
@@ -52,6 +57,7 @@ impl CausalRows {
             return None;
         }
         let mut direction = 0isize;
+        let mut gap = isize::MAX;
         for fm in &shifts.modes {
             let fm = fm.as_ref()?;
             if fm.bad().is_some() {
@@ -62,20 +68,21 @@ impl CausalRows {
                     continue;
                 }
                 let (first, last) = sh.rows0;
-                let d = if first >= 1 {
-                    1
+                let (d, rows) = if first >= 1 {
+                    (1, first)
                 } else if last <= -1 {
-                    -1
+                    (-1, -last)
                 } else {
                     return None;
                 };
+                gap = gap.min(rows);
                 if direction != 0 && d != direction {
                     return None;
                 }
                 direction = d;
             }
         }
-        (direction != 0).then_some(CausalRows { rev0: direction > 0 })
+        (direction != 0).then(|| CausalRows { rev0: direction > 0, gap: gap.max(1) as usize })
     }
 
     /// One Bellman sweep of every mode in place in `values`, row by row
@@ -108,28 +115,36 @@ impl CausalRows {
                 rev1: false,
             })
             .collect();
-        let mut scratch: Vec<RowScratch> = (0..m).map(|_| RowScratch::new(n1)).collect();
+        // the read halves of a block of `gap` rows, every mode: (row in block, mode) per entry
+        let block = self.gap.min(n0).max(1);
+        let mut scratch: Vec<RowScratch> = (0..block * m).map(|_| RowScratch::new(n1)).collect();
         let mut residual: f64 = 0.0;
         let mut finite = 0;
-        for r in 0..n0 {
-            let i0 = if self.rev0 { n0 - 1 - r } else { r };
+        let row_at = |r: usize| if self.rev0 { n0 - 1 - r } else { r };
+        let mut r0 = 0;
+        while r0 < n0 {
+            let rows_here = block.min(n0 - r0);
             {
                 let frozen = Frozen(values);
-                let prepare = |(mode, s): (usize, &mut RowScratch)| rows[mode].prepare(&frozen, i0, s);
+                let prepare = |(k, s): (usize, &mut RowScratch)| rows[k % m].prepare(&frozen, row_at(r0 + k / m), s);
+                let used = &mut scratch[..rows_here * m];
                 if parallel {
-                    scratch.par_iter_mut().enumerate().for_each(prepare);
+                    used.par_iter_mut().enumerate().for_each(prepare);
                 } else {
-                    scratch.iter_mut().enumerate().for_each(prepare);
+                    used.iter_mut().enumerate().for_each(prepare);
                 }
             }
-            for (mode, (rs, s)) in rows.iter().zip(&scratch).enumerate() {
+            for (k, s) in scratch[..rows_here * m].iter().enumerate() {
+                let (mode, i0) = (k % m, row_at(r0 + k / m));
                 let (lo, hi) = (mode * n, (mode + 1) * n);
                 let mut store = InPlaceStore { all: &mut *values, mode, n, rule };
                 let mut g = |node: usize, st: &mut InPlaceStore<'_>, p: &mut u32| generic(mode, node, st, p);
-                let (d, fin) = rs.write_row(i0, &mut store, &mut policy[lo..hi], None, &fixed[lo..hi], s, &mut g)?;
+                let (d, fin) =
+                    rows[mode].write_row(i0, &mut store, &mut policy[lo..hi], None, &fixed[lo..hi], s, &mut g)?;
                 residual = residual.max(d);
                 finite += fin;
             }
+            r0 += rows_here;
         }
         Ok((residual, finite))
     }

@@ -310,20 +310,21 @@ impl<'a> SweepPlan<'a> {
     fn new<P: HybridProblem>(problem: &'a P, rule: InfinityRule) -> Result<Self, DpError> {
         let grid = problem.grid();
         let (m, n) = (problem.n_modes(), grid.len());
-        let (fixed, orders) = classify_nodes(problem);
         // instantaneous switches: node-by-node sweeps with the switch closure
         let switched = SwitchedModes::new(problem)?;
-        // fast sweeping (Zhao 2005): unkeyed modes (and switched sweeps)
-        // cycle through the 2^d orderings that reverse a subset of the axes
-        let unkeyed = orders.iter().any(|o| o.is_none()) || switched.is_some();
-        let fast = fast_sweep_orders(grid, unkeyed);
         let shifts = if switched.is_some() {
             CompiledShifts::none(m, grid.dim(), rule)
         } else {
             CompiledShifts::compile(problem, grid, rule)
         };
-        let key_rows = (0..m).map(|mode| key_rows(problem, mode, orders[mode].is_some())).collect();
         let causal = CausalRows::detect(grid, &shifts, rule, switched.is_some());
+        // the causal row schedule needs no per-mode orders
+        let (fixed, orders) = classify_nodes(problem, causal.is_none());
+        // fast sweeping (Zhao 2005): unkeyed modes (and switched sweeps)
+        // cycle through the 2^d orderings that reverse a subset of the axes
+        let unkeyed = causal.is_none() && (orders.iter().any(|o| o.is_none()) || switched.is_some());
+        let fast = fast_sweep_orders(grid, unkeyed);
+        let key_rows = (0..m).map(|mode| key_rows(problem, mode, orders[mode].is_some())).collect();
         Ok(SweepPlan { grid, m, n, fixed, orders, fast, switched, shifts, key_rows, causal })
     }
 
@@ -415,36 +416,39 @@ fn key_rows<P: HybridProblem>(problem: &P, mode: usize, keyed: bool) -> Option<(
 }
 
 /// Per `(mode, node)`, the fixed value of goal and inadmissible nodes; per
-/// mode, its nodes by decreasing sweep key if it has keys for all of them.
-fn classify_nodes<P: HybridProblem>(problem: &P) -> (Vec<Option<f64>>, Vec<Option<Vec<u32>>>) {
+/// mode, when `keyed`, its nodes by decreasing sweep key if it has keys for
+/// all of them.
+fn classify_nodes<P: HybridProblem>(problem: &P, keyed: bool) -> (Vec<Option<f64>>, Vec<Option<Vec<u32>>>) {
     let grid = problem.grid();
     let (m, n) = (problem.n_modes(), grid.len());
     let mut fixed: Vec<Option<f64>> = vec![None; m * n]; // terminal or inadmissible value
-    let mut orders: Vec<Option<Vec<u32>>> = Vec::with_capacity(m);
-    let mut coords = vec![0.0; grid.dim()];
-    for mode in 0..m {
-        let mut keys: Vec<(f64, u32)> = Vec::new();
-        let mut keyed = true;
-        for node in 0..n {
-            grid.node_coords(node, &mut coords);
-            if let Some(c) = problem.terminal(mode, &coords) {
-                fixed[mode * n + node] = Some(c);
-            } else if !problem.admissible(mode, &coords) {
-                fixed[mode * n + node] = Some(f64::INFINITY);
-            }
-            if keyed {
-                match problem.sweep_key(mode, &coords) {
-                    Some(k) => keys.push((k, node as u32)),
-                    None => keyed = false,
+                                                         // modes in parallel: every node's terminal and admissibility tests, and the sort
+    let orders: Vec<Option<Vec<u32>>> = fixed
+        .par_chunks_mut(n.max(1))
+        .enumerate()
+        .map(|(mode, fixed)| {
+            let mut coords = vec![0.0; grid.dim()];
+            let mut keys: Vec<(f64, u32)> = Vec::new();
+            let mut keyed = keyed;
+            for (node, f) in fixed.iter_mut().enumerate() {
+                grid.node_coords(node, &mut coords);
+                if let Some(c) = problem.terminal(mode, &coords) {
+                    *f = Some(c);
+                } else if !problem.admissible(mode, &coords) {
+                    *f = Some(f64::INFINITY);
+                }
+                if keyed {
+                    match problem.sweep_key(mode, &coords) {
+                        Some(k) => keys.push((k, node as u32)),
+                        None => keyed = false,
+                    }
                 }
             }
-        }
-        orders.push(if keyed {
-            keys.sort_by(|a, b| b.0.total_cmp(&a.0));
-            Some(keys.into_iter().map(|(_, i)| i).collect())
-        } else {
-            None
-        });
-    }
+            keyed.then(|| {
+                keys.sort_by(|a, b| b.0.total_cmp(&a.0));
+                keys.into_iter().map(|(_, i)| i).collect()
+            })
+        })
+        .collect();
     (fixed, orders)
 }

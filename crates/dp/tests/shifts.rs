@@ -52,6 +52,12 @@ fn shift(label: u32, cost: f64, to_mode: usize, delta: &[f64]) -> Shift {
 /// Solve with and without the fast path under every rule and sweep
 /// scheme; values within 1e-9 and the same policy.
 fn fast_path_matches_generic(grid: Grid, shifts: Vec<Vec<Shift>>) {
+    fast_path_matches_generic_with(grid, shifts, 2);
+}
+
+/// [`fast_path_matches_generic`], asserting that more than `1 / share` of the
+/// values are finite.
+fn fast_path_matches_generic_with(grid: Grid, shifts: Vec<Vec<Shift>>, share: usize) {
     let rules = [InfinityRule::Strict, InfinityRule::Renormalize { min_weight: 1e-6 }];
     for infinity in rules {
         for parallel in [false, true] {
@@ -68,7 +74,7 @@ fn fast_path_matches_generic(grid: Grid, shifts: Vec<Vec<Shift>>) {
                 assert!(x == y || (x - y).abs() < 1e-9, "{infinity:?} parallel {parallel}: node {i}: {x} vs {y}");
                 finite += x.is_finite() as usize;
             }
-            assert!(finite > grid.len() / 2, "{infinity:?}: only {finite} finite values");
+            assert!(finite > grid.len() / share, "{infinity:?}: only {finite} finite values");
             assert_eq!(a.policy, b.policy, "{infinity:?} parallel {parallel}");
         }
     }
@@ -91,20 +97,23 @@ fn shift_fast_path_matches_generic_1d() {
 }
 
 /// Every shift moves at least one cell along axis 0, all the same way
-/// (`sign`), with mode changes in both directions between three modes:
+/// (`sign`; `rows` cells at least), with mode changes in both directions between three modes:
 /// the causal row schedule applies, so the fast path reaches the fixed
 /// point in one sweep and confirms it with a second (the mode-by-mode
 /// schedule needs a sweep per mode change along a path), with the generic
 /// path's values and policy.
-fn causal_rows_case(sign: f64) {
+fn causal_rows_case(sign: f64, rows: f64) {
+    // (with `rows` > 1 the moves along axis 0 are whole cells, so that strict reads reach most nodes)
     let grid = Grid::new(vec![Axis::uniform(-2.0, 2.0, 41).unwrap(), Axis::uniform(-0.8, 0.8, 17).unwrap()]).unwrap();
-    let h = 0.1 * sign;
+    let h = 0.1 * sign * rows;
+    let f = |x: f64| if rows > 1.0 { (x * rows).round() / rows } else { x };
     let shifts = vec![
-        vec![shift(0, 0.1, 0, &[h, 0.0]), shift(1, 0.4, 1, &[2.3 * h, 0.1]), shift(2, 0.3, 2, &[1.0 * h, -0.1])],
-        vec![shift(0, 0.2, 1, &[1.7 * h, 0.0]), shift(3, 0.1, 0, &[1.2 * h, -0.2]), shift(4, 0.1, 2, &[h, 0.1])],
-        vec![shift(0, 0.3, 2, &[3.0 * h, 0.0]), shift(5, 0.05, 1, &[1.5 * h, -0.1]), shift(6, 0.2, 0, &[h, 0.3])],
+        vec![shift(0, 0.1, 0, &[h, 0.0]), shift(1, 0.4, 1, &[f(2.3) * h, 0.1]), shift(2, 0.3, 2, &[h, -0.1])],
+        vec![shift(0, 0.2, 1, &[f(1.7) * h, 0.0]), shift(3, 0.1, 0, &[f(1.2) * h, -0.2]), shift(4, 0.1, 2, &[h, 0.1])],
+        vec![shift(0, 0.3, 2, &[3.0 * h, 0.0]), shift(5, 0.05, 1, &[f(1.5) * h, -0.1]), shift(6, 0.2, 0, &[h, 0.3])],
     ];
-    fast_path_matches_generic(grid.clone(), shifts.clone());
+    // (whole-cell moves of at least three rows reach a sixth of this grid)
+    fast_path_matches_generic_with(grid.clone(), shifts.clone(), if rows > 1.0 { 6 } else { 2 });
     for parallel in [false, true] {
         let settings = SolverSettings { tolerance: 1e-10, parallel, ..Default::default() };
         let fast = Translations { grid: grid.clone(), shifts: shifts.clone(), fast: true };
@@ -121,12 +130,20 @@ fn causal_rows_case(sign: f64) {
 
 #[test]
 fn causal_rows_reach_the_fixed_point_in_one_sweep_downstream_up() {
-    causal_rows_case(1.0);
+    causal_rows_case(1.0, 1.0);
+}
+
+/// Every action moves at least three rows: blocks of three rows are read
+/// together.
+#[test]
+fn causal_rows_in_blocks_reach_the_fixed_point_in_one_sweep() {
+    causal_rows_case(1.0, 3.0);
+    causal_rows_case(-1.0, 3.0);
 }
 
 #[test]
 fn causal_rows_reach_the_fixed_point_in_one_sweep_downstream_down() {
-    causal_rows_case(-1.0);
+    causal_rows_case(-1.0, 1.0);
 }
 
 #[test]
