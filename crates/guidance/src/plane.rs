@@ -43,10 +43,21 @@ use crate::capture::{first_entry, CAPTURE_MIN_S};
 use crate::ma::{coast, CoastRule, MaProblem, COAST};
 
 /// Developer override: the number of policy-evaluation sweeps the kernel runs
-/// between Bellman sweeps (default 6). It changes how a solve converges, so
+/// between Bellman sweeps (default [`PE_SWEEPS`]). It changes how a solve converges, so
 /// `cargo xtask casestudy --bless` refuses to run while it is set (the one
 /// list of such overrides is `xtask/src/overrides.rs`).
 pub const PE_SWEEPS_ENV: &str = "VFG_PLANE_PE";
+
+/// Most policy-evaluation sweeps between two Bellman sweeps of the kernel
+/// (they stop earlier once their change falls below a tenth of the Bellman
+/// residual). Measured on `examples/lateral-fast-grid.toml` (solve s /
+/// Bellman sweeps, nominal and left-turn-only automata): 6 sweeps 1.10 /
+/// 13 and 1.13 / 20; 12: 0.95 / 18 (left turns); 24: 0.91 / 12 and 0.87 /
+/// 16; 48 and 100 no faster. It stays at 6: with 24 the tables move within
+/// the solver tolerance, and the mission study's recalculated left-turn-only
+/// run, which circles its waypoints, then took 570.6 s instead of 440.5 s
+/// (its look-ahead loops too, not diagnosed).
+pub const PE_SWEEPS: usize = 6;
 
 /// Solve `problem` with `solver`'s settings: the horizontal-plane kernel
 /// where it applies, the generic solver otherwise.
@@ -387,7 +398,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
             .collect();
         let policy: Vec<AtomicU32> = from.policy.into_iter().map(AtomicU32::new).collect();
         let choice: Vec<AtomicU32> = from.aux.into_iter().map(AtomicU32::new).collect();
-        let pe_max: usize = std::env::var(PE_SWEEPS_ENV).ok().and_then(|v| v.parse().ok()).unwrap_or(6);
+        let pe_max: usize = std::env::var(PE_SWEEPS_ENV).ok().and_then(|v| v.parse().ok()).unwrap_or(PE_SWEEPS);
         let mut iterations = first_iteration;
         let mut residual = f64::INFINITY;
         let termination = loop {
