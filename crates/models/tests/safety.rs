@@ -19,7 +19,9 @@ use vfguide_models::di::ma_automaton;
 const POOL: [f64; 12] = [-6.0, -3.0, -1.5, -0.7, -0.3, -0.1, 0.1, 0.3, 0.7, 1.5, 3.0, 6.0];
 
 /// Budgets of every run: the stated bound is `max_time` plus the longest
-/// primitive of the automaton flown, and `max_decisions` decisions.
+/// primitive of the automaton flown (a maneuver, or a coasting step to the
+/// next grid node: one cell at the slowest moving trim's speed), and
+/// `max_decisions` decisions.
 const SIM: SimSettings = SimSettings { max_time: 120.0, max_decisions: 20_000, record_all: true };
 
 fn cases() -> u32 {
@@ -87,7 +89,8 @@ proptest! {
     /// the least option (to the law's tie margin, `DECISION_TIE`), (2) the law reports no
     /// decision only when every option is infinite, so it never commands an
     /// infinite successor while a finite one exists, (3) every run ends
-    /// within `SIM.max_time` plus the longest primitive and within
+    /// within `SIM.max_time` plus the longest primitive (maneuver or coasting
+    /// step) and within
     /// `SIM.max_decisions` decisions, and a run that reports the goal ends in it.
     #[test]
     fn guidance_never_commands_an_infinite_successor_while_a_finite_option_exists(
@@ -111,7 +114,11 @@ proptest! {
         let pr = pn.for_automaton(&rcfg).expect("the trim at rest is kept");
         let map = ModeMap::between(&nom, &rcfg);
         let view = ValueView::new(&jn.values, &map).with_rule(rule);
-        let longest = rcfg.maneuvers().iter().map(|m| m.duration_s).fold(0.0, f64::max);
+        let longest_maneuver = rcfg.maneuvers().iter().map(|m| m.duration_s).fold(0.0, f64::max);
+        // coasting goes node to node: one cell at the slowest moving trim's speed
+        let cell = g.axes()[0].uniform_step().expect("uniform grid");
+        let slowest = rcfg.trims().iter().map(|t| t.velocity.abs()).filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min);
+        let longest = longest_maneuver.max(cell / slowest);
         let goal = pr.goal().clone();
         let kin = rcfg.kinematics();
         for (x0, q0) in starts {
