@@ -20,9 +20,10 @@
 //! the solver is (it only reads, and nothing it reads is written in that
 //! row's sweep); when every action moves at least `gap` rows, `gap`
 //! consecutive rows read nothing of each other and their read halves run
-//! together (the longitudinal 0.5 s coasting step moves 6 rows or more). The write half stores the results mode after mode and
-//! updates the nodes next to the goal on the generic path
-//! ([`crate::shift::ModeShifts::near_terminal`]), in place and in order, so
+//! together (the longitudinal 0.5 s coasting step moves 6 rows or more).
+//! The write half stores the results, each mode's own rows in parallel,
+//! then updates the nodes next to the goal on the generic path
+//! ([`crate::shift::ModeShifts::near_terminal`]) in place and in order, so
 //! that the answer does not depend on the number of threads. The arithmetic
 //! per node is the row sweep's ([`crate::rows`]), so values are those of
 //! the mode-by-mode schedule's fixed point.
@@ -134,13 +135,40 @@ impl CausalRows {
                     used.iter_mut().enumerate().for_each(prepare);
                 }
             }
-            for (k, s) in scratch[..rows_here * m].iter().enumerate() {
+            // the write halves: every mode's own rows in parallel, then the nodes next to the goal
+            // (they read only downstream rows, final already) in order
+            let done = &scratch[..rows_here * m];
+            let write = |(mode, (vals, pol)): (usize, (&mut [f64], &mut [u32]))| {
+                let fx = &fixed[mode * n..(mode + 1) * n];
+                (0..rows_here).fold((0.0f64, 0usize), |(r, f), k| {
+                    let (d, fin) = rows[mode].write_shifts(row_at(r0 + k), vals, pol, fx, &done[k * m + mode]);
+                    (r.max(d), f + fin)
+                })
+            };
+            let (d, fin) = if parallel {
+                values
+                    .par_chunks_mut(n)
+                    .zip(policy.par_chunks_mut(n))
+                    .enumerate()
+                    .map(write)
+                    .reduce(|| (0.0, 0), |a, b| (a.0.max(b.0), a.1 + b.1))
+            } else {
+                values
+                    .chunks_mut(n)
+                    .zip(policy.chunks_mut(n))
+                    .enumerate()
+                    .map(write)
+                    .fold((0.0f64, 0usize), |a, b| (a.0.max(b.0), a.1 + b.1))
+            };
+            residual = residual.max(d);
+            finite += fin;
+            for (k, s) in done.iter().enumerate().filter(|(_, s)| RowSweep::has_generic(s)) {
                 let (mode, i0) = (k % m, row_at(r0 + k / m));
                 let (lo, hi) = (mode * n, (mode + 1) * n);
                 let mut store = InPlaceStore { all: &mut *values, mode, n, rule };
                 let mut g = |node: usize, st: &mut InPlaceStore<'_>, p: &mut u32| generic(mode, node, st, p);
                 let (d, fin) =
-                    rows[mode].write_row(i0, &mut store, &mut policy[lo..hi], None, &fixed[lo..hi], s, &mut g)?;
+                    rows[mode].write_generic(i0, &mut store, &mut policy[lo..hi], &fixed[lo..hi], s, &mut g)?;
                 residual = residual.max(d);
                 finite += fin;
             }

@@ -132,6 +132,76 @@ impl RowSweep<'_> {
         Ok((residual, finite))
     }
 
+    /// [`RowSweep::write_row`] split in two, for the causal schedule: the
+    /// nodes of row `i0` that do not take the generic path, into the mode's
+    /// own values `vals` and policy `pol` (no other mode is touched, so modes
+    /// can be written in parallel). Returns (residual, finite count) of
+    /// those nodes and of the fixed ones; [`RowSweep::write_generic`] does the rest.
+    pub(crate) fn write_shifts(
+        &self,
+        i0: usize,
+        vals: &mut [f64],
+        pol: &mut [u32],
+        fixed: &[Option<f64>],
+        scratch: &RowScratch,
+    ) -> (f64, usize) {
+        let row = i0 * self.n1;
+        let mut residual: f64 = 0.0;
+        let mut finite = 0;
+        for j in 0..self.n1 {
+            let node = row + j;
+            if let Some(v) = fixed[node] {
+                finite += usize::from(v.is_finite());
+                continue;
+            }
+            if scratch.generic[j] {
+                continue;
+            }
+            // `finish_node` without a store
+            let best = scratch.best[j];
+            let prev = vals[node];
+            if best != prev {
+                vals[node] = best;
+                let d = if prev.is_finite() && best.is_finite() { (prev - best).abs() } else { f64::INFINITY };
+                residual = residual.max(d);
+            }
+            pol[node] = if best.is_finite() { scratch.label[j] } else { NO_ACTION };
+            finite += usize::from(best.is_finite());
+        }
+        (residual, finite)
+    }
+
+    /// The other half of [`RowSweep::write_shifts`]: the nodes of row `i0`
+    /// next to the goal, by `generic(node, store, policy)`.
+    pub(crate) fn write_generic<S: Store>(
+        &self,
+        i0: usize,
+        store: &mut S,
+        pol: &mut [u32],
+        fixed: &[Option<f64>],
+        scratch: &RowScratch,
+        generic: &mut impl FnMut(usize, &mut S, &mut u32) -> Result<(f64, bool), DpError>,
+    ) -> Result<(f64, usize), DpError> {
+        let row = i0 * self.n1;
+        let mut residual: f64 = 0.0;
+        let mut finite = 0;
+        for (j, _) in scratch.generic.iter().enumerate().filter(|(_, g)| **g) {
+            let node = row + j;
+            if fixed[node].is_some() {
+                continue;
+            }
+            let (d, fin) = generic(node, store, &mut pol[node])?;
+            residual = residual.max(d);
+            finite += usize::from(fin);
+        }
+        Ok((residual, finite))
+    }
+
+    /// Whether some node of the row prepared in `scratch` takes the generic path.
+    pub(crate) fn has_generic(scratch: &RowScratch) -> bool {
+        scratch.generic.iter().any(|g| *g)
+    }
+
     /// The minimum over the mode's shifts of every node of row `i0`, from
     /// the values in `store` (the row itself unwritten).
     fn row_minimum<V: Values + ?Sized>(&self, store: &V, i0: usize, s: &mut RowScratch) {
