@@ -19,7 +19,7 @@ use plot::{DifferenceStyle, Field2, HeatmapStyle, TrajectoryStyle};
 
 use super::{ends_not_faster, fly_all, load, row, solve, within, InItem, Results, StudyError};
 
-const STUDY: &str = "longitudinal";
+pub(crate) const STUDY: &str = "longitudinal";
 
 /// Grid over (dx, dz) = vehicle minus waypoint, ft.
 const DX: (f64, f64, usize) = (-16000.0, 1000.0, 681); // 25 ft
@@ -192,6 +192,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     let index = |f: &str| FILES.iter().position(|g| *g == f).expect("listed");
     let sim = SimSettings { max_time: 200.0, max_decisions: 100_000, record_all: false };
     let mut figure_runs = Vec::new();
+    let mut dead_ends = String::new();
     for t in &TESTS {
         let (ni, ri) = (index(t.nominal), index(t.reconfigured));
         let (nominal, rcfg) = (&solved.automata[ni], &solved.automata[ri]);
@@ -207,6 +208,11 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         let s0 = [-t.waypoint[0], -t.waypoint[1]];
         let runs = fly_all(STUDY, &sc, Strategy::ALL, START_TRIM, &s0)?.map(|f| f.run);
         test_checks(res, t, &sc, rule, &runs);
+        if !runs[1].reached() {
+            if let Some(d) = super::dead_end::analyse(&sc, START_TRIM, &s0, GOAL_TRIM, GOAL_TOL)? {
+                super::dead_end::check(res, STUDY, t.table, &d, &mut dead_ends);
+            }
+        }
         figure_runs.push((t, ni, ri, runs));
     }
     fifteen_trims(res, &grid, rule, period, sim)?;
@@ -214,7 +220,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         figures(fig_dir, &solved.automata, &solved.values, &FILES, &figure_runs, rule)?;
         maneuver_figures(fig_dir)?;
     }
-    res.report.push((STUDY.into(), report_text()));
+    res.report.push((STUDY.into(), report_text() + &dead_ends));
     Ok(())
 }
 
@@ -233,6 +239,19 @@ fn test_checks(res: &mut Results, t: &Test, sc: &Scenario<'_>, rule: dp::Infinit
     row(res, STUDY, t.table, t.case, "recalculated", r_rec, t.thesis[2], ex_rec, 0.05);
     row(res, STUDY, t.table, t.case, "reconfigured-lookahead", r_la, None, ex_rec, 0.1);
     row(res, STUDY, t.table, t.case, "reconfigured-lookahead-partition", r_lp, None, ex_rec, 0.1);
+    if let (true, Some(n), Some(r)) = (t.nominal != "longitudinal-nominal.toml", ex_nom, ex_rec) {
+        // Test 3 (Table 3.11) adds maneuvers: what the greedy law could pick up is the exact gain
+        res.assert(
+            STUDY,
+            &format!(
+                "Table {}: the added maneuvers do not lower the exact optimum from the start, and the greedy law \
+                 arrives within one decision period ({PERIOD} s) of it",
+                t.table
+            ),
+            r >= n - 1e-6 && r_rcf.time_to_goal().is_some_and(|f| f <= r + PERIOD),
+            format!("exact optimum {n:.4} s without them, {r:.4} s with them; greedy flown {:?}", r_rcf.time_to_goal()),
+        );
+    }
     let recalculated_vf = sc.recalculated_vf.expect("set by run").table;
     let exact_checks = [
         ("nominal", nominal, sc.nominal_vf.table, r_nom, ex_nom),

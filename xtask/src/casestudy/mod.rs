@@ -4,6 +4,7 @@
 mod common;
 mod coord_queries;
 mod coordination;
+mod dead_end;
 pub(crate) mod di;
 mod error;
 mod figures;
