@@ -159,6 +159,16 @@ fn lsl_time(waypoint: [f64; 2]) -> Result<f64, StudyError> {
         .ok_or_else(|| StudyError::item(STUDY, "LSL time", format!("no LSL path to {waypoint:?}")))
 }
 
+/// The exact nominal value of the lateral automaton (free switches): the Dubins time from the
+/// pose (relative to the goal) to the goal pose, s.
+struct ExactNominal;
+
+impl guidance::ValueSource for ExactNominal {
+    fn value(&self, _mode: usize, s: &[f64]) -> f64 {
+        min_time(Pose::new(s[0], s[1], s[2]), Pose::new(0.0, 0.0, 0.0), SPEED, TURN_RATE)
+    }
+}
+
 fn dubins_time(waypoint: [f64; 2]) -> f64 {
     min_time(Pose::new(0.0, 0.0, 0.0), Pose::new(waypoint[0], waypoint[1], 0.0), SPEED, TURN_RATE)
 }
@@ -308,6 +318,9 @@ impl Study<'_> {
         );
         let runs = flights.map(|f| f.run);
         test_checks(res, t, &s0, &runs)?;
+        if !runs[1].reached() {
+            self.greedy_with_exact_nominal(res, t, &s0);
+        }
         let dubins = dubins_time(t.waypoint);
         let coarse = if t.table == "3.12" {
             // coarse versus fine: the nominal run on the coarse grid
@@ -320,6 +333,35 @@ impl Study<'_> {
         };
         let inflight_note = self.inflight(res, t, &s0)?;
         Ok(TestOutput { runs, coarse, pilot_note, inflight_note })
+    }
+
+    /// The greedy reconfigured law (Eq. 2.2 over the left-turn-only automaton) with the *exact*
+    /// nominal value instead of the table: the Dubins time to the goal pose (with free switches
+    /// every trim at a pose has that value). If it does not arrive either, the greedy failure is
+    /// Eq. 2.2's with this automaton, not the table's.
+    fn greedy_with_exact_nominal(&self, res: &mut Results, t: &Test, s0: &[f64; 3]) {
+        let goal = self.rcfg.goal().clone();
+        let kin = self.rcfg.automaton().kinematics();
+        let mode0 = self.rcfg.automaton().trim_index(STRAIGHT).expect("checked by goal_of");
+        let run = guidance::law::simulate(
+            |m, s, _| guidance::law::decide(self.rcfg, &ExactNominal, m, s),
+            |m, s| goal.contains(kin, m, s),
+            mode0,
+            s0,
+            guidance::COAST,
+            &self.sim,
+        );
+        let end = run.samples.last().map(|x| x.state.clone()).unwrap_or_default();
+        res.assert(
+            STUDY,
+            &format!(
+                "Table {} greedy reconfigured with the exact nominal value (Dubins time, no table) does not arrive \
+                 either: the failure is Eq. 2.2's with this automaton, not the table's",
+                t.table
+            ),
+            !run.reached(),
+            format!("{} ending at {end:.0?}", fmt_run(&run)),
+        );
     }
 
     /// Recalculation in flight: the look-ahead flies (in real time) while the left-only value
