@@ -168,8 +168,10 @@ impl Decision {
 /// one by `J` at the same state would make every switch look as good as
 /// staying and let the law switch back and forth forever. A switch is scored
 /// instead by its cost plus the best *move* (non-switch action) of the trim
-/// it switches to: the law switches only when flying the other trim is
-/// better than flying this one.
+/// it switches to, and a chain of switches (left turn, straight, right turn)
+/// by its total cost plus the best move of the trim it ends in, the chain's
+/// first switch being the decision: the law switches only when flying the
+/// other trim is better than flying this one.
 #[inline]
 pub fn decide<P: HybridProblem, V: ValueSource + ?Sized>(
     problem: &P,
@@ -194,15 +196,17 @@ fn decide_by<P: HybridProblem, V: ValueSource + ?Sized>(
     }
     let mut best = best_move(problem, values, mode, s, &switches[..]);
     let mut best_score = best.map_or(f64::INFINITY, |d| d.score);
-    for w in switches.iter() {
-        let inner = match problem.terminal(w.to_mode, s) {
+    for (target, cost, first) in switch_closure(problem, mode, &switches) {
+        let inner = match problem.terminal(target, s) {
             Some(t) => t,
-            None => best_move(problem, values, w.to_mode, s, &problem.switches(w.to_mode)[..])
-                .map_or(f64::INFINITY, |d| d.score),
+            None => {
+                best_move(problem, values, target, s, &problem.switches(target)[..]).map_or(f64::INFINITY, |d| d.score)
+            }
         };
-        let score = w.cost + inner;
+        let score = cost + inner;
         if score < best_score - DECISION_TIE * best_score.abs().max(1.0) || (best.is_none() && score < best_score) {
             best_score = score;
+            let w = &switches[first];
             let dim = s.len();
             let mut to_state = [0.0; MAX_STATE];
             to_state[..dim].copy_from_slice(s);
@@ -218,6 +222,57 @@ fn decide_by<P: HybridProblem, V: ValueSource + ?Sized>(
         }
     }
     best
+}
+
+/// The trims reachable from `mode` by instantaneous switches (`switches`, its
+/// own), each with the least total switch cost and the index of the first
+/// switch of that chain: the direct targets first, in the order of
+/// `switches`, then those only a chain reaches (a left turn to a right turn
+/// through the straight trim), in trim order. Switches take no time, so a
+/// chain is flown in consecutive decisions and the law scores its end: the
+/// solver's switch closure, which a single switch followed by a move misses
+/// (it flew a full turn instead of two switches).
+fn switch_closure<P: HybridProblem>(problem: &P, mode: usize, switches: &[dp::Switch]) -> Vec<(usize, f64, usize)> {
+    let m = problem.n_modes();
+    let mut reach: Vec<Option<(f64, usize)>> = vec![None; m];
+    for (i, w) in switches.iter().enumerate() {
+        if w.to_mode != mode && reach[w.to_mode].is_none_or(|(c, _)| w.cost < c) {
+            reach[w.to_mode] = Some((w.cost, i));
+        }
+    }
+    // Bellman-Ford over the few trims
+    for _ in 0..m {
+        let mut changed = false;
+        for q in 0..m {
+            let Some((c, first)) = reach[q] else { continue };
+            for w in problem.switches(q).iter() {
+                let c2 = c + w.cost;
+                if w.to_mode != mode && reach[w.to_mode].is_none_or(|(old, _)| c2 < old) {
+                    reach[w.to_mode] = Some((c2, first));
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let mut out: Vec<(usize, f64, usize)> = Vec::with_capacity(m);
+    for w in switches.iter() {
+        if let Some((c, first)) = reach[w.to_mode] {
+            if !out.iter().any(|o| o.0 == w.to_mode) {
+                out.push((w.to_mode, c, first));
+            }
+        }
+    }
+    for (q, r) in reach.iter().enumerate() {
+        if let Some((c, first)) = *r {
+            if !out.iter().any(|o| o.0 == q) {
+                out.push((q, c, first));
+            }
+        }
+    }
+    out
 }
 
 /// Eq. 2.2 over the actions that are not one of the switches `skip`.

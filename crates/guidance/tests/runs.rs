@@ -230,3 +230,44 @@ fn strict_reads_fall_back_on_the_reached_corners_at_the_edge() {
     let d = decide(&p, &strict, 0, &[2.25]).unwrap();
     assert!((d.score - 12.25).abs() < 1e-12, "score {}", d.score);
 }
+
+/// A chain of free switches (left turn, straight, right turn: the lateral
+/// automaton has no direct switch between the turns) is scored by the best
+/// move of the trim it ends in, as the solver's switch closure does: from
+/// the left turn, where only the right turn leads anywhere good, the law
+/// takes the chain's first switch (to straight) and then the second, instead
+/// of flying on in the left turn.
+#[test]
+fn switch_chains_are_scored_by_their_last_trim() {
+    use vfguide_guidance::ValueSource;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let text = std::fs::read_to_string(root.join("fixtures/automata/lateral-nominal.toml")).unwrap();
+    let a = automaton::parse_spec(&text, "lateral-nominal.toml").unwrap();
+    let grid = Grid::new(vec![
+        Axis::uniform(-1000.0, 1000.0, 41).unwrap(),
+        Axis::uniform(-1000.0, 1000.0, 41).unwrap(),
+        Axis::periodic(0.0, 360.0, 36).unwrap(),
+    ])
+    .unwrap();
+    let (left, straight, right) = (a.trim_index(1).unwrap(), a.trim_index(2).unwrap(), a.trim_index(3).unwrap());
+    let g = Goal { trims: vec![straight], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
+    let p = MaProblem::new(&a, &grid, g, CoastRule::Fixed(1.0), 50.0);
+    // a value that is low only after flying the right turn
+    struct RightIsBest(usize);
+    impl ValueSource for RightIsBest {
+        fn value(&self, mode: usize, _s: &[f64]) -> f64 {
+            if mode == self.0 {
+                1.0
+            } else {
+                100.0
+            }
+        }
+    }
+    let v = RightIsBest(right);
+    let s = [0.0, 0.0, 90.0];
+    let first = decide(&p, &v, left, &s).unwrap();
+    assert_eq!(first.to_mode, straight, "{first:?}");
+    assert!((first.score - 2.0).abs() < 1e-12, "the chain's end: 1 s of right turn, then J = 1: {first:?}");
+    let second = decide(&p, &v, straight, &s).unwrap();
+    assert_eq!(second.to_mode, right, "{second:?}");
+}
