@@ -545,8 +545,9 @@ struct FoundRuns {
     /// Definition 2.3: decisions left out that fly a full turn back to
     /// their own pose
     full_turns: usize,
-    /// Definition 2.3: runs left out, on automata whose trims some trim
-    /// reaches only by a chain of instantaneous switches
+    /// Definition 2.3: runs on automata whose trims some trim reaches only
+    /// by a chain of instantaneous switches (checked since `decide` scores
+    /// switch chains; they were left out before)
     chained: usize,
     /// Theorem 3.1: runs that reach the goal
     reached: usize,
@@ -565,7 +566,6 @@ struct FoundRuns {
 fn definition_2_3(env: &Env<'_, '_>, runs: &[Run], found: &mut FoundRuns) -> Result<(), TestCaseError> {
     if !env.switches_one_step() {
         found.chained += runs.len();
-        return Ok(());
     }
     for run in runs {
         let points = decision_points(run);
@@ -940,17 +940,19 @@ fn lemma_3_4_recalculated_value_equals_nominal_where_the_partition_avoids_lost_p
 ///   the goal set: the DP cuts coasting at the first entry into the goal
 ///   set and credits the switch into the goal trim, which the law's
 ///   options miss (found at nodes: rises of 0.023 s and 0.44 s);
-/// * automata in which a trim reaches another only by a chain of two
-///   instantaneous switches: `decide` scores one switch and a move, so it
-///   cannot follow the DP's chain (found: it flew a full 18.97 s circle
-///   from a node instead);
+/// * (no longer left out: automata in which a trim reaches another only by
+///   a chain of two instantaneous switches. `decide` scored one switch and a
+///   move, so it could not follow the DP's chain (found: it flew a full
+///   18.97 s circle from a node instead); it now scores a chain by the best
+///   move of the trim it ends in, and these runs are checked, counted in
+///   `chained`);
 /// * decisions that fly a full turn back to their own pose, every other
 ///   option reading `inf` between nodes (found: 14.04 s).
 ///
 /// Measured over one run of 256 cases: 768 runs, 242 decisions checked at
 /// nodes and 1,924 between (the largest rise 42 % of its bound); left out
-/// 16,920 with an option into the goal, 111 runs on chained automata, 30
-/// full turns.
+/// 16,920 with an option into the goal, 111 runs on chained automata
+/// (since checked), 30 full turns.
 #[test]
 fn definition_2_3_value_is_lyapunov_like_along_nominal_runs_lateral() {
     lateral_run().check("definition 2.3", |t| t.runs.between > 0 && t.runs.at_nodes > 0);
