@@ -196,7 +196,15 @@ fn decide_by<P: HybridProblem, V: ValueSource + ?Sized>(
     }
     let mut best = best_move(problem, values, mode, s, &switches[..]);
     let mut best_score = best.map_or(f64::INFINITY, |d| d.score);
-    for (target, cost, first) in switch_closure(problem, mode, &switches) {
+    // the direct switches are the closure unless two switches reach a trim no single one does, or
+    // reach it for less (then so does a longer chain, by induction); e.g. from the straight trim
+    // of a lateral automaton they are
+    let direct_cost =
+        |t: usize| switches.iter().filter(|x| x.to_mode == t).map(|x| x.cost).fold(f64::INFINITY, f64::min);
+    let chained = switches.iter().any(|w| {
+        problem.switches(w.to_mode).iter().any(|w2| w2.to_mode != mode && w.cost + w2.cost < direct_cost(w2.to_mode))
+    });
+    let mut offer = |target: usize, cost: f64, first: usize| {
         let inner = match problem.terminal(target, s) {
             Some(t) => t,
             None => {
@@ -219,6 +227,15 @@ fn decide_by<P: HybridProblem, V: ValueSource + ?Sized>(
                 dim,
                 score,
             });
+        }
+    };
+    if chained {
+        for (target, cost, first) in switch_closure(problem, mode, &switches) {
+            offer(target, cost, first);
+        }
+    } else {
+        for (i, w) in switches.iter().enumerate() {
+            offer(w.to_mode, w.cost, i);
         }
     }
     best
