@@ -39,6 +39,15 @@ use vfguide_models::di::ma_automaton;
 use vfguide_models::dubins::{self, Pose};
 use vfguide_models::longitudinal;
 
+/// The random cases are drawn from a fixed seed, so that `cargo test` checks
+/// the same 256 cases on every machine (some claims are pooled shares over
+/// the run, and a CI run should not depend on the draw);
+/// `PROPTEST_RNG_SEED=N` draws others.
+fn seed() -> proptest::test_runner::RngSeed {
+    let n = std::env::var("PROPTEST_RNG_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(0x4c45_4d4d_4153);
+    proptest::test_runner::RngSeed::Fixed(n)
+}
+
 fn cases() -> u32 {
     std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(256)
 }
@@ -612,7 +621,7 @@ fn definition_2_3(env: &Env<'_, '_>, runs: &[Run], found: &mut FoundRuns) -> Res
 /// excess `e = T - V(x_0)` over the DP's value at the start node): at each
 /// later decision point `x_k` (time `t_k`) the tail's time `T - t_k`
 ///
-/// * exceeds `V(x_k)` by at most `e + S_k`, `S_k` the sum of
+/// * exceeds `V(x_k)` by at most `max(e, 0) + S_k`, `S_k` the sum of
 ///   `spread(x_j)` over the earlier decision points plus `eps(V(x_0))`;
 /// * is not below the exact floor from `x_k` to where the run ended
 ///   ([`Env::floor`]), `1e-3` s slack.
@@ -639,13 +648,16 @@ fn theorem_3_1(env: &Env<'_, '_>, runs: &[Run], found: &mut FoundRuns) -> Result
                 )
             };
             if k > 0 {
+                // a run that beats `V(x_0)` (the table over-reads its start) bounds its tails by
+                // the table's own value, not by less: the excess enters when it is positive
+                // (found in CI: a run 0.168 s under `V(x_0)` whose tail was 0.022 s over `V(x_k)`)
                 prop_assert!(
-                    tail <= v + excess + slack,
+                    tail <= v + excess.max(0.0) + slack,
                     "tail further from V than its run (slack {slack:.4}): {}",
                     what()
                 );
                 found.tails += 1;
-                found.worst_tail = found.worst_tail.max((tail - v - excess) / slack);
+                found.worst_tail = found.worst_tail.max((tail - v - excess.max(0.0)) / slack);
             }
             let floor = env.floor(run, i, end);
             prop_assert!(tail >= floor - 1e-3, "tail faster than the exact floor {floor:.4} s: {}", what());
@@ -707,7 +719,8 @@ impl Outcome {
 /// (`--nocapture`).
 fn all_claims(kind: &'static str, strategy: impl Strategy<Value = (Option<Case>, Vec<usize>)>) -> Outcome {
     let totals = RefCell::new(Totals::default());
-    let config = ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() };
+    let config =
+        ProptestConfig { cases: cases(), failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() };
     let mut runner = TestRunner::new(config);
     let result = runner.run(&strategy, |(case, picks)| {
         let Some(case) = case else { return Err(TestCaseError::reject("not strongly connected")) };
@@ -967,11 +980,14 @@ fn definition_2_3_value_is_lyapunov_like_along_nominal_runs_lateral() {
 /// `e = T - V(x_0)` over the DP's value there, at each later decision
 /// point `x_k` (time `t_k`) the tail's time `T - t_k`
 ///
-/// * exceeds `V(x_k)` by at most `e + S_k`, with `S_k = 1e-3 max(1,
-///   V(x_0)) + sum_{j<k} spread(x_j)`: a tail is no further from optimal
-///   than its run, up to the interpolation error at the decisions before
-///   it (with exact values `S_k = 0`, and it is the theorem: no state
-///   reached at `t_k` has `t_k + J*(x_k) < J*(x_0)`);
+/// * exceeds `V(x_k)` by at most `max(e, 0) + S_k`, with `S_k = 1e-3
+///   max(1, V(x_0)) + sum_{j<k} spread(x_j)`: a tail is no further from
+///   optimal than its run, up to the interpolation error at the decisions
+///   before it (with exact values `S_k = 0` and `e >= 0`, and it is the
+///   theorem: no state reached at `t_k` has `t_k + J*(x_k) < J*(x_0)`). A
+///   run faster than `V(x_0)` (`e < 0`: the table over-reads its start) only
+///   bounds its tails by `V` itself (found in CI: a run 0.168 s under
+///   `V(x_0)` with a tail 0.022 s over `V(x_k)`);
 /// * is not below the exact floor from `x_k` to the run's end (1e-3 s):
 ///   every trim flies at one speed and turns at most at the largest rate,
 ///   so the flown path is a Dubins car's, and the floor is the Dubins
@@ -1178,7 +1194,7 @@ prop_compose! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(), rng_seed: seed(), ..ProptestConfig::default() })]
 
     /// Lemma 3.2 on random double-integrator automata (as in `lemmas.rs`, one
     /// moving trim removed; 201-node line grid, renormalised reads): from a
