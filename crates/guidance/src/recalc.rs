@@ -13,9 +13,17 @@
 //! That table is a *supersolution* of the new Bellman equation: on a seeded
 //! node the nominal action still exists and every corner it reads is seeded
 //! with the same value, so one update cannot raise it; `inf` is above
-//! anything. Value iteration from a supersolution comes down to the fixed
-//! point, as from `J = inf` ([`dp::Solver::solve_from`]), so the answer is
-//! the cold solve's to the solver tolerance. It only has to fill in the
+//! anything. Value iteration from a supersolution comes down to a fixed
+//! point, as from `J = inf` ([`dp::Solver::solve_from`]). With
+//! renormalised reads, and with strict reads on the case-study grids, it is
+//! the cold solve's to the solver tolerance (`cargo xtask bench recalc`
+//! compares every single loss). With strict reads the discrete Bellman
+//! equation can have more than one fixed point, though: the cold solve
+//! from `J = inf` finds the greatest, and can leave infinite a seeded node
+//! whose nominal value only interpolation between seeded nodes holds up
+//! (found by the Lemma 3.4 property on small random grids,
+//! docs/RELIABILITY.md); the warm start keeps that finite value, which the
+//! nominal policy achieves with the surviving primitives. It only has to fill in the
 //! region the lost primitives served, and it never climbs from below
 //! (which, on states that became unreachable, would take one sweep per
 //! step towards infinity).
