@@ -23,7 +23,8 @@
 //! whose nominal value only interpolation between seeded nodes holds up
 //! (found by the Lemma 3.4 property on small random grids,
 //! docs/RELIABILITY.md); the warm start keeps that finite value, which the
-//! nominal policy achieves with the surviving primitives. It only has to fill in the
+//! partition function says the nominal policy reaches with surviving
+//! primitives alone. It only has to fill in the
 //! region the lost primitives served, and it never climbs from below
 //! (which, on states that became unreachable, would take one sweep per
 //! step towards infinity).
