@@ -157,12 +157,9 @@ fn validity_marks_where_the_nominal_value_stays_exact() {
     assert!(!valid.valid(rcfg.trim_index(3).unwrap(), &[9.0]));
 }
 
-/// Free trim switches (lateral automaton, instantaneous maneuvers) make every
-/// trim's value equal, so a switch scored by `J` at the same state ties with
-/// staying; the law scores a switch by the best move of the trim it switches
-/// to, and the run reaches the goal instead of switching back and forth.
-#[test]
-fn free_switches_do_not_make_the_law_cycle() {
+/// The lateral automaton of the case study (thesis Table A.11) on a 41 x 41
+/// x 36 grid of +-1000 ft.
+fn lateral_on_a_small_grid() -> (Automaton, Grid) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let text = std::fs::read_to_string(root.join("fixtures/automata/lateral-nominal.toml")).unwrap();
     let a = automaton::parse_spec(&text, "lateral-nominal.toml").unwrap();
@@ -172,6 +169,16 @@ fn free_switches_do_not_make_the_law_cycle() {
         Axis::periodic(0.0, 360.0, 36).unwrap(),
     ])
     .unwrap();
+    (a, grid)
+}
+
+/// Free trim switches (lateral automaton, instantaneous maneuvers) make every
+/// trim's value equal, so a switch scored by `J` at the same state ties with
+/// staying; the law scores a switch by the best move of the trim it switches
+/// to, and the run reaches the goal instead of switching back and forth.
+#[test]
+fn free_switches_do_not_make_the_law_cycle() {
+    let (a, grid) = lateral_on_a_small_grid();
     let straight = a.trim_index(2).unwrap();
     let g = Goal { trims: vec![straight], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
     let p = MaProblem::new(&a, &grid, g.clone(), CoastRule::Fixed(1.0), 50.0);
@@ -240,15 +247,7 @@ fn strict_reads_fall_back_on_the_reached_corners_at_the_edge() {
 #[test]
 fn switch_chains_are_scored_by_their_last_trim() {
     use vfguide_guidance::ValueSource;
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let text = std::fs::read_to_string(root.join("fixtures/automata/lateral-nominal.toml")).unwrap();
-    let a = automaton::parse_spec(&text, "lateral-nominal.toml").unwrap();
-    let grid = Grid::new(vec![
-        Axis::uniform(-1000.0, 1000.0, 41).unwrap(),
-        Axis::uniform(-1000.0, 1000.0, 41).unwrap(),
-        Axis::periodic(0.0, 360.0, 36).unwrap(),
-    ])
-    .unwrap();
+    let (a, grid) = lateral_on_a_small_grid();
     let (left, straight, right) = (a.trim_index(1).unwrap(), a.trim_index(2).unwrap(), a.trim_index(3).unwrap());
     let g = Goal { trims: vec![straight], position_tolerance: 50.0, heading_tolerance_deg: 10.0 };
     let p = MaProblem::new(&a, &grid, g, CoastRule::Fixed(1.0), 50.0);

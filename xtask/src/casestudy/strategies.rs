@@ -207,6 +207,13 @@ struct Summary {
     median_switch_s: Option<f64>,
 }
 
+impl Summary {
+    /// Share of runs that reached the goal, %.
+    fn share(&self) -> f64 {
+        100.0 * self.reached as f64 / self.runs.max(1) as f64
+    }
+}
+
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -524,7 +531,7 @@ fn table(
                 "| {set} | {name} | {} | {} | {:.1} % | {} | {} | {} | {} | {} | {} |",
                 sum.runs,
                 sum.reached,
-                100.0 * sum.reached as f64 / sum.runs.max(1) as f64,
+                sum.share(),
                 sum.missed,
                 sum.lost_before,
                 fmt_ratio(sum.median_ratio),
@@ -553,7 +560,7 @@ fn table(
                      reached, s",
                     sum.runs,
                     sum.reached,
-                    100.0 * sum.reached as f64 / sum.runs.max(1) as f64,
+                    sum.share(),
                     sum.missed,
                     sum.lost_before,
                     fmt_ratio(sum.median_ratio),
