@@ -20,6 +20,20 @@
 //! split over the threads by position rows (values shared as atomics, so a
 //! row reads its neighbours' latest values), alternating direction.
 //!
+//! # The lower bound
+//! Every move costs at least `kappa` per foot of straight-line displacement
+//! (the least cost per foot over the coasting steps, the maneuvers and, for
+//! a step cut at the goal entry, the trims' cost rate over speed). So
+//! `B(x, y) = kappa * max(0, |(x, y)| - r)`, with `r` the goal radius, is
+//! below every value: it is 0 at the goal, `inf` is above it, and it is
+//! convex, so a trilinear read of values above it is above its value at the
+//! landing point (Jensen), and `cost + B(landing) >= B(node)`. A Bellman
+//! update skips every move whose `cost + B(landing)` is already no better
+//! than the node's stored value, before its eight-corner read; the skipped
+//! moves could not have won, so the table is the same. (A start below the
+//! bound, such as a warm start from another automaton's table, switches the
+//! pruning off.)
+//!
 //! It applies to a horizontal-plane problem on a 3-axis grid whose third
 //! axis is a periodic heading axis of period 360 deg, with a coasting rule
 //! of fixed steps ([`CoastRule::Fixed`] or [`CoastRule::Geometric`]) and the
@@ -215,6 +229,10 @@ struct Kernel<'p, 'a> {
     fixed: Vec<Option<f64>>,
     goal_r2: f64,
     goal_h: f64,
+    /// The pruning bound `kappa * max(0, |(x, y)| - lb_tol)` under every value (module
+    /// docs, "The lower bound"); `kappa = 0` prunes nothing.
+    kappa: f64,
+    lb_tol: f64,
 }
 
 /// Every move of every trim (coasting steps, then timed maneuvers) and the
@@ -358,6 +376,19 @@ impl<'p, 'a> Kernel<'p, 'a> {
         let to_goal = switch_cost_to_goal(m, &problem.goal().trims, &switches);
         let (fixed, entry) = terminal_and_capture(problem);
         let dp_goal = problem.dp_goal();
+        let kappa = cost_per_ft(problem, &moves, &disp_rows);
+        // every terminal node lies within lb_tol of the goal, where the bound is 0
+        let lb_tol = {
+            let mut c = [0.0; 3];
+            let mut r: f64 = dp_goal.position_tolerance;
+            for (at, f) in fixed.iter().enumerate() {
+                if f.is_some_and(f64::is_finite) {
+                    g.node_coords(at % g.len(), &mut c);
+                    r = r.max(c[0].hypot(c[1]));
+                }
+            }
+            r
+        };
         Some(Self {
             problem,
             m,
@@ -376,19 +407,41 @@ impl<'p, 'a> Kernel<'p, 'a> {
             fixed,
             goal_r2: dp_goal.position_tolerance * dp_goal.position_tolerance,
             goal_h: dp_goal.heading_tolerance_deg,
+            kappa,
+            lb_tol,
         })
+    }
+
+    /// The pruning bound at `node`.
+    fn bound_at(&self, node: usize) -> f64 {
+        let g = self.problem.grid();
+        let (i, j) = (node / (self.ny * self.nk), (node / self.nk) % self.ny);
+        let r = g.axes()[0].points()[i].hypot(g.axes()[1].points()[j]);
+        self.kappa * (r - self.lb_tol).max(0.0)
     }
 
     /// Iterate from `from` (values, policy labels and move choices; the
     /// fixed values of goal and inadmissible nodes override its values).
     fn run(
-        self,
+        mut self,
         settings: &SolverSettings,
         from: Checkpoint,
         observer: &mut dyn Observer,
     ) -> Result<Solution, DpError> {
         let start = Instant::now();
         let (m, n) = (self.m, self.n);
+        // the bound holds for every iterate only if it holds for the start
+        // (a warm start of another automaton need not satisfy it)
+        if self.kappa > 0.0 {
+            let below = from
+                .values
+                .par_iter()
+                .enumerate()
+                .any(|(at, &v)| self.fixed[at].is_none() && v < self.bound_at(at % n) * (1.0 - 1e-12) - 1e-12);
+            if below {
+                self.kappa = 0.0;
+            }
+        }
         let first_iteration = from.iterations;
         let values: Vec<AtomicU64> = from
             .values
@@ -530,7 +583,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
                         continue;
                     }
                 }
-                if mv.cost >= own[q] {
+                if mv.cost >= own[q] || self.pruned(mv, (i, j, k), own[q] - mv.cost) {
                     continue;
                 }
                 let v = self.read(values, mv, (i, j, k));
@@ -601,6 +654,22 @@ impl<'p, 'a> Kernel<'p, 'a> {
             }
         }
         worst
+    }
+
+    /// Whether `mv` from node `(i, j, k)` lands where the bound is above
+    /// `budget` (its cost subtracted from the value to beat), with a margin
+    /// far above rounding: its read cannot beat the stored value.
+    #[inline(always)]
+    fn pruned(&self, mv: &Move, (i, j, k): (usize, usize, usize), budget: f64) -> bool {
+        if self.kappa == 0.0 || !budget.is_finite() {
+            return false;
+        }
+        let g = self.problem.grid();
+        let d = self.disp[mv.row * self.nk + k];
+        let x = g.axes()[0].points()[i] + d[0];
+        let y = g.axes()[1].points()[j] + d[1];
+        let reach = budget / self.kappa * (1.0 + 1e-9) + self.lb_tol + 1e-9;
+        x * x + y * y > reach * reach
     }
 
     /// Total of the coasting step of mode `q` cut at the goal entry `entry` s from `node`.
@@ -733,6 +802,75 @@ impl<'p, 'a> Kernel<'p, 'a> {
         }
     }
 }
+/// The least cost per foot of any move, the bound's slope: over the coasting
+/// steps and maneuvers, cost over the straight-line length of the
+/// displacement, and over the moving trims (a coasting step cut at the goal
+/// entry) the cost rate over the speed. 0 when a move costs nothing per foot.
+fn cost_per_ft(problem: &MaProblem<'_>, moves: &[Vec<Move>], disp_rows: &[Vec<[f64; 3]>]) -> f64 {
+    let mut kappa = f64::INFINITY;
+    for mv in moves.iter().flatten() {
+        for d in &disp_rows[mv.row] {
+            let len = d[0].hypot(d[1]);
+            if len > 0.0 {
+                kappa = kappa.min(mv.cost / len);
+            } else if mv.cost <= 0.0 {
+                kappa = 0.0;
+            }
+        }
+    }
+    for trim in problem.automaton().trims() {
+        if trim.velocity != 0.0 {
+            kappa = kappa.min(trim.coast_cost_rate / trim.velocity.abs());
+        }
+    }
+    if kappa.is_finite() && kappa > 0.0 {
+        kappa
+    } else {
+        0.0
+    }
+}
+
 fn heading_err(psi: f64) -> f64 {
     ((psi + 180.0).rem_euclid(360.0) - 180.0).abs()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dp::Silent;
+    use grid::Axis;
+
+    use crate::ma::Goal;
+
+    /// The bound's slope is the cost per foot of the fastest trim (1 s per
+    /// 50 ft here), and it is under every value of the solved table.
+    #[test]
+    fn the_pruning_bound_is_under_every_value() {
+        let text = "format = \"vfguide-automaton/1\"\nname = \"lat\"\nkinematics = \"horizontal-plane\"\n\
+                    [maneuver_model]\nkind = \"instantaneous\"\n\
+                    [[trim]]\nid = 1\nvelocity = 50.0\nturn_rate_deg_s = 20.0\nto = [2]\n\
+                    [[trim]]\nid = 2\nvelocity = 50.0\nto = [1]\n";
+        let a = automaton::parse_spec(text, "lat.toml").unwrap();
+        let axis = || Axis::geometric_capped(0.0, 5.0, 1.3, 60.0, 300.0).unwrap();
+        let g = Grid::new(vec![axis(), axis(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap();
+        let goal = Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+        let p = MaProblem::new(&a, &g, goal, CoastRule::Geometric { min_s: 0.125, max_s: 20.0, ratio: 2.0 }, 10.0);
+        let settings =
+            SolverSettings { tolerance: 1e-6, max_iterations: 2000, parallel: false, infinity: InfinityRule::Strict };
+        let k = Kernel::new(&p, &settings).unwrap();
+        assert!((k.kappa - 1.0 / 50.0).abs() < 1e-12, "kappa {}", k.kappa);
+        let sol = solve(&p, &Solver::new(settings).unwrap(), &mut Silent).unwrap();
+        let mut c = [0.0; 3];
+        let mut finite = 0;
+        for q in 0..2 {
+            for node in 0..g.len() {
+                let v = sol.values.at(q, node);
+                g.node_coords(node, &mut c);
+                let b = k.kappa * (c[0].hypot(c[1]) - k.lb_tol).max(0.0);
+                assert!(v >= b - 1e-9, "trim {q} node {node}: value {v} under the bound {b}");
+                finite += usize::from(v.is_finite());
+            }
+        }
+        assert!(finite > g.len() / 2, "{finite} finite values test too little");
+    }
 }
