@@ -45,6 +45,26 @@ impl RadialBound {
         }
     }
 
+    /// Whether the bound at `x` is at least `level`: `self.at(x) >= level`
+    /// up to rounding, without the square root (the guidance law asks this
+    /// of every option it may skip).
+    #[inline]
+    pub fn at_least(&self, x: &[f64], level: f64) -> bool {
+        if level <= self.floor {
+            return true;
+        }
+        if self.slope <= 0.0 {
+            return false;
+        }
+        // floor + slope * (d - radius) >= level  <=>  slope * d >= reach (> 0), no division
+        let reach = self.slope * self.radius + (level - self.floor);
+        match self.dims {
+            1 => self.slope * x[0].abs() >= reach,
+            2 => self.slope * self.slope * (x[0] * x[0] + x[1] * x[1]) >= reach * reach,
+            _ => false,
+        }
+    }
+
     /// The bound of `mode` of `table`.
     ///
     /// # Panics
@@ -137,6 +157,28 @@ mod tests {
             worst = worst.min(t.interpolate(0, &x) - b.at(&x));
         }
         assert!(worst >= 0.0, "bound above a read by {}", -worst);
+    }
+
+    #[test]
+    fn at_least_agrees_with_at() {
+        let cases = [
+            RadialBound { floor: 2.0, radius: 10.0, slope: 0.02, dims: 2 },
+            RadialBound { floor: 0.0, radius: 0.0, slope: 1.5, dims: 1 },
+            RadialBound { floor: 1.0, radius: 5.0, slope: 0.0, dims: 2 },
+            RadialBound { floor: 1.0, radius: 5.0, slope: 0.3, dims: 0 },
+        ];
+        for b in cases {
+            for i in 0..4000 {
+                let q = i as f64;
+                let x = [((q * 0.7371).fract() - 0.5) * 400.0, ((q * 0.3119).fract() - 0.5) * 400.0, 0.0];
+                let level = (q * 0.1713).fract() * 8.0 - 1.0;
+                let v = b.at(&x);
+                // (a level within rounding of the bound may go either way)
+                if (v - level).abs() > 1e-9 {
+                    assert_eq!(b.at_least(&x, level), v >= level, "{b:?} at {x:?}, level {level}, bound {v}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -23,6 +23,14 @@ pub trait ValueSource {
         0.0
     }
 
+    /// Whether [`ValueSource::lower_bound`] at `s` is at least `level`
+    /// (what [`decide`] asks; a source may answer without computing the
+    /// bound itself, e.g. without a square root).
+    #[inline]
+    fn bound_reaches(&self, mode: usize, s: &[f64], level: f64) -> bool {
+        self.lower_bound(mode, s) >= level
+    }
+
     /// The value [`decide`] falls back on where every option reads
     /// infinite ([`EDGE_RULE`]); the default, `inf`, has no fallback.
     #[inline]
@@ -65,6 +73,11 @@ impl ValueSource for ValueTable {
     fn lower_bound(&self, mode: usize, s: &[f64]) -> f64 {
         self.radial_bound(mode).at(s)
     }
+
+    #[inline]
+    fn bound_reaches(&self, mode: usize, s: &[f64], level: f64) -> bool {
+        self.radial_bound(mode).at_least(s, level)
+    }
 }
 
 /// A value table read with the infinity rule of the DP that computed it
@@ -95,6 +108,11 @@ impl ValueSource for Reader<'_> {
     fn lower_bound(&self, mode: usize, s: &[f64]) -> f64 {
         crate::view::read_bound(self.table, self.rule, mode, s)
     }
+
+    #[inline]
+    fn bound_reaches(&self, mode: usize, s: &[f64], level: f64) -> bool {
+        crate::view::bound_reaches(self.table, self.rule, mode, s, level)
+    }
 }
 
 impl ValueSource for ValueView<'_> {
@@ -111,6 +129,11 @@ impl ValueSource for ValueView<'_> {
     #[inline]
     fn lower_bound(&self, mode: usize, s: &[f64]) -> f64 {
         ValueView::lower_bound(self, mode, s)
+    }
+
+    #[inline]
+    fn bound_reaches(&self, mode: usize, s: &[f64], level: f64) -> bool {
+        ValueView::bound_reaches(self, mode, s, level)
     }
 }
 
@@ -192,9 +215,9 @@ fn decide_by<P: HybridProblem, V: ValueSource + ?Sized>(
 ) -> Option<Decision> {
     let switches = problem.switches(mode);
     if switches.is_empty() {
-        return best_move(problem, values, mode, s, &[]);
+        return best_move(problem, values, mode, s, &[], f64::INFINITY);
     }
-    let mut best = best_move(problem, values, mode, s, &switches[..]);
+    let mut best = best_move(problem, values, mode, s, &switches[..], f64::INFINITY);
     let mut best_score = best.map_or(f64::INFINITY, |d| d.score);
     // the direct switches are the closure unless two switches reach a trim no single one does, or
     // reach it for less (then so does a longer chain, by induction); e.g. from the straight trim
@@ -208,7 +231,14 @@ fn decide_by<P: HybridProblem, V: ValueSource + ?Sized>(
         let inner = match problem.terminal(target, s) {
             Some(t) => t,
             None => {
-                best_move(problem, values, target, s, &problem.switches(target)[..]).map_or(f64::INFINITY, |d| d.score)
+                // only a move that makes the switch win matters: it must beat the best so far
+                let ceiling = if best_score.is_finite() {
+                    best_score - DECISION_TIE * best_score.abs().max(1.0) - cost
+                } else {
+                    f64::INFINITY
+                };
+                best_move(problem, values, target, s, &problem.switches(target)[..], ceiling)
+                    .map_or(f64::INFINITY, |d| d.score)
             }
         };
         let score = cost + inner;
@@ -292,7 +322,10 @@ fn switch_closure<P: HybridProblem>(problem: &P, mode: usize, switches: &[dp::Sw
     out
 }
 
-/// Eq. 2.2 over the actions that are not one of the switches `skip`.
+/// Eq. 2.2 over the actions that are not one of the switches `skip`. The
+/// caller has no use for a best option scoring `ceiling` or more (`inf`:
+/// any), so options that cannot score below it may be left unread (the
+/// result is then `None` or an option scoring at least `ceiling`).
 #[inline]
 fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
     problem: &P,
@@ -300,12 +333,13 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
     mode: usize,
     s: &[f64],
     skip: &[dp::Switch],
+    ceiling: f64,
 ) -> Option<Decision> {
     let dim = s.len();
     let mut best: Option<Decision> = None;
     let mut best_score = f64::INFINITY;
     problem.actions(mode, s, |a: Action<'_>| {
-        if a.cost >= best_score || skip.iter().any(|w| w.label == a.label) {
+        if a.cost >= best_score.min(ceiling) || skip.iter().any(|w| w.label == a.label) {
             return;
         }
         // near-ties keep the action offered first, as the solver's policy
@@ -315,8 +349,12 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
         let j = match problem.terminal(a.to_mode, a.to_state) {
             Some(t) => t,
             // an option whose cost plus a lower bound of its value cannot beat
-            // the best is left unread: the same decision, fewer reads
-            None if best.is_some() && a.cost + values.lower_bound(a.to_mode, a.to_state) >= to_beat => return,
+            // the best (or the ceiling) is left unread: the same decision, fewer reads
+            None if (best.is_some() || ceiling < f64::INFINITY)
+                && values.bound_reaches(a.to_mode, a.to_state, to_beat.min(ceiling) - a.cost) =>
+            {
+                return
+            }
             None => values.value(a.to_mode, a.to_state),
         };
         let score = a.cost + j;

@@ -25,6 +25,16 @@ pub fn read_bound(table: &ValueTable, rule: InfinityRule, mode: usize, s: &[f64]
     }
 }
 
+/// Whether [`read_bound`] at `s` is at least `level`, without its square root.
+#[inline]
+pub fn bound_reaches(table: &ValueTable, rule: InfinityRule, mode: usize, s: &[f64], level: f64) -> bool {
+    let b = table.radial_bound(mode);
+    match rule {
+        InfinityRule::Strict => b.at_least(s, level),
+        InfinityRule::Renormalize { .. } => b.floor >= level,
+    }
+}
+
 /// How each trim of the automaton being flown reads the stored value
 /// function: a weighted sum of stored modes (empty = no value, `J = inf`).
 ///
@@ -151,6 +161,18 @@ impl<'a> ValueView<'a> {
         match self.rule {
             InfinityRule::Strict => self.with_rule(crate::law::EDGE_RULE).value(trim, s),
             InfinityRule::Renormalize { .. } => f64::INFINITY,
+        }
+    }
+
+    /// Whether [`ValueView::lower_bound`] at `s` is at least `level`
+    /// (without a square root for a trim read from one stored mode).
+    #[inline]
+    pub fn bound_reaches(&self, trim: usize, s: &[f64], level: f64) -> bool {
+        let e = self.map.entry(trim);
+        match e.len() {
+            0 => true,
+            1 => bound_reaches(self.table, self.rule, e[0].0, s, level),
+            _ => self.lower_bound(trim, s) >= level,
         }
     }
 
