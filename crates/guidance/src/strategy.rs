@@ -67,6 +67,21 @@ impl Strategy {
     }
 }
 
+/// The health monitor of a run flown from a failure (thesis 4.2.1, 4.3):
+/// no strategy over the reconfigured automaton knows what was lost until the
+/// failure is identified, `at_s` after it; until then guidance commands the
+/// safe trim of `safe` in coasting steps of at most `hold_s` s
+/// ([`crate::health::fly_with_health`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Identification<'s> {
+    /// The safe trim of the nominal automaton's controllability core.
+    pub safe: &'s SafeTrim,
+    /// Time of identification after the failure, s.
+    pub at_s: f64,
+    /// Longest coasting step of the hold, s.
+    pub hold_s: f64,
+}
+
 /// Errors setting up a guided run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GuidanceError {
@@ -79,6 +94,9 @@ pub enum GuidanceError {
     /// The partition-aware look-ahead needs the nominal policy's usage.
     #[error("the partition-aware look-ahead needs the nominal policy's primitive usage (partition::primitive_usage)")]
     NoUsage,
+    /// The nominal strategy flies no failure, so it has nothing to identify.
+    #[error("the nominal strategy flies the nominal automaton: there is no failure to identify")]
+    NominalAfterFailure,
     /// State of the wrong dimension.
     #[error("start state has {got} components, `{automaton}` needs {expected}")]
     StateDim {
@@ -236,6 +254,54 @@ impl<'a> Scenario<'a> {
         })
     }
 
+    /// `strategy` over the reconfigured automaton from nominal trim `start`
+    /// at `s0`, time 0 being the failure, behind the health monitor `id`:
+    /// the safe-trim hold until identification, then the strategy's law from
+    /// wherever the hold left the vehicle. [`Strategy::Recalculated`] is the
+    /// catalogue ([`Scenario::fly_catalogue`]).
+    ///
+    /// # Errors
+    /// As [`Scenario::fly`], and [`GuidanceError::NominalAfterFailure`] for
+    /// [`Strategy::Nominal`].
+    pub fn fly_identified(
+        &self,
+        strategy: Strategy,
+        start: TrimId,
+        s0: &[f64],
+        id: Identification<'_>,
+    ) -> Result<HealthRun, GuidanceError> {
+        let (problem, mode0) = self.reconfigured_start(start, s0)?;
+        let (goal, kin) = (problem.goal(), problem.automaton().kinematics());
+        let at_goal = |m: usize, s: &[f64]| goal.contains(kin, m, s);
+        let fly = |law: &mut dyn FnMut(usize, &[f64], f64) -> Option<crate::law::Decision>| {
+            fly_with_health(problem, id.safe, id.at_s, id.hold_s, law, at_goal, mode0, s0, &self.sim)
+        };
+        let map = self.mode_map();
+        let view = self.view(&map);
+        Ok(match strategy {
+            Strategy::Nominal => return Err(GuidanceError::NominalAfterFailure),
+            Strategy::Recalculated => {
+                let values = self.recalculated()?;
+                fly(&mut |m, s, _| decide(problem, values, m, s))
+            }
+            Strategy::Reconfigured => fly(&mut |m, s, _| decide(problem, &view, m, s)),
+            Strategy::Lookahead(settings) => {
+                let mut pilot = LookaheadPilot::new(problem, &view, settings);
+                fly(&mut |m, s, t| pilot.choose(m, s, t))
+            }
+            Strategy::LookaheadPartition(settings) => {
+                let usage = self.nominal_usage.ok_or(GuidanceError::NoUsage)?;
+                let nominal = self.nominal.automaton();
+                let valid = (
+                    Validity::new(nominal, problem.automaton(), self.nominal_vf.table, usage),
+                    FlownPartition::new(self.nominal, &self.nominal_vf, problem.automaton()),
+                );
+                let mut pilot = LookaheadPilot::new(problem, &view, settings).with_validity(&valid);
+                fly(&mut |m, s, t| pilot.choose(m, s, t))
+            }
+        })
+    }
+
     /// The catalogue strategy (thesis 4.2.1) from nominal trim `start` at
     /// `s0`, time 0 being the failure: over the reconfigured automaton, the
     /// safe-trim command of `safe` (coasting steps of at most `hold_s` s)
@@ -255,20 +321,7 @@ impl<'a> Scenario<'a> {
         identified_at_s: f64,
         hold_s: f64,
     ) -> Result<HealthRun, GuidanceError> {
-        let (problem, mode0) = self.reconfigured_start(start, s0)?;
-        let values = self.recalculated()?;
-        let (goal, kin) = (problem.goal(), problem.automaton().kinematics());
-        Ok(fly_with_health(
-            problem,
-            safe,
-            identified_at_s,
-            hold_s,
-            |m, s, _| decide(problem, values, m, s),
-            |m, s| goal.contains(kin, m, s),
-            mode0,
-            s0,
-            &self.sim,
-        ))
+        self.fly_identified(Strategy::Recalculated, start, s0, Identification { safe, at_s: identified_at_s, hold_s })
     }
 
     /// The background-recalculation strategy (thesis 4.2-4.3, issue 8 item 3)
@@ -295,6 +348,36 @@ impl<'a> Scenario<'a> {
         settings: LookaheadSettings,
         available_at_s: f64,
     ) -> Result<BackgroundFlight, GuidanceError> {
+        self.background(start, s0, settings, available_at_s, None)
+    }
+
+    /// [`Scenario::fly_background`] behind the health monitor `id`: the
+    /// safe-trim hold until identification, the look-ahead from there, and
+    /// the recalculated law from `available_at_s` (after the failure: the
+    /// recalculation starts at identification, so this is at least
+    /// `id.at_s`).
+    ///
+    /// # Errors
+    /// As [`Scenario::fly_background`].
+    pub fn fly_background_identified(
+        &self,
+        start: TrimId,
+        s0: &[f64],
+        settings: LookaheadSettings,
+        available_at_s: f64,
+        id: Identification<'_>,
+    ) -> Result<BackgroundFlight, GuidanceError> {
+        self.background(start, s0, settings, available_at_s, Some(id))
+    }
+
+    fn background(
+        &self,
+        start: TrimId,
+        s0: &[f64],
+        settings: LookaheadSettings,
+        available_at_s: f64,
+        id: Option<Identification<'_>>,
+    ) -> Result<BackgroundFlight, GuidanceError> {
         let (problem, mode0) = self.reconfigured_start(start, s0)?;
         let values = self.recalculated()?;
         let map = self.mode_map();
@@ -302,21 +385,21 @@ impl<'a> Scenario<'a> {
         let mut pilot = LookaheadPilot::new(problem, &view, settings);
         let mut switch = None;
         let (goal, kin) = (problem.goal(), problem.automaton().kinematics());
-        let run = simulate(
-            |m, s, t| {
-                if t >= available_at_s {
-                    switch.get_or_insert(t);
-                    decide(problem, values, m, s)
-                } else {
-                    pilot.choose(m, s, t)
-                }
-            },
-            |m, s| goal.contains(kin, m, s),
-            mode0,
-            s0,
-            COAST,
-            &self.sim,
-        );
+        let mut law = |m: usize, s: &[f64], t: f64| {
+            if t >= available_at_s {
+                switch.get_or_insert(t);
+                decide(problem, values, m, s)
+            } else {
+                pilot.choose(m, s, t)
+            }
+        };
+        let at_goal = |m: usize, s: &[f64]| goal.contains(kin, m, s);
+        let run = match id {
+            None => simulate(&mut law, at_goal, mode0, s0, COAST, &self.sim),
+            Some(id) => {
+                fly_with_health(problem, id.safe, id.at_s, id.hold_s, &mut law, at_goal, mode0, s0, &self.sim).run
+            }
+        };
         Ok(BackgroundFlight { run, switch_time_s: switch, pilot: pilot.stats() })
     }
 
@@ -469,6 +552,40 @@ mod tests {
             assert!(late.run.time > rec.time, "the hold costs time: {} s vs {} s", late.run.time, rec.time);
             let bare = Scenario { recalculated_vf: None, ..sc.clone() };
             assert!(matches!(bare.fly_catalogue(3, &[-10.0], safe, 0.0, 0.5), Err(GuidanceError::NoRecalculated)));
+        });
+    }
+
+    #[test]
+    fn every_strategy_behind_the_health_monitor_holds_until_identification() {
+        with_scenario(|sc, safe| {
+            let la = LookaheadSettings::DEFAULT;
+            let at_once = Identification { safe, at_s: 0.0, hold_s: 0.5 };
+            let late = Identification { safe, at_s: 4.0, hold_s: 0.5 };
+            for st in [Strategy::Reconfigured, Strategy::Recalculated, Strategy::Lookahead(la)] {
+                // identified at once: the strategy itself
+                let plain = sc.fly(st, 3, &[-10.0]).unwrap().run;
+                let now = sc.fly_identified(st, 3, &[-10.0], at_once).unwrap();
+                assert_eq!(now.run.time, plain.time, "{}", st.name());
+                assert_eq!(now.run.decisions, plain.decisions, "{}", st.name());
+                // identified after 4 s: the same hold for every strategy, then its law
+                let held = sc.fly_identified(st, 3, &[-10.0], late).unwrap();
+                assert!(held.switch_time_s.is_some_and(|t| t >= 4.0), "{}: {:?}", st.name(), held.switch_time_s);
+                assert!(held.in_safe_trim_s.is_some_and(|t| t <= 4.0), "{}", st.name());
+                assert!(held.run.reached(), "{}: {:?}", st.name(), held.run.outcome);
+                let first = |r: &Run| r.samples.iter().take_while(|x| x.t < 4.0).map(|x| x.mode).collect::<Vec<_>>();
+                let cat = sc.fly_catalogue(3, &[-10.0], safe, 4.0, 0.5).unwrap();
+                assert_eq!(first(&held.run), first(&cat.run), "{}: the hold differs", st.name());
+            }
+            assert!(matches!(
+                sc.fly_identified(Strategy::Nominal, 3, &[-10.0], late),
+                Err(GuidanceError::NominalAfterFailure)
+            ));
+            // background recalculation behind the monitor: hold, look-ahead, then the recalculated law
+            let bg = sc.fly_background_identified(3, &[-10.0], la, 5.0, late).unwrap();
+            assert!(bg.switch_time_s.is_some_and(|t| t >= 5.0), "{:?}", bg.switch_time_s);
+            assert!(bg.run.reached());
+            let now = sc.fly_background_identified(3, &[-10.0], la, 0.0, at_once).unwrap();
+            assert_eq!(now.run.time, sc.fly_background(3, &[-10.0], la, 0.0).unwrap().run.time);
         });
     }
 }

@@ -5,21 +5,34 @@
 //! longitudinal 9-trim MA, the lateral 3-trim MA on the fast grid
 //! `examples/lateral-fast-grid.toml`) it flies, from the case-study failures
 //! and from a fixed-seed sample of single-primitive failures and start
-//! states, every strategy after the failure:
+//! states, every strategy after the failure.
+//!
+//! Every strategy but the reference flies the reconfigured automaton, so it
+//! needs to know what was lost: all of them fly behind the same health
+//! monitor ([`guidance::Identification`], thesis 4.2.1 and 4.3), the safe
+//! trim of `guidance::health` until the failure is identified
+//! ([`Setup::identify_s`] after it), and their own law from there
+//! ([`Scenario::fly_identified`]):
 //!
 //! * `greedy-reconfigured`: Eq. 2.2 with the nominal value function over the
 //!   reconfigured automaton ([`Strategy::Reconfigured`]);
 //! * `lookahead` and `lookahead-partition` ([`Strategy::Lookahead`],
 //!   [`Strategy::LookaheadPartition`], default settings);
-//! * `catalogue`: the safe trim of `guidance::health` until the failure is
-//!   identified ([`Setup::identify_s`] after it), then Eq. 2.2 with the value
-//!   function pre-computed for it ([`Scenario::fly_catalogue`]);
+//! * `catalogue`: Eq. 2.2 with the value function pre-computed for the
+//!   identified failure ([`Scenario::fly_catalogue`]);
 //! * `background-recalculation`: the look-ahead until the recalculated value
-//!   function is ready, then Eq. 2.2 with it ([`Scenario::fly_background`]);
-//!   ready after `sweeps x values / UPDATES_PER_S` simulated s (a flight
-//!   computer doing [`UPDATES_PER_S`] value updates a second);
-//! * `recalculated` (reference): Eq. 2.2 with the recalculated value function from
-//!   the failure on.
+//!   function is ready, then Eq. 2.2 with it
+//!   ([`Scenario::fly_background_identified`]); the solve starts at
+//!   identification and takes `sweeps x values / UPDATES_PER_S` simulated s
+//!   (a flight computer doing [`UPDATES_PER_S`] value updates a second);
+//! * `recalculated` (reference, not behind the monitor): Eq. 2.2 with the
+//!   recalculated value function from the failure on, as if the failure were
+//!   known at once and its value function ready.
+//!
+//! (Until 2026-12-18 only the catalogue held before identification, so the
+//! greedy law and the look-aheads were given the failure for free; the
+//! catalogue then lost to the greedy law at the median on the double
+//! integrator and the longitudinal automaton by the cost of the hold alone.)
 //!
 //! The ratio of a run is its flown time over the recalculated optimum (the
 //! recalculated value function at the start, s); a run that does not reach
@@ -41,7 +54,7 @@ use grid::{Axis, Grid, ValueTable};
 use guidance::health::SafeTrim;
 use guidance::law::{Reader, Run, SimSettings};
 use guidance::lookahead::LookaheadSettings;
-use guidance::{MaProblem, Scenario, Strategy, ValueSource};
+use guidance::{Identification, MaProblem, Scenario, Strategy, ValueSource};
 use rayon::prelude::*;
 
 use super::{di, lateral, load, longitudinal, solve_ma, InItem, Results, Row, StudyError};
@@ -129,7 +142,7 @@ struct Sample {
 
 /// A strategy's run: time to the goal, s (`None`: not reached); the switch time, s, where it has
 /// one; whether the recalculated value function is finite where the strategy starts flying it
-/// (the catalogue's takeover after the safe-trim hold; the failure for the others).
+/// (the takeover after the safe-trim hold; the failure for the reference).
 type Outcome = (Option<f64>, Option<f64>, bool);
 
 const CASE_SET: &str = "case-study failures";
@@ -199,7 +212,7 @@ struct Summary {
     /// reach the goal.
     missed: usize,
     /// Runs whose recalculated optimum was finite at the failure but not where the strategy
-    /// took over (the catalogue's safe-trim hold flew the vehicle out of the reachable set).
+    /// took over (the safe-trim hold flew the vehicle out of the reachable set).
     lost_before: usize,
     median_ratio: f64,
     worst_ratio: f64,
@@ -284,22 +297,26 @@ fn fly_sample(
 ) -> Result<[Outcome; 6], StudyError> {
     let t = |r: &Run| r.time_to_goal();
     let la = LookaheadSettings::DEFAULT;
-    let fly = |st: Strategy| sc.fly(st, s.start, &s.s0).map(|f| f.run).in_item(STUDY, st.name());
-    let greedy = fly(Strategy::Reconfigured)?;
-    let look = fly(Strategy::Lookahead(la))?;
-    let part = fly(Strategy::LookaheadPartition(la))?;
-    let rec = fly(Strategy::Recalculated)?;
-    let cat = sc.fly_catalogue(s.start, &s.s0, safe, setup.identify_s, setup.hold_s).in_item(STUDY, "catalogue")?;
-    let bg = sc.fly_background(s.start, &s.s0, la, available_at_s).in_item(STUDY, "background recalculation")?;
+    // every strategy but the reference needs the health state: the same hold until identification
+    let id = Identification { safe, at_s: setup.identify_s, hold_s: setup.hold_s };
+    let fly = |st: Strategy, name: &str| sc.fly_identified(st, s.start, &s.s0, id).in_item(STUDY, name);
+    let greedy = fly(Strategy::Reconfigured, "greedy-reconfigured")?;
+    let look = fly(Strategy::Lookahead(la), "lookahead")?;
+    let part = fly(Strategy::LookaheadPartition(la), "lookahead-partition")?;
+    let cat = fly(Strategy::Recalculated, "catalogue")?;
+    let rec = sc.fly(Strategy::Recalculated, s.start, &s.s0).map(|f| f.run).in_item(STUDY, "recalculated")?;
+    let bg = sc
+        .fly_background_identified(s.start, &s.s0, la, available_at_s, id)
+        .in_item(STUDY, "background recalculation")?;
     // the hold before identification can fly the vehicle out of the recalculated reachable set
     let takeover =
         cat.switch_pose.as_ref().is_none_or(|(m, x)| sc.recalculated_vf.is_some_and(|r| r.value(*m, x).is_finite()));
     Ok([
-        (t(&greedy), None, true),
-        (t(&look), None, true),
-        (t(&part), None, true),
+        (t(&greedy.run), None, takeover),
+        (t(&look.run), None, takeover),
+        (t(&part.run), None, takeover),
         (t(&cat.run), cat.switch_time_s, takeover),
-        (t(&bg.run), bg.switch_time_s, true),
+        (t(&bg.run), bg.switch_time_s, takeover),
         (t(&rec), None, true),
     ])
 }
@@ -474,7 +491,8 @@ fn fly_samples(
                 sim: setup.sim,
                 nominal_usage: Some(&nominal.usage),
             };
-            let available = f.sweeps as f64 * f.n_values as f64 / UPDATES_PER_S;
+            // the recalculation starts when the failure is identified
+            let available = setup.identify_s + f.sweeps as f64 * f.n_values as f64 / UPDATES_PER_S;
             fly_sample(setup, &sc, &nominal.safe, available, s)
                 .map_err(|e| StudyError::item(STUDY, format!("{} {}", setup.label, f.name), e))
         })
@@ -593,8 +611,7 @@ fn checks(res: &mut Results, label: &str, summaries: &[(&str, &str, Summary)]) {
             [CASE_SET, RANDOM_SET].iter().filter_map(|s| get(s, name)).map(f).sum()
         };
         let (missed, lost, runs) = (sum(|s| s.missed), sum(|s| s.lost_before), sum(|s| s.runs));
-        let open = KNOWN_OPEN.contains(&(label, name, "arrives"));
-        res.assert_or_open(
+        res.assert(
             STUDY,
             &format!(
                 "{label}: {name} reaches the goal whenever the recalculated value function is finite where it takes \
@@ -605,11 +622,9 @@ fn checks(res: &mut Results, label: &str, summaries: &[(&str, &str, Summary)]) {
                 "{missed} of {runs} runs with a finite recalculated value where the strategy took over did not reach \
                  the goal ({lost} more were flown out of the reachable set by the safe-trim hold)"
             ),
-            open,
         );
         let (Some(s), Some(g)) = (get(RANDOM_SET, name), get(RANDOM_SET, "greedy-reconfigured")) else { continue };
-        let open = KNOWN_OPEN.contains(&(label, name, "beats greedy"));
-        res.assert_or_open(
+        res.assert(
             STUDY,
             &format!("{label}: {name} beats the greedy reconfigured law's median ratio (random failures)"),
             s.median_ratio < g.median_ratio,
@@ -618,18 +633,9 @@ fn checks(res: &mut Results, label: &str, summaries: &[(&str, &str, Summary)]) {
                 fmt_ratio(s.median_ratio),
                 fmt_ratio(g.median_ratio)
             ),
-            open,
         );
     }
 }
-
-/// Acceptance claims known not to hold (automaton, strategy, claim), explained in
-/// docs/CASESTUDIES.md ("Strategies after a failure", known open): the safe-trim hold before
-/// identification costs more than the greedy law's median loss on the double integrator and the
-/// longitudinal automaton, where the greedy law is within 1-2 % of the recalculated optimum at
-/// the median.
-const KNOWN_OPEN: [(&str, &str, &str); 2] =
-    [("double-integrator-ma", "catalogue", "beats greedy"), ("longitudinal-9-trim", "catalogue", "beats greedy")];
 
 fn di_flight<'a>(a: &'a Automaton, grid: &'a Grid) -> Result<MaProblem<'a>, StudyError> {
     Ok(MaProblem::new(a, grid, di::ma_goal(a)?, guidance::CoastRule::Fixed(DI_PERIOD_S), 0.0))
