@@ -67,6 +67,9 @@ impl Strategy {
     }
 }
 
+/// A guidance law as [`crate::law::simulate`] calls it: `(mode, state, time)` to a decision.
+type Law<'l> = dyn FnMut(usize, &[f64], f64) -> Option<crate::law::Decision> + 'l;
+
 /// The health monitor of a run flown from a failure (thesis 4.2.1, 4.3):
 /// no strategy over the reconfigured automaton knows what was lost until the
 /// failure is identified, `at_s` after it; until then guidance commands the
@@ -273,7 +276,7 @@ impl<'a> Scenario<'a> {
         let (problem, mode0) = self.reconfigured_start(start, s0)?;
         let (goal, kin) = (problem.goal(), problem.automaton().kinematics());
         let at_goal = |m: usize, s: &[f64]| goal.contains(kin, m, s);
-        let fly = |law: &mut dyn FnMut(usize, &[f64], f64) -> Option<crate::law::Decision>| {
+        let fly = |law: &mut Law<'_>| {
             fly_with_health(problem, id.safe, id.at_s, id.hold_s, law, at_goal, mode0, s0, &self.sim)
         };
         let map = self.mode_map();
