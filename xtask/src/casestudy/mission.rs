@@ -139,6 +139,9 @@ struct Loop {
     periodic: bool,
     /// Plan again when off the reference by [`REPLAN_ERROR`].
     on_error: bool,
+    /// Track the waypoint's axis in the finishing region [`FINAL_REGION`] (with `feedback` and
+    /// `on_error`).
+    finishing: bool,
 }
 
 /// Feedback around the trims, plans again only when the vehicle is off the reference by more
@@ -146,7 +149,7 @@ struct Loop {
 /// finishing region [`FINAL_REGION`] (thesis 4.4). Periodic replanning is not used with the
 /// feedback: a few feet to the right of the axis, every new plan of the left-only automaton
 /// is a loop.
-const CLOSED: Loop = Loop { feedback: true, periodic: false, on_error: true };
+const CLOSED: Loop = Loop { feedback: true, periodic: false, on_error: true, finishing: true };
 
 struct Strategy<'a> {
     name: &'static str,
@@ -280,7 +283,7 @@ fn fly(st: &Strategy<'_>) -> Result<Mission, StudyError> {
             None
         },
         replan_error: setup.on_error.then_some(REPLAN_ERROR),
-        final_region: (setup.feedback && setup.on_error).then_some(FINAL_REGION),
+        final_region: (setup.feedback && setup.on_error && setup.finishing).then_some(FINAL_REGION),
         replan_at_end: true,
         gains: setup.feedback.then_some(TrackingGains::LATERAL_50FT_S),
         gate_half_width_ft: GATE_HALF_WIDTH_FT,
@@ -365,6 +368,24 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     let sol_n = solve_ma(res, STUDY, "lateral-nominal (fast grid)", &pn, false, tol, rule)?;
     let sol_r = solve_ma(res, STUDY, "lateral-test1 (fast grid)", &pr, false, tol, rule)?;
     let recalc_wall = sol_r.wall.as_secs_f64();
+    // the coarser grid near the goal that the finishing region allows (thesis 4.4)
+    let fr_path = project_root().join("examples").join("lateral-final-region-grid.toml");
+    let gf = vfguide_cli::files::load_grid(&fr_path).map_err(|e| StudyError::file("read", &fr_path, e))?;
+    let coast_f = gf.spec.coast_rule(&nominal).ok_or_else(|| StudyError::file("read", &fr_path, "no coasting rule"))?;
+    let tol_f = gf.spec.tolerance_s.ok_or_else(|| StudyError::file("read", &fr_path, "no tolerance_s"))?;
+    let goal_f = (gf.spec.goal.position_tolerance_ft, gf.spec.goal.heading_tolerance_deg);
+    if goal_f.0 > FINAL_REGION.1 || goal_f.1 > FINAL_REGION.2 {
+        return Err(StudyError::file("read", &fr_path, format!("goal {goal_f:?} wider than the finishing region")));
+    }
+    let pf = super::lateral::problem(&nominal, &gf.grid, coast_f, goal_f)?;
+    let sol_f = solve_ma(res, STUDY, "lateral-nominal (final-region grid)", &pf, false, tol_f, InfinityRule::Strict)?;
+    let coarse = Coarse {
+        points: gf.grid.len(),
+        fast_points: grid.len(),
+        wall_s: sol_f.wall.as_secs_f64(),
+        fast_wall_s: sol_n.wall.as_secs_f64(),
+    };
+    let fv = Reader { table: &sol_f.values, rule: InfinityRule::Strict };
     let nv = Reader { table: &sol_n.values, rule };
     let rv = Reader { table: &sol_r.values, rule };
     let map = ModeMap::between(&nominal, &rcfg);
@@ -387,9 +408,33 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     let failing = |name, phases, should_arrive| failing(name, [nom, hold], phases, should_arrive);
     let strategies = vec![
         plain("nominal", CLOSED, true),
-        plain("nominal-open-loop", Loop { feedback: false, periodic: false, on_error: false }, false),
-        plain("nominal-feedback-only", Loop { feedback: true, periodic: false, on_error: false }, true),
-        plain("nominal-replanning-only", Loop { feedback: false, periodic: true, on_error: false }, true),
+        Strategy {
+            name: "nominal-final-region-grid",
+            case: nominal_case,
+            phases: vec![(0.0, Phase { problem: &pf, values: &fv, law: Law::Greedy })],
+            fails: false,
+            setup: CLOSED,
+            should_arrive: true,
+        },
+        Strategy {
+            name: "nominal-final-region-grid-without-finishing",
+            case: nominal_case,
+            phases: vec![(0.0, Phase { problem: &pf, values: &fv, law: Law::Greedy })],
+            fails: false,
+            setup: Loop { finishing: false, ..CLOSED },
+            should_arrive: false,
+        },
+        plain("nominal-open-loop", Loop { feedback: false, periodic: false, on_error: false, finishing: false }, false),
+        plain(
+            "nominal-feedback-only",
+            Loop { feedback: true, periodic: false, on_error: false, finishing: false },
+            true,
+        ),
+        plain(
+            "nominal-replanning-only",
+            Loop { feedback: false, periodic: true, on_error: false, finishing: false },
+            true,
+        ),
         failing("no-reconfiguration", vec![], false),
         failing("reconfigured", vec![(t_id, greedy)], false),
         // does not arrive: loops at the third waypoint (docs/CASESTUDIES.md)
@@ -419,7 +464,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     if with_figures {
         figures(fig_dir, &strategies, &flown)?;
     }
-    let text = report_text(&strategies, &flown, recalc_wall, &path);
+    let text = report_text(&strategies, &flown, recalc_wall, &path, &coarse);
     res.report.push((STUDY.into(), text));
     Ok(())
 }
@@ -504,7 +549,21 @@ fn fmt_opt(t: Option<f64>) -> String {
     t.map_or("-".into(), |t| format!("{t:.1}"))
 }
 
-fn report_text(strategies: &[Strategy<'_>], flown: &[Mission], recalc_wall: f64, grid: &Path) -> String {
+/// The final-region grid against the fast grid: points per trim and nominal solve wall time, s.
+struct Coarse {
+    points: usize,
+    fast_points: usize,
+    wall_s: f64,
+    fast_wall_s: f64,
+}
+
+fn report_text(
+    strategies: &[Strategy<'_>],
+    flown: &[Mission],
+    recalc_wall: f64,
+    grid: &Path,
+    coarse: &Coarse,
+) -> String {
     let mut s = format!(
         "Thesis 4.3-4.4, Fig. 4-3: a point-mass aircraft (models::pointmass, Airframe::SMALL_UAV: 50 ft/s, 35 deg \
          bank, +-10 deg flight-path angle, lags 2 s / 0.5 s / 1 s) flies a race-track (waypoints {WAYPOINTS:?}, \
@@ -517,7 +576,10 @@ fn report_text(strategies: &[Strategy<'_>], flown: &[Mission], recalc_wall: f64,
          {FAILURE_S} s the right turn is lost (residual {RESIDUAL_RIGHT_DEG_S} deg/s), the straight trim is held \
          until identification at {} s; background recalculation switches {RECALC_LATENCY_S} s after \
          identification (the recalculated solve took {recalc_wall:.1} s here). Gate: {GATE_HALF_WIDTH_FT} ft, \
-         {GATE_HEADING_DEG} deg. Figures: target/casestudy/figures/mission-tracks.svg, mission-feedback.svg.\n\n\
+         {GATE_HEADING_DEG} deg. The nominal-final-region-grid row flies the same loop on \
+         examples/lateral-final-region-grid.toml, whose goal is the finishing region's width (40 ft, 20 deg) and \
+         whose cells are 20 ft and 10 deg at the goal: {} points per trim against {} ({:.2} s solve against {:.2} s, \
+         one thread). Figures: target/casestudy/figures/mission-tracks.svg, mission-feedback.svg.\n\n\
          ![flown tracks](figures/mission-tracks.svg)\n\n![feedback and replanning](figures/mission-feedback.svg)\n\n",
         DISTURBANCE.wind_ft_s,
         DISTURBANCE.command_delay_s,
@@ -525,6 +587,10 @@ fn report_text(strategies: &[Strategy<'_>], flown: &[Mission], recalc_wall: f64,
         DISTURBANCE.turn_rate_bias_deg_s,
         grid.file_name().and_then(|n| n.to_str()).unwrap_or("the fast grid"),
         FAILURE_S + IDENTIFY_S,
+        coarse.points,
+        coarse.fast_points,
+        coarse.wall_s,
+        coarse.fast_wall_s,
     );
     s.push_str("| case | strategy | mission time (s) | waypoints | worst position error (ft) | worst altitude error (ft) | plans |\n");
     s.push_str("|---|---|---|---|---|---|---|\n");
