@@ -81,6 +81,9 @@ struct Solved<'a> {
     pr: MaProblem<'a>,
     jn: Solution,
     jr: Solution,
+    /// `J_rcfg` as vfguide recalculates it in flight: warm-started from
+    /// `J_nom` (`guidance::recalc::recalculate`, Lemmas 3.1 and 3.4)
+    jw: Solution,
     map: ModeMap,
 }
 
@@ -100,8 +103,10 @@ fn solve(case: &Case) -> Result<Solved<'_>, TestCaseError> {
     // within the cap is left out (rare; seen once in CI on a double-integrator automaton with
     // trims -6, -0.1, 0 and 6 ft/s, -0.3 ft/s^2, renormalised reads: docs/RELIABILITY.md)
     prop_assume!(jn.termination == Termination::Converged && jr.termination == Termination::Converged);
+    let jw = guidance::recalc::recalculate(&pn, &jn, &pr, &solver, &mut Silent).unwrap().solution;
+    prop_assert_eq!(jw.termination, Termination::Converged, "the warm-started recalculation did not converge");
     let map = ModeMap::between(&case.nom, &case.rcfg);
-    Ok(Solved { pn, pr, jn, jr, map })
+    Ok(Solved { pn, pr, jn, jr, jw, map })
 }
 
 fn same(a: f64, b: f64) -> bool {
@@ -423,6 +428,10 @@ struct Found34 {
     lost: usize,
     /// largest `(J_rcfg - J_nom) / max(1, J_nom)` where `J_rcfg` is finite
     worst: f64,
+    /// largest `|J_warm - J_nom| / max(1, J_nom)` over the region, with
+    /// `J_warm` the warm-started recalculation (asserted `<= LEMMA_3_4_TOL`
+    /// at every node)
+    worst_warm: f64,
 }
 
 /// Lemma 3.4 on one case: at every grid node of a nominal trim the
@@ -432,7 +441,10 @@ struct Found34 {
 /// interpolation stencils of its targets) shares no primitive with
 /// [`removed_mask`], the recalculated value is not below the nominal one,
 /// `J_rcfg >= J_nom - LEMMA_3_4_TOL max(1, J_nom)`; the nodes where they
-/// are equal are counted (the run asserts their share).
+/// are equal are counted (the run asserts their share). The recalculation
+/// vfguide flies, warm-started from `J_nom` ([`guidance::recalc`]), equals
+/// `J_nom` there at every node, to the solvers' tolerance: the lemma
+/// itself, for the value function the product computes.
 fn lemma_3_4(env: &Env<'_, '_>) -> Result<Found34, TestCaseError> {
     let (case, s) = (env.case, env.s);
     let usage = primitive_usage(&s.pn, &s.jn);
@@ -450,6 +462,15 @@ fn lemma_3_4(env: &Env<'_, '_>) -> Result<Found34, TestCaseError> {
             if s.pn.terminal(q, &x).is_some() {
                 continue;
             }
+            let w = s.jw.values.at(r, node);
+            let warm = (w - a).abs() / a.max(1.0);
+            prop_assert!(
+                warm <= LEMMA_3_4_TOL,
+                "{}: the closed nominal policy avoids the removed primitives, but the warm-started \
+                 recalculation gives {w} against J_nom = {a}",
+                env.describe(r, &x)
+            );
+            found.worst_warm = found.worst_warm.max(warm);
             let b = s.jr.values.at(r, node);
             let dev = (b - a) / a.max(1.0);
             prop_assert!(
@@ -743,6 +764,7 @@ fn all_claims(kind: &'static str, strategy: impl Strategy<Value = (Option<Case>,
         t.lemma_3_4.equal += c.equal;
         t.lemma_3_4.lost += c.lost;
         t.lemma_3_4.worst = t.lemma_3_4.worst.max(c.worst);
+        t.lemma_3_4.worst_warm = t.lemma_3_4.worst_warm.max(c.worst_warm);
         t.lemma_3_4_cases += usize::from(c.nodes > 0);
         let r = &mut t.runs;
         r.runs += found.runs;
@@ -912,9 +934,13 @@ fn lateral_run() -> &'static Outcome {
 /// `J_rcfg = J_nom`, to 1e-3 relative (both solves stop at a residual of
 /// 1e-4).
 ///
-/// Asserted: `J_rcfg >= J_nom` (1e-3 relative) at every such node, and
-/// `J_rcfg = J_nom` on at least 97 % of them over the run. Weaker than the
-/// thesis, because with strict reads the DP's fixed point is not unique: a
+/// Asserted, for the recalculation vfguide performs (warm-started from
+/// `J_nom`, `guidance::recalc::recalculate`): `J_rcfg = J_nom` at every
+/// such node, to 1e-3 relative: the lemma as the thesis states it. (The
+/// mutation checks: seeds 1 % low, or no seeds, make it fail.) For a cold
+/// solve from `J = inf`: `J_rcfg >= J_nom` at every such node, and
+/// `J_rcfg = J_nom` on at least 97 % of them over the run. Weaker
+/// than the thesis, because with strict reads the DP's fixed point is not unique: a
 /// nominal value can be held up by interpolation among nodes of the region
 /// alone, which the cold recalculation from `J = inf` never seeds, so
 /// there `J_rcfg` stays `inf` or settles higher although the nominal
@@ -1107,8 +1133,9 @@ fn longitudinal_run() -> &'static Outcome {
     RUN.get_or_init(|| all_claims("longitudinal", (longitudinal_case(), proptest::collection::vec(any::<usize>(), 3))))
 }
 
-/// Lemma 3.4 on random longitudinal automata, stated and weakened as for
-/// the lateral kind
+/// Lemma 3.4 on random longitudinal automata, stated as for the lateral
+/// kind (exact for the warm-started recalculation, weakened for the cold
+/// solve)
 /// (`lemma_3_4_recalculated_value_equals_nominal_where_the_partition_avoids_lost_primitives_lateral`).
 /// Measured over one run of 256 cases: the region was non-empty in all
 /// 256, 89,002 nodes, 88,424 (99.35 %) equal, 336 `inf` in `J_rcfg`, the
