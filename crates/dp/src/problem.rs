@@ -74,6 +74,55 @@ pub trait HybridProblem: Sync {
     /// so a goal region smaller than a cell is still hit exactly.
     fn terminal(&self, mode: usize, state: &[f64]) -> Option<f64>;
 
+    /// The terminal cost of arriving at `state` in `mode` when instantaneous
+    /// switches ([`HybridProblem::switches`]) follow for free of time: the
+    /// least `d + terminal(q, state)` over `mode` itself (`d = 0`) and every
+    /// mode `q` a chain of switches reaches from it (`d` the chain's least
+    /// total cost). `Some` whenever [`HybridProblem::terminal`] is, and never
+    /// above it. The solver credits an action that lands there with this
+    /// (the switch closure); the guidance law reads the same. The default
+    /// searches the switches; problems with many calls override it.
+    fn terminal_through_switches(&self, mode: usize, state: &[f64]) -> Option<f64> {
+        let own = self.terminal(mode, state);
+        if self.switches(mode).is_empty() {
+            return own;
+        }
+        // Bellman-Ford over the modes (few)
+        let m = self.n_modes();
+        let mut d = vec![f64::INFINITY; m];
+        d[mode] = 0.0;
+        for _ in 0..m {
+            let mut changed = false;
+            for q in 0..m {
+                if !d[q].is_finite() {
+                    continue;
+                }
+                for w in self.switches(q).iter() {
+                    let c = d[q] + w.cost;
+                    if c < d[w.to_mode] {
+                        d[w.to_mode] = c;
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let mut best = own;
+        for (q, &dq) in d.iter().enumerate() {
+            if q != mode && dq.is_finite() {
+                if let Some(t) = self.terminal(q, state) {
+                    let c = dq + t;
+                    if best.is_none_or(|b| c < b) {
+                        best = Some(c);
+                    }
+                }
+            }
+        }
+        best
+    }
+
     /// Whether the state is admissible (inside the state constraints);
     /// inadmissible states have `J = inf`. Defaults to true.
     fn admissible(&self, _mode: usize, _state: &[f64]) -> bool {
@@ -169,6 +218,9 @@ impl<P: HybridProblem> HybridProblem for WithoutShifts<P> {
     }
     fn terminal(&self, mode: usize, state: &[f64]) -> Option<f64> {
         self.0.terminal(mode, state)
+    }
+    fn terminal_through_switches(&self, mode: usize, state: &[f64]) -> Option<f64> {
+        self.0.terminal_through_switches(mode, state)
     }
     fn admissible(&self, mode: usize, state: &[f64]) -> bool {
         self.0.admissible(mode, state)

@@ -346,16 +346,24 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
         // does: differences below DECISION_TIE (relative) are rounding, e.g.
         // of tables stored as f32
         let to_beat = best_score - DECISION_TIE * best_score.abs().max(1.0);
-        let j = match problem.terminal(a.to_mode, a.to_state) {
-            Some(t) => t,
+        // an option that lands where a switch chain into a goal trim ends the run
+        // scores that chain's cost, as in the DP's switch closure
+        // (`HybridProblem::terminal_through_switches`), or its read if lower
+        let arrival = problem.terminal_through_switches(a.to_mode, a.to_state);
+        let j = match arrival {
+            Some(t) if t <= 0.0 || problem.terminal(a.to_mode, a.to_state).is_some() => t,
             // an option whose cost plus a lower bound of its value cannot beat
             // the best (or the ceiling) is left unread: the same decision, fewer reads
-            None if (best.is_some() || ceiling < f64::INFINITY)
+            _ if (best.is_some() || ceiling < f64::INFINITY)
+                && arrival.is_none_or(|t| a.cost + t >= to_beat.min(ceiling))
                 && values.bound_reaches(a.to_mode, a.to_state, to_beat.min(ceiling) - a.cost) =>
             {
                 return
             }
-            None => values.value(a.to_mode, a.to_state),
+            _ => {
+                let v = values.value(a.to_mode, a.to_state);
+                arrival.map_or(v, |t| v.min(t))
+            }
         };
         let score = a.cost + j;
         if score < to_beat || (best.is_none() && score < best_score) {

@@ -232,6 +232,9 @@ pub struct MaProblem<'a> {
     edge_start: Vec<usize>,
     /// The instantaneous switches out of each trim ([`HybridProblem::switches`]).
     switch_list: Vec<Vec<Switch>>,
+    /// Least total cost of a chain of switches from each trim into a goal
+    /// trim (0 for a goal trim, `inf` where none leads there).
+    to_goal: Vec<f64>,
     /// Whether some maneuver out of trim `q` has a displacement (and so
     /// needs the heading's sine and cosine in the horizontal plane).
     displaces: Vec<bool>,
@@ -359,7 +362,7 @@ impl<'a> MaProblem<'a> {
         let displaces = (0..automaton.n_trims())
             .map(|q| edges[edge_start[q]..edge_start[q + 1]].iter().any(|e| e.d != [0.0, 0.0]))
             .collect();
-        let switch_list = (0..automaton.n_trims())
+        let switch_list: Vec<Vec<Switch>> = (0..automaton.n_trims())
             .map(|q| {
                 edges[edge_start[q]..edge_start[q + 1]]
                     .iter()
@@ -368,6 +371,7 @@ impl<'a> MaProblem<'a> {
                     .collect()
             })
             .collect();
+        let to_goal = switch_cost_to_goal(&is_goal_trim, &switch_list);
         let taus = coast_steps(automaton, coast);
         let heading_table = HeadingTable::new(automaton, grid, &taus);
         let body_steps = body_steps(automaton, &taus);
@@ -389,6 +393,7 @@ impl<'a> MaProblem<'a> {
             edges,
             edge_start,
             switch_list,
+            to_goal,
             displaces,
             taus,
             heading_table,
@@ -556,6 +561,30 @@ impl MaProblem<'_> {
     }
 }
 
+/// Least total cost of a chain of switches from each trim into a goal trim
+/// (0 for a goal trim, `inf` where none leads there): Bellman-Ford over the
+/// few trims.
+fn switch_cost_to_goal(is_goal_trim: &[bool], switches: &[Vec<Switch>]) -> Vec<f64> {
+    let m = is_goal_trim.len();
+    let mut to_goal: Vec<f64> = is_goal_trim.iter().map(|&g| if g { 0.0 } else { f64::INFINITY }).collect();
+    for _ in 0..m {
+        let mut changed = false;
+        for q in 0..m {
+            for w in &switches[q] {
+                let c = w.cost + to_goal[w.to_mode];
+                if c < to_goal[q] {
+                    to_goal[q] = c;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    to_goal
+}
+
 /// Horizontal plane: the coasting steps of each trim as `[forward, left]`
 /// displacements from heading 0 (empty otherwise).
 fn body_steps(automaton: &Automaton, taus: &[Vec<f64>]) -> Vec<Vec<[f64; 2]>> {
@@ -608,6 +637,16 @@ impl HybridProblem for MaProblem<'_> {
             return None;
         }
         self.dp_goal.contains(self.automaton.kinematics(), mode, state).then_some(0.0)
+    }
+
+    fn terminal_through_switches(&self, mode: usize, state: &[f64]) -> Option<f64> {
+        let d = self.to_goal[mode];
+        if !d.is_finite() {
+            return None;
+        }
+        // the goal region is the same for every goal trim
+        let g = *self.dp_goal.trims.first()?;
+        self.dp_goal.contains(self.automaton.kinematics(), g, state).then_some(d)
     }
 
     fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, state: &[f64], mut emit: F) {

@@ -163,7 +163,9 @@ impl<'c, 's> Env<'c, 's> {
     /// `J_nom` of nominal trim `m` at `x` as the guidance law reads it: the
     /// terminal cost in the DP's goal set, else the interpolated table.
     fn value_nominal(&self, m: usize, x: &[f64]) -> f64 {
-        self.s.pn.terminal(m, x).unwrap_or_else(|| self.own.value(m, x))
+        // as the DP and the law score an arrival: a switch chain into a goal trim ends the run
+        let v = self.s.pn.terminal(m, x).unwrap_or_else(|| self.own.value(m, x));
+        self.s.pn.terminal_through_switches(m, x).map_or(v, |t| v.min(t))
     }
 
     /// The exact floor of the tail of a nominal run from sample `i` to its
@@ -607,7 +609,6 @@ fn definition_2_3(env: &Env<'_, '_>, runs: &[Run], found: &mut FoundRuns) -> Res
             let sp = spread(&env.s.jn.values, a.mode, &a.state);
             if goal {
                 found.into_goal += 1;
-                continue;
             }
             let moved = (b.state[0] - a.state[0]).hypot(b.state[1] - a.state[1]);
             if b.t > a.t && moved < 1.0 {
@@ -962,7 +963,8 @@ fn lemma_3_4_recalculated_value_equals_nominal_where_the_partition_avoids_lost_p
 /// automaton, from three random grid nodes off the goal per case, the same
 /// solves as the lemmas), the value falls by at least the time flown, up
 /// to interpolation. With `V` the value as the law reads it (`J_nom`,
-/// strict reads; 0 in the DP's goal set) and `x_k` the decision points (a
+/// strict reads; in the DP's goal region the cost of the switches into the
+/// goal trim, `terminal_through_switches`, when lower) and `x_k` the decision points (a
 /// zero-time switch and the move after it are one decision: `decide`
 /// scores them together), the stated bound is
 ///
@@ -975,10 +977,12 @@ fn lemma_3_4_recalculated_value_equals_nominal_where_the_partition_avoids_lost_p
 /// `widest` of what the law reads for it); between nodes the extra
 /// `spread(x_k)` is a stated bound, not a theorem. Left out, and counted:
 ///
-/// * decisions with an option that ends in the goal or is a coast cut at
-///   the goal set: the DP cuts coasting at the first entry into the goal
-///   set and credits the switch into the goal trim, which the law's
-///   options miss (found at nodes: rises of 0.023 s and 0.44 s);
+/// * (no longer left out: decisions with an option that ends in the goal
+///   or is a coast cut at the goal set, counted in `into_goal`. The DP
+///   credits a landing in the goal region with the switches into the goal
+///   trim, which the law's options missed (found at nodes: rises of 0.023 s
+///   and 0.44 s); `decide` now scores such an option the same way,
+///   `HybridProblem::terminal_through_switches`);
 /// * (no longer left out: automata in which a trim reaches another only by
 ///   a chain of two instantaneous switches. `decide` scored one switch and a
 ///   move, so it could not follow the DP's chain (found: it flew a full
@@ -988,10 +992,11 @@ fn lemma_3_4_recalculated_value_equals_nominal_where_the_partition_avoids_lost_p
 /// * decisions that fly a full turn back to their own pose, every other
 ///   option reading `inf` between nodes (found: 14.04 s).
 ///
-/// Measured over one run of 256 cases: 768 runs, 242 decisions checked at
-/// nodes and 1,924 between (the largest rise 42 % of its bound); left out
-/// 16,920 with an option into the goal, 111 runs on chained automata
-/// (since checked), 30 full turns.
+/// Measured over one run of 256 cases (2026-12-18): 768 runs, all reaching
+/// the goal (757 before the law credited the switch into the goal), 882
+/// decisions checked at nodes and 3,663 between (the largest rise 30 % of
+/// its bound), 1,766 of them with an option into the goal; 108 runs on
+/// chained automata; 7 full turns left out.
 #[test]
 fn definition_2_3_value_is_lyapunov_like_along_nominal_runs_lateral() {
     lateral_run().check("definition 2.3", |t| t.runs.between > 0 && t.runs.at_nodes > 0);
@@ -1150,9 +1155,10 @@ fn lemma_3_4_recalculated_value_equals_nominal_where_the_partition_avoids_lost_p
 /// Definition 2.3 on random longitudinal automata, stated as for the
 /// lateral kind (`definition_2_3_value_is_lyapunov_like_along_nominal_runs_lateral`;
 /// these automata switch between any two trims, and no run flew a full
-/// turn). Measured over one run of 256 cases: 768 runs, 650 decisions
-/// checked at nodes and 9,796 between (the largest rise 15 % of its
-/// bound); 5,622 left out with an option into the goal.
+/// turn). Measured over one run of 256 cases (2026-12-18): 768 runs, all
+/// reaching the goal (748 before), 775 decisions checked at nodes and
+/// 16,291 between (the largest rise 69 % of its bound), 5,946 of them with
+/// an option into the goal.
 #[test]
 fn definition_2_3_value_is_lyapunov_like_along_nominal_runs_longitudinal() {
     longitudinal_run().check("definition 2.3", |t| t.runs.between > 0 && t.runs.at_nodes > 0);

@@ -160,6 +160,10 @@ struct Strategy<'a> {
     setup: Loop,
     /// Expected to fly the whole mission (checked).
     should_arrive: bool,
+    /// The position error bound checked at every waypoint of a nominal run with feedback and
+    /// replanning, ft: [`POSITION_BOUND_FT`] for the fast grid's 10 ft goal; the finishing
+    /// region's half width for the final-region grid, whose goal is that wide.
+    position_bound_ft: f64,
 }
 
 /// One waypoint reached.
@@ -404,6 +408,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         fails: false,
         setup,
         should_arrive,
+        position_bound_ft: POSITION_BOUND_FT,
     };
     let failing = |name, phases, should_arrive| failing(name, [nom, hold], phases, should_arrive);
     let strategies = vec![
@@ -415,6 +420,7 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             fails: false,
             setup: CLOSED,
             should_arrive: true,
+            position_bound_ft: FINAL_REGION.1,
         },
         Strategy {
             name: "nominal-final-region-grid-without-finishing",
@@ -422,7 +428,8 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
             phases: vec![(0.0, Phase { problem: &pf, values: &fv, law: Law::Greedy })],
             fails: false,
             setup: Loop { finishing: false, ..CLOSED },
-            should_arrive: false,
+            should_arrive: true,
+            position_bound_ft: FINAL_REGION.1,
         },
         plain("nominal-open-loop", Loop { feedback: false, periodic: false, on_error: false, finishing: false }, false),
         plain(
@@ -482,7 +489,15 @@ fn failing<'a>(
         all.push((FAILURE_S, hold));
     }
     all.extend(phases);
-    Strategy { name, case: FAILURE_CASE, phases: all, fails: true, setup: CLOSED, should_arrive }
+    Strategy {
+        name,
+        case: FAILURE_CASE,
+        phases: all,
+        fails: true,
+        setup: CLOSED,
+        should_arrive,
+        position_bound_ft: POSITION_BOUND_FT,
+    }
 }
 
 fn checks(res: &mut Results, strategies: &[Strategy<'_>], flown: &[Mission]) {
@@ -493,10 +508,10 @@ fn checks(res: &mut Results, strategies: &[Strategy<'_>], flown: &[Mission]) {
                 res.assert(
                     STUDY,
                     &format!(
-                        "{} / {}: position error at every waypoint under {POSITION_BOUND_FT} ft",
-                        st.case, st.name
+                        "{} / {}: position error at every waypoint under {} ft",
+                        st.case, st.name, st.position_bound_ft
                     ),
-                    m.complete() && m.worst_error() < POSITION_BOUND_FT,
+                    m.complete() && m.worst_error() < st.position_bound_ft,
                     m.summary(),
                 );
             }

@@ -319,3 +319,65 @@ fn lateral_trims_agree_and_the_policy_has_no_switch_cycles() {
     assert_eq!(grid.coords(ahead), vec![-250.0, 0.0, 0.0]);
     assert!((s.values.at(1, ahead) - 4.0).abs() < 1e-9, "{}", s.values.at(1, ahead));
 }
+
+/// [`MaProblem`] without its override of `terminal_through_switches`: the
+/// trait's default, which searches the switches.
+struct DefaultArrival<'a>(&'a MaProblem<'a>);
+
+impl HybridProblem for DefaultArrival<'_> {
+    fn n_modes(&self) -> usize {
+        self.0.n_modes()
+    }
+    fn grid(&self) -> &Grid {
+        self.0.grid()
+    }
+    fn terminal(&self, mode: usize, state: &[f64]) -> Option<f64> {
+        self.0.terminal(mode, state)
+    }
+    fn actions<F: FnMut(dp::Action<'_>)>(&self, mode: usize, state: &[f64], emit: F) {
+        self.0.actions(mode, state, emit)
+    }
+    fn switches(&self, mode: usize) -> std::borrow::Cow<'_, [Switch]> {
+        self.0.switches(mode)
+    }
+}
+
+/// In the goal region every trim that switches into the goal trim arrives
+/// at the cost of its switches; elsewhere, or without such a chain, none
+/// does; and the precomputed override agrees with the trait's search.
+#[test]
+fn arrival_through_switches_costs_the_chain_into_the_goal_trim() {
+    let grid = lateral_grid(5, 36);
+    let goal = Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+    // free switches between all three trims
+    let a = lateral();
+    let p = MaProblem::new(&a, &grid, goal.clone(), CoastRule::Fixed(1.0), 10.0);
+    for m in 0..3 {
+        assert_eq!(p.terminal_through_switches(m, &[3.0, -4.0, 2.0]), Some(0.0), "trim {m}");
+        assert_eq!(p.terminal_through_switches(m, &[3.0, -14.0, 2.0]), None, "trim {m}: outside the disc");
+        assert_eq!(p.terminal_through_switches(m, &[3.0, -4.0, 12.0]), None, "trim {m}: heading off");
+    }
+    assert_eq!(p.terminal(0, &[3.0, -4.0, 2.0]), None, "the left turn is not the goal trim");
+    // left and right turns reach the straight trim only through each other, at a cost
+    let text = "format = \"vfguide-automaton/1\"\nname = \"chain\"\nkinematics = \"horizontal-plane\"\n\
+                [maneuver_model]\nkind = \"instantaneous\"\n\
+                [[trim]]\nid = 1\nvelocity = 50.0\nturn_rate_deg_s = 20.0\n\
+                [[trim]]\nid = 2\nvelocity = 50.0\nto = [1]\n\
+                [[trim]]\nid = 3\nvelocity = 50.0\nturn_rate_deg_s = -20.0\n\
+                [[maneuver]]\nfrom = 1\nto = 3\nduration_s = 0.0\ndisplacement = [0.0, 0.0]\ncost = 0.5\n\
+                [[maneuver]]\nfrom = 3\nto = 2\nduration_s = 0.0\ndisplacement = [0.0, 0.0]\ncost = 0.25\n";
+    let b = automaton::parse_spec(text, "chain.toml").unwrap();
+    let q = MaProblem::new(&b, &grid, goal, CoastRule::Fixed(1.0), 10.0);
+    let at = [3.0, -4.0, 2.0];
+    assert_eq!(q.terminal_through_switches(0, &at), Some(0.75), "left -> right -> straight");
+    assert_eq!(q.terminal_through_switches(2, &at), Some(0.25));
+    assert_eq!(q.terminal_through_switches(1, &at), Some(0.0));
+    for (prob, n) in [(&p, 3), (&q, 3)] {
+        let d = DefaultArrival(prob);
+        for m in 0..n {
+            for s in [[3.0, -4.0, 2.0], [0.0, 0.0, 358.0], [9.0, 0.0, 0.0], [30.0, 0.0, 0.0], [0.0, 0.0, 90.0]] {
+                assert_eq!(prob.terminal_through_switches(m, &s), d.terminal_through_switches(m, &s), "{m} {s:?}");
+            }
+        }
+    }
+}
