@@ -633,13 +633,18 @@ impl HybridProblem for MaProblem<'_> {
 
     #[inline]
     fn terminal(&self, mode: usize, state: &[f64]) -> Option<f64> {
-        if !self.is_goal_trim[mode] {
+        if !self.is_goal_trim[mode] || state[0].abs() > self.dp_goal.position_tolerance {
             return None;
         }
         self.dp_goal.contains(self.automaton.kinematics(), mode, state).then_some(0.0)
     }
 
+    #[inline]
     fn terminal_through_switches(&self, mode: usize, state: &[f64]) -> Option<f64> {
+        // (most states are far from the goal: one comparison rejects them)
+        if state[0].abs() > self.dp_goal.position_tolerance {
+            return None;
+        }
         let d = self.to_goal[mode];
         if !d.is_finite() {
             return None;
