@@ -181,7 +181,10 @@ impl Decision {
 
 /// Thesis Eq. 2.2: `argmin_u g(x, u) + J(f(x, u))` over the actions the
 /// problem offers from `(mode, s)`, with whatever value function is given.
-/// Goal states score their terminal cost. Where no option is finite, the
+/// Goal states score their terminal cost, and a state in the goal region of
+/// a goal trim that switches reach scores those switches' cost
+/// ([`HybridProblem::terminal_through_switches`], as the DP's switch
+/// closure credits it) when that is lower than its read. Where no option is finite, the
 /// same minimum over [`ValueSource::edge_value`] (strict tables read on
 /// their reached corners, [`EDGE_RULE`]); `None` when that has no finite
 /// option either.
