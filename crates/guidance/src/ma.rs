@@ -443,6 +443,12 @@ impl<'a> MaProblem<'a> {
         self.coast
     }
 
+    /// Least total cost of a chain of instantaneous switches from each trim
+    /// into a goal trim (0 for a goal trim, `inf` where none leads there).
+    pub(crate) fn switch_cost_to_goal(&self) -> &[f64] {
+        &self.to_goal
+    }
+
     /// The goal set of the DP (the goal with the DP's position tolerance).
     pub(crate) fn dp_goal(&self) -> &Goal {
         &self.dp_goal

@@ -318,20 +318,6 @@ fn landing_cells(g: &Grid, disp_rows: &[Vec<[f64; 3]>]) -> (Vec<Cell1>, Vec<Cell
     (xs, ys, hs, disp)
 }
 
-/// Least switch cost from each of `m` modes into a goal trim (0 for a goal trim).
-fn switch_cost_to_goal(m: usize, goal_trims: &[usize], switches: &[Sw]) -> Vec<f64> {
-    let mut to_goal: Vec<f64> = (0..m).map(|q| if goal_trims.contains(&q) { 0.0 } else { f64::INFINITY }).collect();
-    for _ in 0..m {
-        for s in switches {
-            let c = s.cost + to_goal[s.to];
-            if c < to_goal[s.from] {
-                to_goal[s.from] = c;
-            }
-        }
-    }
-    to_goal
-}
-
 /// Per `(mode, node)`: the terminal value, and the capture time of the coasting steps (inf:
 /// none).
 fn terminal_and_capture(problem: &MaProblem<'_>) -> (Vec<Option<f64>>, Vec<f64>) {
@@ -373,7 +359,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
             return None; // the generic solver reports bad costs
         }
         let (xs, ys, hs, disp) = landing_cells(g, &disp_rows);
-        let to_goal = switch_cost_to_goal(m, &problem.goal().trims, &switches);
+        let to_goal = problem.switch_cost_to_goal().to_vec();
         let (fixed, entry) = terminal_and_capture(problem);
         let dp_goal = problem.dp_goal();
         let kappa = cost_per_ft(problem, &moves, &disp_rows);
