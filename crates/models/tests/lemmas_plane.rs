@@ -574,9 +574,6 @@ struct FoundRuns {
     worst_rise: f64,
     /// Definition 2.3: decisions left out, with an option into the goal
     into_goal: usize,
-    /// Definition 2.3: decisions left out that fly a full turn back to
-    /// their own pose
-    full_turns: usize,
     /// Definition 2.3: runs on automata whose trims some trim reaches only
     /// by a chain of instantaneous switches (checked since `decide` scores
     /// switch chains; they were left out before)
@@ -609,12 +606,6 @@ fn definition_2_3(env: &Env<'_, '_>, runs: &[Run], found: &mut FoundRuns) -> Res
             let sp = spread(&env.s.jn.values, a.mode, &a.state);
             if goal {
                 found.into_goal += 1;
-            }
-            let moved = (b.state[0] - a.state[0]).hypot(b.state[1] - a.state[1]);
-            if b.t > a.t && moved < 1.0 {
-                // a full turn back to the same pose (every other option read inf)
-                found.full_turns += 1;
-                continue;
             }
             let bound = sp + widest + eps(v0);
             prop_assert!(
@@ -774,7 +765,6 @@ fn all_claims(kind: &'static str, strategy: impl Strategy<Value = (Option<Case>,
         r.worst_rise = r.worst_rise.max(found.worst_rise);
         r.chained += found.chained;
         r.into_goal += found.into_goal;
-        r.full_turns += found.full_turns;
         r.reached += found.reached;
         r.tails += found.tails;
         r.worst_tail = r.worst_tail.max(found.worst_tail);
@@ -975,7 +965,7 @@ fn lemma_3_4_recalculated_value_equals_nominal_where_the_partition_avoids_lost_p
 /// of any option from `x` or from a trim switched to. At a node it follows
 /// from the DP's Bellman equation (the DP's best option reads within
 /// `widest` of what the law reads for it); between nodes the extra
-/// `spread(x_k)` is a stated bound, not a theorem. Left out, and counted:
+/// `spread(x_k)` is a stated bound, not a theorem. Formerly left out:
 ///
 /// * (no longer left out: decisions with an option that ends in the goal
 ///   or is a coast cut at the goal set, counted in `into_goal`. The DP
@@ -989,14 +979,17 @@ fn lemma_3_4_recalculated_value_equals_nominal_where_the_partition_avoids_lost_p
 ///   18.97 s circle from a node instead); it now scores a chain by the best
 ///   move of the trim it ends in, and these runs are checked, counted in
 ///   `chained`);
-/// * decisions that fly a full turn back to their own pose, every other
-///   option reading `inf` between nodes (found: 14.04 s).
+/// * (no longer left out: decisions that end within 1 ft of where they
+///   started. They were taken for full turns back to the start pose (one of
+///   14.04 s was found before the two fixes above), but the 7 left on the
+///   fixed cases were coasts of 3e-9 s cut at the goal set's boundary,
+///   tied with the maneuver after them, and they meet the bound).
 ///
-/// Measured over one run of 256 cases (2026-12-18): 768 runs, all reaching
-/// the goal (757 before the law credited the switch into the goal), 882
-/// decisions checked at nodes and 3,663 between (the largest rise 30 % of
-/// its bound), 1,766 of them with an option into the goal; 108 runs on
-/// chained automata; 7 full turns left out.
+/// Nothing is left out. Measured over one run of 256 cases (2026-12-23):
+/// 768 runs, all reaching the goal (757 before the law credited the switch
+/// into the goal), 889 decisions checked at nodes and 3,663 between (the
+/// largest rise 30 % of its bound), 1,766 of them with an option into the
+/// goal; 108 runs on chained automata.
 #[test]
 fn definition_2_3_value_is_lyapunov_like_along_nominal_runs_lateral() {
     lateral_run().check("definition 2.3", |t| t.runs.between > 0 && t.runs.at_nodes > 0);
