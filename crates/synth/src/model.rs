@@ -259,7 +259,7 @@ fn validate(m: RawModel) -> Result<LinearModel, String> {
     let (a_d, b_d, a_c, b_c) = if discrete {
         (a_in.clone(), b_in.clone(), None, None)
     } else {
-        let (ad, bd) = zoh(&a_in, &b_in, m.dt);
+        let (ad, bd) = discretise(&a_in, &b_in, m.dt)?;
         (ad, bd, Some(a_in.clone()), Some(b_in.clone()))
     };
     let model = Rates { a: &a_in, b: &b_in, discrete, drift: &drift, position };
@@ -318,6 +318,35 @@ fn header(m: &RawModel) -> Result<(Kinematics, bool), String> {
 }
 
 /// The state and input counts of `A` (n x n) and `B` (n x nu), every entry finite.
+/// Largest one-norm of `[A B] dt` that [`zoh`] is given: rates more than
+/// 10^4 times faster than the step mean a wrong unit or a typo, and far
+/// beyond it the matrix exponential's scaling overflows.
+const MAX_ZOH_NORM: f64 = 1e4;
+
+/// [`zoh`] of a continuous model, with an error instead of a panic or a
+/// non-finite matrix for rates the step cannot resolve.
+#[allow(clippy::type_complexity)]
+fn discretise(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> Result<(DMatrix<f64>, DMatrix<f64>), String> {
+    let norm =
+        |x: &DMatrix<f64>| x.column_iter().map(|c| c.iter().map(|v| (v * dt).abs()).sum::<f64>()).fold(0.0, f64::max);
+    let (na, nb) = (norm(a), norm(b));
+    if !(na <= MAX_ZOH_NORM && nb <= MAX_ZOH_NORM) {
+        let (which, n) = if na <= MAX_ZOH_NORM { ("B", nb) } else { ("A", na) };
+        return Err(format!(
+            "`{which}` times `dt` = {dt} s has one-norm {n:.3e}, above {MAX_ZOH_NORM:e}: rates this fast \
+             cannot be sampled at this step (a wrong unit, or a smaller `dt`)"
+        ));
+    }
+    let (ad, bd) = zoh(a, b, dt);
+    if ad.iter().chain(bd.iter()).any(|v| !v.is_finite()) {
+        return Err(format!(
+            "the zero-order hold of `A` over `dt` = {dt} s overflows (exp(A dt) is beyond f64): the model \
+             diverges too fast for this step"
+        ));
+    }
+    Ok((ad, bd))
+}
+
 fn dimensions(m: &RawModel) -> Result<(usize, usize), String> {
     let n = m.a.len();
     if n == 0 {

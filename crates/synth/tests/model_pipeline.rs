@@ -192,6 +192,19 @@ fn model_errors_name_the_item_and_what_is_valid() {
         ("id = 1\n", "id = 1\nvelocity = -1.0\n", "velocity = -1 contradicts the model, which gives -2"),
         ("max_duration_s = 20.0", "max_duration_s = 20.0\nfuel = -1.0", "`cost.fuel` = -1"),
         ("[[trim]]\nid = 4", "[[trim]]\nid = 4\nto = [9]", "`to` names 9"),
+        // found by `cargo xtask fuzz` (model target, seed 23): nalgebra's matrix exponential
+        // panicked on these instead of an error
+        (
+            "A = [[0.0, 1.0], [0.0, 0.0]]",
+            "A = [[0.0, 1.0], [0.0, -1e308]]",
+            "`A` times `dt` = 0.1 s has one-norm 1.000e307",
+        ),
+        ("B = [[0.0], [1.0]]", "B = [[0.0], [2e5]]", "`B` times `dt` = 0.1 s has one-norm 2.000e4"),
+        (
+            "A = [[0.0, 1.0], [0.0, 0.0]]",
+            "A = [[0.0, 1.0], [0.0, 8000.0]]",
+            "the zero-order hold of `A` over `dt` = 0.1 s overflows",
+        ),
     ];
     for (from, to, expect) in cases {
         assert!(DI.contains(from), "case {from:?} does not apply");
