@@ -456,10 +456,17 @@ impl<'p, 'a> Kernel<'p, 'a> {
                     }
                 }
             }
+            let finite = if settings.parallel {
+                values.par_iter().filter(|v| f64::from_bits(v.load(Ordering::Relaxed)).is_finite()).count()
+            } else {
+                values.iter().filter(|v| f64::from_bits(v.load(Ordering::Relaxed)).is_finite()).count()
+            };
             if std::env::var_os("VFG_DEBUG_PLANE").is_some() {
-                eprintln!("sweep {iterations}: residual {residual:.3e} at {:.2} s", start.elapsed().as_secs_f64());
+                eprintln!(
+                    "sweep {iterations}: residual {residual:.3e}, {finite} finite, at {:.2} s",
+                    start.elapsed().as_secs_f64()
+                );
             }
-            let finite = values.iter().filter(|v| f64::from_bits(v.load(Ordering::Relaxed)).is_finite()).count();
             let progress = Progress { iteration: iterations, residual, finite, total: m * n, elapsed: start.elapsed() };
             if observer.on_sweep(&progress).is_break() {
                 break Termination::Cancelled;
