@@ -265,6 +265,11 @@ impl Grid {
         if self.axes.len() == 3 {
             return self.interpolate_3d(values, x);
         }
+        self.interpolate_nd(values, x)
+    }
+
+    /// [`Grid::interpolate`] over the general loop of [`Cell::for_each_corner`].
+    fn interpolate_nd(&self, values: &[f64], x: &[f64]) -> f64 {
         let Some(cell) = self.cell(x) else { return f64::INFINITY };
         let mut acc = 0.0;
         let complete = cell.for_each_corner(|node, w| {
@@ -293,17 +298,23 @@ impl Grid {
         let (s0, s1, s2) = (self.strides[0], self.strides[1], self.strides[2]);
         let node = [[i0 * s0, j0 * s0], [i1 * s1, j1 * s1], [i2 * s2, j2 * s2]];
         let f = [[1.0 - t0, t0], [1.0 - t1, t1], [1.0 - t2, t2]];
+        // the products of the first two axes' weights, once each: `(f0 * f1) * f2` is the
+        // general path's order of multiplication, so the weights keep their bits
+        let f01 = [[f[0][0] * f[1][0], f[0][1] * f[1][0]], [f[0][0] * f[1][1], f[0][1] * f[1][1]]];
         let mut acc = 0.0;
         // corner order of `Cell::for_each_corner`: bit k of the mask picks axis k's upper node
-        for mask in 0..8usize {
-            let (b0, b1, b2) = (mask & 1, mask >> 1 & 1, mask >> 2 & 1);
-            let w = f[0][b0] * f[1][b1] * f[2][b2];
-            if w > 0.0 {
-                let v = values[node[0][b0] + node[1][b1] + node[2][b2]];
-                if v == f64::INFINITY {
-                    return f64::INFINITY;
+        for b2 in 0..2 {
+            for b1 in 0..2 {
+                for b0 in 0..2 {
+                    let w = f01[b1][b0] * f[2][b2];
+                    if w > 0.0 {
+                        let v = values[node[0][b0] + node[1][b1] + node[2][b2]];
+                        if v == f64::INFINITY {
+                            return f64::INFINITY;
+                        }
+                        acc += w * v;
+                    }
                 }
-                acc += w * v;
             }
         }
         acc
@@ -492,6 +503,39 @@ mod tests {
 
     fn sample(g: &Grid, f: impl Fn(&[f64]) -> f64) -> Vec<f64> {
         (0..g.len()).map(|n| f(&g.coords(n))).collect()
+    }
+
+    /// The unrolled three-axis read gives the general loop's bits, `inf`
+    /// corners and points outside the grid included.
+    #[test]
+    fn the_three_axis_read_has_the_general_reads_bits() {
+        let g = Grid::new(vec![
+            Axis::uniform(-3.0, 3.0, 7).unwrap(),
+            Axis::explicit(vec![-2.0, -0.5, 0.0, 0.25, 1.0, 4.0]).unwrap(),
+            Axis::periodic(0.0, 360.0, 8).unwrap(),
+        ])
+        .unwrap();
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let values: Vec<f64> =
+            (0..g.len()).map(|_| if next() < 0.1 { f64::INFINITY } else { 100.0 * next() - 20.0 }).collect();
+        for _ in 0..20_000 {
+            // a share of the points on breakpoints (zero weights), some outside
+            let mut x = [8.0 * next() - 4.0, 7.0 * next() - 2.5, 400.0 * next() - 20.0];
+            if next() < 0.2 {
+                x[0] = x[0].round();
+            }
+            if next() < 0.2 {
+                x[2] = (x[2] / 45.0).round() * 45.0;
+            }
+            let (fast, general) = (g.interpolate(&values, &x), g.interpolate_nd(&values, &x));
+            assert_eq!(fast.to_bits(), general.to_bits(), "at {x:?}: {fast} against {general}");
+        }
     }
 
     #[test]
