@@ -981,9 +981,10 @@ fn lemma_3_4_recalculated_value_equals_nominal_where_the_partition_avoids_lost_p
 ///   `chained`);
 /// * (no longer left out: decisions that end within 1 ft of where they
 ///   started. They were taken for full turns back to the start pose (one of
-///   14.04 s was found before the two fixes above), but the 7 left on the
-///   fixed cases were coasts of 3e-9 s cut at the goal set's boundary,
-///   tied with the maneuver after them, and they meet the bound).
+///   14.04 s was found before the two fixes above). The 7 left on the
+///   fixed cases start at grid nodes and all meet the bound; the one
+///   inspected, as proptest shrank it, was a coast of 3e-9 s cut at the
+///   goal set's boundary, tied with the maneuver after it).
 ///
 /// Nothing is left out. Measured over one run of 256 cases (2026-12-23):
 /// 768 runs, all reaching the goal (757 before the law credited the switch
