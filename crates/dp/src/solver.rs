@@ -45,6 +45,9 @@ pub struct Solution {
     pub termination: Termination,
     /// Wall-clock time of the solve.
     pub wall: Duration,
+    /// How the values are read between nodes: the rule they were solved
+    /// with ([`crate::SolverSettings::infinity`]).
+    pub infinity: InfinityRule,
 }
 
 /// Value-iteration solver.
@@ -175,7 +178,15 @@ impl Solver {
             }
         }
         let values = ValueTable::new(plan.grid.clone(), m, values).expect("solver keeps values finite or +inf");
-        Ok(Solution { values, policy, iterations, residual, termination, wall: start.elapsed() })
+        Ok(Solution {
+            values,
+            policy,
+            iterations,
+            residual,
+            termination,
+            wall: start.elapsed(),
+            infinity: self.settings.infinity,
+        })
     }
 
     /// One Bellman sweep of every mode into `next`, from `values` (the last

@@ -96,8 +96,12 @@ pub fn solve_from(
     initial: Option<&ValueTable>,
     observer: &mut dyn Observer,
 ) -> Result<Solution, DpError> {
+    let t0 = Instant::now();
     match Kernel::new(problem, solver.settings()) {
         Some(k) => {
+            if std::env::var_os("VFG_DEBUG_PLANE").is_some() {
+                eprintln!("kernel set up in {:.3} s", t0.elapsed().as_secs_f64());
+            }
             let (m, n) = (problem.n_modes(), problem.grid().len());
             if let Some(t) = initial {
                 check_start_shape(problem, t.grid().len(), &[t.values().len()])?;
@@ -446,6 +450,9 @@ impl<'p, 'a> Kernel<'p, 'a> {
             }
             iterations += 1;
             residual = self.sweep(&values, &policy, &choice, iterations, settings.parallel, true);
+            if residual == f64::INFINITY {
+                self.settle_finite(&values, &policy, &choice, settings.parallel);
+            }
             // policy evaluation between Bellman sweeps: cheap sweeps that carry
             // the values along the current policy
             {
@@ -488,7 +495,15 @@ impl<'p, 'a> Kernel<'p, 'a> {
         debug_assert!(vals.iter().all(|v| !v.is_nan()), "strict reads skip zero weights and costs are finite");
         let policy = policy.into_iter().map(AtomicU32::into_inner).collect();
         let values = ValueTable::new(self.problem.grid().clone(), m, vals).expect("shape checked");
-        Ok(Solution { values, policy, iterations, residual, termination, wall: start.elapsed() })
+        Ok(Solution {
+            values,
+            policy,
+            iterations,
+            residual,
+            termination,
+            wall: start.elapsed(),
+            infinity: InfinityRule::Strict,
+        })
     }
 
     /// One Gauss-Seidel sweep over all nodes (rows of constant x in
@@ -544,6 +559,60 @@ impl<'p, 'a> Kernel<'p, 'a> {
         }
     }
 
+    /// After a Bellman sweep that made values finite: Bellman updates of the
+    /// nodes that still hold an infinite value, and of those alone, in
+    /// passes of alternating direction until a pass makes none finite, once
+    /// they are at most a quarter of the nodes. A node becomes finite as soon
+    /// as one of its moves reads only finite corners, which a whole sweep
+    /// finds one link of a chain at a time: on the fast grid after the loss
+    /// of a maneuver the last 150 of 391,476 finite values took four whole
+    /// sweeps, while a pass over the few thousand infinite nodes costs a few
+    /// per cent of one. The updates are the ordinary ones (any order of them
+    /// descends onto the same fixed point), so the set of finite values ends
+    /// where the sweeps would have taken it, sooner.
+    fn settle_finite(&self, values: &[AtomicU64], policy: &[AtomicU32], choice: &[AtomicU32], parallel: bool) {
+        let (m, n) = (self.m, self.n);
+        let open = |node: usize| {
+            (0..m).any(|q| {
+                let at = q * n + node;
+                self.fixed[at].is_none() && f64::from_bits(values[at].load(Ordering::Relaxed)) == f64::INFINITY
+            })
+        };
+        let mut list: Vec<u32> = if parallel {
+            (0..n as u32).into_par_iter().filter(|&v| open(v as usize)).collect()
+        } else {
+            (0..n as u32).filter(|&v| open(v as usize)).collect()
+        };
+        if list.is_empty() || list.len() * 4 > n {
+            return;
+        }
+        let ijk = |node: usize| (node / (self.ny * self.nk), (node / self.nk) % self.ny, node % self.nk);
+        for pass in 0.. {
+            let chunk = |nodes: &[u32]| {
+                let (mut own, mut lab, mut ch) = (vec![0.0; m], vec![NO_ACTION; m], vec![NONE; m]);
+                let mut visit = |node: u32| {
+                    let node = node as usize;
+                    self.update(values, policy, choice, node, ijk(node), &mut own, &mut lab, &mut ch);
+                };
+                if pass % 2 == 0 {
+                    nodes.iter().for_each(|&v| visit(v));
+                } else {
+                    nodes.iter().rev().for_each(|&v| visit(v));
+                }
+            };
+            if parallel {
+                list.par_chunks(256).for_each(chunk);
+            } else {
+                chunk(&list);
+            }
+            let before = list.len();
+            list.retain(|&v| open(v as usize));
+            if list.len() == before || list.is_empty() {
+                break;
+            }
+        }
+    }
+
     /// Bellman update of every mode at one node; returns the largest change.
     #[inline]
     #[allow(clippy::too_many_arguments)]
@@ -579,8 +648,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
                 if mv.cost >= own[q] || self.pruned(mv, (i, j, k), own[q] - mv.cost) {
                     continue;
                 }
-                let v = self.read(values, mv, (i, j, k));
-                let total = mv.cost + v;
+                let total = self.total(values, mv, (i, j, k), q, own[q]);
                 if total < own[q] {
                     if lab[q] == NO_ACTION || total < own[q] - dp::TIE {
                         lab[q] = mv.label;
@@ -704,7 +772,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
                 own[q] = self.capture_value(values, q, node, self.entry[at]);
             } else if c < SWITCH {
                 let mv = &self.moves[q][c as usize];
-                own[q] = mv.cost + self.read(values, mv, ijk);
+                own[q] = self.total(values, mv, ijk, q, own[q]);
             }
         }
         for _ in 0..self.m {
@@ -727,28 +795,106 @@ impl<'p, 'a> Kernel<'p, 'a> {
         self.lower(values, None, node, own)
     }
 
-    /// The value after `mv` from node `(i, j, k)`: terminal in the goal,
-    /// else the strict trilinear read of the target mode.
+    /// The total of `mv` from node `(i, j, k)` of mode `q` (its cost plus the
+    /// value after it), with the node's own equation solved where the move
+    /// reads the node itself: a short coasting step lands in a cell of which
+    /// its own node is a corner, with weight `w`, so the update is
+    /// `J = c + w J + rest`, and Gauss-Seidel would only approach its fixed
+    /// point by a factor `w` per sweep; solved, `J = (c + rest) / (1 - w)`,
+    /// the same fixed points. A node still `inf` (`own`) keeps the strict
+    /// read, so the set of finite values grows exactly as before, and the
+    /// solved total is never below the fixed point when the other corners
+    /// are not (it is monotone in them), so the iteration still descends
+    /// onto the fixed point from above.
     #[inline(always)]
-    fn read(&self, values: &[AtomicU64], mv: &Move, (i, j, k): (usize, usize, usize)) -> f64 {
+    fn total(&self, values: &[AtomicU64], mv: &Move, (i, j, k): (usize, usize, usize), q: usize, own: f64) -> f64 {
+        let Some((cx, cy, ch)) = self.landing(mv, (i, j, k)) else { return mv.cost + self.to_goal[mv.to_mode] };
+        if cx.lo == OUT || cy.lo == OUT || ch.lo == OUT {
+            return f64::INFINITY;
+        }
+        if mv.to_mode != q || !own.is_finite() {
+            return mv.cost + self.corners(values, mv.to_mode, cx, cy, ch);
+        }
+        let (rest, w) = self.corners_but(values, q, cx, cy, ch, (i, j, k));
+        if w == 0.0 || !rest.is_finite() {
+            mv.cost + rest
+        } else if w < 1.0 {
+            (mv.cost + rest) / (1.0 - w)
+        } else {
+            // lands on its own node: no better than staying
+            mv.cost + own
+        }
+    }
+
+    /// The cells `mv` from node `(i, j, k)` lands in (`lo == OUT` outside the
+    /// domain), or `None` when it lands in the goal set with a finite terminal
+    /// (through switches into a goal trim): a coasting step is cut at the goal
+    /// entry, but the entry is found a hair inside the goal, so a step can
+    /// still end on its boundary.
+    #[inline(always)]
+    fn landing(&self, mv: &Move, (i, j, k): (usize, usize, usize)) -> Option<(Cell1, Cell1, Cell1)> {
         let rk = mv.row * self.nk + k;
         let cx = self.xs[(mv.row * self.nx + i) * self.nk + k];
         let cy = self.ys[(mv.row * self.ny + j) * self.nk + k];
         let ch = self.hs[rk];
         if cx.lo == OUT || cy.lo == OUT || ch.lo == OUT {
-            return f64::INFINITY;
+            return Some((cx, cy, ch));
         }
-        // landing in the goal set: terminal (through switches into a goal trim);
-        // a coasting step is cut at the goal entry, but the entry is found a
-        // hair inside the goal, so a step can still end on its boundary
         let g = self.problem.grid();
         let d = self.disp[rk];
         let x = g.axes()[0].points()[i] + d[0];
         let y = g.axes()[1].points()[j] + d[1];
         if x * x + y * y <= self.goal_r2 && heading_err(d[2]) <= self.goal_h && self.to_goal[mv.to_mode].is_finite() {
-            return self.to_goal[mv.to_mode];
+            return None;
         }
-        self.corners(values, mv.to_mode, cx, cy, ch)
+        Some((cx, cy, ch))
+    }
+
+    /// [`Kernel::corners`] without the corner at node `(i, j, k)`: the
+    /// weighted sum of the other corners (infinite if one of non-zero weight
+    /// is) and the weight of that one.
+    #[inline(always)]
+    fn corners_but(
+        &self,
+        values: &[AtomicU64],
+        mode: usize,
+        cx: Cell1,
+        cy: Cell1,
+        ch: Cell1,
+        (i, j, k): (usize, usize, usize),
+    ) -> (f64, f64) {
+        let base = mode * self.n;
+        let sy = self.nk;
+        let sx = self.ny * self.nk;
+        let (mut acc, mut own_w) = (0.0, 0.0);
+        for (xi, wx) in [(cx.lo, 1.0 - cx.t), (cx.hi, cx.t)] {
+            if wx == 0.0 {
+                continue;
+            }
+            for (yj, wy) in [(cy.lo, 1.0 - cy.t), (cy.hi, cy.t)] {
+                let w2 = wx * wy;
+                if w2 == 0.0 {
+                    continue;
+                }
+                for (hk, wh) in [(ch.lo, 1.0 - ch.t), (ch.hi, ch.t)] {
+                    let w = w2 * wh;
+                    if w == 0.0 {
+                        continue;
+                    }
+                    if xi as usize == i && yj as usize == j && hk as usize == k {
+                        own_w += w;
+                        continue;
+                    }
+                    let at = base + xi as usize * sx + yj as usize * sy + hk as usize;
+                    let v = f64::from_bits(values[at].load(Ordering::Relaxed));
+                    if v == f64::INFINITY {
+                        return (f64::INFINITY, own_w);
+                    }
+                    acc += w * v;
+                }
+            }
+        }
+        (acc, own_w)
     }
 
     /// Strict trilinear read of `mode` over the cells `cx, cy, ch`: infinite

@@ -29,19 +29,20 @@
 //! (which, on states that became unreachable, would take one sweep per
 //! step towards infinity).
 //!
-//! That lower branch is the scheme's, not always the vehicle's. The
-//! partition function closes the policy *labels* over interpolation, and
-//! where two options tie (a left and a right U-turn facing away from the
-//! goal on its axis) the label can name one whose closure holds itself up
-//! through interpolation weights without ever needing the option that first
-//! made the value finite. Found (docs/PERFORMANCE.md, tenth session): with
-//! the kernel solving each node's own equation exactly, in 2 of 6 runs the
-//! nominal lateral solve labelled such nodes with the right turn, and after
-//! the loss of the left turn they were seeded with the nominal 17.97 s where
-//! the right-turns-only optimum is 35.04 s (cold solve 35.62 s). With the
-//! kernel as it is, no such seed appeared in six runs (94 seeded nodes every
-//! time). A sound seed needs the closure of the options that first made
-//! each value finite as well as of the final labels; that is not built.
+//! Ties. The partition function closes over every action tied for a
+//! node's minimum, not only the one its label names
+//! ([`dp::usage::policy_usage`]). Closing over the label alone was not
+//! safe: where two options tie (a left and a right U-turn facing away from
+//! the goal on its axis) the label can name one whose closure holds itself
+//! up through interpolation weights without ever needing the option that
+//! first made the value finite. Found with the kernel that solves each
+//! node's own equation (docs/PERFORMANCE.md, tenth and eleventh sessions):
+//! in 2 of 6 runs the nominal lateral solve labelled such nodes with the
+//! right turn, and after the loss of the left turn they were seeded with the
+//! nominal 17.97 s where the right-turns-only optimum is 35.04 s. With the
+//! tied options in the closure those nodes need the lost turn, and nothing
+//! wrong is seeded (`cargo xtask bench recalc` compares every warm solve
+//! with a cold one).
 //!
 //! When primitives are *added*, the nominal value is still an upper bound
 //! wherever it is finite (more options cannot raise a value), so every

@@ -185,7 +185,7 @@ fn resumed_solves_match_the_uninterrupted_ones_bit_for_bit() {
         let rule = CoastRule::Geometric { min_s: 0.125, max_s: 200.0, ratio: 2.0 };
         let p = MaProblem::new(&a, &g, goal, rule, 10.0);
         assert!(uses_kernel(&p, solver.settings()));
-        resumes_bit_for_bit(&p, &solver, 3);
+        resumes_bit_for_bit(&p, &solver, 2);
     }
     // the generic solver (renormalised reads)
     let renorm = Solver::new(SolverSettings {

@@ -329,13 +329,23 @@ impl ValueFile {
     /// As [`ValueFile::policy`].
     pub fn primitive_usage(&self, problem: &MaProblem<'_>) -> Result<Option<dp::usage::Usage>, StoredError> {
         let Some(policy) = self.policy()? else { return Ok(None) };
+        // the tie margin of the usage (`dp::usage::policy_usage`): the recorded residual, plus a
+        // whole step of a quantised table (its values are off by up to half a step each)
+        let recorded = self.setting(META_RESIDUAL).and_then(|t| t.parse::<f64>().ok()).filter(|r| r.is_finite());
+        let quantised = self.setting(META_PRECISION) == Some("u16");
+        let step = if quantised {
+            self.file.table.values().iter().filter(|v| v.is_finite()).fold(0.0f64, |a, v| a.max(v.abs())) / 65535.0
+        } else {
+            0.0
+        };
         let solution = dp::Solution {
             values: self.file.table.clone(),
             policy: policy.to_vec(),
             iterations: 0,
-            residual: 0.0,
+            residual: recorded.unwrap_or(0.0).max(0.0) + step,
             termination: Termination::Converged,
             wall: std::time::Duration::ZERO,
+            infinity: self.rule,
         };
         Ok(Some(crate::partition::primitive_usage(problem, &solution)))
     }
