@@ -20,6 +20,14 @@
 //! split over the threads by position rows (values shared as atomics, so a
 //! row reads its neighbours' latest values), alternating direction.
 //!
+//! Two things make it converge in few sweeps. A short coasting step lands in
+//! a cell of which its own node is a corner, and the kernel solves that
+//! node's equation `J = c + w J + rest` for `J` instead of iterating it
+//! (`Kernel::total`). And once at most a quarter of the nodes are still
+//! `inf` after a sweep, passes over those nodes alone settle the set of
+//! finite values (`Kernel::settle_finite`) instead of whole sweeps finding
+//! one more link of each chain at a time.
+//!
 //! # The lower bound
 //! Every move costs at least `kappa` per foot of straight-line displacement
 //! (the least cost per foot over the coasting steps, the maneuvers and, for
@@ -64,13 +72,14 @@ pub const PE_SWEEPS_ENV: &str = "VFG_PLANE_PE";
 
 /// Most policy-evaluation sweeps between two Bellman sweeps of the kernel
 /// (they stop earlier once their change falls below a tenth of the Bellman
-/// residual). Measured on `examples/lateral-fast-grid.toml` (solve s /
-/// Bellman sweeps, nominal and left-turn-only automata): 6 sweeps 1.10 /
-/// 13 and 1.13 / 20; 12: 0.95 / 18 (left turns); 24: 0.91 / 12 and 0.87 /
-/// 16; 48 and 100 no faster. It stays at 6: with 24 the tables move within
-/// the solver tolerance, and the mission study's recalculated left-turn-only
-/// run, which circles its waypoints, then took 570.6 s instead of 440.5 s
-/// (its look-ahead loops too, not diagnosed).
+/// residual). Measured on `examples/lateral-fast-grid.toml` before the
+/// kernel solved each node's own equation (solve s / Bellman sweeps, nominal
+/// and left-turn-only automata): 6 sweeps 1.10 / 13 and 1.13 / 20; 12: 0.95
+/// / 18 (left turns); 24: 0.91 / 12 and 0.87 / 16; 48 and 100 no faster.
+/// With the own equation solved (eleventh session, one thread, three
+/// single losses): 3, 6 and 12 sweeps take 12-16, 11-15 and 11-13 Bellman
+/// sweeps, within the machine's noise of each other in wall time. It stays
+/// at 6.
 pub const PE_SWEEPS: usize = 6;
 
 /// Solve `problem` with `solver`'s settings: the horizontal-plane kernel
