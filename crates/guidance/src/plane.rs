@@ -910,34 +910,8 @@ impl<'p, 'a> Kernel<'p, 'a> {
     /// if a corner of non-zero weight is.
     #[inline(always)]
     fn corners(&self, values: &[AtomicU64], mode: usize, cx: Cell1, cy: Cell1, ch: Cell1) -> f64 {
-        let base = mode * self.n;
-        let sy = self.nk;
-        let sx = self.ny * self.nk;
-        let mut acc = 0.0;
-        for (xi, wx) in [(cx.lo, 1.0 - cx.t), (cx.hi, cx.t)] {
-            if wx == 0.0 {
-                continue;
-            }
-            for (yj, wy) in [(cy.lo, 1.0 - cy.t), (cy.hi, cy.t)] {
-                let w2 = wx * wy;
-                if w2 == 0.0 {
-                    continue;
-                }
-                for (hk, wh) in [(ch.lo, 1.0 - ch.t), (ch.hi, ch.t)] {
-                    let w = w2 * wh;
-                    if w == 0.0 {
-                        continue;
-                    }
-                    let at = base + xi as usize * sx + yj as usize * sy + hk as usize;
-                    let v = f64::from_bits(values[at].load(Ordering::Relaxed));
-                    if v == f64::INFINITY {
-                        return f64::INFINITY;
-                    }
-                    acc += w * v;
-                }
-            }
-        }
-        acc
+        // no node has these indices, so every corner is read
+        self.corners_but(values, mode, cx, cy, ch, (usize::MAX, usize::MAX, usize::MAX)).0
     }
 
     /// Strict read of `mode` at an arbitrary pose.
