@@ -64,6 +64,8 @@ use rayon::prelude::*;
 use crate::capture::{first_entry, CAPTURE_MIN_S};
 use crate::ma::{coast, CoastRule, MaProblem, COAST};
 
+mod reads;
+
 /// Developer override: the number of policy-evaluation sweeps the kernel runs
 /// between Bellman sweeps (default [`PE_SWEEPS`]). It changes how a solve converges, so
 /// `cargo xtask casestudy --bless` refuses to run while it is set (the one
@@ -726,38 +728,6 @@ impl<'p, 'a> Kernel<'p, 'a> {
         worst
     }
 
-    /// Whether `mv` from node `(i, j, k)` lands where the bound is above
-    /// `budget` (its cost subtracted from the value to beat), with a margin
-    /// far above rounding: its read cannot beat the stored value.
-    #[inline(always)]
-    fn pruned(&self, mv: &Move, (i, j, k): (usize, usize, usize), budget: f64) -> bool {
-        if self.kappa == 0.0 || !budget.is_finite() {
-            return false;
-        }
-        let g = self.problem.grid();
-        let d = self.disp[mv.row * self.nk + k];
-        let x = g.axes()[0].points()[i] + d[0];
-        let y = g.axes()[1].points()[j] + d[1];
-        let reach = budget / self.kappa * (1.0 + 1e-9) + self.lb_tol + 1e-9;
-        x * x + y * y > reach * reach
-    }
-
-    /// Total of the coasting step of mode `q` cut at the goal entry `entry` s from `node`.
-    #[inline]
-    fn capture_value(&self, values: &[AtomicU64], q: usize, node: usize, entry: f64) -> f64 {
-        let trim = &self.problem.automaton().trims()[q];
-        let v = if self.to_goal[q].is_finite() {
-            self.to_goal[q]
-        } else {
-            let mut c = [0.0; 3];
-            self.problem.grid().node_coords(node, &mut c);
-            let mut to = [0.0; 3];
-            coast(Kinematics::HorizontalPlane, trim, &c, entry, &mut to);
-            self.read_at(values, q, &to)
-        };
-        trim.coast_cost_rate * entry + v
-    }
-
     /// Policy evaluation at one node: every mode's value under its stored
     /// choice (one read instead of all moves); returns the largest change.
     #[inline]
@@ -803,126 +773,6 @@ impl<'p, 'a> Kernel<'p, 'a> {
         }
         self.lower(values, None, node, own)
     }
-
-    /// The total of `mv` from node `(i, j, k)` of mode `q` (its cost plus the
-    /// value after it), with the node's own equation solved where the move
-    /// reads the node itself: a short coasting step lands in a cell of which
-    /// its own node is a corner, with weight `w`, so the update is
-    /// `J = c + w J + rest`, and Gauss-Seidel would only approach its fixed
-    /// point by a factor `w` per sweep; solved, `J = (c + rest) / (1 - w)`,
-    /// the same fixed points. A node still `inf` (`own`) keeps the strict
-    /// read, so the set of finite values grows exactly as before, and the
-    /// solved total is never below the fixed point when the other corners
-    /// are not (it is monotone in them), so the iteration still descends
-    /// onto the fixed point from above.
-    #[inline(always)]
-    fn total(&self, values: &[AtomicU64], mv: &Move, (i, j, k): (usize, usize, usize), q: usize, own: f64) -> f64 {
-        let Some((cx, cy, ch)) = self.landing(mv, (i, j, k)) else { return mv.cost + self.to_goal[mv.to_mode] };
-        if cx.lo == OUT || cy.lo == OUT || ch.lo == OUT {
-            return f64::INFINITY;
-        }
-        if mv.to_mode != q || !own.is_finite() {
-            return mv.cost + self.corners(values, mv.to_mode, cx, cy, ch);
-        }
-        let (rest, w) = self.corners_but(values, q, cx, cy, ch, (i, j, k));
-        if w == 0.0 || !rest.is_finite() {
-            mv.cost + rest
-        } else if w < 1.0 {
-            (mv.cost + rest) / (1.0 - w)
-        } else {
-            // lands on its own node: no better than staying
-            mv.cost + own
-        }
-    }
-
-    /// The cells `mv` from node `(i, j, k)` lands in (`lo == OUT` outside the
-    /// domain), or `None` when it lands in the goal set with a finite terminal
-    /// (through switches into a goal trim): a coasting step is cut at the goal
-    /// entry, but the entry is found a hair inside the goal, so a step can
-    /// still end on its boundary.
-    #[inline(always)]
-    fn landing(&self, mv: &Move, (i, j, k): (usize, usize, usize)) -> Option<(Cell1, Cell1, Cell1)> {
-        let rk = mv.row * self.nk + k;
-        let cx = self.xs[(mv.row * self.nx + i) * self.nk + k];
-        let cy = self.ys[(mv.row * self.ny + j) * self.nk + k];
-        let ch = self.hs[rk];
-        if cx.lo == OUT || cy.lo == OUT || ch.lo == OUT {
-            return Some((cx, cy, ch));
-        }
-        let g = self.problem.grid();
-        let d = self.disp[rk];
-        let x = g.axes()[0].points()[i] + d[0];
-        let y = g.axes()[1].points()[j] + d[1];
-        if x * x + y * y <= self.goal_r2 && heading_err(d[2]) <= self.goal_h && self.to_goal[mv.to_mode].is_finite() {
-            return None;
-        }
-        Some((cx, cy, ch))
-    }
-
-    /// [`Kernel::corners`] without the corner at node `(i, j, k)`: the
-    /// weighted sum of the other corners (infinite if one of non-zero weight
-    /// is) and the weight of that one.
-    #[inline(always)]
-    fn corners_but(
-        &self,
-        values: &[AtomicU64],
-        mode: usize,
-        cx: Cell1,
-        cy: Cell1,
-        ch: Cell1,
-        (i, j, k): (usize, usize, usize),
-    ) -> (f64, f64) {
-        let base = mode * self.n;
-        let sy = self.nk;
-        let sx = self.ny * self.nk;
-        let (mut acc, mut own_w) = (0.0, 0.0);
-        for (xi, wx) in [(cx.lo, 1.0 - cx.t), (cx.hi, cx.t)] {
-            if wx == 0.0 {
-                continue;
-            }
-            for (yj, wy) in [(cy.lo, 1.0 - cy.t), (cy.hi, cy.t)] {
-                let w2 = wx * wy;
-                if w2 == 0.0 {
-                    continue;
-                }
-                for (hk, wh) in [(ch.lo, 1.0 - ch.t), (ch.hi, ch.t)] {
-                    let w = w2 * wh;
-                    if w == 0.0 {
-                        continue;
-                    }
-                    if xi as usize == i && yj as usize == j && hk as usize == k {
-                        own_w += w;
-                        continue;
-                    }
-                    let at = base + xi as usize * sx + yj as usize * sy + hk as usize;
-                    let v = f64::from_bits(values[at].load(Ordering::Relaxed));
-                    if v == f64::INFINITY {
-                        return (f64::INFINITY, own_w);
-                    }
-                    acc += w * v;
-                }
-            }
-        }
-        (acc, own_w)
-    }
-
-    /// Strict trilinear read of `mode` over the cells `cx, cy, ch`: infinite
-    /// if a corner of non-zero weight is.
-    #[inline(always)]
-    fn corners(&self, values: &[AtomicU64], mode: usize, cx: Cell1, cy: Cell1, ch: Cell1) -> f64 {
-        // no node has these indices, so every corner is read
-        self.corners_but(values, mode, cx, cy, ch, (usize::MAX, usize::MAX, usize::MAX)).0
-    }
-
-    /// Strict read of `mode` at an arbitrary pose.
-    fn read_at(&self, values: &[AtomicU64], mode: usize, pose: &[f64; 3]) -> f64 {
-        let ax = self.problem.grid().axes();
-        let cell = |c: Option<(usize, usize, f64)>| c.map(|(i, j, t)| Cell1 { lo: i as u32, hi: j as u32, t });
-        match (cell(ax[0].locate(pose[0])), cell(ax[1].locate(pose[1])), cell(ax[2].locate(pose[2]))) {
-            (Some(cx), Some(cy), Some(ch)) => self.corners(values, mode, cx, cy, ch),
-            _ => f64::INFINITY,
-        }
-    }
 }
 /// The least cost per foot of any move, the bound's slope: over the coasting
 /// steps and maneuvers, cost over the straight-line length of the
@@ -950,10 +800,6 @@ fn cost_per_ft(problem: &MaProblem<'_>, moves: &[Vec<Move>], disp_rows: &[Vec<[f
     } else {
         0.0
     }
-}
-
-fn heading_err(psi: f64) -> f64 {
-    ((psi + 180.0).rem_euclid(360.0) - 180.0).abs()
 }
 
 #[cfg(test)]
