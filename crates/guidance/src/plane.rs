@@ -413,10 +413,16 @@ impl<'p, 'a> Kernel<'p, 'a> {
         })
     }
 
+    /// The `(x, y, heading)` indices of `node` (storage order: heading innermost).
+    #[inline]
+    fn ijk(&self, node: usize) -> (usize, usize, usize) {
+        (node / (self.ny * self.nk), (node / self.nk) % self.ny, node % self.nk)
+    }
+
     /// The pruning bound at `node`.
     fn bound_at(&self, node: usize) -> f64 {
         let g = self.problem.grid();
-        let (i, j) = (node / (self.ny * self.nk), (node / self.nk) % self.ny);
+        let (i, j, _) = self.ijk(node);
         let r = g.axes()[0].points()[i].hypot(g.axes()[1].points()[j]);
         self.kappa * (r - self.lb_tol).max(0.0)
     }
@@ -597,13 +603,12 @@ impl<'p, 'a> Kernel<'p, 'a> {
         if list.is_empty() || list.len() * 4 > n {
             return;
         }
-        let ijk = |node: usize| (node / (self.ny * self.nk), (node / self.nk) % self.ny, node % self.nk);
         for pass in 0.. {
             let chunk = |nodes: &[u32]| {
                 let (mut own, mut lab, mut ch) = (vec![0.0; m], vec![NO_ACTION; m], vec![NONE; m]);
                 let mut visit = |node: u32| {
                     let node = node as usize;
-                    self.update(values, policy, choice, node, ijk(node), &mut own, &mut lab, &mut ch);
+                    self.update(values, policy, choice, node, self.ijk(node), &mut own, &mut lab, &mut ch);
                 };
                 if pass % 2 == 0 {
                     nodes.iter().for_each(|&v| visit(v));
