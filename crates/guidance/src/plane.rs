@@ -18,9 +18,13 @@
 //! capture of every coasting step ([`crate::capture`]) does not change from
 //! sweep to sweep and is computed once. Sweeps are Gauss-Seidel in place,
 //! split over the threads by position rows (values shared as atomics, so a
-//! row reads its neighbours' latest values), alternating direction.
+//! row reads its neighbours' latest values).
 //!
-//! Two things make it converge in few sweeps. A short coasting step lands in
+//! Three things make it converge in few sweeps. Each heading slice is swept
+//! in the causal order of its direction of travel (`Kernel::sweep`): a
+//! straight run is settled in one sweep, where the four alternating
+//! directions of fast sweeping served each heading in one sweep of four
+//! (fast grid, maneuver 2 -> 1 lost: 8-10 sweeps instead of 13-15). A short coasting step lands in
 //! a cell of which its own node is a corner, and the kernel solves that
 //! node's equation `J = c + w J + rest` for `J` instead of iterating it
 //! (`Kernel::total`). And once at most a quarter of the nodes are still
@@ -248,6 +252,29 @@ struct Kernel<'p, 'a> {
     /// docs, "The lower bound"); `kappa = 0` prunes nothing.
     kappa: f64,
     lb_tol: f64,
+    /// Runs of heading slices `k0..k1` with one causal order `(rev_x, rev_y)`.
+    runs: Vec<(usize, usize, bool, bool)>,
+}
+
+/// Runs of consecutive heading slices whose forward direction has the same
+/// signs on x and y (a zero component fits either).
+fn heading_runs(psi: &[f64]) -> Vec<(usize, usize, bool, bool)> {
+    let mut runs: Vec<(usize, usize, Option<bool>, Option<bool>)> = Vec::new();
+    for (k, &h) in psi.iter().enumerate() {
+        let (s, c) = h.to_radians().sin_cos();
+        let sign = |v: f64| if v.abs() < 1e-9 { None } else { Some(v > 0.0) };
+        let (rx, ry) = (sign(c), sign(s));
+        let fits = |a: Option<bool>, b: Option<bool>| a.is_none() || b.is_none() || a == b;
+        match runs.last_mut() {
+            Some(r) if fits(r.2, rx) && fits(r.3, ry) => {
+                r.1 = k + 1;
+                r.2 = r.2.or(rx);
+                r.3 = r.3.or(ry);
+            }
+            _ => runs.push((k, k + 1, rx, ry)),
+        }
+    }
+    runs.into_iter().map(|(a, b, x, y)| (a, b, x.unwrap_or(false), y.unwrap_or(false))).collect()
 }
 
 /// Every move of every trim (coasting steps, then timed maneuvers) and the
@@ -410,6 +437,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
             goal_h: dp_goal.heading_tolerance_deg,
             kappa,
             lb_tol,
+            runs: heading_runs(g.axes()[2].points()),
         })
     }
 
@@ -472,8 +500,11 @@ impl<'p, 'a> Kernel<'p, 'a> {
             }
             // policy evaluation between Bellman sweeps: cheap sweeps that carry
             // the values along the current policy
+            let t_pe = start.elapsed().as_secs_f64();
+            let mut pe_done = 0;
             {
                 for e in 0..pe_max {
+                    pe_done += 1;
                     let r = self.sweep(&values, &policy, &choice, iterations + e + 1, settings.parallel, false);
                     if r < (0.1 * residual).max(settings.tolerance) {
                         break;
@@ -487,7 +518,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
             };
             if std::env::var_os("VFG_DEBUG_PLANE").is_some() {
                 eprintln!(
-                    "sweep {iterations}: residual {residual:.3e}, {finite} finite, at {:.2} s",
+                    "sweep {iterations}: residual {residual:.3e}, {finite} finite, at {:.2} s (pe {pe_done} from {t_pe:.2})",
                     start.elapsed().as_secs_f64()
                 );
             }
@@ -523,9 +554,16 @@ impl<'p, 'a> Kernel<'p, 'a> {
         })
     }
 
-    /// One Gauss-Seidel sweep over all nodes (rows of constant x in
-    /// parallel when `parallel`), every mode at each node, then the switch
-    /// closure; returns the largest change.
+    /// One Gauss-Seidel sweep over all nodes, every mode at each node, then
+    /// the switch closure; returns the largest change. The nodes go run by
+    /// run of heading slices ([`heading_runs`]), each run in the causal
+    /// order of its direction of travel (a node heading into +x is updated
+    /// after the nodes at larger x, which its forward moves read), the
+    /// slices of a run innermost (the storage order), and the runs and the
+    /// slices within them forwards on even sweeps and backwards on odd ones
+    /// (a left turn reads slices of larger heading, a right turn of
+    /// smaller). Within a run, rows of constant x are split over the threads
+    /// when `parallel`.
     fn sweep(
         &self,
         values: &[AtomicU64],
@@ -535,45 +573,49 @@ impl<'p, 'a> Kernel<'p, 'a> {
         parallel: bool,
         bellman: bool,
     ) -> f64 {
-        // four orders over (x, y), the heading with x: fast sweeping
-        let (rev_x, rev_y) = (order % 2 == 1, (order / 2) % 2 == 1);
-        // rows of constant x are the work units, the heading innermost (the
-        // storage order)
-        let rows = self.nx;
-        let next = AtomicUsize::new(0);
-        let worker = || {
-            let mut worst: f64 = 0.0;
-            let mut own = vec![0.0; self.m];
-            let mut lab = vec![NO_ACTION; self.m];
-            let mut ch = vec![NONE; self.m];
-            loop {
-                let r = next.fetch_add(1, Ordering::Relaxed);
-                if r >= rows {
-                    break;
-                }
-                let i = if rev_x { rows - 1 - r } else { r };
-                for jj in 0..self.ny {
-                    let j = if rev_y { self.ny - 1 - jj } else { jj };
-                    for kk in 0..self.nk {
-                        let k = if rev_x { self.nk - 1 - kk } else { kk };
-                        let node = (i * self.ny + j) * self.nk + k;
-                        let d = if bellman {
-                            self.update(values, policy, choice, node, (i, j, k), &mut own, &mut lab, &mut ch)
-                        } else {
-                            self.evaluate(values, choice, node, (i, j, k), &mut own)
-                        };
-                        worst = worst.max(d);
+        let back = order % 2 == 1;
+        let mut worst: f64 = 0.0;
+        let n_runs = self.runs.len();
+        for ri in 0..n_runs {
+            let (k0, k1, rx, ry) = self.runs[if back { n_runs - 1 - ri } else { ri }];
+            let next = AtomicUsize::new(0);
+            let rows = self.nx;
+            let worker = || {
+                let mut worst: f64 = 0.0;
+                let mut own = vec![0.0; self.m];
+                let mut lab = vec![NO_ACTION; self.m];
+                let mut ch = vec![NONE; self.m];
+                loop {
+                    let r = next.fetch_add(1, Ordering::Relaxed);
+                    if r >= rows {
+                        break;
+                    }
+                    let i = if rx { rows - 1 - r } else { r };
+                    for jj in 0..self.ny {
+                        let j = if ry { self.ny - 1 - jj } else { jj };
+                        for kk in 0..k1 - k0 {
+                            let k = if back { k1 - 1 - kk } else { k0 + kk };
+                            let node = (i * self.ny + j) * self.nk + k;
+                            let d = if bellman {
+                                self.update(values, policy, choice, node, (i, j, k), &mut own, &mut lab, &mut ch)
+                            } else {
+                                self.evaluate(values, choice, node, (i, j, k), &mut own)
+                            };
+                            worst = worst.max(d);
+                        }
                     }
                 }
-            }
-            worst
-        };
-        if parallel {
-            let threads = rayon::current_num_threads().max(1);
-            (0..threads).into_par_iter().map(|_| worker()).reduce(|| 0.0, f64::max)
-        } else {
-            worker()
+                worst
+            };
+            let w = if parallel {
+                let threads = rayon::current_num_threads().max(1);
+                (0..threads).into_par_iter().map(|_| worker()).reduce(|| 0.0, f64::max)
+            } else {
+                worker()
+            };
+            worst = worst.max(w);
         }
+        worst
     }
 
     /// After a Bellman sweep that made values finite: Bellman updates of the
@@ -814,6 +856,32 @@ mod tests {
     use grid::Axis;
 
     use crate::ma::Goal;
+
+    /// The heading runs cover every slice once, in order, and within a run
+    /// every slice's direction of travel has the run's signs (a zero
+    /// component fits either): four quadrant runs for 72 slices from 0 deg,
+    /// five from -180 deg (the run of headings between -90 and 0 deg and
+    /// the one that starts at 0 deg are not joined across the wrap).
+    #[test]
+    fn heading_runs_split_the_slices_by_quadrant() {
+        for (min, count) in [(0.0, 4), (-180.0, 4), (2.5, 4), (-7.5, 5)] {
+            let psi: Vec<f64> = (0..72).map(|k| min + 5.0 * k as f64).collect();
+            let runs = heading_runs(&psi);
+            assert_eq!(runs.len(), count, "from {min} deg: {runs:?}");
+            assert_eq!(runs[0].0, 0);
+            assert_eq!(runs.last().unwrap().1, 72);
+            for w in runs.windows(2) {
+                assert_eq!(w[0].1, w[1].0);
+            }
+            for &(k0, k1, rx, ry) in &runs {
+                for &h in &psi[k0..k1] {
+                    let (s, c) = h.to_radians().sin_cos();
+                    assert!(c.abs() < 1e-9 || (c > 0.0) == rx, "{h} deg in {k0}..{k1}");
+                    assert!(s.abs() < 1e-9 || (s > 0.0) == ry, "{h} deg in {k0}..{k1}");
+                }
+            }
+        }
+    }
 
     /// The bound's slope is the cost per foot of the fastest trim (1 s per
     /// 50 ft here), and it is under every value of the solved table.
