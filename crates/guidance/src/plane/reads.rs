@@ -109,7 +109,10 @@ impl Kernel<'_, '_> {
 
     /// [`Kernel::corners`] without the corner at node `(i, j, k)`: the
     /// weighted sum of the other corners (infinite if one of non-zero weight
-    /// is) and the weight of that one.
+    /// is) and the weight of that one. Branch-free over the eight corners
+    /// (every corner index is in the table, whatever its weight), so their
+    /// loads overlap: values are never `-inf` or NaN, so the sum is `inf`
+    /// exactly when a corner of non-zero weight is.
     #[inline(always)]
     fn corners_but(
         &self,
@@ -121,33 +124,26 @@ impl Kernel<'_, '_> {
         (i, j, k): (usize, usize, usize),
     ) -> (f64, f64) {
         let base = mode * self.n;
-        let sy = self.nk;
-        let sx = self.ny * self.nk;
+        let (sx, sy) = (self.ny * self.nk, self.nk);
+        // the node's own index (or none, for an out-of-table `i`)
+        let own = if i == usize::MAX { usize::MAX } else { base + i * sx + j * sy + k };
+        let wx = [1.0 - cx.t, cx.t];
+        let wy = [1.0 - cy.t, cy.t];
+        let wh = [1.0 - ch.t, ch.t];
+        let ix = [cx.lo as usize * sx, cx.hi as usize * sx];
+        let iy = [cy.lo as usize * sy, cy.hi as usize * sy];
+        let ih = [ch.lo as usize, ch.hi as usize];
         let (mut acc, mut own_w) = (0.0, 0.0);
-        for (xi, wx) in [(cx.lo, 1.0 - cx.t), (cx.hi, cx.t)] {
-            if wx == 0.0 {
-                continue;
-            }
-            for (yj, wy) in [(cy.lo, 1.0 - cy.t), (cy.hi, cy.t)] {
-                let w2 = wx * wy;
-                if w2 == 0.0 {
-                    continue;
-                }
-                for (hk, wh) in [(ch.lo, 1.0 - ch.t), (ch.hi, ch.t)] {
-                    let w = w2 * wh;
-                    if w == 0.0 {
-                        continue;
-                    }
-                    if xi as usize == i && yj as usize == j && hk as usize == k {
-                        own_w += w;
-                        continue;
-                    }
-                    let at = base + xi as usize * sx + yj as usize * sy + hk as usize;
+        for a in 0..2 {
+            for b in 0..2 {
+                let w2 = wx[a] * wy[b];
+                for c in 0..2 {
+                    let w = w2 * wh[c];
+                    let at = base + ix[a] + iy[b] + ih[c];
                     let v = f64::from_bits(values[at].load(Ordering::Relaxed));
-                    if v == f64::INFINITY {
-                        return (f64::INFINITY, own_w);
-                    }
-                    acc += w * v;
+                    let is_own = at == own;
+                    own_w += if is_own { w } else { 0.0 };
+                    acc += if w != 0.0 && !is_own { w * v } else { 0.0 };
                 }
             }
         }
