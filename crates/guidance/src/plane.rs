@@ -247,11 +247,16 @@ struct Kernel<'p, 'a> {
     /// Terminal value per `(mode, node)`.
     fixed: Vec<Option<f64>>,
     goal_r2: f64,
-    goal_h: f64,
     /// The pruning bound `kappa * max(0, |(x, y)| - lb_tol)` under every value (module
     /// docs, "The lower bound"); `kappa = 0` prunes nothing.
     kappa: f64,
     lb_tol: f64,
+    /// Per `(row, k)`: whether the heading after the move is within the goal's
+    /// heading tolerance.
+    goal_heading: Vec<bool>,
+    /// The x and y breakpoints, ft.
+    px: Vec<f64>,
+    py: Vec<f64>,
     /// Runs of heading slices `k0..k1` with one causal order `(rev_x, rev_y)`.
     runs: Vec<(usize, usize, bool, bool)>,
 }
@@ -417,6 +422,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
             }
             r
         };
+        let goal_heading = disp.iter().map(|d| reads::heading_err(d[2]) <= dp_goal.heading_tolerance_deg).collect();
         Some(Self {
             problem,
             m,
@@ -434,9 +440,11 @@ impl<'p, 'a> Kernel<'p, 'a> {
             entry,
             fixed,
             goal_r2: dp_goal.position_tolerance * dp_goal.position_tolerance,
-            goal_h: dp_goal.heading_tolerance_deg,
             kappa,
             lb_tol,
+            goal_heading,
+            px: g.axes()[0].points().to_vec(),
+            py: g.axes()[1].points().to_vec(),
             runs: heading_runs(g.axes()[2].points()),
         })
     }
@@ -703,10 +711,14 @@ impl<'p, 'a> Kernel<'p, 'a> {
                         continue;
                     }
                 }
-                if mv.cost >= own[q] || self.pruned(mv, (i, j, k), own[q] - mv.cost) {
+                if mv.cost >= own[q] {
                     continue;
                 }
-                let total = self.total(values, mv, (i, j, k), q, own[q]);
+                let xy = self.landing_xy(mv, (i, j, k));
+                if self.pruned(xy, own[q] - mv.cost) {
+                    continue;
+                }
+                let total = self.total(values, mv, (i, j, k), q, own[q], xy);
                 if total < own[q] {
                     if lab[q] == NO_ACTION || total < own[q] - dp::TIE {
                         lab[q] = mv.label;
@@ -798,7 +810,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
                 own[q] = self.capture_value(values, q, node, self.entry[at]);
             } else if c < SWITCH {
                 let mv = &self.moves[q][c as usize];
-                own[q] = self.total(values, mv, ijk, q, own[q]);
+                own[q] = self.total(values, mv, ijk, q, own[q], self.landing_xy(mv, ijk));
             }
         }
         for _ in 0..self.m {

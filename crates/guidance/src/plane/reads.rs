@@ -17,16 +17,19 @@ impl Kernel<'_, '_> {
     /// `budget` (its cost subtracted from the value to beat), with a margin
     /// far above rounding: its read cannot beat the stored value.
     #[inline(always)]
-    pub(super) fn pruned(&self, mv: &Move, (i, j, k): (usize, usize, usize), budget: f64) -> bool {
+    pub(super) fn pruned(&self, (x, y): (f64, f64), budget: f64) -> bool {
         if self.kappa == 0.0 || !budget.is_finite() {
             return false;
         }
-        let g = self.problem.grid();
-        let d = self.disp[mv.row * self.nk + k];
-        let x = g.axes()[0].points()[i] + d[0];
-        let y = g.axes()[1].points()[j] + d[1];
         let reach = budget / self.kappa * (1.0 + 1e-9) + self.lb_tol + 1e-9;
         x * x + y * y > reach * reach
+    }
+
+    /// Where `mv` from node `(i, j, k)` lands in the plane, ft.
+    #[inline(always)]
+    pub(super) fn landing_xy(&self, mv: &Move, (i, j, k): (usize, usize, usize)) -> (f64, f64) {
+        let d = self.disp[mv.row * self.nk + k];
+        (self.px[i] + d[0], self.py[j] + d[1])
     }
 
     /// Total of the coasting step of mode `q` cut at the goal entry `entry` s from `node`.
@@ -55,7 +58,7 @@ impl Kernel<'_, '_> {
     /// read, so the set of finite values grows exactly as before, and the
     /// solved total is never below the fixed point when the other corners
     /// are not (it is monotone in them), so the iteration still descends
-    /// onto the fixed point from above.
+    /// onto the fixed point from above. `xy` is [`Kernel::landing_xy`].
     #[inline(always)]
     pub(super) fn total(
         &self,
@@ -64,8 +67,9 @@ impl Kernel<'_, '_> {
         (i, j, k): (usize, usize, usize),
         q: usize,
         own: f64,
+        xy: (f64, f64),
     ) -> f64 {
-        let Some((cx, cy, ch)) = self.landing(mv, (i, j, k)) else { return mv.cost + self.to_goal[mv.to_mode] };
+        let Some((cx, cy, ch)) = self.landing(mv, (i, j, k), xy) else { return mv.cost + self.to_goal[mv.to_mode] };
         if cx.lo == OUT || cy.lo == OUT || ch.lo == OUT {
             return f64::INFINITY;
         }
@@ -89,7 +93,12 @@ impl Kernel<'_, '_> {
     /// entry, but the entry is found a hair inside the goal, so a step can
     /// still end on its boundary.
     #[inline(always)]
-    fn landing(&self, mv: &Move, (i, j, k): (usize, usize, usize)) -> Option<(Cell1, Cell1, Cell1)> {
+    fn landing(
+        &self,
+        mv: &Move,
+        (i, j, k): (usize, usize, usize),
+        (x, y): (f64, f64),
+    ) -> Option<(Cell1, Cell1, Cell1)> {
         let rk = mv.row * self.nk + k;
         let cx = self.xs[(mv.row * self.nx + i) * self.nk + k];
         let cy = self.ys[(mv.row * self.ny + j) * self.nk + k];
@@ -97,11 +106,7 @@ impl Kernel<'_, '_> {
         if cx.lo == OUT || cy.lo == OUT || ch.lo == OUT {
             return Some((cx, cy, ch));
         }
-        let g = self.problem.grid();
-        let d = self.disp[rk];
-        let x = g.axes()[0].points()[i] + d[0];
-        let y = g.axes()[1].points()[j] + d[1];
-        if x * x + y * y <= self.goal_r2 && heading_err(d[2]) <= self.goal_h && self.to_goal[mv.to_mode].is_finite() {
+        if self.goal_heading[rk] && x * x + y * y <= self.goal_r2 && self.to_goal[mv.to_mode].is_finite() {
             return None;
         }
         Some((cx, cy, ch))
@@ -109,10 +114,8 @@ impl Kernel<'_, '_> {
 
     /// [`Kernel::corners`] without the corner at node `(i, j, k)`: the
     /// weighted sum of the other corners (infinite if one of non-zero weight
-    /// is) and the weight of that one. Branch-free over the eight corners
-    /// (every corner index is in the table, whatever its weight), so their
-    /// loads overlap: values are never `-inf` or NaN, so the sum is `inf`
-    /// exactly when a corner of non-zero weight is.
+    /// is) and the weight of that one (0 when the node is no corner of the
+    /// cells, the common case, read by [`Kernel::corners`]).
     #[inline(always)]
     fn corners_but(
         &self,
@@ -125,8 +128,11 @@ impl Kernel<'_, '_> {
     ) -> (f64, f64) {
         let base = mode * self.n;
         let (sx, sy) = (self.ny * self.nk, self.nk);
-        // the node's own index (or none, for an out-of-table `i`)
-        let own = if i == usize::MAX { usize::MAX } else { base + i * sx + j * sy + k };
+        let corner = |c: Cell1, at: usize| c.lo as usize == at || c.hi as usize == at;
+        if !(corner(cx, i) && corner(cy, j) && corner(ch, k)) {
+            return (self.corners(values, mode, cx, cy, ch), 0.0);
+        }
+        let own = base + i * sx + j * sy + k;
         let wx = [1.0 - cx.t, cx.t];
         let wy = [1.0 - cy.t, cy.t];
         let wh = [1.0 - ch.t, ch.t];
@@ -151,11 +157,38 @@ impl Kernel<'_, '_> {
     }
 
     /// Strict trilinear read of `mode` over the cells `cx, cy, ch`: infinite
-    /// if a corner of non-zero weight is.
+    /// if a corner of non-zero weight is. Branch-free over the eight corners
+    /// (every corner index is in the table, whatever its weight), so their
+    /// loads overlap; values are never `-inf` or NaN, so the sum is `inf`
+    /// exactly when a corner of non-zero weight is.
     #[inline(always)]
     fn corners(&self, values: &[AtomicU64], mode: usize, cx: Cell1, cy: Cell1, ch: Cell1) -> f64 {
-        // no node has these indices, so every corner is read
-        self.corners_but(values, mode, cx, cy, ch, (usize::MAX, usize::MAX, usize::MAX)).0
+        let base = mode * self.n;
+        let (sx, sy) = (self.ny * self.nk, self.nk);
+        let wx = [1.0 - cx.t, cx.t];
+        let wy = [1.0 - cy.t, cy.t];
+        let wh = [1.0 - ch.t, ch.t];
+        let ix = [cx.lo as usize * sx, cx.hi as usize * sx];
+        let iy = [cy.lo as usize * sy, cy.hi as usize * sy];
+        let ih = [ch.lo as usize, ch.hi as usize];
+        // most reads of the first sweeps meet an unreached corner: one load
+        // answers them (a corner of zero weight does not count)
+        let first = base + ix[0] + iy[0] + ih[0];
+        if wx[0] * wy[0] * wh[0] != 0.0 && f64::from_bits(values[first].load(Ordering::Relaxed)) == f64::INFINITY {
+            return f64::INFINITY;
+        }
+        let mut acc = 0.0;
+        for a in 0..2 {
+            for b in 0..2 {
+                let w2 = wx[a] * wy[b];
+                for c in 0..2 {
+                    let w = w2 * wh[c];
+                    let v = f64::from_bits(values[base + ix[a] + iy[b] + ih[c]].load(Ordering::Relaxed));
+                    acc += if w != 0.0 { w * v } else { 0.0 };
+                }
+            }
+        }
+        acc
     }
 
     /// Strict read of `mode` at an arbitrary pose.
@@ -169,6 +202,6 @@ impl Kernel<'_, '_> {
     }
 }
 
-fn heading_err(psi: f64) -> f64 {
+pub(super) fn heading_err(psi: f64) -> f64 {
     ((psi + 180.0).rem_euclid(360.0) - 180.0).abs()
 }
