@@ -133,19 +133,14 @@ impl Kernel<'_, '_> {
             return (self.corners(values, mode, cx, cy, ch), 0.0);
         }
         let own = base + i * sx + j * sy + k;
-        let wx = [1.0 - cx.t, cx.t];
-        let wy = [1.0 - cy.t, cy.t];
-        let wh = [1.0 - ch.t, ch.t];
-        let ix = [cx.lo as usize * sx, cx.hi as usize * sx];
-        let iy = [cy.lo as usize * sy, cy.hi as usize * sy];
-        let ih = [ch.lo as usize, ch.hi as usize];
+        let Stencil { wx, wy, wh, ix, iy, ih } = self.stencil(mode, cx, cy, ch);
         let (mut acc, mut own_w) = (0.0, 0.0);
         for a in 0..2 {
             for b in 0..2 {
                 let w2 = wx[a] * wy[b];
                 for c in 0..2 {
                     let w = w2 * wh[c];
-                    let at = base + ix[a] + iy[b] + ih[c];
+                    let at = ix[a] + iy[b] + ih[c];
                     let v = f64::from_bits(values[at].load(Ordering::Relaxed));
                     let is_own = at == own;
                     own_w += if is_own { w } else { 0.0 };
@@ -163,17 +158,10 @@ impl Kernel<'_, '_> {
     /// exactly when a corner of non-zero weight is.
     #[inline(always)]
     fn corners(&self, values: &[AtomicU64], mode: usize, cx: Cell1, cy: Cell1, ch: Cell1) -> f64 {
-        let base = mode * self.n;
-        let (sx, sy) = (self.ny * self.nk, self.nk);
-        let wx = [1.0 - cx.t, cx.t];
-        let wy = [1.0 - cy.t, cy.t];
-        let wh = [1.0 - ch.t, ch.t];
-        let ix = [cx.lo as usize * sx, cx.hi as usize * sx];
-        let iy = [cy.lo as usize * sy, cy.hi as usize * sy];
-        let ih = [ch.lo as usize, ch.hi as usize];
+        let Stencil { wx, wy, wh, ix, iy, ih } = self.stencil(mode, cx, cy, ch);
         // most reads of the first sweeps meet an unreached corner: one load
         // answers them (a corner of zero weight does not count)
-        let first = base + ix[0] + iy[0] + ih[0];
+        let first = ix[0] + iy[0] + ih[0];
         if wx[0] * wy[0] * wh[0] != 0.0 && f64::from_bits(values[first].load(Ordering::Relaxed)) == f64::INFINITY {
             return f64::INFINITY;
         }
@@ -183,12 +171,28 @@ impl Kernel<'_, '_> {
                 let w2 = wx[a] * wy[b];
                 for c in 0..2 {
                     let w = w2 * wh[c];
-                    let v = f64::from_bits(values[base + ix[a] + iy[b] + ih[c]].load(Ordering::Relaxed));
+                    let v = f64::from_bits(values[ix[a] + iy[b] + ih[c]].load(Ordering::Relaxed));
                     acc += if w != 0.0 { w * v } else { 0.0 };
                 }
             }
         }
         acc
+    }
+
+    /// The corner weights and table offsets of the cells `cx, cy, ch` of
+    /// `mode` (the mode's base in the x offsets).
+    #[inline(always)]
+    fn stencil(&self, mode: usize, cx: Cell1, cy: Cell1, ch: Cell1) -> Stencil {
+        let base = mode * self.n;
+        let (sx, sy) = (self.ny * self.nk, self.nk);
+        Stencil {
+            wx: [1.0 - cx.t, cx.t],
+            wy: [1.0 - cy.t, cy.t],
+            wh: [1.0 - ch.t, ch.t],
+            ix: [base + cx.lo as usize * sx, base + cx.hi as usize * sx],
+            iy: [cy.lo as usize * sy, cy.hi as usize * sy],
+            ih: [ch.lo as usize, ch.hi as usize],
+        }
     }
 
     /// Strict read of `mode` at an arbitrary pose.
@@ -200,6 +204,19 @@ impl Kernel<'_, '_> {
             _ => f64::INFINITY,
         }
     }
+}
+
+/// The eight corners of a landing cell, axis by axis: the weights of the
+/// lower and upper breakpoint and their offsets in the value table (the
+/// mode's base added on x); corner `(a, b, c)` is at `ix[a] + iy[b] + ih[c]`
+/// with weight `wx[a] * wy[b] * wh[c]`.
+struct Stencil {
+    wx: [f64; 2],
+    wy: [f64; 2],
+    wh: [f64; 2],
+    ix: [usize; 2],
+    iy: [usize; 2],
+    ih: [usize; 2],
 }
 
 pub(super) fn heading_err(psi: f64) -> f64 {
