@@ -24,8 +24,8 @@
 //! in the causal order of its direction of travel (`Kernel::sweep`): a
 //! straight run is settled in one sweep, where the four alternating
 //! directions of fast sweeping served each heading in one sweep of four
-//! (fast grid, maneuver 2 -> 1 lost: 8-10 sweeps instead of 13-15). A short coasting step lands in
-//! a cell of which its own node is a corner, and the kernel solves that
+//! (fast grid, maneuver 2 -> 1 lost: 8-10 sweeps instead of 13-15). A short
+//! coasting step lands in a cell of which its own node is a corner, and the kernel solves that
 //! node's equation `J = c + w J + rest` for `J` instead of iterating it
 //! (`Kernel::total`). And once at most a quarter of the nodes are still
 //! `inf` after a sweep, passes over those nodes alone settle the set of
@@ -437,9 +437,8 @@ impl<'p, 'a> Kernel<'p, 'a> {
 
     /// The pruning bound at `node`.
     fn bound_at(&self, node: usize) -> f64 {
-        let g = self.problem.grid();
         let (i, j, _) = self.ijk(node);
-        let r = g.axes()[0].points()[i].hypot(g.axes()[1].points()[j]);
+        let r = self.px[i].hypot(self.py[j]);
         self.kappa * (r - self.lb_tol).max(0.0)
     }
 
