@@ -97,7 +97,7 @@ const RESIDUAL_RIGHT_DEG_S: f64 = 2.0;
 const IDENTIFY_S: f64 = 2.0;
 /// Background recalculation: the recalculated value function replaces the look-ahead this long
 /// after identification, s. A stated latency, not the measured solve time, so that the row is
-/// deterministic; the fast-grid solve takes 1-2 s on this 2-core machine (in the report), so
+/// deterministic; the mission-grid solve takes 1-2 s on this 2-core machine (in the report), so
 /// 10 s is a flight computer about five times slower.
 const RECALC_LATENCY_S: f64 = 10.0;
 
@@ -161,7 +161,7 @@ struct Strategy<'a> {
     /// Expected to fly the whole mission (checked).
     should_arrive: bool,
     /// The position error bound checked at every waypoint of a nominal run with feedback and
-    /// replanning, ft: [`POSITION_BOUND_FT`] for the fast grid's 10 ft goal; the finishing
+    /// replanning, ft: [`POSITION_BOUND_FT`] for the mission grid's 10 ft goal; the finishing
     /// region's half width for the final-region grid, whose goal is that wide.
     position_bound_ft: f64,
 }
@@ -357,7 +357,7 @@ fn fly(st: &Strategy<'_>) -> Result<Mission, StudyError> {
 }
 
 pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), StudyError> {
-    let path = project_root().join("examples").join("lateral-fast-grid.toml");
+    let path = project_root().join("examples").join("lateral-mission-grid.toml");
     let g = vfguide_cli::files::load_grid(&path).map_err(|e| StudyError::file("read", &path, e))?;
     let nominal = load("lateral-nominal.toml")?;
     let rcfg = load("lateral-test1.toml")?;
@@ -369,8 +369,8 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     let pr = super::lateral::problem(&rcfg, grid, coast, (tol_ft, tol_deg))?;
     let rule = InfinityRule::Strict;
     // one thread: the same values on every run (the flights are a closed loop around them)
-    let sol_n = solve_ma(res, STUDY, "lateral-nominal (fast grid)", &pn, false, tol, rule)?;
-    let sol_r = solve_ma(res, STUDY, "lateral-test1 (fast grid)", &pr, false, tol, rule)?;
+    let sol_n = solve_ma(res, STUDY, "lateral-nominal (mission grid)", &pn, false, tol, rule)?;
+    let sol_r = solve_ma(res, STUDY, "lateral-test1 (mission grid)", &pr, false, tol, rule)?;
     let recalc_wall = sol_r.wall.as_secs_f64();
     // the coarser grid near the goal that the finishing region allows (thesis 4.4)
     let fr_path = project_root().join("examples").join("lateral-final-region-grid.toml");
@@ -385,9 +385,9 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
     let sol_f = solve_ma(res, STUDY, "lateral-nominal (final-region grid)", &pf, false, tol_f, InfinityRule::Strict)?;
     let coarse = Coarse {
         points: gf.grid.len(),
-        fast_points: grid.len(),
+        mission_points: grid.len(),
         wall_s: sol_f.wall.as_secs_f64(),
-        fast_wall_s: sol_n.wall.as_secs_f64(),
+        mission_wall_s: sol_n.wall.as_secs_f64(),
     };
     let fv = Reader { table: &sol_f.values, rule: InfinityRule::Strict };
     let nv = Reader { table: &sol_n.values, rule };
@@ -564,12 +564,12 @@ fn fmt_opt(t: Option<f64>) -> String {
     t.map_or("-".into(), |t| format!("{t:.1}"))
 }
 
-/// The final-region grid against the fast grid: points per trim and nominal solve wall time, s.
+/// The final-region grid against the mission grid: points per trim and nominal solve wall time, s.
 struct Coarse {
     points: usize,
-    fast_points: usize,
+    mission_points: usize,
     wall_s: f64,
-    fast_wall_s: f64,
+    mission_wall_s: f64,
 }
 
 fn report_text(
@@ -600,12 +600,12 @@ fn report_text(
         DISTURBANCE.command_delay_s,
         DISTURBANCE.turn_rate_scale_error * 100.0,
         DISTURBANCE.turn_rate_bias_deg_s,
-        grid.file_name().and_then(|n| n.to_str()).unwrap_or("the fast grid"),
+        grid.file_name().and_then(|n| n.to_str()).unwrap_or("the mission grid"),
         FAILURE_S + IDENTIFY_S,
         coarse.points,
-        coarse.fast_points,
+        coarse.mission_points,
         coarse.wall_s,
-        coarse.fast_wall_s,
+        coarse.mission_wall_s,
     );
     s.push_str("| case | strategy | mission time (s) | waypoints | worst position error (ft) | worst altitude error (ft) | plans |\n");
     s.push_str("|---|---|---|---|---|---|---|\n");
