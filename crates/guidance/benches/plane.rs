@@ -1,8 +1,11 @@
 //! Benchmarks of the horizontal-plane kernel on the lateral automaton
 //! (thesis Table A.11, a Dubins car of R = 143.24 ft) at a 10 ft / 5 deg
 //! goal: one Bellman sweep of the fine grid (1.05 M points per trim, the
-//! grid of `examples/lateral-fine-grid.toml`, table set-up included) and
-//! one guidance decision (Eq. 2.2) on the fast grid's value function.
+//! grid and coasting steps of `examples/lateral-fine-grid.toml`, table
+//! set-up included) and one guidance decision (Eq. 2.2) on the value
+//! function of `examples/lateral-fast-grid.toml` (its axes, 36 heading
+//! slices and coasting steps, written out here: the grid files are read by
+//! the CLI crate).
 //!
 //! `cargo bench -p vfguide-guidance --bench plane`
 
@@ -24,12 +27,15 @@ fn lateral() -> Automaton {
     .unwrap()
 }
 
-fn grid(ratio: f64, max_step: f64) -> Grid {
+fn grid(ratio: f64, max_step: f64, slices: usize) -> Grid {
     let a = || Axis::geometric_capped(0.0, 5.0, ratio, max_step, 4000.0).unwrap();
-    Grid::new(vec![a(), a(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap()
+    Grid::new(vec![a(), a(), Axis::periodic(0.0, 360.0, slices).unwrap()]).unwrap()
 }
 
-const RULE: CoastRule = CoastRule::Geometric { min_s: 0.1, max_s: 200.0, ratio: 2.0 };
+/// Geometric coasting steps from `min_s` s (ratio 2, up to 200 s), as the grid files set them.
+const fn steps(min_s: f64) -> CoastRule {
+    CoastRule::Geometric { min_s, max_s: 200.0, ratio: 2.0 }
+}
 
 fn goal() -> Goal {
     Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 }
@@ -37,8 +43,8 @@ fn goal() -> Goal {
 
 fn sweep(c: &mut Criterion) {
     let a = lateral();
-    let g = grid(1.1, 110.0);
-    let p = MaProblem::new(&a, &g, goal(), RULE, 10.0);
+    let g = grid(1.1, 110.0, 72);
+    let p = MaProblem::new(&a, &g, goal(), steps(0.125), 10.0);
     let solver = Solver::new(SolverSettings {
         tolerance: 1e-3,
         max_iterations: 1,
@@ -56,8 +62,8 @@ fn sweep(c: &mut Criterion) {
 
 fn decision(c: &mut Criterion) {
     let a = lateral();
-    let g = grid(1.3, 800.0);
-    let p = MaProblem::new(&a, &g, goal(), RULE, 10.0);
+    let g = grid(1.3, 800.0, 36);
+    let p = MaProblem::new(&a, &g, goal(), steps(0.25), 10.0);
     let settings =
         SolverSettings { tolerance: 1e-2, max_iterations: 100, parallel: true, infinity: InfinityRule::Strict };
     let vf = plane::solve(&p, &Solver::new(settings).unwrap(), &mut Silent).unwrap();
