@@ -16,9 +16,10 @@
 //! two table entries and eight corners, with no trigonometry and no search
 //! (the axes may be non-uniform, e.g. geometric about the goal). The goal
 //! capture of every coasting step ([`crate::capture`]) does not change from
-//! sweep to sweep and is computed once. Sweeps are Gauss-Seidel in place,
-//! split over the threads by position rows (values shared as atomics, so a
-//! row reads its neighbours' latest values).
+//! sweep to sweep and is computed once. Sweeps are Gauss-Seidel in place
+//! (values shared as atomics), split over the threads by bands of y that go
+//! through the rows of x in step, each a row behind the band before it
+//! (`Kernel::sweep_run`), so that two threads converge in the sweeps of one.
 //!
 //! Three things make it converge in few sweeps. Each heading slice is swept
 //! in the causal order of its direction of travel (`Kernel::sweep`): a
@@ -149,7 +150,8 @@ fn check_start_shape(problem: &MaProblem<'_>, nodes: usize, channels: &[usize]) 
 /// [`solve`] continued from a checkpoint that it handed to the observer
 /// (see [`Solver::resume`]). With one worker thread (or on the generic
 /// solver's path) the result is the uninterrupted solve's, bit for bit; with
-/// more, rows of the kernel race on shared values, so no two runs agree bit
+/// more, a band of the kernel can read newer values of the band before it
+/// than one thread would (`Kernel::sweep_run`), so runs need not agree bit
 /// for bit, but every one converges to the fixed point.
 ///
 /// # Errors

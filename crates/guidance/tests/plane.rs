@@ -199,3 +199,31 @@ fn resumed_solves_match_the_uninterrupted_ones_bit_for_bit() {
     assert!(!uses_kernel(&p, renorm.settings()));
     resumes_bit_for_bit(&p, &renorm, 2);
 }
+
+/// The kernel on a pool of three threads (three bands of y per run of
+/// heading slices, more threads than this machine may have cores) reaches
+/// the one-thread fixed point, in at most one sweep more: a band reads the
+/// rows the bands before it have swept, as the one-thread order does.
+#[test]
+fn bands_of_three_threads_reach_the_one_thread_fixed_point() {
+    let a = lateral(false);
+    let g = grid();
+    let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+    let p = MaProblem::new(&a, &g, goal, CoastRule::Geometric { min_s: 0.1, max_s: 40.0, ratio: 2.0 }, 10.0);
+    let settings =
+        |parallel| SolverSettings { tolerance: 1e-8, max_iterations: 5000, parallel, infinity: InfinityRule::Strict };
+    let one = solve(&p, &Solver::new(settings(false)).unwrap(), &mut Silent).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+    let three = pool.install(|| solve(&p, &Solver::new(settings(true)).unwrap(), &mut Silent).unwrap());
+    assert_eq!(three.termination, dp::Termination::Converged);
+    assert!(
+        three.iterations <= one.iterations + 1,
+        "{} sweeps on three threads, {} on one",
+        three.iterations,
+        one.iterations
+    );
+    for (i, (x, y)) in three.values.values().iter().zip(one.values.values()).enumerate() {
+        let same = (x == y) || (x - y).abs() <= 1e-7 * x.abs().max(1.0);
+        assert!(same, "value {i}: three threads {x}, one {y}");
+    }
+}

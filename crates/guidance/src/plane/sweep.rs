@@ -2,10 +2,9 @@
 //! of heading slices, each in the causal order of its direction of travel
 //! (module docs of `guidance::plane`).
 
-use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU32, AtomicU64, AtomicUsize, Ordering};
 
 use dp::NO_ACTION;
-use rayon::prelude::*;
 
 use super::{Kernel, NONE};
 
@@ -18,11 +17,8 @@ impl Kernel<'_, '_> {
     /// slices of a run innermost (the storage order), and the runs and the
     /// slices within them forwards on even sweeps and backwards on odd ones
     /// (a left turn reads slices of larger heading, a right turn of
-    /// smaller). When `parallel` with two threads or more, two runs that are
-    /// not neighbours go at once ([`run_pairs`]), each on its share of the
-    /// threads, and a run's rows of constant x are split over the threads
-    /// it has (with one, they go in order); below four runs the runs go one
-    /// by one with their rows split over all threads.
+    /// smaller). When `parallel`, each run is split into bands of y, one
+    /// per thread ([`Kernel::sweep_run`]).
     pub(super) fn sweep(
         &self,
         values: &[AtomicU64],
@@ -34,55 +30,26 @@ impl Kernel<'_, '_> {
     ) -> f64 {
         let back = order % 2 == 1;
         let n_runs = self.runs.len();
-        let run_at = |ri: usize| if back { n_runs - 1 - ri } else { ri };
-        let threads = if parallel { rayon::current_num_threads().max(1) } else { 1 };
-        let sweep_run = |run: usize, rows: &RowClaims, from_back: bool, workers: usize| {
-            self.sweep_run(values, policy, choice, run, back, (rows, from_back), workers, bellman)
-        };
+        let bands = if parallel { rayon::current_num_threads().clamp(1, self.ny) } else { 1 };
         let mut worst: f64 = 0.0;
-        match run_pairs(n_runs) {
-            // two runs at a time, each on half the threads: a run's rows go in causal order
-            // on one thread, so its straight moves read this sweep's values (rows split over
-            // threads within a run read neighbour rows another thread has not reached yet);
-            // a thread done with its run takes the other run's rows from the far end
-            Some(pairs) if threads >= 2 => {
-                let half = threads / 2;
-                for (a, b) in pairs {
-                    let (a, b) = (run_at(a), b.map(run_at));
-                    let ra = RowClaims::new(self.nx);
-                    let w = match b {
-                        Some(b) => {
-                            let rb = RowClaims::new(self.nx);
-                            let (wa, wb) = rayon::join(
-                                || sweep_run(a, &ra, false, half).max(sweep_run(b, &rb, true, half)),
-                                || {
-                                    sweep_run(b, &rb, false, threads - half).max(sweep_run(
-                                        a,
-                                        &ra,
-                                        true,
-                                        threads - half,
-                                    ))
-                                },
-                            );
-                            wa.max(wb)
-                        }
-                        None => sweep_run(a, &ra, false, threads),
-                    };
-                    worst = worst.max(w);
-                }
-            }
-            _ => {
-                for ri in 0..n_runs {
-                    worst = worst.max(sweep_run(run_at(ri), &RowClaims::new(self.nx), false, threads));
-                }
-            }
+        for ri in 0..n_runs {
+            let run = if back { n_runs - 1 - ri } else { ri };
+            worst = worst.max(self.sweep_run(values, policy, choice, run, back, bands, bellman));
         }
         worst
     }
 
-    /// One run of heading slices (`self.runs[run]`) in its causal order: its
-    /// rows of constant x as claimed from `rows` (from the far end of the
-    /// order when `from_back`), by `workers` threads.
+    /// One run of heading slices (`self.runs[run]`) in its causal order,
+    /// split into `bands` bands of y (consecutive in the run's y order), one
+    /// thread each, which go through the rows of constant x in the run's x
+    /// order; a band starts a row only once the band before it has finished
+    /// that row. So every band reads the rows the bands before it have
+    /// already swept, as the one-thread sweep (which goes row by row, the
+    /// whole of y in each) does, and the sweeps to convergence stay those
+    /// of one thread; the bands before it may also be ahead, which only
+    /// gives it newer values. (Rows split over the threads, as before,
+    /// raced: a row often read a neighbour row another thread had not
+    /// reached yet, and two-thread solves took a sweep or two more.)
     #[allow(clippy::too_many_arguments)]
     fn sweep_run(
         &self,
@@ -91,24 +58,29 @@ impl Kernel<'_, '_> {
         choice: &[AtomicU32],
         run: usize,
         back: bool,
-        (rows, from_back): (&RowClaims, bool),
-        workers: usize,
+        bands: usize,
         bellman: bool,
     ) -> f64 {
         let (k0, k1, rx, ry) = self.runs[run];
-        let nx = self.nx;
-        let worker = || {
+        let (nx, ny) = (self.nx, self.ny);
+        // rows finished per band
+        let done: Vec<AtomicUsize> = (0..bands).map(|_| AtomicUsize::new(0)).collect();
+        let band = |b: usize| {
             let mut worst: f64 = 0.0;
             let mut own = vec![0.0; self.m];
             let mut lab = vec![NO_ACTION; self.m];
             let mut ch = vec![NONE; self.m];
-            while let Some(r) = rows.claim(from_back) {
+            let (j0, j1) = (b * ny / bands, (b + 1) * ny / bands);
+            for r in 0..nx {
+                if b > 0 {
+                    wait_for(&done[b - 1], r);
+                }
                 let i = if rx { nx - 1 - r } else { r };
-                for jj in 0..self.ny {
-                    let j = if ry { self.ny - 1 - jj } else { jj };
+                for jj in j0..j1 {
+                    let j = if ry { ny - 1 - jj } else { jj };
                     for kk in 0..k1 - k0 {
                         let k = if back { k1 - 1 - kk } else { k0 + kk };
-                        let node = (i * self.ny + j) * self.nk + k;
+                        let node = (i * ny + j) * self.nk + k;
                         let d = if bellman {
                             self.update(values, policy, choice, node, (i, j, k), &mut own, &mut lab, &mut ch)
                         } else {
@@ -117,60 +89,39 @@ impl Kernel<'_, '_> {
                         worst = worst.max(d);
                     }
                 }
+                done[b].store(r + 1, Ordering::Release);
             }
             worst
         };
-        if workers > 1 {
-            (0..workers).into_par_iter().map(|_| worker()).reduce(|| 0.0, f64::max)
+        chain(0, bands, &band)
+    }
+}
+
+/// Run `band(b)` for every band from `b` on, each on its own task: the
+/// first on this thread, the others forked after it ([`rayon::join`] runs
+/// its first closure here at once, so a band that waits for the one before
+/// it waits for a band that is already running, never for one queued
+/// behind it on the same thread).
+fn chain<F: Fn(usize) -> f64 + Sync>(b: usize, bands: usize, band: &F) -> f64 {
+    if b + 1 >= bands {
+        return band(b);
+    }
+    let (x, y) = rayon::join(|| band(b), || chain(b + 1, bands, band));
+    x.max(y)
+}
+
+/// Wait until `done` (rows finished by the band before) is past `row`.
+#[inline]
+fn wait_for(done: &AtomicUsize, row: usize) {
+    let mut spins = 0u32;
+    while done.load(Ordering::Acquire) <= row {
+        if spins < 1 << 12 {
+            std::hint::spin_loop();
+            spins += 1;
         } else {
-            worker()
+            std::thread::yield_now();
         }
     }
-}
-
-/// The rows of one run left to sweep, claimed from the front of its causal
-/// order by the threads it belongs to and from the back by a thread done
-/// with its own run: `front << 32 | back`, the counts claimed at each end.
-pub(super) struct RowClaims {
-    state: AtomicU64,
-    rows: u64,
-}
-
-impl RowClaims {
-    pub(super) fn new(rows: usize) -> Self {
-        Self { state: AtomicU64::new(0), rows: rows as u64 }
-    }
-
-    /// The next row (position in the causal order) from the front, or from
-    /// the back; `None` once every row is claimed.
-    #[inline]
-    pub(super) fn claim(&self, from_back: bool) -> Option<usize> {
-        let mut s = self.state.load(Ordering::Relaxed);
-        loop {
-            let (f, b) = (s >> 32, s & 0xFFFF_FFFF);
-            if f + b >= self.rows {
-                return None;
-            }
-            let next = if from_back { s + 1 } else { s + (1 << 32) };
-            match self.state.compare_exchange_weak(s, next, Ordering::Relaxed, Ordering::Relaxed) {
-                Ok(_) => return Some(if from_back { (self.rows - 1 - b) as usize } else { f as usize }),
-                Err(now) => s = now,
-            }
-        }
-    }
-}
-
-/// With at least four runs, the pairs of runs (by position in the sweep)
-/// that are swept at the same time: `i` with `i + ceil(runs / 2)`, so that
-/// no two runs of a pair are neighbours on the circle of headings (a short
-/// turn reads the neighbouring run; the pairs share only long turns). The
-/// last pair of an odd count has one run. `None` below four runs.
-pub(super) fn run_pairs(runs: usize) -> Option<Vec<(usize, Option<usize>)>> {
-    if runs < 4 {
-        return None;
-    }
-    let h = runs.div_ceil(2);
-    Some((0..h).map(|i| (i, (i + h < runs).then_some(i + h))).collect())
 }
 
 /// Runs of consecutive heading slices whose forward direction has the same
@@ -221,47 +172,6 @@ mod tests {
                     assert!(s.abs() < 1e-9 || (s > 0.0) == ry, "{h} deg in {k0}..{k1}");
                 }
             }
-        }
-    }
-    /// Runs swept together are never neighbours on the circle of headings,
-    /// and every run is in exactly one pair.
-    #[test]
-    fn run_pairs_never_pair_neighbours() {
-        assert_eq!(run_pairs(3), None);
-        assert_eq!(run_pairs(4), Some(vec![(0, Some(2)), (1, Some(3))]));
-        assert_eq!(run_pairs(5), Some(vec![(0, Some(3)), (1, Some(4)), (2, None)]));
-        for runs in 4..12 {
-            let pairs = run_pairs(runs).unwrap();
-            let mut seen = vec![0; runs];
-            for &(a, b) in &pairs {
-                seen[a] += 1;
-                if let Some(b) = b {
-                    seen[b] += 1;
-                    let gap = a.abs_diff(b);
-                    assert!(gap != 1 && gap != runs - 1, "{runs} runs: {a} and {b} are neighbours");
-                }
-            }
-            assert!(seen.iter().all(|&c| c == 1), "{runs} runs: {seen:?}");
-        }
-    }
-
-    /// Claims from the front and from the back, on two threads at once,
-    /// hand out every row exactly once: the front ones in causal order
-    /// from the start, the back ones from the end.
-    #[test]
-    fn row_claims_hand_out_every_row_once() {
-        for rows in [0, 1, 2, 7, 1000] {
-            let claims = RowClaims::new(rows);
-            let (front, back) = std::thread::scope(|s| {
-                let f = s.spawn(|| std::iter::from_fn(|| claims.claim(false)).collect::<Vec<_>>());
-                let b = s.spawn(|| std::iter::from_fn(|| claims.claim(true)).collect::<Vec<_>>());
-                (f.join().unwrap(), b.join().unwrap())
-            });
-            assert!(front.windows(2).all(|w| w[1] == w[0] + 1) && front.first().is_none_or(|&r| r == 0));
-            assert!(back.windows(2).all(|w| w[1] + 1 == w[0]) && back.first().is_none_or(|&r| r == rows - 1));
-            let mut all: Vec<usize> = front.iter().chain(&back).copied().collect();
-            all.sort_unstable();
-            assert_eq!(all, (0..rows).collect::<Vec<_>>(), "{rows} rows");
         }
     }
 }
