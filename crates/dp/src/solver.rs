@@ -133,7 +133,10 @@ impl Solver {
         let (m, n) = (plan.m, plan.n);
         let mut values = plan.initial_values(initial);
         let mut policy = vec![NO_ACTION; m * n];
-        let mut next = values.clone();
+        // the causal row schedule sweeps in place: no second table to fill and copy
+        // (a third of a two-sweep solve's set-up on the 15-trim grid)
+        let in_place = plan.causal.is_some();
+        let mut next = if in_place { Vec::new() } else { values.clone() };
         let mut iterations = first_iteration;
         let mut residual = f64::INFINITY;
         let mut termination = Termination::MaxIterations;
@@ -144,13 +147,19 @@ impl Solver {
         // per value, as an evaluation sweep does
         // Not with the causal row schedule either: its first sweep is exact
         let mut records = PolicyRecords::new(m, n, plan.switched.is_none() && plan.causal.is_none(), &plan.shifts);
+        debug_assert!(!in_place || !records.recording(), "policy evaluation sweeps need the second table");
 
         while iterations < self.settings.max_iterations {
-            let (sweep_residual, finite) =
-                self.bellman_sweep(problem, &plan, iterations, &values, &mut next, &mut policy, &mut records)?;
+            let (sweep_residual, finite) = if in_place {
+                self.bellman_sweep(problem, &plan, iterations, &[], &mut values, &mut policy, &mut records)?
+            } else {
+                let r =
+                    self.bellman_sweep(problem, &plan, iterations, &values, &mut next, &mut policy, &mut records)?;
+                std::mem::swap(&mut values, &mut next);
+                next.copy_from_slice(&values);
+                r
+            };
             residual = sweep_residual;
-            std::mem::swap(&mut values, &mut next);
-            next.copy_from_slice(&values);
             iterations += 1;
             let progress = Progress { iteration: iterations, residual, finite, total: m * n, elapsed: start.elapsed() };
             if residual < self.settings.tolerance {
