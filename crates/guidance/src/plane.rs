@@ -25,7 +25,7 @@
 //! in the causal order of its direction of travel (`Kernel::sweep`): a
 //! straight run is settled in one sweep, where the four alternating
 //! directions of fast sweeping served each heading in one sweep of four
-//! (fast grid, maneuver 2 -> 1 lost: 8-10 sweeps instead of 13-15). A short
+//! (the 72-slice grid, maneuver 2 -> 1 lost: 8-10 sweeps instead of 13-15). A short
 //! coasting step lands in a cell of which its own node is a corner, and the kernel solves that
 //! node's equation `J = c + w J + rest` for `J` instead of iterating it
 //! (`Kernel::total`). And once at most a quarter of the nodes are still
@@ -80,7 +80,7 @@ pub const PE_SWEEPS_ENV: &str = "VFG_PLANE_PE";
 
 /// Most policy-evaluation sweeps between two Bellman sweeps of the kernel
 /// (they stop earlier once their change falls below a tenth of the Bellman
-/// residual). Measured on `examples/lateral-fast-grid.toml` before the
+/// residual). Measured on the 72-slice grid (now `examples/lateral-mission-grid.toml`) before the
 /// kernel solved each node's own equation (solve s / Bellman sweeps, nominal
 /// and left-turn-only automata): 6 sweeps 1.10 / 13 and 1.13 / 20; 12: 0.95
 /// / 18 (left turns); 24: 0.91 / 12 and 0.87 / 16; 48 and 100 no faster.
@@ -548,7 +548,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
     /// passes of alternating direction until a pass makes none finite, once
     /// they are at most a quarter of the nodes. A node becomes finite as soon
     /// as one of its moves reads only finite corners, which a whole sweep
-    /// finds one link of a chain at a time: on the fast grid after the loss
+    /// finds one link of a chain at a time: on the 72-slice grid after the loss
     /// of a maneuver the last 150 of 391,476 finite values took four whole
     /// sweeps, while a pass over the few thousand infinite nodes costs a few
     /// per cent of one. The updates are the ordinary ones (any order of them

@@ -51,7 +51,7 @@ const FINE_PSI_N: usize = 72;
 /// full turn, 18 s, at most in a turning trim). From 0.25 s on, a step of a 20 deg/s turn
 /// (5 deg x 2^k) ends on a heading breakpoint of the 5 deg axis. With 0.1 s steps (2 deg x 2^k)
 /// none does, and under the strict rule the left-turn-only value function stalls: about 950
-/// of 266,256 values finite on examples/lateral-fast-grid.toml, against all reached with
+/// of 266,256 values finite on examples/lateral-mission-grid.toml, against all reached with
 /// 0.125 s or 0.25 s (the nominal automaton reaches everything either way: its left and right
 /// turns fill both heading neighbours).
 pub(crate) const FINE_COAST: CoastRule = CoastRule::Geometric { min_s: 0.125, max_s: 200.0, ratio: 2.0 };
