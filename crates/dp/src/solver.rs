@@ -132,7 +132,7 @@ impl Solver {
         let plan = SweepPlan::new(problem, self.settings.infinity)?;
         let (m, n) = (plan.m, plan.n);
         let mut values = plan.initial_values(initial);
-        let mut policy = vec![NO_ACTION; m * n];
+        let mut policy: Vec<u32> = (0..m * n).into_par_iter().map(|_| NO_ACTION).collect();
         // the causal row schedule sweeps in place: no second table to fill and copy
         // (a third of a two-sweep solve's set-up on the 15-trim grid)
         let in_place = plan.causal.is_some();
@@ -371,16 +371,12 @@ impl<'a> SweepPlan<'a> {
 
     /// The starting table: `initial` (or `inf`) with the fixed values set.
     fn initial_values(&self, initial: Option<&ValueTable>) -> Vec<f64> {
-        let mut values: Vec<f64> = match initial {
-            Some(t) => t.values().to_vec(),
-            None => vec![f64::INFINITY; self.m * self.n],
-        };
-        for (v, f) in values.iter_mut().zip(&self.fixed) {
-            if let Some(c) = f {
-                *v = *c;
-            }
+        // (on all threads, as `classify_nodes`)
+        let fixed = self.fixed.par_iter();
+        match initial {
+            Some(t) => fixed.zip(t.values().par_iter()).map(|(f, &v)| f.unwrap_or(v)).collect(),
+            None => fixed.map(|f| f.unwrap_or(f64::INFINITY)).collect(),
         }
-        values
     }
 
     /// The fast-sweeping order of sweep `iteration`, `None` if there are none.
@@ -441,33 +437,38 @@ fn key_rows<P: HybridProblem>(problem: &P, mode: usize, keyed: bool) -> Option<(
 fn classify_nodes<P: HybridProblem>(problem: &P, keyed: bool) -> (Vec<Option<f64>>, Vec<Option<Vec<u32>>>) {
     let grid = problem.grid();
     let (m, n) = (problem.n_modes(), grid.len());
-    let mut fixed: Vec<Option<f64>> = vec![None; m * n]; // terminal or inadmissible value
-                                                         // modes in parallel: every node's terminal and admissibility tests, and the sort
-    let orders: Vec<Option<Vec<u32>>> = fixed
-        .par_chunks_mut(n.max(1))
-        .enumerate()
-        .map(|(mode, fixed)| {
-            let mut coords = vec![0.0; grid.dim()];
-            let mut keys: Vec<(f64, u32)> = Vec::new();
-            let mut keyed = keyed;
-            for (node, f) in fixed.iter_mut().enumerate() {
-                grid.node_coords(node, &mut coords);
-                if let Some(c) = problem.terminal(mode, &coords) {
-                    *f = Some(c);
-                } else if !problem.admissible(mode, &coords) {
-                    *f = Some(f64::INFINITY);
+    // the terminal or inadmissible value of every (mode, node), on all threads: the table is
+    // written where it is computed (its first touch is a good part of a large grid's set-up)
+    let fixed: Vec<Option<f64>> = (0..m * n)
+        .into_par_iter()
+        .map_init(
+            || vec![0.0; grid.dim()],
+            |coords, at| {
+                let (mode, node) = (at / n, at % n);
+                grid.node_coords(node, coords);
+                match problem.terminal(mode, coords) {
+                    Some(c) => Some(c),
+                    None if !problem.admissible(mode, coords) => Some(f64::INFINITY),
+                    None => None,
                 }
-                if keyed {
-                    match problem.sweep_key(mode, &coords) {
-                        Some(k) => keys.push((k, node as u32)),
-                        None => keyed = false,
-                    }
-                }
+            },
+        )
+        .collect();
+    // modes in parallel: the sweep keys (a mode without a key at some node has no order) and the sort
+    let orders: Vec<Option<Vec<u32>>> = (0..m)
+        .into_par_iter()
+        .map(|mode| {
+            if !keyed {
+                return None;
             }
-            keyed.then(|| {
-                keys.sort_by(|a, b| b.0.total_cmp(&a.0));
-                keys.into_iter().map(|(_, i)| i).collect()
-            })
+            let mut coords = vec![0.0; grid.dim()];
+            let mut keys: Vec<(f64, u32)> = Vec::with_capacity(n);
+            for node in 0..n {
+                grid.node_coords(node, &mut coords);
+                keys.push((problem.sweep_key(mode, &coords)?, node as u32));
+            }
+            keys.sort_by(|a, b| b.0.total_cmp(&a.0));
+            Some(keys.into_iter().map(|(_, i)| i).collect())
         })
         .collect();
     (fixed, orders)
