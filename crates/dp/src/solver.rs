@@ -133,8 +133,8 @@ impl Solver {
         let (m, n) = (plan.m, plan.n);
         let mut values = plan.initial_values(initial);
         let mut policy: Vec<u32> = (0..m * n).into_par_iter().map(|_| NO_ACTION).collect();
-        // the causal row schedule sweeps in place: no second table to fill and copy
-        // (a third of a two-sweep solve's set-up on the 15-trim grid)
+        // the causal row schedule sweeps in place: no second table to fill and copy after
+        // every sweep (24.6 MB on the 15-trim grid)
         let in_place = plan.causal.is_some();
         let mut next = if in_place { Vec::new() } else { values.clone() };
         let mut iterations = first_iteration;
