@@ -38,9 +38,22 @@ fn grid() -> Grid {
     Grid::new(vec![a(), a(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap()
 }
 
+/// The goal of these problems: trim 2 (straight) within 10 ft and 5 deg.
+fn goal_of(a: &Automaton) -> Goal {
+    Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 }
+}
+
+/// Every value of `x` equals the one of `y` to 1e-7 (relative, or absolute below 1).
+fn assert_same_values(what: &str, x: &[f64], y: &[f64], names: (&str, &str)) {
+    for (i, (a, b)) in x.iter().zip(y).enumerate() {
+        let same = (a == b) || (a - b).abs() <= 1e-7 * a.abs().max(1.0);
+        assert!(same, "{what}value {i}: {} {a}, {} {b}", names.0, names.1);
+    }
+}
+
 fn check(a: &Automaton, rule: CoastRule, min_finite: usize) {
     let g = grid();
-    let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+    let goal = goal_of(a);
     let p = MaProblem::new(a, &g, goal, rule, 10.0);
     let settings =
         SolverSettings { tolerance: 1e-8, max_iterations: 5000, parallel: true, infinity: InfinityRule::Strict };
@@ -53,10 +66,7 @@ fn check(a: &Automaton, rule: CoastRule, min_finite: usize) {
     let (f, s) = (fast.values.values(), slow.values.values());
     let finite = f.iter().filter(|v| v.is_finite()).count();
     assert!(finite >= min_finite, "{finite} of {} finite", f.len());
-    for (i, (x, y)) in f.iter().zip(s).enumerate() {
-        let same = (x == y) || (x - y).abs() <= 1e-7 * x.abs().max(1.0);
-        assert!(same, "{rule:?}: value {i}: kernel {x}, generic {y}");
-    }
+    assert_same_values(&format!("{rule:?}: "), f, s, ("kernel", "generic"));
 }
 
 #[test]
@@ -109,7 +119,7 @@ fn lower_bound_prunes_without_changing_a_decision() {
     for timed in [false, true] {
         let a = lateral(timed);
         let g = grid();
-        let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+        let goal = goal_of(&a);
         let rule = CoastRule::Geometric { min_s: 0.125, max_s: 40.0, ratio: 2.0 };
         let p = MaProblem::new(&a, &g, goal, rule, 10.0);
         let settings =
@@ -181,7 +191,7 @@ fn resumed_solves_match_the_uninterrupted_ones_bit_for_bit() {
     let g = grid();
     for timed in [false, true] {
         let a = lateral(timed);
-        let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+        let goal = goal_of(&a);
         let rule = CoastRule::Geometric { min_s: 0.125, max_s: 200.0, ratio: 2.0 };
         let p = MaProblem::new(&a, &g, goal, rule, 10.0);
         assert!(uses_kernel(&p, solver.settings()));
@@ -194,7 +204,7 @@ fn resumed_solves_match_the_uninterrupted_ones_bit_for_bit() {
     })
     .unwrap();
     let a = lateral(false);
-    let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+    let goal = goal_of(&a);
     let p = MaProblem::new(&a, &g, goal, CoastRule::Fixed(1.0), 10.0);
     assert!(!uses_kernel(&p, renorm.settings()));
     resumes_bit_for_bit(&p, &renorm, 2);
@@ -208,7 +218,7 @@ fn resumed_solves_match_the_uninterrupted_ones_bit_for_bit() {
 fn bands_of_three_threads_reach_the_one_thread_fixed_point() {
     let a = lateral(false);
     let g = grid();
-    let goal = Goal { trims: vec![a.trim_index(2).unwrap()], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+    let goal = goal_of(&a);
     let p = MaProblem::new(&a, &g, goal, CoastRule::Geometric { min_s: 0.1, max_s: 40.0, ratio: 2.0 }, 10.0);
     let settings =
         |parallel| SolverSettings { tolerance: 1e-8, max_iterations: 5000, parallel, infinity: InfinityRule::Strict };
@@ -222,8 +232,5 @@ fn bands_of_three_threads_reach_the_one_thread_fixed_point() {
         three.iterations,
         one.iterations
     );
-    for (i, (x, y)) in three.values.values().iter().zip(one.values.values()).enumerate() {
-        let same = (x == y) || (x - y).abs() <= 1e-7 * x.abs().max(1.0);
-        assert!(same, "value {i}: three threads {x}, one {y}");
-    }
+    assert_same_values("", three.values.values(), one.values.values(), ("three threads", "one"));
 }
