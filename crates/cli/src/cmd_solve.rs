@@ -55,6 +55,7 @@ fn setup(args: &SolveArgs) -> Result<Setup, CliError> {
         heading_tolerance_deg: spec.goal.heading_tolerance_deg,
         coast,
         infinity,
+        reads: spec.reads_rule(&args.grid)?,
     };
     guidance::check_problem(&solved.automaton, &grid, &solved.goal(), coast)
         .map_err(|e| input(format!("{} with {}: {e}", args.spec.display(), args.grid.display())))?;

@@ -148,6 +148,11 @@ pub struct GridSpec {
     /// `"renormalize"`); `vfguide solve --infinity` overrides it.
     #[serde(default)]
     pub infinity: Option<String>,
+    /// How the DP forms a move's total (`"blend"`, the default, or
+    /// `"causal"`: never below the largest value it reads;
+    /// `guidance::Reads`). Horizontal plane with the strict rule only.
+    #[serde(default)]
+    pub reads: Option<String>,
     /// Goal set.
     #[serde(default)]
     pub goal: GoalSpec,
@@ -174,6 +179,22 @@ pub struct LoadedGrid {
 }
 
 impl GridSpec {
+    /// The rule for a move's total in the DP (`reads`, default blend).
+    ///
+    /// # Errors
+    /// When `reads` is not `"blend"` or `"causal"` (`path` names the file).
+    pub fn reads_rule(&self, path: &Path) -> Result<guidance::Reads, CliError> {
+        match &self.reads {
+            None => Ok(guidance::Reads::Blend),
+            Some(r) => guidance::Reads::parse(r).ok_or_else(|| {
+                input(format!(
+                    "invalid grid spec {}: `reads` = {r:?}; expected \"blend\" or \"causal\"",
+                    path.display()
+                ))
+            }),
+        }
+    }
+
     /// The coasting rule of a DP step for automaton `a`: geometric with
     /// `coast_max_s`, fixed with `coast_s` alone, breakpoint to breakpoint
     /// on a line without `coast_s`; `None` for plane automata without
@@ -256,6 +277,19 @@ pub fn parse_grid(text: &str, origin: &str) -> Result<LoadedGrid, CliError> {
         if !(t.is_finite() && t > 0.0) {
             return Err(input(format!(
                 "invalid grid spec {origin}: `tolerance_s` = {t}; expected a finite time > 0 s"
+            )));
+        }
+    }
+    if let Some(r) = &spec.reads {
+        if guidance::Reads::parse(r).is_none() {
+            return Err(input(format!(
+                "invalid grid spec {origin}: `reads` = {r:?}; expected \"blend\" or \"causal\""
+            )));
+        }
+        if r == "causal" && spec.infinity.as_deref() == Some("renormalize") {
+            return Err(input(format!(
+                "invalid grid spec {origin}: `reads` = \"causal\" needs `infinity` = \"strict\" (the \
+                 horizontal-plane kernel's rule)"
             )));
         }
     }

@@ -44,3 +44,14 @@ fn an_axis_too_large_to_allocate_is_an_error() {
     let e = err(&spec("kind = \"uniform\"\nname = \"x [ft]\"\nmin = -1.0\nmax = 1.0\nn = 4294967295", ""));
     assert!(e.contains("g.toml") && e.contains("x [ft]") && e.contains("at most"), "{e}");
 }
+
+#[test]
+fn an_unknown_or_unsupported_read_rule_is_an_error() {
+    let axis = "kind = \"uniform\"\nmin = -1.0\nmax = 1.0\nn = 3";
+    let e = err(&spec(axis, "reads = \"sharp\""));
+    assert!(e.contains("g.toml") && e.contains("`reads` = \"sharp\"") && e.contains("\"blend\" or \"causal\""), "{e}");
+    let e = err(&spec(axis, "reads = \"causal\"\ninfinity = \"renormalize\""));
+    assert!(e.contains("g.toml") && e.contains("needs `infinity` = \"strict\""), "{e}");
+    let ok = parse_grid(&spec(axis, "reads = \"causal\""), "g.toml").unwrap();
+    assert_eq!(ok.spec.reads_rule(std::path::Path::new("g.toml")).unwrap(), guidance::Reads::Causal);
+}

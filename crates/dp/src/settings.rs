@@ -100,6 +100,10 @@ pub enum DpError {
         /// Cost reported.
         cost: f64,
     },
+    /// The problem asks for something this solver does not do (the message
+    /// says what, and what does it).
+    #[error("{0}")]
+    Unsupported(String),
     /// An action reported a negative or non-finite cost.
     #[error("mode {mode}, node {node}: action {label} has cost {cost}; costs must be finite and >= 0")]
     BadCost {

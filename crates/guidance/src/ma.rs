@@ -27,6 +27,47 @@ pub fn label_maneuver(label: u32) -> Option<usize> {
     }
 }
 
+/// How a move's total (its cost plus the value it interpolates where it
+/// lands) is formed in the DP of a horizontal-plane automaton.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Reads {
+    /// The cost plus the multilinear read (the thesis's scheme).
+    #[default]
+    Blend,
+    /// The same, but never below the largest value it reads (the corners of
+    /// non-zero weight other than the node itself): a node's value depends
+    /// only on smaller values, the causality of a fast-marching scheme. Where
+    /// the value jumps across a cell (at the edge of the states with a direct
+    /// path to a small goal, the far side needing a loop), a blend of both
+    /// sides reads a path that does not exist; the minimum over moves picks
+    /// the most favourable blend and the next nodes read it, so the error is
+    /// carried out along the paths and does not shrink with the cells.
+    /// Causal reads stop it at the cell of the jump, at the price of values
+    /// up to a cell's worth too high beside it (a thin set of direct paths
+    /// the grid cannot resolve is read as needing the loop).
+    /// `guidance::plane` only: other solvers refuse it.
+    Causal,
+}
+
+impl Reads {
+    /// The rule as a grid spec and a `.vf` record it: `blend` or `causal`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Reads::Blend => "blend",
+            Reads::Causal => "causal",
+        }
+    }
+
+    /// Parse [`Reads::as_str`]; `None` for anything else.
+    pub fn parse(text: &str) -> Option<Reads> {
+        match text {
+            "blend" => Some(Reads::Blend),
+            "causal" => Some(Reads::Causal),
+            _ => None,
+        }
+    }
+}
+
 /// How long one coasting action lasts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum CoastRule {
@@ -250,6 +291,8 @@ pub struct MaProblem<'a> {
     /// Horizontal plane with a goal of positive size: coasting steps that
     /// pass through it end there ([`crate::capture`]).
     capture: Option<GoalSet>,
+    /// How a move's total is formed ([`Reads`]).
+    reads: Reads,
 }
 
 /// Horizontal-plane coasting displacements from every heading breakpoint of
@@ -399,6 +442,7 @@ impl<'a> MaProblem<'a> {
             heading_table,
             body_steps,
             capture,
+            reads: Reads::Blend,
         }
     }
 
@@ -410,6 +454,16 @@ impl<'a> MaProblem<'a> {
     /// The goal.
     pub fn goal(&self) -> &Goal {
         &self.goal
+    }
+
+    /// The same problem with another rule for a move's total ([`Reads`]).
+    pub fn with_reads(&self, reads: Reads) -> Self {
+        Self { reads, ..self.clone() }
+    }
+
+    /// How a move's total is formed ([`Reads`]).
+    pub fn reads(&self) -> Reads {
+        self.reads
     }
 
     /// The same problem with another coasting rule.
@@ -435,7 +489,10 @@ impl<'a> MaProblem<'a> {
             .map(|&q| automaton.matching_trim(&self.automaton.trims()[q]))
             .collect::<Option<Vec<usize>>>()?;
         let goal = Goal { trims, ..self.goal.clone() };
-        Some(MaProblem::new(automaton, self.grid, goal, self.coast, self.dp_goal.position_tolerance))
+        Some(
+            MaProblem::new(automaton, self.grid, goal, self.coast, self.dp_goal.position_tolerance)
+                .with_reads(self.reads),
+        )
     }
 
     /// The coasting rule.

@@ -50,7 +50,8 @@
 //! It applies to a horizontal-plane problem on a 3-axis grid whose third
 //! axis is a periodic heading axis of period 360 deg, with a coasting rule
 //! of fixed steps ([`CoastRule::Fixed`] or [`CoastRule::Geometric`]) and the
-//! strict infinity rule. Anything else goes to the generic solver.
+//! strict infinity rule. Anything else goes to the generic solver (which
+//! refuses [`Reads::Causal`], the kernel's alone).
 
 // a mode index addresses several tables at once (values, choices, moves)
 #![allow(clippy::needless_range_loop)]
@@ -67,7 +68,7 @@ use grid::{Grid, ValueTable};
 use rayon::prelude::*;
 
 use crate::capture::{first_entry, CAPTURE_MIN_S};
-use crate::ma::{coast, CoastRule, MaProblem, COAST};
+use crate::ma::{coast, CoastRule, MaProblem, Reads, COAST};
 
 mod reads;
 mod sweep;
@@ -131,7 +132,10 @@ pub fn solve_from(
             };
             k.run(solver.settings(), start, observer)
         }
-        None => solver.solve_from(problem, initial, observer),
+        None => {
+            causal_needs_kernel(problem, solver.settings())?;
+            solver.solve_from(problem, initial, observer)
+        }
     }
 }
 
@@ -168,8 +172,24 @@ pub fn resume(
             check_start_shape(problem, problem.grid().len(), &[c.values.len(), c.policy.len(), c.aux.len()])?;
             k.run(solver.settings(), c.clone(), observer)
         }
-        None => solver.resume(problem, checkpoint, observer),
+        None => {
+            causal_needs_kernel(problem, solver.settings())?;
+            solver.resume(problem, checkpoint, observer)
+        }
     }
+}
+
+/// Error when `problem` asks for [`Reads::Causal`] and the kernel does not
+/// apply: the generic solver has no causal reads.
+fn causal_needs_kernel(problem: &MaProblem<'_>, settings: &SolverSettings) -> Result<(), DpError> {
+    if problem.reads() == Reads::Causal && !applies(problem, settings) {
+        return Err(DpError::Unsupported(
+            "causal reads need the horizontal-plane kernel: a 3-axis grid (x, y, periodic heading of 360 deg), \
+             a fixed or geometric coasting rule and the strict infinity rule; use blend reads otherwise"
+                .into(),
+        ));
+    }
+    Ok(())
 }
 
 /// Whether [`solve`] takes the horizontal-plane kernel for `problem` under `settings`.
@@ -257,6 +277,8 @@ struct Kernel<'p, 'a> {
     /// Per `(row, k)`: whether the heading after the move is within the goal's
     /// heading tolerance.
     goal_heading: Vec<bool>,
+    /// [`Reads::Causal`]: a move's total is at least the largest value it reads.
+    causal: bool,
     /// The x and y breakpoints, ft.
     px: Vec<f64>,
     py: Vec<f64>,
@@ -425,6 +447,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
             kappa,
             lb_tol,
             goal_heading,
+            causal: problem.reads() == Reads::Causal,
             px: g.axes()[0].points().to_vec(),
             py: g.axes()[1].points().to_vec(),
             runs: sweep::heading_runs(g.axes()[2].points()),

@@ -6,7 +6,7 @@ use automaton::{parse_spec, Automaton};
 use dp::{InfinityRule, Silent, Solver, SolverSettings, WithoutShifts};
 use grid::{Axis, Grid};
 use vfguide_guidance::plane::{solve, uses_kernel};
-use vfguide_guidance::{CoastRule, Goal, MaProblem};
+use vfguide_guidance::{CoastRule, Goal, MaProblem, Reads};
 
 /// The lateral automaton of thesis Table A.11 with instantaneous switches,
 /// or with timed maneuvers (duration, displacement and heading change).
@@ -93,6 +93,13 @@ fn renormalised_problems_take_the_generic_solver() {
     let p = MaProblem::new(&a, &g, goal, CoastRule::Fixed(1.0), 10.0);
     let s = SolverSettings { infinity: InfinityRule::Renormalize { min_weight: 1e-6 }, ..SolverSettings::default() };
     assert!(!uses_kernel(&p, &s));
+    // the generic solver has no causal reads: it refuses them instead of solving with blend reads
+    let causal = p.with_reads(Reads::Causal);
+    let e = solve(&causal, &Solver::new(s).unwrap(), &mut Silent).unwrap_err();
+    assert!(
+        matches!(&e, dp::DpError::Unsupported(m) if m.contains("causal reads need the horizontal-plane kernel")),
+        "{e}"
+    );
 }
 
 /// A value source without the lower bound: every option is read (with the

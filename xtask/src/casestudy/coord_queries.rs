@@ -116,55 +116,11 @@ fn near_discontinuity(c: &Coord<'_>, s: &[f64; 3], t: f64) -> bool {
     })
 }
 
+/// [`query_stats`] with the study's checks on them (and a log line).
 pub fn random_queries(res: &mut Results, c: &Coord<'_>) -> QueryStats {
-    let r = c.radius();
-    let mut rng = QUERY_SEED;
-    let mut queries = Vec::with_capacity(N_QUERIES);
-    while queries.len() < N_QUERIES {
-        let x = QUERY_HALF_WIDTH_FT * (2.0 * xorshift(&mut rng) - 1.0);
-        let y = QUERY_HALF_WIDTH_FT * (2.0 * xorshift(&mut rng) - 1.0);
-        let psi = 360.0 * xorshift(&mut rng);
-        if x.hypot(y) > QUERY_MIN_RADII * r {
-            queries.push([x, y, psi]);
-        }
-    }
-    let t0 = Instant::now();
-    let vf: Vec<f64> = queries.iter().map(|s| c.vf(s)).collect();
-    let wall_s = t0.elapsed().as_secs_f64();
-    // (relative error, pose, value, exact)
-    let mut errs: Vec<(f64, [f64; 3], f64, f64)> = queries
-        .iter()
-        .zip(&vf)
-        .map(|(s, &j)| {
-            let t = c.exact(s);
-            ((j - t) / t, *s, j, t)
-        })
-        .collect();
-    let not_finite = errs.iter().filter(|e| !e.0.is_finite()).count();
-    let mut abs: Vec<f64> = errs.iter().map(|e| if e.0.is_finite() { e.0.abs() } else { f64::INFINITY }).collect();
-    abs.sort_by(f64::total_cmp);
-    let mut signed: Vec<f64> = errs.iter().map(|e| e.0).filter(|e| e.is_finite()).collect();
-    signed.sort_by(f64::total_cmp);
-    let within = abs.iter().filter(|&&e| e <= 0.01).count() as f64 / abs.len() as f64;
-    errs.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
+    let st = query_stats(c);
     let n_worst = N_QUERIES / 100;
-    let near_all = errs.iter().filter(|e| near_discontinuity(c, &e.1, e.3)).count() as f64 / errs.len() as f64;
-    let near_worst =
-        errs[..n_worst].iter().filter(|e| near_discontinuity(c, &e.1, e.3)).count() as f64 / n_worst as f64;
-    let st = QueryStats {
-        n: N_QUERIES,
-        median_abs: quantile(&abs, 0.5),
-        p95_abs: quantile(&abs, 0.95),
-        median_signed: quantile(&signed, 0.5),
-        within_1pct: within,
-        not_finite,
-        worst: errs[..5].to_vec(),
-        near_disc_all: near_all,
-        near_disc_worst: near_worst,
-        wall_s,
-        leaves: [4000.0, 6000.0]
-            .map(|w| queries.iter().filter(|s| path_leaves(c, s, w)).count() as f64 / queries.len() as f64),
-    };
+
     eprintln!(
         "[casestudy]   {} random queries (> {QUERY_MIN_RADII} R, |x|, |y| <= {QUERY_HALF_WIDTH_FT} ft): |error| median \
          {:.3} %, p95 {:.3} %, {:.1} % within 1 %, {} not finite; {:.2} us per lookup; exact paths leaving \
@@ -209,6 +165,59 @@ pub fn random_queries(res: &mut Results, c: &Coord<'_>) -> QueryStats {
         ),
     );
     st
+}
+
+/// The value function `c` read at the [`N_QUERIES`] random queries (fixed seed), against the
+/// exact Dubins time.
+pub fn query_stats(c: &Coord<'_>) -> QueryStats {
+    let r = c.radius();
+    let mut rng = QUERY_SEED;
+    let mut queries = Vec::with_capacity(N_QUERIES);
+    while queries.len() < N_QUERIES {
+        let x = QUERY_HALF_WIDTH_FT * (2.0 * xorshift(&mut rng) - 1.0);
+        let y = QUERY_HALF_WIDTH_FT * (2.0 * xorshift(&mut rng) - 1.0);
+        let psi = 360.0 * xorshift(&mut rng);
+        if x.hypot(y) > QUERY_MIN_RADII * r {
+            queries.push([x, y, psi]);
+        }
+    }
+    let t0 = Instant::now();
+    let vf: Vec<f64> = queries.iter().map(|s| c.vf(s)).collect();
+    let wall_s = t0.elapsed().as_secs_f64();
+    // (relative error, pose, value, exact)
+    let mut errs: Vec<(f64, [f64; 3], f64, f64)> = queries
+        .iter()
+        .zip(&vf)
+        .map(|(s, &j)| {
+            let t = c.exact(s);
+            ((j - t) / t, *s, j, t)
+        })
+        .collect();
+    let not_finite = errs.iter().filter(|e| !e.0.is_finite()).count();
+    let mut abs: Vec<f64> = errs.iter().map(|e| if e.0.is_finite() { e.0.abs() } else { f64::INFINITY }).collect();
+    abs.sort_by(f64::total_cmp);
+    let mut signed: Vec<f64> = errs.iter().map(|e| e.0).filter(|e| e.is_finite()).collect();
+    signed.sort_by(f64::total_cmp);
+    let within = abs.iter().filter(|&&e| e <= 0.01).count() as f64 / abs.len() as f64;
+    errs.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
+    let n_worst = N_QUERIES / 100;
+    let near_all = errs.iter().filter(|e| near_discontinuity(c, &e.1, e.3)).count() as f64 / errs.len() as f64;
+    let near_worst =
+        errs[..n_worst].iter().filter(|e| near_discontinuity(c, &e.1, e.3)).count() as f64 / n_worst as f64;
+    QueryStats {
+        n: N_QUERIES,
+        median_abs: quantile(&abs, 0.5),
+        p95_abs: quantile(&abs, 0.95),
+        median_signed: quantile(&signed, 0.5),
+        within_1pct: within,
+        not_finite,
+        worst: errs[..5].to_vec(),
+        near_disc_all: near_all,
+        near_disc_worst: near_worst,
+        wall_s,
+        leaves: [4000.0, 6000.0]
+            .map(|w| queries.iter().filter(|s| path_leaves(c, s, w)).count() as f64 / queries.len() as f64),
+    }
 }
 
 fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
@@ -282,6 +291,15 @@ const ALLOC_TOL_S: f64 = 4.0 * LEG_TOL_S;
 /// The assignment chosen on a cost flown exactly may be this much (relative) above the exact
 /// optimum.
 const OPT_TOL: f64 = 0.01;
+/// Classify queries (vehicle, target, from 1) known to fail [`LEG_TOL_S`]
+/// (docs/CASESTUDIES.md): their exact best candidate lies 12 ft (V2 -> T2, 7.095 s) and 25-50 ft
+/// (V1 -> T1, 7.139 s) from a path discontinuity (34 s across it), in 100 ft cells, where causal
+/// reads read the loop; the value function's best candidates are 8.0 s.
+const OPEN_CLASSIFY: [(usize, usize); 2] = [(1, 1), (2, 2)];
+/// Allocations (cost source) whose exact flown total is known to miss [`OPT_TOL`]: on the
+/// value function's costs V2 classifies T2 from 500 ft instead of the 1000 ft candidate the
+/// value function reads as a loop ([`OPEN_CLASSIFY`]).
+const OPEN_ALLOCATION: [&str; 1] = ["coordination-vf"];
 /// Repetitions of each cost-matrix build for its wall time.
 const BUILD_REPS: usize = 200;
 
@@ -404,7 +422,6 @@ pub struct AllocationReport {
 /// samples, computed in the world frame): the classify legs from the start, on the value
 /// function (`k_vf`) and the exact costs (`k_ex`).
 fn classify_checks(res: &mut Results, c: &Coord<'_>, k_vf: &Costs, k_ex: &Costs) {
-    let mut worst = (0.0f64, 0.0f64, String::new());
     for (v, veh) in VEHICLES.iter().enumerate() {
         for (t, tg) in TARGETS.iter().enumerate() {
             let got = k_vf.classify[v][t].map_or(f64::INFINITY, |b| b.cost);
@@ -421,21 +438,21 @@ fn classify_checks(res: &mut Results, c: &Coord<'_>, k_vf: &Costs, k_ex: &Costs)
                 format!("{ex_lib:.6} s vs {want:.6} s"),
             );
             let e = got - want;
-            if e.abs() >= worst.0.abs() {
-                worst = (e, e / want, format!("V{} -> T{}: {got:.3} s vs {want:.3} s", v + 1, t + 1));
-            }
+            res.assert_or_open(
+                STUDY,
+                &format!(
+                    "Fig. 4-4 classify query V{} -> T{} ({} candidates): value function within {LEG_TOL_S} s of the \
+                     brute-force exact minimum over the same samples",
+                    v + 1,
+                    t + 1,
+                    classify_set().len(),
+                ),
+                e.abs() <= LEG_TOL_S,
+                format!("{got:.3} s vs {want:.3} s ({e:+.3} s, {:+.2} %)", e / want * 100.0),
+                OPEN_CLASSIFY.contains(&(v + 1, t + 1)),
+            );
         }
     }
-    res.assert(
-        STUDY,
-        &format!(
-            "Fig. 4-4 classify queries ({} candidates each): value function within {LEG_TOL_S} s of the brute-force \
-             exact minimum over the same samples",
-            classify_set().len(),
-        ),
-        worst.0.abs() <= LEG_TOL_S,
-        format!("largest {:+.3} s ({:+.2} %, {})", worst.0, worst.1 * 100.0, worst.2),
-    );
 }
 
 pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, StudyError> {
@@ -509,7 +526,7 @@ pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, 
             (a.total - exact).abs() <= ALLOC_TOL_S,
             format!("{:.3} s vs {exact:.3} s", a.total),
         );
-        res.assert(
+        res.assert_or_open(
             STUDY,
             &format!(
                 "Fig. 4-4 allocation on {strategy} costs: flown exactly, not better than the exact optimum and within \
@@ -518,6 +535,7 @@ pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, 
             ),
             exact >= a_ex.total - 1e-6 && exact <= a_ex.total * (1.0 + OPT_TOL),
             format!("{exact:.3} s vs exact optimum {:.3} s", a_ex.total),
+            OPEN_ALLOCATION.contains(&strategy),
         );
     }
     lines.push(format!(

@@ -25,7 +25,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use grid::{Axis, Grid, ValueTable};
-use guidance::{CoastRule, Goal, MaProblem};
+use guidance::{CoastRule, Goal, MaProblem, Reads};
 use models::dubins::{min_time, shortest_csc, Pose};
 
 use super::coord_queries::{self, Coord, QUERY_HALF_WIDTH_FT};
@@ -48,7 +48,7 @@ const TAB_PSI: usize = 72; // 5 deg
 /// random queries (coord_queries.rs) reach 4000 ft in x and y: 49 % of their exact optimal paths
 /// leave +-4000 ft (a turn away from the target first), which a grid to +-4000 ft cannot answer,
 /// and 15 % still leave +-6000 ft (outward headings in the corners; measured, in the report).
-const VF_XY: (f64, f64, f64, f64) = (28.0, 1.2, 100.0, 6000.0);
+const VF_XY: (f64, f64, f64, f64) = (28.0, 1.05, 100.0, 6000.0);
 /// Headings every 5 deg.
 const VF_PSI_N: usize = 72;
 /// Shortest coasting step, s: 1.25 deg of a turn, 37 ft (below the goal radius); 2^2 of it is a
@@ -64,6 +64,11 @@ const VF_COAST: CoastRule = CoastRule::Geometric { min_s: VF_COAST_MIN_S, max_s:
 const GOAL_TOL_FT: f64 = 60.0;
 const GOAL_TOL_DEG: f64 = 2.5;
 const INF: dp::InfinityRule = dp::InfinityRule::Strict;
+/// Causal reads (guidance::Reads::Causal): a move's total is never below the largest value it
+/// reads. With blend reads, the value behind the edge of the set of poses with a direct path
+/// read a blend of both sides of the jump, carried out along the paths: trials 10 and 18 read
+/// about 11 s where the exact optimum loops in 31.6 s and 33.3 s (docs/CASESTUDIES.md).
+const VF_READS: Reads = Reads::Causal;
 /// Convergence tolerance of value iteration, s.
 const SOLVE_TOL: f64 = 1e-6;
 /// Trials of Table 4.2 whose optimum is a three-arc path (RLR/LRL) that the planner misses.
@@ -130,7 +135,7 @@ fn numeric_row(res: &mut Results, case: &str, strategy: &str, time: f64, thesis:
 pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyError> {
     let table = planner_table()?;
     // Eq. 4.1 with the guidance value function of the LOCAAS automaton.
-    let (values, straight, solve_note, n_axis) = coordination_vf(res)?;
+    let (values, straight, solve_note, n_axis) = coordination_vf(res, VF_READS, "locaas")?;
     let set_targets = goal_poses(GoalSet { position_ft: GOAL_TOL_FT, heading_deg: GOAL_TOL_DEG }, SAMPLING);
     let mut worst = Worst::default();
     for trial in TRIALS {
@@ -156,14 +161,88 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyErro
     // What the coordination function is for: many queries (thesis 4.5.1-4.5.2, Fig. 4-4).
     let c = Coord { values: &values, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE };
     let q = coord_queries::random_queries(res, &c);
+    let blend = blend_comparison(res, &q, &values, straight)?;
     let alloc = coord_queries::allocation(res, &c)?;
     if figures {
         coord_queries::figures(&c, dir)?;
     }
     let mut text = report_text(&solve_note, n_axis, &summary);
     text.push_str(&queries_text(&q, &alloc));
+    text.push_str(&blend);
     res.report.push((STUDY.into(), text));
     Ok(())
+}
+
+/// The same value function solved with blend reads ([`Reads::Blend`], the thesis's scheme):
+/// its Table 4.2 rows (`coordination-vf-blend`), checks that the causal reads of the study's
+/// value function (`causal`) do better on trials [`OPEN_TRIALS`] and on the p95 of the random
+/// queries (`q`), and the report's paragraph.
+fn blend_comparison(
+    res: &mut Results,
+    q: &coord_queries::QueryStats,
+    causal: &ValueTable,
+    straight: usize,
+) -> Result<String, StudyError> {
+    let (blend, _, note, _) = coordination_vf(res, Reads::Blend, "locaas-blend")?;
+    let mut trials = Vec::new();
+    for (n, dpsi, dx, dy, _, coord_thesis) in TRIALS {
+        let s = relative(dx, dy, dpsi);
+        let exact = min_time(Pose::new(0.0, 0.0, 0.0), Pose::new(dx, dy, dpsi), SPEED, TURN_RATE);
+        let (b, c) = (guidance::view::read(&blend, INF, straight, &s), guidance::view::read(causal, INF, straight, &s));
+        numeric_row(
+            res,
+            &format!("trial-{n}"),
+            "coordination-vf-blend",
+            b,
+            coord_thesis,
+            exact,
+            format!("as coordination-vf, with blend reads: {:+.3} s from the Dubins time", b - exact),
+        );
+        if OPEN_TRIALS.contains(&n) {
+            res.assert(
+                STUDY,
+                &format!("Table 4.2 trial {n}: causal reads nearer the Dubins time than blend reads"),
+                (c - exact).abs() < (b - exact).abs(),
+                format!("causal {c:.3} s, blend {b:.3} s, exact {exact:.3} s"),
+            );
+            trials.push(format!("trial {n} {b:.2} s (causal {c:.2} s, Dubins {exact:.2} s)"));
+        }
+    }
+    let cb = Coord { values: &blend, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE };
+    let qb = coord_queries::query_stats(&cb);
+    eprintln!(
+        "[casestudy]   blend reads ({note}): {}; random queries |error| median {:.3} %, p95 {:.3} %",
+        trials.join(", "),
+        qb.median_abs * 100.0,
+        qb.p95_abs * 100.0
+    );
+    res.assert(
+        STUDY,
+        &format!("{} random queries: causal reads have a lower p95 error than blend reads", q.n),
+        q.p95_abs < qb.p95_abs,
+        format!("causal {:.3} %, blend {:.3} %", q.p95_abs * 100.0, qb.p95_abs * 100.0),
+    );
+    Ok(format!(
+        "\n\n**Blend reads, for comparison** (`coordination-vf-blend` rows: the same problem with the thesis's \
+         scheme, a move's total not held at the largest value it reads; {note}): {}; the random queries' \
+         |relative error| median {:.3} % (signed {:+.3} %), p95 {:.3} %; largest: {}.",
+        trials.join(", "),
+        qb.median_abs * 100.0,
+        qb.median_signed * 100.0,
+        qb.p95_abs * 100.0,
+        qb.worst
+            .iter()
+            .take(3)
+            .map(|(e, s, j, t)| format!(
+                "({:.0}, {:.0}, {:.0} deg): {j:.2} s vs {t:.2} s ({:+.1} %)",
+                s[0],
+                s[1],
+                s[2],
+                e * 100.0
+            ))
+            .collect::<Vec<_>>()
+            .join("; "),
+    ))
 }
 
 /// Eq. 4.1: the kinematic planner's cost, tabulated off-line.
@@ -346,15 +425,19 @@ fn queries_text(q: &coord_queries::QueryStats, alloc: &coord_queries::Allocation
 
 /// The LOCAAS guidance value function, its straight trim, a note on the solve and the number of
 /// points per x/y axis.
-fn coordination_vf(res: &mut Results) -> Result<(ValueTable, usize, String, usize), StudyError> {
+fn coordination_vf(
+    res: &mut Results,
+    reads: Reads,
+    name: &str,
+) -> Result<(ValueTable, usize, String, usize), StudyError> {
     let a = load("locaas.toml")?;
     let vf_grid = vf_grid()?;
     let straight =
         a.trim_index(1).ok_or_else(|| StudyError::item(STUDY, "straight trim", "locaas.toml has no trim 1"))?;
     let goal = Goal { trims: vec![straight], position_tolerance: GOAL_TOL_FT, heading_tolerance_deg: GOAL_TOL_DEG };
-    let p = MaProblem::new(&a, &vf_grid, goal, VF_COAST, GOAL_TOL_FT);
+    let p = MaProblem::new(&a, &vf_grid, goal, VF_COAST, GOAL_TOL_FT).with_reads(reads);
     let t0 = Instant::now();
-    let sol = solve_ma(res, STUDY, "locaas", &p, true, SOLVE_TOL, INF)?;
+    let sol = solve_ma(res, STUDY, name, &p, true, SOLVE_TOL, INF)?;
     let note =
         format!("{} nodes per trim, {} sweeps, {:.1} s", vf_grid.len(), sol.iterations, t0.elapsed().as_secs_f64());
     Ok((sol.values, straight, note, vf_grid.axes()[0].len()))
@@ -413,5 +496,6 @@ mod tests {
         assert_eq!(loaded.spec.tolerance_s, Some(SOLVE_TOL));
         assert_eq!(INF, dp::InfinityRule::Strict);
         assert_eq!(loaded.spec.infinity.as_deref(), Some("strict"));
+        assert_eq!(loaded.spec.reads_rule(&path).unwrap(), VF_READS);
     }
 }

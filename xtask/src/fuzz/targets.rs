@@ -278,6 +278,7 @@ pub fn vf_file(a: &Automaton, grid: Grid, goal_id: u32, coast: CoastRule) -> VfF
         heading_tolerance_deg: 5.0,
         coast,
         infinity: dp::InfinityRule::Strict,
+        reads: guidance::Reads::Blend,
     };
     let record = SolveRecord {
         solver: "fuzz seed".into(),

@@ -164,6 +164,7 @@ fn solve_scenario(
         heading_tolerance_deg: ctx.problem.heading_tolerance_deg,
         coast: ctx.coast,
         infinity: ctx.settings.infinity,
+        reads: guidance::Reads::Blend,
     };
     guidance::check_problem(&solved.automaton, ctx.grid, &solved.goal(), ctx.coast)
         .map_err(|e| input(format!("{}: {e}", what())))?;
@@ -256,6 +257,13 @@ fn parse_build(args: &CatalogueBuildArgs) -> Result<BuildSetup, CliError> {
         None => default_goal(&nominal, &args.spec)?,
     };
     let coast = gspec.coast_rule_or_error(&nominal, &args.grid)?;
+    if gspec.reads_rule(&args.grid)? != guidance::Reads::Blend {
+        return Err(input(format!(
+            "{}: `reads` = \"causal\": catalogue builds solve with blend reads only (their manifest does not record \
+             the rule); use `vfguide solve` for a causal table, or drop the key",
+            args.grid.display()
+        )));
+    }
     let (tolerance, infinity) = tolerance_and_rule(&args.solver, &gspec);
     // one thread per solve: the bytes of a table do not depend on the machine (the
     // horizontal-plane kernel's parallel sweeps would); scenarios run in parallel instead

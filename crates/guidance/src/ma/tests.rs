@@ -381,3 +381,21 @@ fn arrival_through_switches_costs_the_chain_into_the_goal_trim() {
         }
     }
 }
+
+#[test]
+fn reads_round_trip_as_text_and_carry_over_to_another_automaton() {
+    for r in [Reads::Blend, Reads::Causal] {
+        assert_eq!(Reads::parse(r.as_str()), Some(r));
+    }
+    assert_eq!(Reads::parse("Causal"), None);
+    assert_eq!(Reads::default(), Reads::Blend);
+    let a = line();
+    let grid = Grid::new(vec![Axis::uniform(-5.0, 5.0, 11).unwrap()]).unwrap();
+    let goal = Goal { trims: vec![2], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
+    let p = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 0.0);
+    assert_eq!(p.reads(), Reads::Blend);
+    let c = p.with_reads(Reads::Causal);
+    assert_eq!(c.reads(), Reads::Causal);
+    assert_eq!(c.for_automaton(&a).unwrap().reads(), Reads::Causal);
+    assert_eq!(c.with_coast(CoastRule::Fixed(0.5)).reads(), Reads::Causal);
+}

@@ -2,7 +2,8 @@
 //! lands in (from the tables `Kernel::new` builds), the goal landing, the
 //! strict trilinear read, the read without the node's own corner (for
 //! solving the node's own equation), the distance-bound pruning and the
-//! total of a coasting step cut at the goal entry.
+//! total of a coasting step cut at the goal entry; with causal reads, a
+//! total is never below the largest value it reads.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -73,18 +74,72 @@ impl Kernel<'_, '_> {
         if cx.lo == OUT || cy.lo == OUT || ch.lo == OUT {
             return f64::INFINITY;
         }
+        if self.causal {
+            let own_at = if mv.to_mode == q && own.is_finite() {
+                q * self.n + (i * self.ny + j) * self.nk + k
+            } else {
+                usize::MAX
+            };
+            let (rest, w, top) = self.corners_causal(values, mv.to_mode, cx, cy, ch, own_at);
+            return Self::own_solved(mv.cost, rest, w, own).max(top);
+        }
         if mv.to_mode != q || !own.is_finite() {
             return mv.cost + self.corners(values, mv.to_mode, cx, cy, ch);
         }
         let (rest, w) = self.corners_but(values, q, cx, cy, ch, (i, j, k));
+        Self::own_solved(mv.cost, rest, w, own)
+    }
+
+    /// The total `cost + w J + rest` with the node's own equation solved
+    /// (`w` the weight of its own corner, `rest` the other corners' sum).
+    #[inline(always)]
+    fn own_solved(cost: f64, rest: f64, w: f64, own: f64) -> f64 {
         if w == 0.0 || !rest.is_finite() {
-            mv.cost + rest
+            cost + rest
         } else if w < 1.0 {
-            (mv.cost + rest) / (1.0 - w)
+            (cost + rest) / (1.0 - w)
         } else {
             // lands on its own node: no better than staying
-            mv.cost + own
+            cost + own
         }
+    }
+
+    /// For [`Reads::Causal`](crate::ma::Reads::Causal): the weighted sum of
+    /// the corners other than the one at table index `own` (`usize::MAX`:
+    /// none), the weight of that one, and the largest value of the others of
+    /// non-zero weight (`-inf` if there are none). Infinite sum and largest
+    /// value when a corner of non-zero weight is.
+    #[inline(always)]
+    fn corners_causal(
+        &self,
+        values: &[AtomicU64],
+        mode: usize,
+        cx: Cell1,
+        cy: Cell1,
+        ch: Cell1,
+        own: usize,
+    ) -> (f64, f64, f64) {
+        let Stencil { wx, wy, wh, ix, iy, ih } = self.stencil(mode, cx, cy, ch);
+        let first = ix[0] + iy[0] + ih[0];
+        if wx[0] * wy[0] * wh[0] != 0.0 && f64::from_bits(values[first].load(Ordering::Relaxed)) == f64::INFINITY {
+            return (f64::INFINITY, 0.0, f64::INFINITY);
+        }
+        let (mut acc, mut own_w, mut top) = (0.0, 0.0, f64::NEG_INFINITY);
+        for a in 0..2 {
+            for b in 0..2 {
+                let w2 = wx[a] * wy[b];
+                for c in 0..2 {
+                    let w = w2 * wh[c];
+                    let at = ix[a] + iy[b] + ih[c];
+                    let v = f64::from_bits(values[at].load(Ordering::Relaxed));
+                    let counted = w != 0.0 && at != own;
+                    own_w += if at == own { w } else { 0.0 };
+                    acc += if counted { w * v } else { 0.0 };
+                    top = if counted { top.max(v) } else { top };
+                }
+            }
+        }
+        (acc, own_w, top)
     }
 
     /// The cells `mv` from node `(i, j, k)` lands in (`lo == OUT` outside the

@@ -28,6 +28,9 @@ pub const META_GOAL_TOL: &str = "goal_tolerance_ft";
 pub const META_HEADING_TOL: &str = "heading_tolerance_deg";
 /// Solver-metadata key: the coasting rule ([`CoastRule::to_metadata`]).
 pub const META_COAST: &str = "coast";
+/// Solver-metadata key: how the DP formed a move's total ([`crate::ma::Reads`]:
+/// `causal`; absent means `blend`).
+pub const META_READS: &str = "reads";
 /// Solver-metadata key: the kinematics (`line`, `vertical-plane`, `horizontal-plane`).
 pub const META_KINEMATICS: &str = "kinematics";
 /// Solver-metadata key: the precision the table was stored at (`f32`, `f64`).

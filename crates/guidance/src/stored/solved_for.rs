@@ -8,7 +8,7 @@ use grid::storage::{ChannelData, NamedChannel, Precision, VfFile, VfMetadata};
 use grid::Grid;
 
 use super::keys::*;
-use crate::ma::{CoastRule, Goal, MaProblem};
+use crate::ma::{CoastRule, Goal, MaProblem, Reads};
 
 /// The `.vf` of checkpoint `cp` of the solve of `solved` on `grid`
 /// (metadata as [`metadata`], with [`META_CHECKPOINT`]); store it at f64 so
@@ -49,6 +49,8 @@ pub struct SolvedFor {
     pub coast: CoastRule,
     /// How the DP read cells with unreached corners.
     pub infinity: InfinityRule,
+    /// How the DP formed a move's total ([`Reads`]; recorded only when causal).
+    pub reads: Reads,
 }
 
 impl SolvedFor {
@@ -78,6 +80,7 @@ impl SolvedFor {
     /// problem `vfguide solve` built.
     pub fn problem<'a>(&'a self, grid: &'a Grid) -> MaProblem<'a> {
         MaProblem::new(&self.automaton, grid, self.goal(), self.coast, self.position_tolerance_ft)
+            .with_reads(self.reads)
     }
 }
 
@@ -150,6 +153,10 @@ pub fn metadata(solved: &SolvedFor, record: &SolveRecord) -> VfMetadata {
         kv(META_KINEMATICS, a.kinematics().as_str().into()),
         kv(META_PRECISION, format!("{:?}", record.precision).to_lowercase()),
     ];
+    if solved.reads != Reads::Blend {
+        // written only when not the default, so files of blend solves keep their bytes
+        solver.push(kv(META_READS, solved.reads.as_str().into()));
+    }
     if !record.spec_file.is_empty() {
         solver.push(kv(META_SPEC_FILE, record.spec_file.clone()));
     }

@@ -24,6 +24,7 @@ fn solved() -> SolvedFor {
         heading_tolerance_deg: 0.0,
         coast: CoastRule::ToNextNode,
         infinity: InfinityRule::Renormalize { min_weight: 1e-6 },
+        reads: crate::ma::Reads::Blend,
     }
 }
 
@@ -72,6 +73,25 @@ fn written_metadata_reads_back_as_the_same_problem() {
     assert_eq!(dp::HybridProblem::terminal(&p, 1, &[0.25]), Some(0.0));
     assert_eq!(s.goal().trims, vec![1]);
     assert_eq!(s.goal_trim_id(), 7);
+}
+
+#[test]
+fn causal_reads_are_recorded_and_blend_reads_leave_the_bytes_alone() {
+    let blend = solved();
+    assert_eq!(file(&blend).metadata.solver_setting(META_READS), None);
+    let causal = SolvedFor { reads: crate::ma::Reads::Causal, ..solved() };
+    let bytes = encode(&file(&causal), Precision::F64);
+    let vf = ValueFile::new(decode(&bytes).unwrap(), "c.vf").unwrap();
+    assert_eq!(vf.metadata().solver_setting(META_READS), Some("causal"));
+    let back = vf.solved_for().unwrap();
+    assert_eq!(back, causal);
+    assert_eq!(back.problem(vf.table().grid()).reads(), crate::ma::Reads::Causal);
+    let msg = ValueFile::new(with(vf.file(), META_READS, Some("sharp")), "r.vf")
+        .unwrap()
+        .solved_for()
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("`reads` = \"sharp\"") && msg.contains("`blend` or `causal`"), "{msg}");
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! values are only ever read with the infinity rule its DP used, and which
 //! rebuilds the problem it was solved for ([`ValueFile::solved_for`]).
 
+use crate::ma::Reads;
 use automaton::{parse_spec, Automaton, Kinematics, TrimId};
 use dp::{InfinityRule, Termination};
 use grid::storage::{ChannelData, VfFile, VfMetadata};
@@ -267,7 +268,19 @@ impl ValueFile {
         if self.setting(META_INFINITY_RULE).is_none() {
             return Err(self.missing(META_INFINITY_RULE, "the infinity rule of the DP"));
         }
-        Ok(SolvedFor { automaton, goal_trim, position_tolerance_ft, heading_tolerance_deg, coast, infinity: self.rule })
+        let reads = match self.setting(META_READS) {
+            None => Reads::Blend,
+            Some(v) => Reads::parse(v).ok_or_else(|| self.invalid(META_READS, v, "`blend` or `causal`"))?,
+        };
+        Ok(SolvedFor {
+            automaton,
+            goal_trim,
+            position_tolerance_ft,
+            heading_tolerance_deg,
+            coast,
+            infinity: self.rule,
+            reads,
+        })
     }
 
     /// The [`CHANNEL_POLICY`] channel, if present.
