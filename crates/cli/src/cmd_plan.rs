@@ -184,6 +184,8 @@ struct FlightSettings {
     tolerance_ft: f64,
     heading_tolerance_deg: f64,
     coast: CoastRule,
+    /// The DP's rule for a move's total (for the solves in flight).
+    reads: guidance::Reads,
 }
 
 fn flight_settings(args: &PlanArgs, vf: &ValueFile, flown: &Automaton) -> Result<FlightSettings, CliError> {
@@ -214,7 +216,8 @@ fn flight_settings(args: &PlanArgs, vf: &ValueFile, flown: &Automaton) -> Result
     if !(args.max_time.is_finite() && args.max_time > 0.0) {
         return Err(input(format!("--max-time {}: expected a finite time > 0 s", args.max_time)));
     }
-    Ok(FlightSettings { goal_id, tolerance_ft, heading_tolerance_deg, coast })
+    let reads = vf.reads().map_err(stored_error)?;
+    Ok(FlightSettings { goal_id, tolerance_ft, heading_tolerance_deg, coast, reads })
 }
 
 /// The `reconfiguration` object of the report: which automaton the value
@@ -294,8 +297,9 @@ pub fn run(args: PlanArgs) -> CmdResult {
         Goal { trims: vec![nominal_goal], ..goal.clone() },
         fs.coast,
         fs.tolerance_ft,
-    );
-    let flown_problem = MaProblem::new(flown, table.grid(), goal, fs.coast, fs.tolerance_ft);
+    )
+    .with_reads(fs.reads);
+    let flown_problem = MaProblem::new(flown, table.grid(), goal, fs.coast, fs.tolerance_ft).with_reads(fs.reads);
     let usage = match strategy {
         Strategy::LookaheadPartition(_) => Some(nominal_usage(&vf, &nominal)?),
         _ => None,

@@ -4,7 +4,7 @@
 //! same queries, and one single lookup against one single planner call.
 //!
 //! The table has the layout of the case study's LOCAAS coordination function
-//! (xtask/src/casestudy/coordination.rs: x and y geometric about the target, 28 ft x1.2 up to
+//! (xtask/src/casestudy/coordination.rs: x and y geometric about the target, 28 ft x1.05 up to
 //! 100 ft cells, out to +-6000 ft, 72 headings; trilinear reads, strict rule), filled with the
 //! exact Dubins time at its nodes instead of being solved (the lookup cost does not depend on
 //! the values, and the bench starts in a second instead of a minute). Queries: 256 random
@@ -33,7 +33,7 @@ fn planner(s: &[f64; 3]) -> f64 {
 }
 
 fn table() -> ValueTable {
-    let a = || Axis::geometric_capped(0.0, 28.0, 1.2, 100.0, 6000.0).unwrap();
+    let a = || Axis::geometric_capped(0.0, 28.0, 1.05, 100.0, 6000.0).unwrap();
     let g = Grid::new(vec![a(), a(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap();
     let mut v = vec![0.0; g.len()];
     let mut c = [0.0; 3];

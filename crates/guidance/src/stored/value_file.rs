@@ -215,6 +215,18 @@ impl ValueFile {
         })
     }
 
+    /// How the DP formed a move's total ([`Reads`]; a file that records none
+    /// was solved with blend reads).
+    ///
+    /// # Errors
+    /// [`StoredError::Invalid`] unless it is `blend` or `causal`.
+    pub fn reads(&self) -> Result<Reads, StoredError> {
+        match self.setting(META_READS) {
+            None => Ok(Reads::Blend),
+            Some(v) => Reads::parse(v).ok_or_else(|| self.invalid(META_READS, v, "`blend` or `causal`")),
+        }
+    }
+
     /// The problem the table was solved for, with the embedded automaton.
     ///
     /// # Errors
@@ -268,10 +280,7 @@ impl ValueFile {
         if self.setting(META_INFINITY_RULE).is_none() {
             return Err(self.missing(META_INFINITY_RULE, "the infinity rule of the DP"));
         }
-        let reads = match self.setting(META_READS) {
-            None => Reads::Blend,
-            Some(v) => Reads::parse(v).ok_or_else(|| self.invalid(META_READS, v, "`blend` or `causal`"))?,
-        };
+        let reads = self.reads()?;
         Ok(SolvedFor {
             automaton,
             goal_trim,
