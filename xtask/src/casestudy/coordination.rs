@@ -230,18 +230,7 @@ fn blend_comparison(
         qb.median_abs * 100.0,
         qb.median_signed * 100.0,
         qb.p95_abs * 100.0,
-        qb.worst
-            .iter()
-            .take(3)
-            .map(|(e, s, j, t)| format!(
-                "({:.0}, {:.0}, {:.0} deg): {j:.2} s vs {t:.2} s ({:+.1} %)",
-                s[0],
-                s[1],
-                s[2],
-                e * 100.0
-            ))
-            .collect::<Vec<_>>()
-            .join("; "),
+        worst_text(&qb.worst[..3]),
     ))
 }
 
@@ -374,6 +363,17 @@ fn trial_rows(
     );
 }
 
+/// The largest differences of the random queries: pose, value, exact time and relative error.
+fn worst_text(worst: &[(f64, [f64; 3], f64, f64)]) -> String {
+    worst
+        .iter()
+        .map(|(e, s, j, t)| {
+            format!("({:.0}, {:.0}, {:.0} deg): {j:.2} s vs {t:.2} s ({:+.1} %)", s[0], s[1], s[2], e * 100.0)
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
 /// The report's paragraphs on the random queries and the allocation example.
 fn queries_text(q: &coord_queries::QueryStats, alloc: &coord_queries::AllocationReport) -> String {
     format!(
@@ -406,17 +406,7 @@ fn queries_text(q: &coord_queries::QueryStats, alloc: &coord_queries::Allocation
         q.leaves[1] * 100.0,
         q.near_disc_worst * 100.0,
         q.near_disc_all * 100.0,
-        q.worst
-            .iter()
-            .map(|(e, s, j, t)| format!(
-                "({:.0}, {:.0}, {:.0} deg): {j:.2} s vs {t:.2} s ({:+.1} %)",
-                s[0],
-                s[1],
-                s[2],
-                e * 100.0
-            ))
-            .collect::<Vec<_>>()
-            .join("; "),
+        worst_text(&q.worst),
         coord_queries::VEHICLES,
         coord_queries::TARGETS,
         alloc.lines.join("\n"),

@@ -188,21 +188,7 @@ impl Kernel<'_, '_> {
             return (self.corners(values, mode, cx, cy, ch), 0.0);
         }
         let own = base + i * sx + j * sy + k;
-        let Stencil { wx, wy, wh, ix, iy, ih } = self.stencil(mode, cx, cy, ch);
-        let (mut acc, mut own_w) = (0.0, 0.0);
-        for a in 0..2 {
-            for b in 0..2 {
-                let w2 = wx[a] * wy[b];
-                for c in 0..2 {
-                    let w = w2 * wh[c];
-                    let at = ix[a] + iy[b] + ih[c];
-                    let v = f64::from_bits(values[at].load(Ordering::Relaxed));
-                    let is_own = at == own;
-                    own_w += if is_own { w } else { 0.0 };
-                    acc += if w != 0.0 && !is_own { w * v } else { 0.0 };
-                }
-            }
-        }
+        let (acc, own_w, _) = self.corners_causal(values, mode, cx, cy, ch, own);
         (acc, own_w)
     }
 
