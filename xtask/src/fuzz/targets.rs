@@ -192,6 +192,7 @@ heading_tolerance_deg = 5.0
     v.push(
         br#"format = "vfguide-grid/1"
 infinity = "strict"
+reads = "causal"
 
 [[axis]]
 kind = "logarithmic"
