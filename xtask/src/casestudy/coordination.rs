@@ -15,9 +15,13 @@
 //! * `coordination-vf`: the guidance value function of the LOCAAS automaton
 //!   (dynamic programming, the lateral study's formulation scaled to R) read
 //!   at the relative pose; it is the optimum over every path into a 60 ft /
-//!   2.5 deg goal set, three-arc ones included. Trials 10 and 18 are known
-//!   open: their pose is just out of reach of a direct path, and the
-//!   interpolated value reads one (docs/CASESTUDIES.md).
+//!   2.5 deg goal set, three-arc ones included, solved with causal reads
+//!   (`guidance::Reads::Causal`). Trials 10 and 18 are known open: their pose
+//!   is within a cell of poses with a direct path, and the trilinear lookup
+//!   blends the two sides (docs/CASESTUDIES.md);
+//! * `coordination-vf-blend`: the same, solved with blend reads (the thesis's
+//!   scheme), for comparison: the blend across that jump is carried along the
+//!   paths, and trials 10 and 18 read about 11 s.
 //!
 //! The exact column is the true Dubins optimum (`models::dubins::min_time`).
 
@@ -77,8 +81,9 @@ const THREE_ARC: [u32; 4] = [4, 7, 13, 29];
 /// asks for 0.1 s; the goal set alone is 0.18-0.31 s faster than the pose on these trials).
 const VF_TOL_S: f64 = 0.3;
 /// Trials whose checks are known to fail (docs/CASESTUDIES.md): the target pose is just out of
-/// reach of a direct path (the exact optimum loops, 31.6 s and 33.3 s), and the value function,
-/// interpolated across that discontinuity, reads a direct path of about 11 s.
+/// reach of a direct path (the exact optimum loops, 31.6 s and 33.3 s), 75-150 ft from poses with
+/// one (5-7 s), and the lookup's trilinear read in 100 ft cells blends both sides: 30.97 s and
+/// 31.83 s with causal reads (about 11 s with blend reads, whose blend is carried along the paths).
 const OPEN_TRIALS: [u32; 2] = [10, 18];
 /// How far below the exact time to the goal set a value may be (interpolation), s.
 const SET_SLACK_S: f64 = 0.05;
@@ -457,11 +462,13 @@ fn report_text(solve_note: &str, n_axis: usize, summary: &str) -> String {
          relative pose (Eq. 4.1 with the value function), solved as the lateral study's problem scaled by R: x and \
          y geometric about the target ({h} ft there, x{r} per cell up to {m} ft, out to +-{w} ft: {n_axis} points \
          each), {VF_PSI_N} headings; coasting {VF_COAST_MIN_S:.4} s x 2^k up to 300 s with goal capture; strict \
-         reads; goal: the straight trim within {GOAL_TOL_FT} ft and {GOAL_TOL_DEG} deg ({solve_note}). Exact: the \
+         reads, causal (a move's total never below the largest value it reads); goal: the straight trim within \
+         {GOAL_TOL_FT} ft and {GOAL_TOL_DEG} deg ({solve_note}). Exact: the \
          true Dubins optimum to the target pose, shorter than the planner where a three-arc path wins (trials 4, \
          7, 13, 29); the value function's own optimum is the time to the goal set, up to a few tenths of a \
          second shorter (in each row's outcome). Value function: {summary}; trials {OPEN_TRIALS:?} are known open \
-         (the pose is just out of reach of a direct path; the interpolated value reads one).",
+         (the pose is just out of reach of a direct path, within a cell of poses with one, and the trilinear \
+         lookup blends both sides).",
         radius(),
         TAB_XY.2,
         TAB_XY.2,
