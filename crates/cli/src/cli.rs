@@ -133,9 +133,34 @@ pub struct SolverArgs {
     /// Least weight of reached nodes for --infinity renormalize, in (0, 1].
     #[arg(long, default_value_t = 1e-6, value_name = "W")]
     pub min_weight: f64,
+    /// How the DP forms a move's total (default: the grid spec's `reads`, else blend): blend
+    /// (cost plus the multilinear read) or causal (never below the largest value it reads;
+    /// horizontal plane with strict reads only; docs/FORMATS.md, grid spec).
+    #[arg(long, value_enum)]
+    pub reads: Option<ReadsArg>,
     /// Storage precision of the values.
     #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
     pub precision: PrecisionArg,
+}
+
+/// How the DP forms a move's total (`guidance::Reads`).
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReadsArg {
+    /// The cost plus the multilinear read where the move lands (the thesis's scheme).
+    Blend,
+    /// The same, never below the largest value it reads: a jump in the value (the edge of the
+    /// poses with a direct path to a small goal) is not blended out along the paths.
+    Causal,
+}
+
+impl ReadsArg {
+    /// The rule.
+    pub fn reads(self) -> guidance::Reads {
+        match self {
+            ReadsArg::Blend => guidance::Reads::Blend,
+            ReadsArg::Causal => guidance::Reads::Causal,
+        }
+    }
 }
 
 /// How the solver reads values whose interpolation stencil touches unreached nodes.

@@ -55,7 +55,10 @@ fn setup(args: &SolveArgs) -> Result<Setup, CliError> {
         heading_tolerance_deg: spec.goal.heading_tolerance_deg,
         coast,
         infinity,
-        reads: spec.reads_rule(&args.grid)?,
+        reads: match args.solver.reads {
+            Some(r) => r.reads(),
+            None => spec.reads_rule(&args.grid)?,
+        },
     };
     guidance::check_problem(&solved.automaton, &grid, &solved.goal(), coast)
         .map_err(|e| input(format!("{} with {}: {e}", args.spec.display(), args.grid.display())))?;
@@ -368,8 +371,9 @@ pub fn run(args: SolveArgs) -> CmdResult {
                 None => String::new(),
             },
         };
+        let reads = if solved.reads == guidance::Reads::Causal { ", causal reads" } else { "" };
         eprintln!(
-            "solving `{}`: {} trims x {} nodes = {} values, goal trim {}, tolerance {:e}{from}",
+            "solving `{}`: {} trims x {} nodes = {} values, goal trim {}, tolerance {:e}{reads}{from}",
             a.name(),
             a.n_trims(),
             grid.len(),

@@ -367,6 +367,18 @@ fn plane_automaton_solve_plan_plot() {
     assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", stderr(&o));
     let o = vfguide(tmp.path(), &["plot", "lat.vf", "--trajectory", "run.csv", "-o", "traj.svg"]);
     assert_code(&o, 0);
+    // causal reads: the kernel's (strict reads), recorded in the file; refused with renormalised reads
+    let o = vfguide(
+        tmp.path(),
+        &["solve", spec.to_str().unwrap(), "--grid", "grid.toml", "--goal", "2", "--reads", "causal", "-o", "c.vf"],
+    );
+    assert_ne!(o.status.code(), Some(0));
+    assert!(stderr(&o).contains("causal reads need the horizontal-plane kernel"), "{}", stderr(&o));
+    let args = ["--goal", "2", "--reads", "causal", "--infinity", "strict", "-q", "-o", "c.vf"];
+    let o = vfguide(tmp.path(), &[&["solve", spec.to_str().unwrap(), "--grid", "grid.toml"][..], &args[..]].concat());
+    assert_code(&o, 0);
+    let o = vfguide(tmp.path(), &["inspect", "c.vf"]);
+    assert!(stdout(&o).contains("reads = causal"), "{}", stdout(&o));
     // a line grid for a plane automaton is bad input, and so is a missing coast_s
     std::fs::write(tmp.path().join("line.toml"), SMALL_DI_GRID).unwrap();
     let o = vfguide(tmp.path(), &["solve", spec.to_str().unwrap(), "--grid", "line.toml", "--goal", "2", "-o", "x.vf"]);
