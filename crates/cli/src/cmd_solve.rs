@@ -55,10 +55,7 @@ fn setup(args: &SolveArgs) -> Result<Setup, CliError> {
         heading_tolerance_deg: spec.goal.heading_tolerance_deg,
         coast,
         infinity,
-        reads: match args.solver.reads {
-            Some(r) => r.reads(),
-            None => spec.reads_rule(&args.grid)?,
-        },
+        reads: reads_rule(&args.solver, &spec, &args.grid)?,
     };
     guidance::check_problem(&solved.automaton, &grid, &solved.goal(), coast)
         .map_err(|e| input(format!("{} with {}: {e}", args.spec.display(), args.grid.display())))?;
@@ -324,6 +321,15 @@ pub(crate) fn tolerance_and_rule(args: &SolverArgs, spec: &GridSpec) -> (f64, In
         InfinityArg::Renormalize => InfinityRule::Renormalize { min_weight },
     };
     (tolerance, rule)
+}
+
+/// The DP's rule for a move's total: `--reads`, else the grid spec's `reads` (`grid` names
+/// the file in errors), else blend.
+pub(crate) fn reads_rule(args: &SolverArgs, spec: &GridSpec, grid: &Path) -> Result<guidance::Reads, CliError> {
+    match args.reads {
+        Some(r) => Ok(r.reads()),
+        None => spec.reads_rule(grid),
+    }
 }
 
 /// Warn when strict reads left most values unreached.

@@ -257,19 +257,13 @@ fn parse_build(args: &CatalogueBuildArgs) -> Result<BuildSetup, CliError> {
         None => default_goal(&nominal, &args.spec)?,
     };
     let coast = gspec.coast_rule_or_error(&nominal, &args.grid)?;
-    if gspec.reads_rule(&args.grid)? != guidance::Reads::Blend && args.solver.reads != Some(crate::cli::ReadsArg::Blend)
-    {
+    if crate::cmd_solve::reads_rule(&args.solver, &gspec, &args.grid)? != guidance::Reads::Blend {
         return Err(input(format!(
-            "{}: `reads` = \"causal\": catalogue builds solve with blend reads only (their manifest does not record \
-             the rule); use `vfguide solve` for a causal table, or pass --reads blend",
+            "{}: causal reads (`reads` = \"causal\" or --reads causal): catalogue builds solve with blend reads \
+             only (their manifest does not record the rule); use `vfguide solve` for a causal table, or pass \
+             --reads blend",
             args.grid.display()
         )));
-    }
-    if args.solver.reads == Some(crate::cli::ReadsArg::Causal) {
-        return Err(input(
-            "--reads causal: catalogue builds solve with blend reads only (their manifest does not record the rule)"
-                .to_string(),
-        ));
     }
     let (tolerance, infinity) = tolerance_and_rule(&args.solver, &gspec);
     // one thread per solve: the bytes of a table do not depend on the machine (the
