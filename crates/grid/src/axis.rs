@@ -473,8 +473,9 @@ impl Axis {
                     return None;
                 }
                 let s = (self.wrap(x) - m) * inv;
-                // s in [0, n): truncation is floor
-                let i = (s as usize).min(n - 1);
+                // s in [0, n] (wrap gives at least m): truncation is floor, and the signed
+                // conversion is exact and cheaper than the saturating one
+                let i = ((s as i64) as usize).min(n - 1);
                 let t = snap(s - i as f64);
                 return Some((i, if i + 1 == n { 0 } else { i + 1 }, t));
             }
