@@ -278,6 +278,11 @@ pub struct CoordArgs {
     /// Answer queries with sensor geometry, JSON lines on stdin (instead of --vehicle/--target).
     #[arg(long, conflicts_with_all = ["vehicle", "targets", "sort", "json"])]
     pub queries: bool,
+    /// Cost of flying the guidance law (Eq. 2.2) on the value function from the vehicle to the
+    /// goal set, instead of the lookup: the time the vehicle's own guidance takes (slower: a
+    /// decision per step of the flight; never below the exact optimum).
+    #[arg(long)]
+    pub fly: bool,
 }
 
 /// Guidance strategies (thesis 3.1, 3.2.5).

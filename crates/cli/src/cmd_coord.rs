@@ -1,13 +1,14 @@
 //! `vfguide coord`: a horizontal-plane value function as the coordination
 //! function of task allocation (thesis 4.5, Eq. 4.1); with `--queries`, JSON lines of queries
 //! with sensor geometry (thesis 4.5.1: approach cones and standoffs,
-//! `guidance::coord::best_approach`).
+//! `guidance::coord::best_approach`). With `--fly`, every cost is the guidance law flown on the
+//! value function to the goal set (`guidance::coord::flown_cost`) instead of a lookup.
 
 use std::io::{self, BufRead, BufWriter, Write};
 
 use automaton::Kinematics;
-use guidance::coord::{best_approach, ApproachSet};
-use guidance::ValueFile;
+use guidance::coord::{best_approach, best_flown_approach, flown_cost, ApproachSet};
+use guidance::{MaProblem, ValueFile};
 use serde::Deserialize;
 use serde_json::json;
 
@@ -48,11 +49,15 @@ pub fn run(args: CoordArgs) -> CmdResult {
             .ok_or_else(|| input(format!("{} does not record its goal trim; give --trim", args.vf.display())))?,
     };
     let mode = a.trim_index(trim_id).ok_or_else(|| unknown_trim(&a, "--trim", trim_id))?;
+    // --fly: the problem the table was solved for, whose guidance law is flown
+    let solved = if args.fly { Some(vf.solved_for_automaton(a.clone()).map_err(stored_error)?) } else { None };
+    let problem = solved.as_ref().map(|sf| sf.problem(vf.table().grid()));
+    let problem = problem.as_ref();
     if args.queries {
         let stdin = io::stdin();
         let stdout = io::stdout();
         let mut out = BufWriter::new(stdout.lock());
-        let r = answer(&vf, &a, mode, stdin.lock(), &mut out).and_then(|_| out.flush());
+        let r = answer(&vf, &a, problem, mode, stdin.lock(), &mut out).and_then(|_| out.flush());
         return match r {
             Ok(()) => Ok(EXIT_OK),
             Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(EXIT_OK),
@@ -64,7 +69,10 @@ pub fn run(args: CoordArgs) -> CmdResult {
     for (k, t) in args.targets.iter().enumerate() {
         let target = pose(t, "--target")?;
         let s = relative(vehicle, target);
-        let j = vf.value(mode, &s);
+        let j = match problem {
+            Some(p) => flown_cost(p, &vf.reader(), mode, &s, f64::INFINITY).unwrap_or(f64::INFINITY),
+            None => vf.value(mode, &s),
+        };
         let inside = vf.table().grid().contains(&s);
         rows.push((k, target, s, j, inside));
     }
@@ -75,8 +83,12 @@ pub fn run(args: CoordArgs) -> CmdResult {
         let v: Vec<_> = rows
             .iter()
             .map(|(k, t, s, j, inside)| {
-                json!({"target": k + 1, "pose": t, "relative": s, "cost": j.is_finite().then_some(*j),
-                       "inside_grid": inside})
+                let mut row = json!({"target": k + 1, "pose": t, "relative": s, "cost": j.is_finite().then_some(*j),
+                       "inside_grid": inside});
+                if problem.is_some() {
+                    row["flown"] = json!(true);
+                }
+                row
             })
             .collect();
         println!(
@@ -84,8 +96,9 @@ pub fn run(args: CoordArgs) -> CmdResult {
             serde_json::to_string_pretty(&json!({"vehicle": vehicle, "trim": trim_id, "targets": v})).expect("JSON")
         );
     } else {
+        let what = if problem.is_some() { "cost of flying the guidance law on" } else { "cost-to-go from" };
         println!(
-            "vehicle at ({}, {}) ft heading {} deg in trim {trim_id}; cost-to-go from `{}`:",
+            "vehicle at ({}, {}) ft heading {} deg in trim {trim_id}; {what} `{}`:",
             vehicle[0],
             vehicle[1],
             vehicle[2],
@@ -95,7 +108,11 @@ pub fn run(args: CoordArgs) -> CmdResult {
             let cost = if j.is_finite() {
                 format!("{j:.3}")
             } else if *inside {
-                "unreachable".into()
+                if problem.is_some() {
+                    "no arrival".into()
+                } else {
+                    "unreachable".into()
+                }
             } else {
                 "outside the grid".into()
             };
@@ -144,7 +161,13 @@ fn zero_list() -> Vec<f64> {
 }
 
 /// The answer to one query line, as a JSON value (`{"error": ..}` for a bad line).
-fn answer_line(vf: &ValueFile, a: &automaton::Automaton, default_mode: usize, line: &str) -> serde_json::Value {
+fn answer_line(
+    vf: &ValueFile,
+    a: &automaton::Automaton,
+    problem: Option<&MaProblem<'_>>,
+    default_mode: usize,
+    line: &str,
+) -> serde_json::Value {
     let q: QueryLine = match serde_json::from_str(line) {
         Ok(q) => q,
         Err(e) => return json!({"error": format!("not a coordination query: {e}")}),
@@ -172,22 +195,34 @@ fn answer_line(vf: &ValueFile, a: &automaton::Automaton, default_mode: usize, li
         return json!({"error": format!("pose component {v} is not a finite number")});
     }
     let grid = vf.table().grid();
-    match best_approach(|s| vf.value(mode, s), q.vehicle, q.target, &set) {
-        Some(b) => json!({
-            "cost": b.cost,
-            "heading_deg": b.heading_deg,
-            "approach_deg": b.relative_heading_deg,
-            "standoff_ft": b.standoff_ft,
-            "goal": b.goal,
-            "relative": b.relative,
-            "lookups": b.lookups,
-        }),
+    let best = match problem {
+        Some(p) => best_flown_approach(p, &vf.reader(), mode, q.vehicle, q.target, &set),
+        None => best_approach(|s| vf.value(mode, s), q.vehicle, q.target, &set),
+    };
+    match best {
+        Some(b) => {
+            let mut out = json!({
+                "cost": b.cost,
+                "heading_deg": b.heading_deg,
+                "approach_deg": b.relative_heading_deg,
+                "standoff_ft": b.standoff_ft,
+                "goal": b.goal,
+                "relative": b.relative,
+                "lookups": b.lookups,
+            });
+            if problem.is_some() {
+                out["flown"] = json!(true);
+            }
+            out
+        }
         None => {
             let inside = set.candidates().any(|(h, d)| {
                 let g = guidance::coord::approach_pose([q.target[0], q.target[1]], q.target[2] + h, d);
                 grid.contains(&guidance::coord::relative(q.vehicle, g))
             });
-            let note = if inside {
+            let note = if inside && problem.is_some() {
+                "the guidance law arrives from no candidate approach"
+            } else if inside {
                 "goal not reachable from the vehicle for any candidate approach"
             } else {
                 "every candidate approach puts the vehicle outside the grid"
@@ -201,6 +236,7 @@ fn answer_line(vf: &ValueFile, a: &automaton::Automaton, default_mode: usize, li
 fn answer(
     vf: &ValueFile,
     a: &automaton::Automaton,
+    problem: Option<&MaProblem<'_>>,
     mode: usize,
     input: impl BufRead,
     out: &mut impl Write,
@@ -210,7 +246,7 @@ fn answer(
         if line.trim().is_empty() {
             continue;
         }
-        writeln!(out, "{}", answer_line(vf, a, mode, &line))?;
+        writeln!(out, "{}", answer_line(vf, a, problem, mode, &line))?;
     }
     Ok(())
 }

@@ -120,3 +120,39 @@ fn coord_queries_reject_flags_of_the_single_mode() {
     assert!(lines[0].contains("\"error\"") && lines[0].contains("standoff"), "{out}");
     assert!(lines[1].contains("unknown trim 99"), "{out}");
 }
+
+/// `--fly`: every cost is the guidance law flown to the goal set. A flown sweep reports
+/// `"flown": true` with the same fields, and its cost is what `vfguide plan` flies from the
+/// relative pose it reports (the same law, coasting steps and goal, two code paths).
+#[test]
+fn coord_fly_answers_what_plan_flies() {
+    let doc = std::fs::read_to_string(root().join("docs/FORMATS.md")).unwrap();
+    let pairs = example(&doc);
+    let tmp = tempfile::tempdir().unwrap();
+    solve(tmp.path());
+    let input: String = pairs[..2].iter().map(|(l, _)| format!("{l}\n")).collect();
+    let o = vfguide_stdin(tmp.path(), &["coord", "l.vf", "--queries", "--fly"], input.as_bytes());
+    assert_code(&o, 0);
+    let out = stdout(&o);
+    let got: Vec<Value> = out.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(got.len(), 2, "{out}");
+    for (g, (_, lookup)) in got.iter().zip(&pairs) {
+        assert_eq!(g["flown"], Value::Bool(true), "{g}");
+        assert_eq!(g["lookups"], lookup["lookups"], "{g}");
+        let rel: Vec<String> =
+            g["relative"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap().to_string()).collect();
+        let from = format!("--from={}", rel.join(","));
+        let o = vfguide(tmp.path(), &["plan", "--vf", "l.vf", &from, "--trim", "2", "--json"]);
+        assert_code(&o, 0);
+        let plan: Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(plan["outcome"], "reached", "{plan}");
+        let (c, p) = (g["cost"].as_f64().unwrap(), plan["cost"].as_f64().unwrap());
+        assert!((c - p).abs() < 1e-9, "coord --fly {c} vs plan {p} from {from}");
+    }
+    // the single-pose form says what it answers
+    let o = vfguide(tmp.path(), &["coord", "l.vf", "--fly", "--vehicle=0,0,0", "--target", "600,0,0", "--json"]);
+    assert_code(&o, 0);
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["targets"][0]["flown"], Value::Bool(true), "{v}");
+    assert!((v["targets"][0]["cost"].as_f64().unwrap() - 11.0).abs() < 1e-9, "{v}");
+}

@@ -10,8 +10,10 @@
 //!
 //! [`best_approach`] takes the cost as a closure of the relative pose, so the same sweep runs on
 //! a value function (`|s| guidance::view::read(table, rule, mode, s)`), on a planner, or on an
-//! exact reference. Units: ft, deg (counter-clockwise from +x), and the cost's (s for
-//! minimum-time automata).
+//! exact reference. [`best_flown_approach`] sweeps the same candidates on *flown* costs
+//! ([`flown_cost`]: the guidance law flown on the value function to the goal set), the time the
+//! vehicle's own guidance takes, at tens of microseconds a candidate instead of one lookup.
+//! Units: ft, deg (counter-clockwise from +x), and the cost's (s for minimum-time automata).
 
 use std::fmt;
 
@@ -196,6 +198,109 @@ pub fn best_approach(
         }
     }
     best.map(|b| Best { lookups, ..b })
+}
+
+/// Longest flight of [`flown_cost`], s of simulated time, and its decision budget: a run that
+/// has not arrived by then answers `None` (the value of such a pose is not worth a flight).
+pub const FLOWN_MAX_S: f64 = 600.0;
+/// Decision budget of one [`flown_cost`] flight (switches take no time: this ends a run that
+/// switches without moving).
+pub const FLOWN_MAX_DECISIONS: usize = 100_000;
+
+/// The cost of *flying* the guidance law (thesis Eq. 2.2 on `values`, with `problem`'s
+/// coasting steps and goal capture) from `pose` (relative to the goal, in its frame) in trim
+/// `mode` until it enters the goal set: the time the vehicle's own guidance takes, where
+/// [`best_approach`] on a lookup answers the value function's estimate of it.
+///
+/// The two differ within about a cell of a jump of the value (the edge of the poses with a
+/// direct path): a lookup there reads a blend of both sides, or (causal reads,
+/// [`crate::Reads::Causal`]) the far side, while the law flies the path that exists and the
+/// flight is exact (each step is integrated in closed form and the goal captured where it is
+/// entered). A flown cost is never below the exact optimum to the goal set; it costs one decision
+/// per step of the flight (tens of decisions, tens of microseconds) instead of one lookup.
+///
+/// `ceiling`: the caller has no use for a cost at or above it (`inf`: any). The flight stops
+/// early (`None`) once its cost so far plus a lower bound of the rest reaches the ceiling (the
+/// rest costs at least the least coasting cost rate of the automaton times the time to cover
+/// the distance to the goal disc at its greatest speed). `None` also when the law finds no
+/// finite option, cycles, or has not arrived within [`FLOWN_MAX_S`].
+pub fn flown_cost<V: crate::ValueSource + ?Sized>(
+    problem: &crate::MaProblem<'_>,
+    values: &V,
+    mode: usize,
+    pose: &[f64; 3],
+    ceiling: f64,
+) -> Option<f64> {
+    let a = problem.automaton();
+    let goal = problem.goal();
+    let kin = a.kinematics();
+    let v_max = a.trims().iter().map(|t| t.velocity.abs()).fold(0.0, f64::max);
+    let min_rate = a.trims().iter().map(|t| t.coast_cost_rate).fold(f64::INFINITY, f64::min);
+    // cost per ft of the rest of the path, at least (0: no bound)
+    let per_ft = if v_max > 0.0 && min_rate > 0.0 { min_rate / v_max } else { 0.0 };
+    let tol = goal.position_tolerance;
+    let settings = crate::SimSettings { max_time: FLOWN_MAX_S, max_decisions: FLOWN_MAX_DECISIONS, record_all: false };
+    let mut cost = 0.0;
+    let run = crate::simulate(
+        |m, s, _t| {
+            if ceiling.is_finite() && cost + per_ft * (s[0].hypot(s[1]) - tol).max(0.0) >= ceiling {
+                return None;
+            }
+            let d = crate::decide(problem, values, m, s)?;
+            cost += d.cost;
+            Some(d)
+        },
+        |m, s| goal.contains(kin, m, s),
+        mode,
+        pose,
+        crate::COAST,
+        &settings,
+    );
+    run.reached().then_some(run.cost).filter(|c| *c < ceiling)
+}
+
+/// [`best_approach`] on flown costs ([`flown_cost`]): the least cost of flying the guidance law
+/// to any candidate approach of `set`. The candidates are flown in the order of their lookups
+/// (cheapest first), each with the best flown cost so far as its ceiling, so most flights stop
+/// after a few decisions; on a tie the candidate flown first wins. `lookups` of the result
+/// counts the candidates (one lookup and at most one flight each).
+pub fn best_flown_approach<V: crate::ValueSource + ?Sized>(
+    problem: &crate::MaProblem<'_>,
+    values: &V,
+    mode: usize,
+    vehicle: [f64; 3],
+    target: [f64; 3],
+    set: &ApproachSet,
+) -> Option<Best> {
+    let n = set.len();
+    // (lookup, the candidate with its geometry)
+    let mut cands: Vec<(f64, Best)> = set
+        .candidates()
+        .map(|(h_rel, d)| {
+            let goal = approach_pose([target[0], target[1]], target[2] + h_rel, d);
+            let s = relative(vehicle, goal);
+            let b = Best {
+                cost: f64::INFINITY,
+                heading_deg: goal[2],
+                relative_heading_deg: h_rel,
+                standoff_ft: d,
+                goal,
+                relative: s,
+                lookups: n,
+            };
+            (values.value(mode, &s), b)
+        })
+        .collect();
+    // cheapest lookup first (stable: equal lookups keep the candidate order); unreachable last
+    cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut best: Option<Best> = None;
+    for (_, c) in &cands {
+        let ceiling = best.map_or(f64::INFINITY, |b| b.cost);
+        if let Some(cost) = flown_cost(problem, values, mode, &c.relative, ceiling) {
+            best = Some(Best { cost, ..*c });
+        }
+    }
+    best
 }
 
 #[cfg(test)]

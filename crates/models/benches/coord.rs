@@ -12,12 +12,19 @@
 //! (four cardinal cones +- 10 deg, 5 headings each, standoffs 500, 1000, 1500 ft: 60
 //! candidates). Throughput is in queries per second.
 //!
+//! Also the sweep on *flown* costs (`guidance::coord::best_flown_approach`: the guidance law
+//! flown on the table from each candidate, cheapest lookup first, each flight cut short once it
+//! cannot beat the best so far), with the LOCAAS automaton (`fixtures/automata/locaas.toml`)
+//! and the study's coasting steps and 60 ft / 2.5 deg goal, on the first 32 queries.
+//!
 //! `cargo bench -p vfguide-models --bench coord`
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use dp::InfinityRule;
 use grid::{Axis, Grid, ValueTable};
-use guidance::coord::{best_approach, ApproachSet};
+use guidance::coord::{best_approach, best_flown_approach, ApproachSet};
+use guidance::law::Reader;
+use guidance::{CoastRule, Goal, MaProblem};
 use vfguide_models::dubins::{shortest_csc, Pose};
 
 const SPEED: f64 = 393.7;
@@ -81,6 +88,31 @@ fn coord(c: &mut Criterion) {
     });
     g.bench_function("value-function-single", |b| b.iter(|| qs.iter().map(|q| vf(black_box(q))).sum::<f64>()));
     g.bench_function("planner-single", |b| b.iter(|| qs.iter().map(|q| planner(black_box(q))).sum::<f64>()));
+    g.finish();
+
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/automata/locaas.toml");
+    let a = automaton::parse_spec(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+    let straight = a.trim_index(1).unwrap();
+    let goal = Goal { trims: vec![straight], position_tolerance: 60.0, heading_tolerance_deg: 2.5 };
+    let coast = CoastRule::Geometric { min_s: 1.25 / TURN_RATE, max_s: 300.0, ratio: 2.0 };
+    // the table has one mode: every trim reads it (with free switches each trim's value at a pose is
+    // the straight trim's), through a three-mode copy
+    let three = ValueTable::new(t.grid().clone(), 3, [t.mode(0), t.mode(0), t.mode(0)].concat()).unwrap();
+    let p = MaProblem::new(&a, three.grid(), goal, coast, 60.0);
+    let reader = Reader { table: &three, rule: InfinityRule::Strict };
+    let few = &qs[..32];
+    let mut g = c.benchmark_group("coord-query-flown");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(few.len() as u64));
+    g.bench_function("flown-sweep-60", |b| {
+        b.iter(|| {
+            few.iter()
+                .map(|q| {
+                    best_flown_approach(&p, &reader, straight, black_box(*q), target, &set).map_or(0.0, |x| x.cost)
+                })
+                .sum::<f64>()
+        })
+    });
     g.finish();
 }
 

@@ -6,7 +6,7 @@
 //! heading; another seed). For each it compares with the exact Dubins time to the target pose:
 //!
 //! * the lookup (the value read at the pose, the table's own infinity rule);
-//! * the flown time (Eq. 2.2 flown from the pose to the goal set);
+//! * the flown time (Eq. 2.2 flown from the pose to the goal set, `guidance::coord::flown_cost`);
 //! * the lookup replaced by the flown time where the cell of the pose straddles a jump (its
 //!   corner values more than a threshold apart).
 //!
@@ -20,11 +20,9 @@
 use std::error::Error;
 use std::time::Instant;
 
-use dp::HybridProblem;
 use grid::Stencil;
-use guidance::law::{decide, simulate, Reader, SimSettings, ValueSource};
+use guidance::law::{Reader, ValueSource};
 use guidance::stored::ValueFile;
-use guidance::COAST;
 use vfguide_models::dubins::{min_time, Pose};
 
 /// LOCAAS speed, ft/s, and turn rate, deg/s (thesis Table 4.1).
@@ -60,10 +58,8 @@ fn main() -> Result<(), Box<dyn Error>> {
     let solved = vf.solved_for()?;
     let grid = vf.table().grid().clone();
     let problem = solved.problem(&grid);
-    let (kinematics, goal) = (solved.kinematics(), problem.goal().clone());
     let reader = Reader { table: vf.table(), rule: vf.rule() };
     let mode = solved.goal_trim;
-    let sim = SimSettings { max_time: 300.0, max_decisions: 100_000, record_all: false };
     let two_r = 2.0 * SPEED / TURN_RATE.to_radians();
     let mut rng = Xorshift(987_654_321);
     let (mut queries, mut stencil, mut flying) = (Vec::with_capacity(n), Stencil::default(), 0.0);
@@ -81,13 +77,12 @@ fn main() -> Result<(), Box<dyn Error>> {
             .filter(|(_, &w)| w > 0.0)
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (&k, _)| (lo.min(corners[k]), hi.max(corners[k])));
         let t0 = Instant::now();
-        let at_goal = |m: usize, x: &[f64]| problem.terminal(m, x).is_some() || goal.contains(kinematics, m, x);
-        let run = simulate(|m, x, _| decide(&problem, &reader, m, x), at_goal, mode, &s, COAST, &sim);
+        let flown = guidance::coord::flown_cost(&problem, &reader, mode, &s, f64::INFINITY);
         flying += t0.elapsed().as_secs_f64();
         queries.push(Query {
             lookup: reader.value(mode, &s),
             spread: hi - lo,
-            flown: run.time_to_goal().unwrap_or(f64::INFINITY),
+            flown: flown.unwrap_or(f64::INFINITY),
             exact: min_time(Pose::new(s[0], s[1], s[2]), Pose::new(0.0, 0.0, 0.0), SPEED, TURN_RATE),
         });
     }

@@ -8,10 +8,14 @@
 //! headings; geometric coasting steps with goal capture; 20 ft / 5 deg goal; strict reads).
 //! Queries: 40 random vehicle poses 3R to 1000 ft from a target with a random heading; the
 //! classify geometry (four cardinal cones +- 10 deg, 5 headings each, standoffs 50, 100, 150 ft).
+//! The same sweep on flown costs (`best_flown_approach`: the guidance law flown to each
+//! candidate) is checked against the same brute force, and against the flight to the lookup's
+//! best candidate.
 
 use dp::{InfinityRule, Silent, Solver, SolverSettings, Termination};
 use grid::{Axis, Grid};
-use guidance::coord::{approach_pose, best_approach, relative, ApproachSet};
+use guidance::coord::{approach_pose, best_approach, best_flown_approach, flown_cost, relative, ApproachSet};
+use guidance::law::Reader;
 use guidance::{plane, CoastRule, Goal, MaProblem};
 use vfguide_models::dubins::{min_time, Pose};
 
@@ -20,6 +24,9 @@ const RATE: f64 = 20.0;
 /// Tolerance of a query, s: about the size of the goal set (20 ft at 50 ft/s is 0.4 s; 5 deg of
 /// heading at 20 deg/s is 0.25 s) plus interpolation (measured: -0.40 to +0.19 s).
 const TOL_S: f64 = 0.6;
+/// How far a flight may arrive before the exact time to the goal *pose*, s: it stops at the goal
+/// set, 20 ft (0.4 s at 50 ft/s) and 5 deg (0.25 s of turn) from the pose.
+const SET_OFFSET_S: f64 = 0.65;
 
 fn xorshift(state: &mut u64) -> f64 {
     *state ^= *state << 13;
@@ -57,6 +64,8 @@ fn sensor_geometry_queries_match_brute_force_dubins() {
     let set = ApproachSet::cardinal(10.0, 5, vec![50.0, 100.0, 150.0]);
     let mut rng = 0xC0FF_EE00_1234_5678u64;
     let mut errs = Vec::new();
+    let mut flown_errs = Vec::new();
+    let reader = Reader { table: &sol.values, rule: InfinityRule::Strict };
     let mut n = 0;
     while n < 40 {
         let target = [
@@ -89,7 +98,22 @@ fn sensor_geometry_queries_match_brute_force_dubins() {
         // and close to the exact optimum over the same samples
         assert!((got.cost - want).abs() <= TOL_S, "{vehicle:?} -> {target:?}: value {} vs exact {want}", got.cost);
         errs.push(got.cost - want);
+        // flown: the least flight over the same candidates, no faster than the goal set allows,
+        // no slower than the lookup's tolerance, and no slower than flying to the lookup's choice
+        let f = best_flown_approach(&p, &reader, straight, vehicle, target, &set).expect("a flight arrives");
+        assert!(set.candidates().any(|c| c == (f.relative_heading_deg, f.standoff_ft)));
+        assert_eq!(f.relative, relative(vehicle, f.goal));
+        assert_eq!(Some(f.cost), flown_cost(&p, &reader, straight, &f.relative, f64::INFINITY));
+        assert!(
+            f.cost >= want - SET_OFFSET_S && f.cost <= want + TOL_S,
+            "{vehicle:?} -> {target:?}: flown {} vs exact {want}",
+            f.cost
+        );
+        let to_lookup_choice = flown_cost(&p, &reader, straight, &got.relative, f64::INFINITY).unwrap_or(f64::INFINITY);
+        assert!(f.cost <= to_lookup_choice, "{vehicle:?} -> {target:?}: {} vs {to_lookup_choice}", f.cost);
+        flown_errs.push(f.cost - want);
     }
+    flown_errs.sort_by(f64::total_cmp);
     errs.sort_by(f64::total_cmp);
     eprintln!(
         "{} sweeps, {:?}; value minus brute-force exact over {} queries: min {:.3} s, median {:.3} s, max {:.3} s",
@@ -100,4 +124,35 @@ fn sensor_geometry_queries_match_brute_force_dubins() {
         errs[errs.len() / 2],
         errs[errs.len() - 1]
     );
+    eprintln!(
+        "flown minus brute-force exact: min {:.3} s, median {:.3} s, max {:.3} s",
+        flown_errs[0],
+        flown_errs[flown_errs.len() / 2],
+        flown_errs[flown_errs.len() - 1]
+    );
+}
+
+/// A flight's ceiling: below its cost the flight is cut short (`None`), above it the cost is
+/// the same as without one; and a flight that cannot arrive (outside the grid) is `None`.
+#[test]
+fn flown_cost_respects_its_ceiling() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/automata/lateral-nominal.toml");
+    let a = automaton::parse_spec(&std::fs::read_to_string(path).unwrap(), path).unwrap();
+    let straight = a.trim_index(2).unwrap();
+    let ax = || Axis::geometric_capped(0.0, 10.0, 1.3, 100.0, 800.0).unwrap();
+    let grid = Grid::new(vec![ax(), ax(), Axis::periodic(0.0, 360.0, 36).unwrap()]).unwrap();
+    let goal = Goal { trims: vec![straight], position_tolerance: 20.0, heading_tolerance_deg: 10.0 };
+    let p = MaProblem::new(&a, &grid, goal, CoastRule::Geometric { min_s: 0.5, max_s: 100.0, ratio: 2.0 }, 20.0);
+    let settings =
+        SolverSettings { tolerance: 1e-4, max_iterations: 500, parallel: false, infinity: InfinityRule::Strict };
+    let sol = plane::solve(&p, &Solver::new(settings).unwrap(), &mut Silent).unwrap();
+    let reader = Reader { table: &sol.values, rule: InfinityRule::Strict };
+    let pose = [-600.0, 250.0, 120.0];
+    let c = flown_cost(&p, &reader, straight, &pose, f64::INFINITY).expect("arrives");
+    // at least the straight line to the goal disc
+    assert!(c >= (pose[0].hypot(pose[1]) - 20.0) / V, "{c}");
+    assert_eq!(flown_cost(&p, &reader, straight, &pose, c + 1e-9), Some(c));
+    assert_eq!(flown_cost(&p, &reader, straight, &pose, c), None);
+    assert_eq!(flown_cost(&p, &reader, straight, &pose, 0.5 * c), None);
+    assert_eq!(flown_cost(&p, &reader, straight, &[5000.0, 0.0, 0.0], f64::INFINITY), None);
 }

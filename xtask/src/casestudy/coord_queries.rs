@@ -8,28 +8,36 @@
 //!   exact Dubins time minimised over the same samples);
 //! * the allocation example of Fig. 4-4: three vehicles, two targets, classify (four cardinal
 //!   approaches) and attack tasks, assigned exactly on costs from the coordination function and
-//!   from the kinematic planner.
+//!   from the kinematic planner;
+//! * the same queries and allocation on *flown* costs (`guidance::coord::flown_cost`): the
+//!   guidance law flown on the value function from the query pose to the goal set, the time the
+//!   vehicle's own guidance takes, against the lookup's estimate of it.
 
 use std::path::Path;
 use std::time::Instant;
 
 use grid::ValueTable;
-use guidance::coord::{best_approach, ApproachSet, Best};
+use guidance::coord::{best_approach, best_flown_approach, flown_cost, ApproachSet, Best};
+use guidance::law::Reader;
+use guidance::MaProblem;
 use models::dubins::{min_time, shortest, shortest_csc, Pose};
 use plot::{Curve, DifferenceStyle, Field2, LineDash, Rgb};
 
 use super::{Results, Row, StudyError};
+use crate::bench::poses::{goal_poses, GoalSet, SAMPLING};
 
 const STUDY: &str = "coordination";
 
 /// The LOCAAS value function as a cost of the relative pose, and the vehicle's speed and turn
-/// rate (ft/s, deg/s) for the exact references.
+/// rate (ft/s, deg/s) for the exact references; `problem` (the one the value function was solved
+/// for) flies the guidance law for the flown costs.
 pub struct Coord<'a> {
     pub values: &'a ValueTable,
     pub rule: dp::InfinityRule,
     pub mode: usize,
     pub speed: f64,
     pub turn_rate: f64,
+    pub problem: Option<&'a MaProblem<'a>>,
 }
 
 impl Coord<'_> {
@@ -40,6 +48,14 @@ impl Coord<'_> {
     fn vf(&self, s: &[f64; 3]) -> f64 {
         guidance::view::read(self.values, self.rule, self.mode, s)
     }
+    fn reader(&self) -> Reader<'_> {
+        Reader { table: self.values, rule: self.rule }
+    }
+    /// Flown coordination cost: the guidance law flown on the value function from the relative
+    /// pose to the goal set (`inf` if it does not arrive, or without a problem), s.
+    pub fn flown(&self, s: &[f64; 3]) -> f64 {
+        self.problem.and_then(|p| flown_cost(p, &self.reader(), self.mode, s, f64::INFINITY)).unwrap_or(f64::INFINITY)
+    }
     /// Kinematic planner (shortest turn-straight-turn path), s.
     fn planner(&self, s: &[f64; 3]) -> f64 {
         shortest_csc(Pose::new(s[0], s[1], s[2]), Pose::new(0.0, 0.0, 0.0), self.radius()).length() / self.speed
@@ -47,6 +63,19 @@ impl Coord<'_> {
     /// Exact Dubins time from the relative pose to the goal pose, s.
     fn exact(&self, s: &[f64; 3]) -> f64 {
         min_time(Pose::new(s[0], s[1], s[2]), Pose::new(0.0, 0.0, 0.0), self.speed, self.turn_rate)
+    }
+    /// Exact optimum from the relative pose to the goal set of the problem (its position and
+    /// heading tolerances about the goal pose, sampled: `bench::poses::SAMPLING`), s; the exact
+    /// time to the pose without a problem.
+    fn exact_to_set(&self, s: &[f64; 3]) -> f64 {
+        let Some(p) = self.problem else { return self.exact(s) };
+        let g = p.goal();
+        let set = GoalSet { position_ft: g.position_tolerance, heading_deg: g.heading_tolerance_deg };
+        let from = Pose::new(s[0], s[1], s[2]);
+        goal_poses(set, SAMPLING)
+            .iter()
+            .map(|&t| min_time(from, t, self.speed, self.turn_rate))
+            .fold(f64::INFINITY, f64::min)
     }
     /// Exact Dubins time between two world poses, s.
     fn exact_world(&self, from: [f64; 3], to: [f64; 3]) -> f64 {
@@ -64,6 +93,12 @@ pub const QUERY_HALF_WIDTH_FT: f64 = 4000.0;
 const QUERY_MIN_RADII: f64 = 2.0;
 /// Acceptance (issue 10): median relative error within 1 %.
 const MEDIAN_TOL: f64 = 0.01;
+/// Queries whose flights are checked against the exact time to the goal set (the fastest
+/// relative to the pose time).
+const N_FASTEST: usize = 20;
+/// A flight may arrive this much before the sampled exact time to the goal set, s (the set is
+/// sampled: `bench::poses::SAMPLING`, within 0.01 s of a finer sampling).
+const FLOWN_SET_SLACK_S: f64 = 0.02;
 /// A query is "near a path discontinuity" when the exact time changes by more than this, s,
 /// somewhere within [`DISC_PROBE_FT`] of it (8 probes at the same heading).
 const DISC_JUMP_S: f64 = 5.0;
@@ -89,6 +124,8 @@ pub struct QueryStats {
     pub within_1pct: f64,
     pub not_finite: usize,
     pub worst: Vec<(f64, [f64; 3], f64, f64)>,
+    /// The [`N_FASTEST`] queries most below the exact time (relative error, pose, value, exact).
+    pub fastest: Vec<(f64, [f64; 3], f64, f64)>,
     pub near_disc_all: f64,
     pub near_disc_worst: f64,
     pub wall_s: f64,
@@ -167,9 +204,79 @@ pub fn random_queries(res: &mut Results, c: &Coord<'_>) -> QueryStats {
     st
 }
 
+/// Flown costs at the [`N_QUERIES`] random queries, with the study's checks (and a log line):
+/// the median against the same tolerance as the lookups, and the flights that beat the exact
+/// time to the pose by most checked against the exact time to the goal set (a flight is a path
+/// the vehicle flies: it cannot beat the optimum to the set it stops in). `lookups`: the same
+/// queries' lookups, for the comparison of their largest differences.
+pub fn flown_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) -> QueryStats {
+    let st = query_stats_by(c, &|s| c.flown(s));
+    eprintln!(
+        "[casestudy]   {} random queries flown: |error| median {:.3} %, p95 {:.3} %, {:.1} % within 1 %, {} not \
+         arrived; {:.1} us per flight",
+        st.n,
+        st.median_abs * 100.0,
+        st.p95_abs * 100.0,
+        st.within_1pct * 100.0,
+        st.not_finite,
+        st.wall_s / st.n as f64 * 1e6,
+    );
+    res.assert(
+        STUDY,
+        &format!(
+            "{N_QUERIES} random queries flown (the guidance law on the value function, to the goal set): median \
+             relative error against the exact Dubins time within {} %, every flight arrives",
+            MEDIAN_TOL * 100.0
+        ),
+        st.median_abs <= MEDIAN_TOL && st.not_finite == 0,
+        format!(
+            "median |error| {:.3} % (signed {:+.3} %), p95 {:.3} %, {} not arrived",
+            st.median_abs * 100.0,
+            st.median_signed * 100.0,
+            st.p95_abs * 100.0,
+            st.not_finite
+        ),
+    );
+    eprintln!(
+        "[casestudy]   largest differences: flown {}; lookup {}",
+        worst_text(&st.worst[..3]),
+        worst_text(&lookups.worst[..3])
+    );
+    if c.problem.is_some() {
+        let below = st.fastest.iter().map(|f| c.exact_to_set(&f.1) - f.2).fold(f64::NEG_INFINITY, f64::max);
+        res.assert(
+            STUDY,
+            &format!(
+                "{N_QUERIES} random queries: the {} flights fastest against the exact time to the pose are not below \
+                 the exact time to the goal set by more than {FLOWN_SET_SLACK_S} s",
+                st.fastest.len()
+            ),
+            below <= FLOWN_SET_SLACK_S,
+            format!("largest shortfall {below:+.3} s"),
+        );
+    }
+    st
+}
+
+/// Queries with their differences, for the report: `(x, y, psi deg): value vs exact (relative)`.
+pub fn worst_text(worst: &[(f64, [f64; 3], f64, f64)]) -> String {
+    worst
+        .iter()
+        .map(|(e, s, j, t)| {
+            format!("({:.0}, {:.0}, {:.0} deg): {j:.2} s vs {t:.2} s ({:+.1} %)", s[0], s[1], s[2], e * 100.0)
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
 /// The value function `c` read at the [`N_QUERIES`] random queries (fixed seed), against the
 /// exact Dubins time.
 pub fn query_stats(c: &Coord<'_>) -> QueryStats {
+    query_stats_by(c, &|s| c.vf(s))
+}
+
+/// [`query_stats`] of any cost of the relative pose (`cost`: the lookup, or the flown cost).
+fn query_stats_by(c: &Coord<'_>, cost: &dyn Fn(&[f64; 3]) -> f64) -> QueryStats {
     let r = c.radius();
     let mut rng = QUERY_SEED;
     let mut queries = Vec::with_capacity(N_QUERIES);
@@ -182,7 +289,7 @@ pub fn query_stats(c: &Coord<'_>) -> QueryStats {
         }
     }
     let t0 = Instant::now();
-    let vf: Vec<f64> = queries.iter().map(|s| c.vf(s)).collect();
+    let vf: Vec<f64> = queries.iter().map(cost).collect();
     let wall_s = t0.elapsed().as_secs_f64();
     // (relative error, pose, value, exact)
     let mut errs: Vec<(f64, [f64; 3], f64, f64)> = queries
@@ -199,6 +306,9 @@ pub fn query_stats(c: &Coord<'_>) -> QueryStats {
     let mut signed: Vec<f64> = errs.iter().map(|e| e.0).filter(|e| e.is_finite()).collect();
     signed.sort_by(f64::total_cmp);
     let within = abs.iter().filter(|&&e| e <= 0.01).count() as f64 / abs.len() as f64;
+    let mut below: Vec<_> = errs.iter().filter(|e| e.0.is_finite()).copied().collect();
+    below.sort_by(|a, b| a.0.total_cmp(&b.0));
+    below.truncate(N_FASTEST);
     errs.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
     let n_worst = N_QUERIES / 100;
     let near_all = errs.iter().filter(|e| near_discontinuity(c, &e.1, e.3)).count() as f64 / errs.len() as f64;
@@ -212,6 +322,7 @@ pub fn query_stats(c: &Coord<'_>) -> QueryStats {
         within_1pct: within,
         not_finite,
         worst: errs[..5].to_vec(),
+        fastest: below,
         near_disc_all: near_all,
         near_disc_worst: near_worst,
         wall_s,
@@ -302,6 +413,8 @@ const OPEN_CLASSIFY: [(usize, usize); 2] = [(1, 1), (2, 2)];
 const OPEN_ALLOCATION: [&str; 1] = ["coordination-vf"];
 /// Repetitions of each cost-matrix build for its wall time.
 const BUILD_REPS: usize = 200;
+/// Repetitions of the cost-matrix build on flown costs (each flies hundreds of runs).
+const FLOWN_BUILD_REPS: usize = 3;
 
 /// Costs of the allocation: classify legs from the start, attack legs from the start, and
 /// attack legs from the end of each classify leg of the same vehicle.
@@ -312,23 +425,31 @@ struct Costs {
     after: [[[Option<Best>; 2]; 2]; 3],
 }
 
-fn build(cost: &dyn Fn(&[f64; 3]) -> f64) -> Costs {
+/// A sensor-geometry query: the best approach of a set from a vehicle pose to a target.
+type Sweep<'s> = dyn Fn([f64; 3], [f64; 3], &ApproachSet) -> Option<Best> + 's;
+
+fn build(sweep: &Sweep<'_>) -> Costs {
     let (cs, at) = (classify_set(), attack_set());
     let mut k = Costs { classify: [[None; 2]; 3], attack: [[None; 2]; 3], after: [[[None; 2]; 2]; 3] };
     for (v, veh) in VEHICLES.iter().enumerate() {
         for (t, tg) in TARGETS.iter().enumerate() {
-            k.classify[v][t] = best_approach(cost, *veh, *tg, &cs);
-            k.attack[v][t] = best_approach(cost, *veh, *tg, &at);
+            k.classify[v][t] = sweep(*veh, *tg, &cs);
+            k.attack[v][t] = sweep(*veh, *tg, &at);
         }
         for tc in 0..2 {
             if let Some(b) = k.classify[v][tc] {
                 for (ta, tg) in TARGETS.iter().enumerate() {
-                    k.after[v][tc][ta] = best_approach(cost, b.goal, *tg, &at);
+                    k.after[v][tc][ta] = sweep(b.goal, *tg, &at);
                 }
             }
         }
     }
     k
+}
+
+/// [`build`] on lookups of `cost` (`guidance::coord::best_approach`).
+fn build_on(cost: &dyn Fn(&[f64; 3]) -> f64) -> Costs {
+    build(&|v, t, set| best_approach(cost, v, t, set))
 }
 
 /// An assignment: the vehicle classifying and the vehicle attacking each target (each vehicle
@@ -421,7 +542,8 @@ pub struct AllocationReport {
 /// Sensor-geometry queries of the example against brute force (exact Dubins time over the same
 /// samples, computed in the world frame): the classify legs from the start, on the value
 /// function (`k_vf`) and the exact costs (`k_ex`).
-fn classify_checks(res: &mut Results, c: &Coord<'_>, k_vf: &Costs, k_ex: &Costs) {
+fn classify_checks(res: &mut Results, c: &Coord<'_>, k_vf: &Costs, k_fl: &Costs, k_ex: &Costs) {
+    let set_time = |b: &Best| c.exact_to_set(&b.relative);
     for (v, veh) in VEHICLES.iter().enumerate() {
         for (t, tg) in TARGETS.iter().enumerate() {
             let got = k_vf.classify[v][t].map_or(f64::INFINITY, |b| b.cost);
@@ -451,6 +573,25 @@ fn classify_checks(res: &mut Results, c: &Coord<'_>, k_vf: &Costs, k_ex: &Costs)
                 format!("{got:.3} s vs {want:.3} s ({e:+.3} s, {:+.2} %)", e / want * 100.0),
                 OPEN_CLASSIFY.contains(&(v + 1, t + 1)),
             );
+            // flown: a path the vehicle flies, so never below the exact time to the goal set of
+            // the approach it chose, and not slower than the exact optimum by more than a leg's
+            // tolerance
+            let (f, lo) = match &k_fl.classify[v][t] {
+                Some(b) => (b.cost, set_time(b)),
+                None => (f64::INFINITY, f64::INFINITY),
+            };
+            res.assert(
+                STUDY,
+                &format!(
+                    "Fig. 4-4 classify query V{} -> T{} flown: not below the exact time to the goal set of its \
+                     approach by more than {FLOWN_SET_SLACK_S} s, and within {LEG_TOL_S} s above the brute-force \
+                     exact minimum",
+                    v + 1,
+                    t + 1,
+                ),
+                f >= lo - FLOWN_SET_SLACK_S && f <= want + LEG_TOL_S,
+                format!("{f:.3} s (goal set {lo:.3} s) vs {want:.3} s ({:+.3} s)", f - want),
+            );
         }
     }
 }
@@ -459,32 +600,39 @@ pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, 
     let vf = |s: &[f64; 3]| c.vf(s);
     let pl = |s: &[f64; 3]| c.planner(s);
     let ex = |s: &[f64; 3]| c.exact(s);
-    let timed = |f: &dyn Fn(&[f64; 3]) -> f64| {
-        let t0 = Instant::now();
-        let mut k = build(f);
-        for _ in 1..BUILD_REPS {
-            k = build(f);
-        }
-        (k, t0.elapsed().as_secs_f64() / BUILD_REPS as f64)
+    let reader = c.reader();
+    let flown = |v: [f64; 3], t: [f64; 3], set: &ApproachSet| {
+        c.problem.and_then(|p| best_flown_approach(p, &reader, c.mode, v, t, set))
     };
-    let (k_vf, wall_vf) = timed(&vf);
-    let (k_pl, wall_pl) = timed(&pl);
-    let k_ex = build(&ex);
+    let timed = |sweep: &Sweep<'_>, reps: usize| {
+        let t0 = Instant::now();
+        let mut k = build(sweep);
+        for _ in 1..reps {
+            k = build(sweep);
+        }
+        (k, t0.elapsed().as_secs_f64() / reps as f64)
+    };
+    let (k_vf, wall_vf) = timed(&|v, t, set| best_approach(vf, v, t, set), BUILD_REPS);
+    let (k_pl, wall_pl) = timed(&|v, t, set| best_approach(pl, v, t, set), BUILD_REPS);
+    let (k_fl, wall_fl) = timed(&flown, FLOWN_BUILD_REPS);
+    let k_ex = build_on(&ex);
     let lookups = {
         let (cs, at) = (classify_set().len(), attack_set().len());
         3 * 2 * (cs + at) + 3 * 2 * 2 * at
     };
 
-    classify_checks(res, c, &k_vf, &k_ex);
+    classify_checks(res, c, &k_vf, &k_fl, &k_ex);
 
     let none = |on: &str| StudyError::item(STUDY, "allocation", format!("no finite assignment on the {on}"));
     let a_vf = assign(&k_vf).ok_or_else(|| none("coordination function"))?;
     let a_pl = assign(&k_pl).ok_or_else(|| none("planner"))?;
+    let a_fl = assign(&k_fl).ok_or_else(|| none("flown costs"))?;
     let a_ex = assign(&k_ex).ok_or_else(|| none("exact costs"))?;
     let mut lines = Vec::new();
     for (strategy, k, a, wall, what) in [
         ("coordination-vf", &k_vf, &a_vf, Some(wall_vf), "LOCAAS value function lookups"),
         ("kinematic", &k_pl, &a_pl, Some(wall_pl), "kinematic planner calls (turn-straight-turn)"),
+        ("coordination-vf-flown", &k_fl, &a_fl, Some(wall_fl), "flights of the guidance law on the value function"),
         ("exact", &k_ex, &a_ex, None, "exact Dubins times (reference)"),
     ] {
         let exact = exact_total(c, k, a);
@@ -540,10 +688,12 @@ pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, 
     }
     lines.push(format!(
         "* Cost-matrix build (mean of {BUILD_REPS} builds, {lookups} cost evaluations each): value function {:.1} us, \
-         planner {:.1} us ({:.2} x).",
+         planner {:.1} us ({:.2} x); on flown costs (mean of {FLOWN_BUILD_REPS} builds, each candidate looked up \
+         and flown cheapest lookup first, a flight cut short once it cannot beat the best so far) {:.1} us.",
         wall_vf * 1e6,
         wall_pl * 1e6,
-        wall_pl / wall_vf
+        wall_pl / wall_vf,
+        wall_fl * 1e6
     ));
     Ok(AllocationReport { lines })
 }

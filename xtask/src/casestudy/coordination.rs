@@ -28,6 +28,7 @@
 use std::path::Path;
 use std::time::Instant;
 
+use automaton::Automaton;
 use grid::{Axis, Grid, ValueTable};
 use guidance::{CoastRule, Goal, MaProblem, Reads};
 use models::dubins::{min_time, shortest_csc, Pose};
@@ -87,6 +88,12 @@ const VF_TOL_S: f64 = 0.3;
 const OPEN_TRIALS: [u32; 2] = [10, 18];
 /// How far below the exact time to the goal set a value may be (interpolation), s.
 const SET_SLACK_S: f64 = 0.05;
+/// How far a flight may arrive before the sampled exact time to the goal set, s (the sampling of
+/// `bench::poses::SAMPLING` is within 0.01 s of a finer one).
+const FLOWN_SET_SLACK_S: f64 = 0.02;
+/// Trials whose flown check is known to fail (docs/CASESTUDIES.md): from trial 18's pose the law
+/// flies the loop 0.37 s longer than the optimum (33.64 s against 33.27 s).
+const OPEN_FLOWN_TRIALS: [u32; 1] = [18];
 
 /// Thesis Table 4.2: trial, dpsi (deg), dx (ft), dy (ft), kinematic (s), coordination function (s).
 /// Trial 27 is flown with dx = +2500: the table prints -2500, from where no path
@@ -140,7 +147,9 @@ fn numeric_row(res: &mut Results, case: &str, strategy: &str, time: f64, thesis:
 pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyError> {
     let table = planner_table()?;
     // Eq. 4.1 with the guidance value function of the LOCAAS automaton.
-    let (values, straight, solve_note, n_axis) = coordination_vf(res, VF_READS, "locaas")?;
+    let a = load("locaas.toml")?;
+    let vf_grid = vf_grid()?;
+    let (values, straight, solve_note, n_axis) = coordination_vf(res, &a, &vf_grid, VF_READS, "locaas")?;
     let set_targets = goal_poses(GoalSet { position_ft: GOAL_TOL_FT, heading_deg: GOAL_TOL_DEG }, SAMPLING);
     let mut worst = Worst::default();
     for trial in TRIALS {
@@ -164,15 +173,19 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyErro
     eprintln!("[casestudy]   coordination-vf: {summary}");
 
     // What the coordination function is for: many queries (thesis 4.5.1-4.5.2, Fig. 4-4).
-    let c = Coord { values: &values, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE };
+    let p = problem(&a, &vf_grid, VF_READS)?;
+    let c = Coord { values: &values, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE, problem: Some(&p) };
+    let flown_summary = flown_trials(res, &c, &set_targets);
     let q = coord_queries::random_queries(res, &c);
-    let blend = blend_comparison(res, &q, &values, straight)?;
+    let qf = coord_queries::flown_queries(res, &c, &q);
+    let blend = blend_comparison(res, &q, &values, &a, &vf_grid, straight)?;
     let alloc = coord_queries::allocation(res, &c)?;
     if figures {
         coord_queries::figures(&c, dir)?;
     }
     let mut text = report_text(&solve_note, n_axis, &summary);
     text.push_str(&queries_text(&q, &alloc));
+    text.push_str(&flown_text(&flown_summary, &qf));
     text.push_str(&blend);
     res.report.push((STUDY.into(), text));
     Ok(())
@@ -186,9 +199,11 @@ fn blend_comparison(
     res: &mut Results,
     q: &coord_queries::QueryStats,
     causal: &ValueTable,
+    a: &Automaton,
+    vf_grid: &Grid,
     straight: usize,
 ) -> Result<String, StudyError> {
-    let (blend, _, note, _) = coordination_vf(res, Reads::Blend, "locaas-blend")?;
+    let (blend, _, note, _) = coordination_vf(res, a, vf_grid, Reads::Blend, "locaas-blend")?;
     let mut trials = Vec::new();
     for (n, dpsi, dx, dy, _, coord_thesis) in TRIALS {
         let s = relative(dx, dy, dpsi);
@@ -213,7 +228,7 @@ fn blend_comparison(
             trials.push(format!("trial {n} {b:.2} s (causal {c:.2} s, Dubins {exact:.2} s)"));
         }
     }
-    let cb = Coord { values: &blend, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE };
+    let cb = Coord { values: &blend, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE, problem: None };
     let qb = coord_queries::query_stats(&cb);
     eprintln!(
         "[casestudy]   blend reads ({note}): {}; random queries |error| median {:.3} %, p95 {:.3} %",
@@ -235,7 +250,7 @@ fn blend_comparison(
         qb.median_abs * 100.0,
         qb.median_signed * 100.0,
         qb.p95_abs * 100.0,
-        worst_text(&qb.worst[..3]),
+        coord_queries::worst_text(&qb.worst[..3]),
     ))
 }
 
@@ -368,15 +383,100 @@ fn trial_rows(
     );
 }
 
-/// The largest differences of the random queries: pose, value, exact time and relative error.
-fn worst_text(worst: &[(f64, [f64; 3], f64, f64)]) -> String {
-    worst
-        .iter()
-        .map(|(e, s, j, t)| {
-            format!("({:.0}, {:.0}, {:.0} deg): {j:.2} s vs {t:.2} s ({:+.1} %)", s[0], s[1], s[2], e * 100.0)
-        })
-        .collect::<Vec<_>>()
-        .join("; ")
+/// Table 4.2 on flown costs (`coordination-vf-flown` rows): the guidance law flown on the value
+/// function from each trial's pose to the goal set, with its checks; returns the report's
+/// summary.
+fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> String {
+    let mut worst = (0.0, 0);
+    let mut worst_3arc = (0.0, 0);
+    for (n, dpsi, dx, dy, _, coord_thesis) in TRIALS {
+        let s = relative(dx, dy, dpsi);
+        let exact = min_time(Pose::new(0.0, 0.0, 0.0), Pose::new(dx, dy, dpsi), SPEED, TURN_RATE);
+        let set = set_targets
+            .iter()
+            .map(|&t| min_time(Pose::new(s[0], s[1], s[2]), t, SPEED, TURN_RATE))
+            .fold(f64::INFINITY, f64::min);
+        let f = c.flown(&s);
+        let err = f - exact;
+        numeric_row(
+            res,
+            &format!("trial-{n}"),
+            "coordination-vf-flown",
+            f,
+            coord_thesis,
+            exact,
+            format!(
+                "guidance law flown on the value function to the goal set: {err:+.3} s from the Dubins time, exact \
+                 time to the goal set {set:.3} s"
+            ),
+        );
+        // a flight is a path: not below the exact optimum to the set it stops in
+        res.assert(
+            STUDY,
+            &format!(
+                "Table 4.2 trial {n} flown: not below the exact time to the goal set by more than {FLOWN_SET_SLACK_S} s"
+            ),
+            f >= set - FLOWN_SET_SLACK_S,
+            format!("{f:.4} s vs {set:.4} s"),
+        );
+        if THREE_ARC.contains(&n) {
+            if err.abs() / exact >= worst_3arc.0 {
+                worst_3arc = (err.abs() / exact, n);
+            }
+            within(
+                res,
+                STUDY,
+                &format!("Table 4.2 trial {n} (three-arc optimum) flown: within 1 % of the Dubins time"),
+                f.is_finite().then_some(f),
+                exact,
+                0.01,
+                true,
+            );
+        } else {
+            if err.abs() >= worst.0 {
+                worst = (err.abs(), n);
+            }
+            res.assert_or_open(
+                STUDY,
+                &format!("Table 4.2 trial {n} (planner optimal) flown: within {VF_TOL_S} s of the Dubins time"),
+                err.abs() <= VF_TOL_S,
+                format!("{f:.4} s vs exact {exact:.4} s: error {err:+.4} s"),
+                OPEN_FLOWN_TRIALS.contains(&n),
+            );
+        }
+    }
+    let summary = format!(
+        "largest error {:.3} s (trial {}) on the planner-optimal trials, {:.2} % (trial {}) on the three-arc trials",
+        worst.0,
+        worst.1,
+        worst_3arc.0 * 100.0,
+        worst_3arc.1
+    );
+    eprintln!("[casestudy]   coordination-vf-flown: {summary}");
+    summary
+}
+
+/// The report's paragraph on the flown costs.
+fn flown_text(summary: &str, q: &coord_queries::QueryStats) -> String {
+    format!(
+        "\n\n**Flown costs** (`coordination-vf-flown` rows, `guidance::coord::flown_cost`): the guidance law (Eq. 2.2) \
+         flown on the same value function from the query pose to the goal set, each step integrated exactly and the \
+         goal captured where it is entered: the time the vehicle's own guidance takes, where a lookup reads the value \
+         function's estimate of it. A flight cannot beat the exact optimum to the goal set (checked on every trial and \
+         on the fastest flights), so it has no optimistic error; it flies the path that exists where a lookup within \
+         a cell of a jump of the value reads a blend of both sides, or with causal reads the far side. Table 4.2: \
+         {summary}. The {} random queries flown: |relative error| median {:.3} % (signed {:+.3} %), p95 {:.3} %, \
+         {:.1} % within 1 %, {} not arrived, {:.1} us per flight (a lookup: tens of ns); largest: {}. The allocation \
+         on flown costs is in the list above (`coordination-vf-flown`).",
+        q.n,
+        q.median_abs * 100.0,
+        q.median_signed * 100.0,
+        q.p95_abs * 100.0,
+        q.within_1pct * 100.0,
+        q.not_finite,
+        q.wall_s / q.n as f64 * 1e6,
+        coord_queries::worst_text(&q.worst[..3]),
+    )
 }
 
 /// The report's paragraphs on the random queries and the allocation example.
@@ -411,7 +511,7 @@ fn queries_text(q: &coord_queries::QueryStats, alloc: &coord_queries::Allocation
         q.leaves[1] * 100.0,
         q.near_disc_worst * 100.0,
         q.near_disc_all * 100.0,
-        worst_text(&q.worst),
+        coord_queries::worst_text(&q.worst),
         coord_queries::VEHICLES,
         coord_queries::TARGETS,
         alloc.lines.join("\n"),
@@ -422,20 +522,27 @@ fn queries_text(q: &coord_queries::QueryStats, alloc: &coord_queries::Allocation
 /// points per x/y axis.
 fn coordination_vf(
     res: &mut Results,
+    a: &Automaton,
+    vf_grid: &Grid,
     reads: Reads,
     name: &str,
 ) -> Result<(ValueTable, usize, String, usize), StudyError> {
-    let a = load("locaas.toml")?;
-    let vf_grid = vf_grid()?;
-    let straight =
-        a.trim_index(1).ok_or_else(|| StudyError::item(STUDY, "straight trim", "locaas.toml has no trim 1"))?;
-    let goal = Goal { trims: vec![straight], position_tolerance: GOAL_TOL_FT, heading_tolerance_deg: GOAL_TOL_DEG };
-    let p = MaProblem::new(&a, &vf_grid, goal, VF_COAST, GOAL_TOL_FT).with_reads(reads);
+    let p = problem(a, vf_grid, reads)?;
+    let straight = p.goal().trims[0];
     let t0 = Instant::now();
     let sol = solve_ma(res, STUDY, name, &p, true, SOLVE_TOL, INF)?;
     let note =
         format!("{} nodes per trim, {} sweeps, {:.1} s", vf_grid.len(), sol.iterations, t0.elapsed().as_secs_f64());
     Ok((sol.values, straight, note, vf_grid.axes()[0].len()))
+}
+
+/// The DP problem of the value function: the straight trim of `a` within the goal tolerances,
+/// the study's coasting steps and `reads`.
+fn problem<'a>(a: &'a Automaton, vf_grid: &'a Grid, reads: Reads) -> Result<MaProblem<'a>, StudyError> {
+    let straight =
+        a.trim_index(1).ok_or_else(|| StudyError::item(STUDY, "straight trim", "locaas.toml has no trim 1"))?;
+    let goal = Goal { trims: vec![straight], position_tolerance: GOAL_TOL_FT, heading_tolerance_deg: GOAL_TOL_DEG };
+    Ok(MaProblem::new(a, vf_grid, goal, VF_COAST, GOAL_TOL_FT).with_reads(reads))
 }
 
 /// The grid of the value function (examples/locaas-grid.toml describes the same one).
