@@ -11,7 +11,7 @@
 //!   and tolerances, coasting rule, infinity rule), written with
 //!   [`metadata`] and read back with [`ValueFile::solved_for`], which names
 //!   the file, the key and what would be valid when something is wrong;
-//!   [`SolvedFor::problem`] rebuilds the [`MaProblem`];
+//!   [`SolvedFor::problem`] rebuilds the [`MaProblem`](crate::MaProblem);
 //! * [`ValueFile`], a read `.vf` whose values are always read with the
 //!   infinity rule its DP used ([`ValueFile::reader`], [`ValueFile::view`]):
 //!   reading a renormalised table strictly would show holes the guidance law

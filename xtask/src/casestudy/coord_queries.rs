@@ -135,6 +135,18 @@ pub struct QueryStats {
     pub leaves: [f64; 2],
 }
 
+impl QueryStats {
+    /// `|error| median .. %, p95 .. %, .. % within 1 %` (relative to the exact Dubins time).
+    fn errors_text(&self) -> String {
+        format!(
+            "|error| median {:.3} %, p95 {:.3} %, {:.1} % within 1 %",
+            self.median_abs * 100.0,
+            self.p95_abs * 100.0,
+            self.within_1pct * 100.0
+        )
+    }
+}
+
 /// The exact optimal path from relative pose `s` leaves the square of half width `w` ft.
 fn path_leaves(c: &Coord<'_>, s: &[f64; 3], w: f64) -> bool {
     let from = Pose::new(s[0], s[1], s[2]);
@@ -159,13 +171,10 @@ pub fn random_queries(res: &mut Results, c: &Coord<'_>) -> QueryStats {
     let n_worst = N_QUERIES / 100;
 
     eprintln!(
-        "[casestudy]   {} random queries (> {QUERY_MIN_RADII} R, |x|, |y| <= {QUERY_HALF_WIDTH_FT} ft): |error| median \
-         {:.3} %, p95 {:.3} %, {:.1} % within 1 %, {} not finite; {:.2} us per lookup; exact paths leaving \
-         +-4000 ft: {:.1} %, +-6000 ft: {:.2} %",
+        "[casestudy]   {} random queries (> {QUERY_MIN_RADII} R, |x|, |y| <= {QUERY_HALF_WIDTH_FT} ft): {}, {} not \
+         finite; {:.2} us per lookup; exact paths leaving +-4000 ft: {:.1} %, +-6000 ft: {:.2} %",
         st.n,
-        st.median_abs * 100.0,
-        st.p95_abs * 100.0,
-        st.within_1pct * 100.0,
+        st.errors_text(),
         st.not_finite,
         st.wall_s / st.n as f64 * 1e6,
         st.leaves[0] * 100.0,
@@ -212,12 +221,9 @@ pub fn random_queries(res: &mut Results, c: &Coord<'_>) -> QueryStats {
 pub fn flown_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) -> QueryStats {
     let st = query_stats_by(c, &|s| c.flown(s));
     eprintln!(
-        "[casestudy]   {} random queries flown: |error| median {:.3} %, p95 {:.3} %, {:.1} % within 1 %, {} not \
-         arrived; {:.1} us per flight",
+        "[casestudy]   {} random queries flown: {}, {} not arrived; {:.1} us per flight",
         st.n,
-        st.median_abs * 100.0,
-        st.p95_abs * 100.0,
-        st.within_1pct * 100.0,
+        st.errors_text(),
         st.not_finite,
         st.wall_s / st.n as f64 * 1e6,
     );

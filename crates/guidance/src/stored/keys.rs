@@ -26,7 +26,7 @@ pub const META_GOAL: &str = "goal_trim";
 pub const META_GOAL_TOL: &str = "goal_tolerance_ft";
 /// Solver-metadata key: the goal heading tolerance, deg.
 pub const META_HEADING_TOL: &str = "heading_tolerance_deg";
-/// Solver-metadata key: the coasting rule ([`CoastRule::to_metadata`]).
+/// Solver-metadata key: the coasting rule ([`CoastRule::to_metadata`](crate::CoastRule::to_metadata)).
 pub const META_COAST: &str = "coast";
 /// Solver-metadata key: how the DP formed a move's total ([`crate::ma::Reads`]:
 /// `causal`; absent means `blend`).
@@ -39,7 +39,7 @@ pub const META_PRECISION: &str = "precision";
 pub const META_SPEC_FILE: &str = "spec_file";
 /// Solver-metadata key: the grid file solved on, as given.
 pub const META_GRID_FILE: &str = "grid_file";
-/// Solver-metadata key: the canonical spec text ([`to_spec_toml`]) of the
+/// Solver-metadata key: the canonical spec text ([`to_spec_toml`](automaton::to_spec_toml)) of the
 /// automaton solved, so a `.vf` carries its automaton.
 pub const META_SPEC: &str = "automaton_spec";
 
