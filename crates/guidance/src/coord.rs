@@ -220,10 +220,11 @@ pub const FLOWN_MAX_DECISIONS: usize = 100_000;
 /// per step of the flight (tens of decisions, tens of microseconds) instead of one lookup.
 ///
 /// `ceiling`: the caller has no use for a cost at or above it (`inf`: any). The flight stops
-/// early (`None`) once its cost so far plus a lower bound of the rest reaches the ceiling (the
-/// rest costs at least the least coasting cost rate of the automaton times the time to cover
-/// the distance to the goal disc at its greatest speed). `None` also when the law finds no
-/// finite option, cycles, or has not arrived within [`FLOWN_MAX_S`].
+/// early (`None`) once its cost so far plus a lower bound of the rest reaches the ceiling
+/// ([`RestBound`]: the time to cover the distance to the goal disc at the automaton's greatest
+/// speed, or to turn onto the goal heading at its greatest turn rate, whichever is longer, at
+/// its least cost per second). `None` also when the law finds no finite option, cycles, or has
+/// not arrived within [`FLOWN_MAX_S`].
 pub fn flown_cost<V: crate::ValueSource + ?Sized>(
     problem: &crate::MaProblem<'_>,
     values: &V,
@@ -231,19 +232,14 @@ pub fn flown_cost<V: crate::ValueSource + ?Sized>(
     pose: &[f64; 3],
     ceiling: f64,
 ) -> Option<f64> {
-    let a = problem.automaton();
     let goal = problem.goal();
-    let kin = a.kinematics();
-    let v_max = a.trims().iter().map(|t| t.velocity.abs()).fold(0.0, f64::max);
-    let min_rate = a.trims().iter().map(|t| t.coast_cost_rate).fold(f64::INFINITY, f64::min);
-    // cost per ft of the rest of the path, at least (0: no bound)
-    let per_ft = if v_max > 0.0 && min_rate > 0.0 { min_rate / v_max } else { 0.0 };
-    let tol = goal.position_tolerance;
+    let kin = problem.automaton().kinematics();
+    let rest = RestBound::of(problem);
     let settings = crate::SimSettings { max_time: FLOWN_MAX_S, max_decisions: FLOWN_MAX_DECISIONS, record_all: false };
     let mut cost = 0.0;
     let run = crate::simulate(
         |m, s, _t| {
-            if ceiling.is_finite() && cost + per_ft * (s[0].hypot(s[1]) - tol).max(0.0) >= ceiling {
+            if ceiling.is_finite() && cost + rest.at(s) >= ceiling {
                 return None;
             }
             let d = crate::decide(problem, values, m, s)?;
@@ -257,6 +253,68 @@ pub fn flown_cost<V: crate::ValueSource + ?Sized>(
         &settings,
     );
     run.reached().then_some(run.cost).filter(|c| *c < ceiling)
+}
+
+/// A lower bound of the cost of the rest of any flight of a horizontal-plane problem to its goal
+/// set, from the automaton alone: the vehicle covers at most `v_max` ft and turns at most
+/// `w_max` deg per second (over its trims and timed maneuvers), and a second costs at least
+/// `rate` (its least coasting cost rate, and cost per second of a timed maneuver). A maneuver
+/// that moves or turns in no time makes that part of the bound 0; a negative cost makes all of
+/// it 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RestBound {
+    /// Cost per ft of distance to the goal disc.
+    pub per_ft: f64,
+    /// Cost per degree of heading to turn onto the goal's heading window.
+    pub per_deg: f64,
+    /// Goal position tolerance, ft.
+    pub tol_ft: f64,
+    /// Goal heading tolerance, deg.
+    pub tol_deg: f64,
+}
+
+impl RestBound {
+    /// The bound of `problem`'s automaton and goal.
+    pub fn of(problem: &crate::MaProblem<'_>) -> Self {
+        let a = problem.automaton();
+        let (mut v, mut w) = (0.0_f64, 0.0_f64);
+        let mut rate = f64::INFINITY;
+        for t in a.trims() {
+            v = v.max(t.velocity.abs());
+            w = w.max(t.turn_rate_deg_s.abs());
+            rate = rate.min(t.coast_cost_rate);
+        }
+        for m in a.maneuvers() {
+            let d = m.displacement.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if m.cost < 0.0 {
+                rate = 0.0;
+            }
+            if m.duration_s > 0.0 {
+                v = v.max(d / m.duration_s);
+                w = w.max(m.heading_change_deg.abs() / m.duration_s);
+                rate = rate.min(m.cost / m.duration_s);
+            } else {
+                // instantaneous: it may move or turn for nothing
+                if d > 0.0 {
+                    v = f64::INFINITY;
+                }
+                if m.heading_change_deg != 0.0 {
+                    w = f64::INFINITY;
+                }
+            }
+        }
+        let rate = if rate.is_finite() && rate > 0.0 { rate } else { 0.0 };
+        let per = |top: f64| if top > 0.0 && top.is_finite() { rate / top } else { 0.0 };
+        let goal = problem.goal();
+        Self { per_ft: per(v), per_deg: per(w), tol_ft: goal.position_tolerance, tol_deg: goal.heading_tolerance_deg }
+    }
+
+    /// The bound at relative pose `s` (`[x ft, y ft, psi deg]`, the goal at the origin heading 0).
+    pub fn at(&self, s: &[f64]) -> f64 {
+        let dist = (s[0].hypot(s[1]) - self.tol_ft).max(0.0);
+        let turn = ((s[2] + 180.0).rem_euclid(360.0) - 180.0).abs();
+        (self.per_ft * dist).max(self.per_deg * (turn - self.tol_deg).max(0.0))
+    }
 }
 
 /// [`best_approach`] on flown costs ([`flown_cost`]): the least cost of flying the guidance law

@@ -14,7 +14,9 @@
 
 use dp::{InfinityRule, Silent, Solver, SolverSettings, Termination};
 use grid::{Axis, Grid};
-use guidance::coord::{approach_pose, best_approach, best_flown_approach, flown_cost, relative, ApproachSet};
+use guidance::coord::{
+    approach_pose, best_approach, best_flown_approach, flown_cost, relative, ApproachSet, RestBound,
+};
 use guidance::law::Reader;
 use guidance::{plane, CoastRule, Goal, MaProblem};
 use vfguide_models::dubins::{min_time, Pose};
@@ -155,4 +157,21 @@ fn flown_cost_respects_its_ceiling() {
     assert_eq!(flown_cost(&p, &reader, straight, &pose, c), None);
     assert_eq!(flown_cost(&p, &reader, straight, &pose, 0.5 * c), None);
     assert_eq!(flown_cost(&p, &reader, straight, &[5000.0, 0.0, 0.0], f64::INFINITY), None);
+
+    // the bound of the rest: 50 ft/s, 20 deg/s, 1 s a second; distance or turn, the larger
+    let b = RestBound::of(&p);
+    assert!((b.at(&pose) - (650.0 - 20.0) / 50.0).abs() < 1e-9, "{b:?}");
+    assert!((b.at(&[-30.0, 0.0, 180.0]) - (180.0 - 10.0) / 20.0).abs() < 1e-9, "{b:?}");
+    assert!((b.at(&[-30.0, 0.0, -90.0]) - (90.0 - 10.0) / 20.0).abs() < 1e-9, "{b:?}");
+    assert_eq!(b.at(&[5.0, 5.0, 355.0]), 0.0);
+    // never above the exact time to the pose, nor above a flight
+    let mut rng = 0x0BAD_5EED_u64;
+    for _ in 0..500 {
+        let s = [1600.0 * xorshift(&mut rng) - 800.0, 1600.0 * xorshift(&mut rng) - 800.0, 360.0 * xorshift(&mut rng)];
+        let t = exact(s, [0.0, 0.0, 0.0]);
+        assert!(b.at(&s) <= t + 1e-9, "{s:?}: bound {} above the exact {t}", b.at(&s));
+        if let Some(f) = flown_cost(&p, &reader, straight, &s, f64::INFINITY) {
+            assert!(b.at(&s) <= f + 1e-9, "{s:?}: bound {} above the flight {f}", b.at(&s));
+        }
+    }
 }
