@@ -8,7 +8,8 @@
 //! * the lookup (the value read at the pose, the table's own infinity rule);
 //! * the flown time (Eq. 2.2 flown from the pose to the goal set, `guidance::coord::flown_cost`);
 //! * the lookup replaced by the flown time where the cell of the pose straddles a jump (its
-//!   corner values more than a threshold apart).
+//!   corner values more than a threshold apart: fixed, or the time to cross the cell at the
+//!   greatest speed and turn rate, more than a smooth value can change across it).
 //!
 //! ```text
 //! vfguide solve examples/locaas.toml --grid examples/locaas-grid.toml --goal 1 -o locaas.vf
@@ -29,10 +30,13 @@ use vfguide_models::dubins::{min_time, Pose};
 const SPEED: f64 = 393.7;
 const TURN_RATE: f64 = 13.269;
 
-/// One query: lookup, spread of its cell's corners, flown time, exact time (s).
+/// One query: lookup, spread of its cell's corners, the time to cross its cell (the cell's x
+/// and y widths at the greatest speed plus its heading width at the greatest turn rate), flown
+/// time, exact time (s).
 struct Query {
     lookup: f64,
     spread: f64,
+    crossing: f64,
     flown: f64,
     exact: f64,
 }
@@ -82,6 +86,12 @@ fn main() -> Result<(), Box<dyn Error>> {
         queries.push(Query {
             lookup: reader.value(mode, &s),
             spread: hi - lo,
+            crossing: (0..3)
+                .map(|k| {
+                    let (i, _, _) = grid.axes()[k].locate(s[k]).expect("inside the grid");
+                    grid.axes()[k].cell_width(i) / if k < 2 { SPEED } else { TURN_RATE }
+                })
+                .sum(),
             flown: flown.unwrap_or(f64::INFINITY),
             exact: min_time(Pose::new(s[0], s[1], s[2]), Pose::new(0.0, 0.0, 0.0), SPEED, TURN_RATE),
         });
@@ -95,6 +105,9 @@ fn main() -> Result<(), Box<dyn Error>> {
         let name = format!("flown where spread > {threshold} s ({share:.1} %)");
         report(&name, &queries, |q| if q.spread > threshold { q.flown } else { q.lookup });
     }
+    let share = queries.iter().filter(|q| q.spread > q.crossing).count() as f64 / n as f64 * 100.0;
+    let name = format!("flown where spread > crossing time ({share:.1} %)");
+    report(&name, &queries, |q| if q.spread > q.crossing { q.flown } else { q.lookup });
     Ok(())
 }
 
