@@ -217,7 +217,8 @@ pub const FLOWN_MAX_DECISIONS: usize = 100_000;
 /// [`crate::Reads::Causal`]) the far side, while the law flies the path that exists and the
 /// flight is exact (each step is integrated in closed form and the goal captured where it is
 /// entered). A flown cost is never below the exact optimum to the goal set; it costs one decision
-/// per step of the flight (tens of decisions, tens of microseconds) instead of one lookup.
+/// per step of the flight (tens of decisions: about 0.1 ms on the coordination study's LOCAAS
+/// value function) instead of one lookup.
 ///
 /// `ceiling`: the caller has no use for a cost at or above it (`inf`: any). The flight stops
 /// early (`None`) once its cost so far plus a lower bound of the rest reaches the ceiling
