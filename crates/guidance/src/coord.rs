@@ -320,8 +320,9 @@ impl RestBound {
 
 /// [`best_approach`] on flown costs ([`flown_cost`]): the least cost of flying the guidance law
 /// to any candidate approach of `set`. The candidates are flown in the order of their lookups
-/// (cheapest first), each with the best flown cost so far as its ceiling, so most flights stop
-/// after a few decisions; on a tie the candidate flown first wins. `lookups` of the result
+/// (cheapest first), each with the best flown cost so far as its ceiling, so a flight that
+/// cannot win stops once [`RestBound`] shows it (near ties, e.g. the candidates of one cone,
+/// are flown most of the way); on a tie the candidate flown first wins. `lookups` of the result
 /// counts the candidates (one lookup and at most one flight each).
 pub fn best_flown_approach<V: crate::ValueSource + ?Sized>(
     problem: &crate::MaProblem<'_>,
