@@ -327,10 +327,7 @@ fn trial_rows(
     let vf = guidance::view::read(values, INF, straight, &s);
     // exact optimum of the problem the DP solves: reach the goal set (the pose within
     // GOAL_TOL_FT and GOAL_TOL_DEG), not the pose itself
-    let set = set_targets
-        .iter()
-        .map(|&t| min_time(Pose::new(s[0], s[1], s[2]), t, SPEED, TURN_RATE))
-        .fold(f64::INFINITY, f64::min);
+    let set = set_time(&s, set_targets);
     let err = vf - exact;
     numeric_row(
         res,
@@ -383,6 +380,15 @@ fn trial_rows(
     );
 }
 
+/// Exact optimum from relative pose `s` to the goal set, sampled as `set_targets` (the goal
+/// poses of the set, `bench::poses::goal_poses`), s.
+fn set_time(s: &[f64; 3], set_targets: &[Pose]) -> f64 {
+    set_targets
+        .iter()
+        .map(|&t| min_time(Pose::new(s[0], s[1], s[2]), t, SPEED, TURN_RATE))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Table 4.2 on flown costs (`coordination-vf-flown` rows): the guidance law flown on the value
 /// function from each trial's pose to the goal set, with its checks; returns the report's
 /// summary.
@@ -392,10 +398,7 @@ fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Strin
     for (n, dpsi, dx, dy, _, coord_thesis) in TRIALS {
         let s = relative(dx, dy, dpsi);
         let exact = min_time(Pose::new(0.0, 0.0, 0.0), Pose::new(dx, dy, dpsi), SPEED, TURN_RATE);
-        let set = set_targets
-            .iter()
-            .map(|&t| min_time(Pose::new(s[0], s[1], s[2]), t, SPEED, TURN_RATE))
-            .fold(f64::INFINITY, f64::min);
+        let set = set_time(&s, set_targets);
         let f = c.flown(&s);
         let err = f - exact;
         numeric_row(
