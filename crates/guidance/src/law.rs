@@ -339,7 +339,10 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
     ceiling: f64,
 ) -> Option<Decision> {
     let dim = s.len();
-    let mut best: Option<Decision> = None;
+    // the best option so far, field by field: the `Decision` is built once, at the end (building
+    // it at every improvement copied the state through memory, a store-forwarding stall each time)
+    let mut best: Option<(u32, f64, f64, usize)> = None;
+    let mut best_state = [0.0; MAX_STATE];
     let mut best_score = f64::INFINITY;
     problem.actions(mode, s, |a: Action<'_>| {
         if a.cost >= best_score.min(ceiling) || skip.iter().any(|w| w.label == a.label) {
@@ -371,10 +374,21 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
         let score = a.cost + j;
         if score < to_beat || (best.is_none() && score < best_score) {
             best_score = score;
-            best = Some(Decision::from_action(&a, dim, score));
+            best = Some((a.label, a.cost, a.duration, a.to_mode));
+            for (b, &x) in best_state.iter_mut().zip(a.to_state) {
+                *b = x;
+            }
         }
     });
-    best
+    best.map(|(label, cost, duration, to_mode)| Decision {
+        label,
+        cost,
+        duration,
+        to_mode,
+        to_state: best_state,
+        dim,
+        score: best_score,
+    })
 }
 
 /// How a guided run ended.
