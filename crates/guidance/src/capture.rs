@@ -57,6 +57,19 @@ pub const CAPTURE_MIN_S: f64 = 1e-9;
 /// the circle of headings (the squared distance is `a + b sin(psi + phi)`),
 /// which is intersected with the heading window.
 pub fn first_entry(goal: GoalSet, pose: &[f64], speed: f64, turn_rate_deg_s: f64, tau: f64) -> Option<f64> {
+    first_entry_at(goal, pose, pose[2].to_radians().sin_cos(), speed, turn_rate_deg_s, tau)
+}
+
+/// [`first_entry`] with `sin_cos` of the pose's heading given (`pose[2].to_radians().sin_cos()`,
+/// which the caller has computed anyway, e.g. to rotate its steps).
+pub(crate) fn first_entry_at(
+    goal: GoalSet,
+    pose: &[f64],
+    sin_cos: (f64, f64),
+    speed: f64,
+    turn_rate_deg_s: f64,
+    tau: f64,
+) -> Option<f64> {
     if tau.is_nan() || tau < 0.0 || speed < 0.0 {
         return None;
     }
@@ -64,16 +77,15 @@ pub fn first_entry(goal: GoalSet, pose: &[f64], speed: f64, turn_rate_deg_s: f64
         return Some(0.0);
     }
     if turn_rate_deg_s == 0.0 {
-        return line_entry(goal, pose, speed, tau);
+        return line_entry(goal, pose, sin_cos, speed, tau);
     }
-    arc_entry(goal, pose, speed, turn_rate_deg_s, tau)
+    arc_entry(goal, pose, sin_cos, speed, turn_rate_deg_s, tau)
 }
 
-fn line_entry(goal: GoalSet, pose: &[f64], speed: f64, tau: f64) -> Option<f64> {
+fn line_entry(goal: GoalSet, pose: &[f64], (sn, cs): (f64, f64), speed: f64, tau: f64) -> Option<f64> {
     if speed == 0.0 || heading_error_deg(pose[2]) > goal.heading_deg {
         return None;
     }
-    let (sn, cs) = pose[2].to_radians().sin_cos();
     // |p + s u|^2 = r^2 with s the distance flown
     let b = pose[0] * cs + pose[1] * sn;
     let c = pose[0] * pose[0] + pose[1] * pose[1] - goal.radius_ft * goal.radius_ft;
@@ -86,11 +98,17 @@ fn line_entry(goal: GoalSet, pose: &[f64], speed: f64, tau: f64) -> Option<f64> 
     (t >= 0.0 && t <= tau).then_some(t)
 }
 
-fn arc_entry(goal: GoalSet, pose: &[f64], speed: f64, turn_rate_deg_s: f64, tau: f64) -> Option<f64> {
+fn arc_entry(
+    goal: GoalSet,
+    pose: &[f64],
+    (sn, cs): (f64, f64),
+    speed: f64,
+    turn_rate_deg_s: f64,
+    tau: f64,
+) -> Option<f64> {
     let w = turn_rate_deg_s.to_radians();
     let rs = speed / w; // signed radius: the centre is to the left for w > 0
     let psi0 = pose[2].to_radians();
-    let (sn, cs) = psi0.sin_cos();
     let cx = pose[0] - rs * sn;
     let cy = pose[1] + rs * cs;
     let r = goal.radius_ft;

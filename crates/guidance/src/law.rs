@@ -344,42 +344,49 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
     let mut best: Option<(u32, f64, f64, usize)> = None;
     let mut best_state = [0.0; MAX_STATE];
     let mut best_score = f64::INFINITY;
-    problem.actions(mode, s, |a: Action<'_>| {
-        if a.cost >= best_score.min(ceiling) || skip.iter().any(|w| w.label == a.label) {
-            return;
-        }
-        // near-ties keep the action offered first, as the solver's policy
-        // does: differences below DECISION_TIE (relative) are rounding, e.g.
-        // of tables stored as f32
-        let to_beat = best_score - DECISION_TIE * best_score.abs().max(1.0);
-        // an option that lands where a switch chain into a goal trim ends the run
-        // scores that chain's cost, as in the DP's switch closure
-        // (`HybridProblem::terminal_through_switches`), or its read if lower
-        let arrival = problem.terminal_through_switches(a.to_mode, a.to_state);
-        let j = match arrival {
-            Some(t) if t <= 0.0 || problem.terminal(a.to_mode, a.to_state).is_some() => t,
-            // an option whose cost plus a lower bound of its value cannot beat
-            // the best (or the ceiling) is left unread: the same decision, fewer reads
-            _ if (best.is_some() || ceiling < f64::INFINITY)
-                && arrival.is_none_or(|t| a.cost + t >= to_beat.min(ceiling))
-                && values.bound_reaches(a.to_mode, a.to_state, to_beat.min(ceiling) - a.cost) =>
-            {
-                return
+    // (the closure is inlined into the problem's loop over its actions: a call per action was
+    // 3 % of a decision)
+    problem.actions(
+        mode,
+        s,
+        #[inline(always)]
+        |a: Action<'_>| {
+            if a.cost >= best_score.min(ceiling) || skip.iter().any(|w| w.label == a.label) {
+                return;
             }
-            _ => {
-                let v = values.value(a.to_mode, a.to_state);
-                arrival.map_or(v, |t| v.min(t))
+            // near-ties keep the action offered first, as the solver's policy
+            // does: differences below DECISION_TIE (relative) are rounding, e.g.
+            // of tables stored as f32
+            let to_beat = best_score - DECISION_TIE * best_score.abs().max(1.0);
+            // an option that lands where a switch chain into a goal trim ends the run
+            // scores that chain's cost, as in the DP's switch closure
+            // (`HybridProblem::terminal_through_switches`), or its read if lower
+            let arrival = problem.terminal_through_switches(a.to_mode, a.to_state);
+            let j = match arrival {
+                Some(t) if t <= 0.0 || problem.terminal(a.to_mode, a.to_state).is_some() => t,
+                // an option whose cost plus a lower bound of its value cannot beat
+                // the best (or the ceiling) is left unread: the same decision, fewer reads
+                _ if (best.is_some() || ceiling < f64::INFINITY)
+                    && arrival.is_none_or(|t| a.cost + t >= to_beat.min(ceiling))
+                    && values.bound_reaches(a.to_mode, a.to_state, to_beat.min(ceiling) - a.cost) =>
+                {
+                    return
+                }
+                _ => {
+                    let v = values.value(a.to_mode, a.to_state);
+                    arrival.map_or(v, |t| v.min(t))
+                }
+            };
+            let score = a.cost + j;
+            if score < to_beat || (best.is_none() && score < best_score) {
+                best_score = score;
+                best = Some((a.label, a.cost, a.duration, a.to_mode));
+                for (b, &x) in best_state.iter_mut().zip(a.to_state) {
+                    *b = x;
+                }
             }
-        };
-        let score = a.cost + j;
-        if score < to_beat || (best.is_none() && score < best_score) {
-            best_score = score;
-            best = Some((a.label, a.cost, a.duration, a.to_mode));
-            for (b, &x) in best_state.iter_mut().zip(a.to_state) {
-                *b = x;
-            }
-        }
-    });
+        },
+    );
     best.map(|(label, cost, duration, to_mode)| Decision {
         label,
         cost,

@@ -5,7 +5,7 @@ use automaton::{Automaton, Kinematics};
 use dp::{Action, HybridProblem, Shift, Switch};
 use grid::{Grid, MAX_DIMS};
 
-use crate::capture::{first_entry, GoalSet, CAPTURE_MIN_S};
+use crate::capture::{first_entry_at, GoalSet, CAPTURE_MIN_S};
 
 mod check;
 pub use check::{check_problem, ProblemError};
@@ -583,17 +583,18 @@ impl MaProblem<'_> {
             return;
         }
         let longest = steps[steps.len() - 1];
+        let table = self.heading_table.as_ref().and_then(|t| t.get(mode, steps.len(), state[2]));
+        // one sin_cos of the heading for the capture test and the rotation of the body-frame steps
+        let body_steps = self.body_steps.get(mode).filter(|b| table.is_none() && b.len() == steps.len());
+        let sin_cos = (self.capture.is_some() || body_steps.is_some()).then(|| state[2].to_radians().sin_cos());
         // (an entry at 0 is a goal pose: a goal trim is terminal there, another trim switches)
         let entry = self
             .capture
-            .and_then(|g| first_entry(g, state, trim.velocity, trim.turn_rate_deg_s, longest))
+            .zip(sin_cos)
+            .and_then(|(g, sc)| first_entry_at(g, state, sc, trim.velocity, trim.turn_rate_deg_s, longest))
             .filter(|&t| t > CAPTURE_MIN_S);
-        let table = self.heading_table.as_ref().and_then(|t| t.get(mode, steps.len(), state[2]));
         // elsewhere in the plane: the body-frame steps rotated by the heading
-        let body = match (table, self.body_steps.get(mode)) {
-            (None, Some(b)) if b.len() == steps.len() => Some((b, state[2].to_radians().sin_cos())),
-            _ => None,
-        };
+        let body = body_steps.zip(sin_cos);
         for (j, &tau) in steps.iter().enumerate() {
             if entry.is_some_and(|t| tau >= t) {
                 break;
