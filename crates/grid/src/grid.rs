@@ -302,26 +302,22 @@ impl Grid {
         // general path's order of multiplication, so the weights keep their bits
         let f01 = [[f[0][0] * f[1][0], f[0][1] * f[1][0]], [f[0][0] * f[1][1], f[0][1] * f[1][1]]];
         let mut acc = 0.0;
-        // corner order of `Cell::for_each_corner`: bit k of the mask picks axis k's upper node.
-        // Without branches: a corner of weight 0 adds +0 (no change to a sum that starts at +0)
-        // and an infinite corner of positive weight makes the sum +inf, so the result has the
-        // bits of the general path's early return. A sum of both infinities is NaN where that
-        // path returns +inf, and so does this one (as it does for a NaN in the table, which
-        // no value function holds)
+        // corner order of `Cell::for_each_corner`: bit k of the mask picks axis k's upper node
         for b2 in 0..2 {
             for b1 in 0..2 {
                 for b0 in 0..2 {
                     let w = f01[b1][b0] * f[2][b2];
-                    let v = values[node[0][b0] + node[1][b1] + node[2][b2]];
-                    acc += if w > 0.0 { w * v } else { 0.0 };
+                    if w > 0.0 {
+                        let v = values[node[0][b0] + node[1][b1] + node[2][b2]];
+                        if v == f64::INFINITY {
+                            return f64::INFINITY;
+                        }
+                        acc += w * v;
+                    }
                 }
             }
         }
-        if acc.is_nan() {
-            f64::INFINITY
-        } else {
-            acc
-        }
+        acc
     }
 
     /// Multilinear interpolation over the *finite* corners only: their
