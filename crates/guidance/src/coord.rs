@@ -13,6 +13,9 @@
 //! exact reference. [`best_flown_approach`] sweeps the same candidates on *flown* costs
 //! ([`flown_cost`]: the guidance law flown on the value function to the goal set), the time the
 //! vehicle's own guidance takes, at tens of microseconds a candidate instead of one lookup.
+//! [`best_hybrid_approach`] looks every candidate up and flies only those whose cell straddles
+//! a jump of the value ([`JumpTest`], [`hybrid_cost`]), where a lookup reads a blend of two
+//! sides of a path discontinuity: lookup speed almost everywhere, a path's time where it matters.
 //! Units: ft, deg (counter-clockwise from +x), and the cost's (s for minimum-time automata).
 
 use std::fmt;
@@ -164,6 +167,8 @@ pub struct Best {
     pub relative: [f64; 3],
     /// Candidates tried (lookups).
     pub lookups: usize,
+    /// Candidates flown ([`best_flown_approach`], [`best_hybrid_approach`]; 0 for lookups alone).
+    pub flights: usize,
 }
 
 /// The least `cost(relative pose)` over the approaches of `set` to `target`
@@ -194,6 +199,7 @@ pub fn best_approach(
                 goal,
                 relative: s,
                 lookups: 0,
+                flights: 0,
             });
         }
     }
@@ -347,6 +353,7 @@ pub fn best_flown_approach<V: crate::ValueSource + ?Sized>(
                 goal,
                 relative: s,
                 lookups: n,
+                flights: 0,
             };
             (values.value(mode, &s), b)
         })
@@ -354,13 +361,174 @@ pub fn best_flown_approach<V: crate::ValueSource + ?Sized>(
     // cheapest lookup first (stable: equal lookups keep the candidate order); unreachable last
     cands.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut best: Option<Best> = None;
+    let mut flights = 0;
     for (_, c) in &cands {
         let ceiling = best.map_or(f64::INFINITY, |b| b.cost);
+        flights += 1;
         if let Some(cost) = flown_cost(problem, values, mode, &c.relative, ceiling) {
             best = Some(Best { cost, ..*c });
         }
     }
-    best
+    best.map(|b| Best { flights, ..b })
+}
+
+/// The cell of a value table about a pose, as [`JumpTest`] sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellSpread {
+    /// Lowest value over the corners that carry weight at the pose.
+    pub lowest: f64,
+    /// Highest value over those corners (`inf` if one is unreached).
+    pub highest: f64,
+    /// Least cost of crossing the cell: its x and y widths at [`RestBound::per_ft`] plus its
+    /// heading width at [`RestBound::per_deg`].
+    pub crossing: f64,
+}
+
+/// Where a lookup of a horizontal-plane value function is not trusted as a coordination cost:
+/// the pose's cell straddles a *jump* of the value, its corners more than `factor` times the
+/// least cost of crossing the cell apart, or some reached and some not.
+///
+/// A value function of a curvature-limited vehicle jumps at the edge of the poses with a direct
+/// path (thesis 4.5: the largest coordination errors sit at such path discontinuities). On one
+/// side the vehicle flies straight in, on the other it loops, and a cell across the edge has
+/// corners on both sides (found: 7.11 s beside 28-32 s). Any multilinear read there is a blend
+/// of the two that is no path's time, too low or too high by seconds. Across a cell where the
+/// value is smooth the corners differ by about the time to fly across it, which the test
+/// allows with a margin (`factor`; [`JumpTest::FACTOR`] by default, measured in
+/// docs/CASESTUDIES.md: a larger factor flies fewer queries and leaves more large errors).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JumpTest {
+    /// Least cost per ft and per degree of heading of the automaton ([`RestBound`]).
+    pub rest: RestBound,
+    /// Corners this many crossing costs apart are a jump.
+    pub factor: f64,
+}
+
+impl JumpTest {
+    /// The default margin: twice the crossing cost.
+    pub const FACTOR: f64 = 2.0;
+
+    /// The test for `problem`'s automaton with the default factor.
+    pub fn of(problem: &crate::MaProblem<'_>) -> Self {
+        Self { rest: RestBound::of(problem), factor: Self::FACTOR }
+    }
+
+    /// The cell of `table` (mode `mode`) about pose `s` (`[x ft, y ft, psi deg]`, the table's
+    /// axes); `None` outside the grid or where every corner is unreached.
+    pub fn cell(&self, table: &grid::ValueTable, mode: usize, s: &[f64; 3]) -> Option<CellSpread> {
+        let g = table.grid();
+        let mut stencil = grid::Stencil::default();
+        g.stencil(s, &mut stencil);
+        let values = table.mode(mode);
+        let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (&k, &w) in stencil.nodes().iter().zip(stencil.weights()) {
+            if w > 0.0 {
+                lowest = lowest.min(values[k]);
+                highest = highest.max(values[k]);
+            }
+        }
+        if !lowest.is_finite() {
+            return None;
+        }
+        let mut crossing = 0.0;
+        for (k, axis) in g.axes().iter().enumerate().take(3) {
+            let (i, _, _) = axis.locate(s[k])?;
+            let per = if k < 2 { self.rest.per_ft } else { self.rest.per_deg };
+            crossing += per * axis.cell_width(i);
+        }
+        Some(CellSpread { lowest, highest, crossing })
+    }
+
+    /// Whether the cell of `s` straddles a jump ([`JumpTest`]); `false` outside the grid or
+    /// where every corner is unreached (the lookup's `inf` stands).
+    pub fn straddles(&self, table: &grid::ValueTable, mode: usize, s: &[f64; 3]) -> bool {
+        self.cell(table, mode, s).is_some_and(|c| c.straddles(self.factor))
+    }
+}
+
+impl CellSpread {
+    /// Whether the corners are more than `factor` crossing costs apart (or some unreached).
+    pub fn straddles(&self, factor: f64) -> bool {
+        self.highest - self.lowest > factor * self.crossing
+    }
+}
+
+/// The *hybrid* coordination cost at relative pose `pose`: the lookup (`values`, read by its
+/// own infinity rule) where its cell is smooth, the flight of the guidance law
+/// ([`flown_cost`]) where the cell straddles a jump ([`JumpTest`]). Lookup speed almost
+/// everywhere, and where a lookup reads a blend of two sides, the time of the path that
+/// exists. `None` where the lookup is infinite or the flight does not arrive (or costs
+/// `ceiling` or more).
+pub fn hybrid_cost(
+    problem: &crate::MaProblem<'_>,
+    values: &crate::law::Reader<'_>,
+    test: &JumpTest,
+    mode: usize,
+    pose: &[f64; 3],
+    ceiling: f64,
+) -> Option<f64> {
+    use crate::ValueSource;
+    if test.straddles(values.table, mode, pose) {
+        return flown_cost(problem, values, mode, pose, ceiling);
+    }
+    Some(values.value(mode, pose)).filter(|v| v.is_finite() && *v < ceiling)
+}
+
+/// [`best_approach`] on hybrid costs ([`hybrid_cost`]): every candidate is looked up; those
+/// whose cell straddles a jump are flown instead, cheapest lowest corner first, each with the
+/// best cost so far as its ceiling, and not flown at all when even their lowest corner less
+/// the cell's crossing cost cannot beat it. On a tie the candidate met first wins (the looked
+/// up ones in candidate order, then the flown ones).
+pub fn best_hybrid_approach(
+    problem: &crate::MaProblem<'_>,
+    values: &crate::law::Reader<'_>,
+    test: &JumpTest,
+    mode: usize,
+    vehicle: [f64; 3],
+    target: [f64; 3],
+    set: &ApproachSet,
+) -> Option<Best> {
+    use crate::ValueSource;
+    let n = set.len();
+    let mut best: Option<Best> = None;
+    // (the lowest corner less the crossing cost, the candidate) of the cells across a jump
+    let mut jumps: Vec<(f64, Best)> = Vec::new();
+    for (h_rel, d) in set.candidates() {
+        let goal = approach_pose([target[0], target[1]], target[2] + h_rel, d);
+        let s = relative(vehicle, goal);
+        let cand = Best {
+            cost: f64::INFINITY,
+            heading_deg: goal[2],
+            relative_heading_deg: h_rel,
+            standoff_ft: d,
+            goal,
+            relative: s,
+            lookups: n,
+            flights: 0,
+        };
+        match test.cell(values.table, mode, &s) {
+            Some(c) if c.straddles(test.factor) => jumps.push((c.lowest - c.crossing, cand)),
+            _ => {
+                let v = values.value(mode, &s);
+                if v.is_finite() && best.is_none_or(|b| v < b.cost) {
+                    best = Some(Best { cost: v, ..cand });
+                }
+            }
+        }
+    }
+    jumps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut flights = 0;
+    for (floor, c) in &jumps {
+        let ceiling = best.map_or(f64::INFINITY, |b| b.cost);
+        if *floor >= ceiling {
+            break;
+        }
+        flights += 1;
+        if let Some(cost) = flown_cost(problem, values, mode, &c.relative, ceiling) {
+            best = Some(Best { cost, ..*c });
+        }
+    }
+    best.map(|b| Best { flights, ..b })
 }
 
 #[cfg(test)]
@@ -441,6 +609,49 @@ mod tests {
         assert_eq!(b.relative, relative(vehicle, b.goal));
         // no finite candidate: none
         assert!(best_approach(|_| f64::INFINITY, vehicle, target, &set).is_none());
+    }
+
+    /// A cell straddles a jump when its weighted corners differ by more than `factor` crossing
+    /// costs, or some are unreached; a ramp at the vehicle's own speed does not.
+    #[test]
+    fn jumps_are_corners_further_apart_than_the_crossing() {
+        let g = grid::Grid::new(vec![
+            grid::Axis::uniform(-100.0, 100.0, 21).unwrap(),
+            grid::Axis::uniform(-100.0, 100.0, 21).unwrap(),
+            grid::Axis::periodic(0.0, 360.0, 36).unwrap(),
+        ])
+        .unwrap();
+        // 10 ft cells, 10 deg slices; 50 ft/s and 20 deg/s: crossing 0.2 + 0.2 + 0.5 = 0.9 s
+        let rest = RestBound { per_ft: 1.0 / 50.0, per_deg: 1.0 / 20.0, tol_ft: 0.0, tol_deg: 0.0 };
+        let test = JumpTest { rest, factor: JumpTest::FACTOR };
+        let table = |f: &dyn Fn(f64, f64) -> f64| {
+            let mut c = [0.0; 3];
+            let v = (0..g.len())
+                .map(|n| {
+                    g.node_coords(n, &mut c);
+                    f(c[0], c[1])
+                })
+                .collect();
+            grid::ValueTable::new(g.clone(), 1, v).unwrap()
+        };
+        // a ramp of 1/50 s per ft along x and y: corners 0.4 s apart
+        let ramp = table(&|x, y| 10.0 + (x + y) / 50.0);
+        let cell = test.cell(&ramp, 0, &[3.0, 4.0, 15.0]).unwrap();
+        assert!((cell.crossing - 0.9).abs() < 1e-12, "{cell:?}");
+        assert!((cell.highest - cell.lowest - 0.4).abs() < 1e-12, "{cell:?}");
+        assert!(!test.straddles(&ramp, 0, &[3.0, 4.0, 15.0]));
+        // a jump of 20 s at x = 5 ft: the cells across it straddle, the others do not
+        let step = table(&|x, _| if x < 5.0 { 7.0 } else { 27.0 });
+        assert!(test.straddles(&step, 0, &[2.0, 4.0, 15.0]));
+        assert!(!test.straddles(&step, 0, &[12.0, 4.0, 15.0]));
+        assert!(!test.straddles(&step, 0, &[-12.0, 4.0, 15.0]));
+        // on a breakpoint the corners of zero weight do not count
+        assert!(!test.straddles(&step, 0, &[0.0, 4.0, 15.0]));
+        // some corners unreached: a jump; none reached, or outside the grid: no cell
+        let edge = table(&|x, _| if x < 5.0 { 7.0 } else { f64::INFINITY });
+        assert!(test.straddles(&edge, 0, &[2.0, 4.0, 15.0]));
+        assert_eq!(test.cell(&edge, 0, &[12.0, 4.0, 15.0]), None);
+        assert_eq!(test.cell(&ramp, 0, &[120.0, 4.0, 15.0]), None);
     }
 
     #[test]

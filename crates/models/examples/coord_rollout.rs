@@ -105,9 +105,11 @@ fn main() -> Result<(), Box<dyn Error>> {
         let name = format!("flown where spread > {threshold} s ({share:.1} %)");
         report(&name, &queries, |q| if q.spread > threshold { q.flown } else { q.lookup });
     }
-    let share = queries.iter().filter(|q| q.spread > q.crossing).count() as f64 / n as f64 * 100.0;
-    let name = format!("flown where spread > crossing time ({share:.1} %)");
-    report(&name, &queries, |q| if q.spread > q.crossing { q.flown } else { q.lookup });
+    for k in [1.0, 2.0, 3.0, 4.0] {
+        let share = queries.iter().filter(|q| q.spread > k * q.crossing).count() as f64 / n as f64 * 100.0;
+        let name = format!("flown where spread > {k} x crossing time ({share:.1} %)");
+        report(&name, &queries, |q| if q.spread > k * q.crossing { q.flown } else { q.lookup });
+    }
     Ok(())
 }
 

@@ -10,12 +10,14 @@
 //! classify geometry (four cardinal cones +- 10 deg, 5 headings each, standoffs 50, 100, 150 ft).
 //! The same sweep on flown costs (`best_flown_approach`: the guidance law flown to each
 //! candidate) is checked against the same brute force, and against the flight to the lookup's
-//! best candidate.
+//! best candidate; on hybrid costs (`best_hybrid_approach`: lookups, flights where a cell
+//! straddles a jump) against the same brute force and the least hybrid cost of every candidate.
 
 use dp::{InfinityRule, Silent, Solver, SolverSettings, Termination};
 use grid::{Axis, Grid};
 use guidance::coord::{
-    approach_pose, best_approach, best_flown_approach, flown_cost, relative, ApproachSet, RestBound,
+    approach_pose, best_approach, best_flown_approach, best_hybrid_approach, flown_cost, hybrid_cost, relative,
+    ApproachSet, JumpTest, RestBound,
 };
 use guidance::law::Reader;
 use guidance::{plane, CoastRule, Goal, MaProblem};
@@ -68,6 +70,8 @@ fn sensor_geometry_queries_match_brute_force_dubins() {
     let mut errs = Vec::new();
     let mut flown_errs = Vec::new();
     let reader = Reader { table: &sol.values, rule: InfinityRule::Strict };
+    let jumps = JumpTest::of(&p);
+    let (mut hybrid_errs, mut straddle_count, mut hybrid_flights) = (Vec::new(), 0, 0);
     let mut n = 0;
     while n < 40 {
         let target = [
@@ -114,7 +118,39 @@ fn sensor_geometry_queries_match_brute_force_dubins() {
         let to_lookup_choice = flown_cost(&p, &reader, straight, &got.relative, f64::INFINITY).unwrap_or(f64::INFINITY);
         assert!(f.cost <= to_lookup_choice, "{vehicle:?} -> {target:?}: {} vs {to_lookup_choice}", f.cost);
         flown_errs.push(f.cost - want);
+        // hybrid: the lookup where the cell is smooth, the flight where it straddles a jump; the
+        // sweep (which skips the flights that cannot win) finds the least hybrid cost over
+        // every candidate, and reports the cost of its own candidate
+        let h = best_hybrid_approach(&p, &reader, &jumps, straight, vehicle, target, &set).expect("finite");
+        let brute = set
+            .candidates()
+            .filter_map(|(hd, sd)| {
+                let s = relative(vehicle, approach_pose([target[0], target[1]], target[2] + hd, sd));
+                hybrid_cost(&p, &reader, &jumps, straight, &s, f64::INFINITY)
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(h.cost, brute, "{vehicle:?} -> {target:?}: hybrid sweep against every candidate");
+        assert_eq!(Some(h.cost), hybrid_cost(&p, &reader, &jumps, straight, &h.relative, f64::INFINITY));
+        assert!((h.cost - want).abs() <= TOL_S, "{vehicle:?} -> {target:?}: hybrid {} vs exact {want}", h.cost);
+        let straddling = set.candidates().filter(|&(hd, sd)| {
+            let s = relative(vehicle, approach_pose([target[0], target[1]], target[2] + hd, sd));
+            jumps.straddles(&sol.values, straight, &s)
+        });
+        straddle_count += straddling.count();
+        hybrid_flights += h.flights;
+        hybrid_errs.push(h.cost - want);
     }
+    // the test exercises both branches: some candidates straddle a jump and some are flown
+    assert!(straddle_count > 0 && hybrid_flights > 0, "{straddle_count} straddling, {hybrid_flights} flown");
+    hybrid_errs.sort_by(f64::total_cmp);
+    eprintln!(
+        "hybrid minus brute-force exact: min {:.3} s, median {:.3} s, max {:.3} s; {straddle_count} of {} candidates \
+         straddle a jump, {hybrid_flights} flown",
+        hybrid_errs[0],
+        hybrid_errs[hybrid_errs.len() / 2],
+        hybrid_errs[hybrid_errs.len() - 1],
+        40 * set.len()
+    );
     flown_errs.sort_by(f64::total_cmp);
     errs.sort_by(f64::total_cmp);
     eprintln!(
