@@ -13,9 +13,9 @@
 //! exact reference. [`best_flown_approach`] sweeps the same candidates on *flown* costs
 //! ([`flown_cost`]: the guidance law flown on the value function to the goal set), the time the
 //! vehicle's own guidance takes, at tens of microseconds a candidate instead of one lookup.
-//! [`best_hybrid_approach`] looks every candidate up and flies only those whose cell straddles
-//! a jump of the value ([`JumpTest`], [`hybrid_cost`]), where a lookup reads a blend of two
-//! sides of a path discontinuity: lookup speed almost everywhere, a path's time where it matters.
+//! [`best_hybrid_approach`] looks every candidate up and flies only those near a jump of the
+//! value ([`JumpTest`], [`hybrid_cost`]), where a lookup reads a blend of the two sides of a
+//! path discontinuity: lookup speed almost everywhere, a path's time where it matters.
 //! Units: ft, deg (counter-clockwise from +x), and the cost's (s for minimum-time automata).
 
 use std::fmt;
@@ -384,23 +384,40 @@ pub struct CellSpread {
     pub crossing: f64,
 }
 
+impl CellSpread {
+    /// Whether the corners are more than `factor` crossing costs apart (or some unreached).
+    pub fn straddles(&self, factor: f64) -> bool {
+        self.highest - self.lowest > factor * self.crossing
+    }
+}
+
 /// Where a lookup of a horizontal-plane value function is not trusted as a coordination cost:
-/// the pose's cell straddles a *jump* of the value, its corners more than `factor` times the
-/// least cost of crossing the cell apart, or some reached and some not.
+/// near a *jump* of the value, which a multilinear read does not resolve.
 ///
 /// A value function of a curvature-limited vehicle jumps at the edge of the poses with a direct
-/// path (thesis 4.5: the largest coordination errors sit at such path discontinuities). On one
-/// side the vehicle flies straight in, on the other it loops, and a cell across the edge has
-/// corners on both sides (found: 7.11 s beside 28-32 s). Any multilinear read there is a blend
-/// of the two that is no path's time, too low or too high by seconds. Across a cell where the
-/// value is smooth the corners differ by about the time to fly across it, which the test
-/// allows with a margin (`factor`; [`JumpTest::FACTOR`] by default, measured in
-/// docs/CASESTUDIES.md: a larger factor flies fewer queries and leaves more large errors).
+/// path (thesis 4.5: the largest coordination errors sit at such path discontinuities): on one
+/// side the vehicle flies straight in, on the other it loops. Two symptoms, either of which
+/// distrusts the lookup at pose `s`:
+///
+/// * the cell *straddles* the jump: its corners are more than `factor` times the least cost of
+///   crossing the cell apart, or some are reached and some not (found: 7.11 s beside 28-32 s),
+///   and any read there is a blend of both sides that is no path's time;
+/// * the lookup disagrees with the value function's own Bellman equation at `s` by more than
+///   `factor` crossing costs: `|J(s) - min_u g(s, u) + J(f(s, u))|` (Eq. 2.2's score, the
+///   [`crate::decide`] of `s`). The DP makes the two equal at the nodes, and between them they
+///   differ by the interpolation error, about a crossing cost where the value is smooth. A
+///   band of direct paths narrower than a cell can lie between the nodes with every corner on
+///   the loop side (found: 29.5 s read from corners of 28.9-31.4 s where the law flies in
+///   7.0 s); the score of the moves out of it, which land in other cells, is then seconds away.
+///
+/// Across a cell where the value is smooth its corners differ by about the time to fly across
+/// it, which the test allows with a margin: `factor` ([`JumpTest::FACTOR`] by default, measured
+/// in docs/CASESTUDIES.md: a larger factor flies fewer queries and leaves more large errors).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JumpTest {
     /// Least cost per ft and per degree of heading of the automaton ([`RestBound`]).
     pub rest: RestBound,
-    /// Corners this many crossing costs apart are a jump.
+    /// Corners, or lookup and score, this many crossing costs apart are a jump.
     pub factor: f64,
 }
 
@@ -439,26 +456,54 @@ impl JumpTest {
         Some(CellSpread { lowest, highest, crossing })
     }
 
-    /// Whether the cell of `s` straddles a jump ([`JumpTest`]); `false` outside the grid or
-    /// where every corner is unreached (the lookup's `inf` stands).
+    /// Whether the cell of `s` straddles a jump (the first symptom of [`JumpTest`]); `false`
+    /// outside the grid or where every corner is unreached (the lookup's `inf` stands).
     pub fn straddles(&self, table: &grid::ValueTable, mode: usize, s: &[f64; 3]) -> bool {
         self.cell(table, mode, s).is_some_and(|c| c.straddles(self.factor))
     }
-}
 
-impl CellSpread {
-    /// Whether the corners are more than `factor` crossing costs apart (or some unreached).
-    pub fn straddles(&self, factor: f64) -> bool {
-        self.highest - self.lowest > factor * self.crossing
+    /// The lookup at `s` and whether it is distrusted (either symptom of [`JumpTest`]), with
+    /// the lower of the cell's lowest corner and the Bellman score (the hybrid sweep's order).
+    /// A pose outside the grid, or whose corners are all unreached, is trusted: its `inf`
+    /// stands.
+    pub fn judge(
+        &self,
+        problem: &crate::MaProblem<'_>,
+        values: &crate::law::Reader<'_>,
+        mode: usize,
+        s: &[f64; 3],
+    ) -> Judged {
+        use crate::ValueSource;
+        let lookup = values.value(mode, s);
+        let Some(cell) = self.cell(values.table, mode, s) else {
+            return Judged { lookup, distrusted: false, hint: lookup };
+        };
+        if cell.straddles(self.factor) {
+            return Judged { lookup, distrusted: true, hint: cell.lowest };
+        }
+        let score = crate::decide(problem, values, mode, s).map_or(f64::INFINITY, |d| d.score);
+        let residual = if lookup == score { 0.0 } else { (lookup - score).abs() };
+        Judged { lookup, distrusted: residual > self.factor * cell.crossing, hint: cell.lowest.min(score) }
     }
 }
 
+/// A lookup as [`JumpTest::judge`] sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Judged {
+    /// The value read at the pose.
+    pub lookup: f64,
+    /// Whether the pose is near a jump, where the lookup is not trusted.
+    pub distrusted: bool,
+    /// An estimate of the flight's cost, for the order of flights (not a bound).
+    pub hint: f64,
+}
+
 /// The *hybrid* coordination cost at relative pose `pose`: the lookup (`values`, read by its
-/// own infinity rule) where its cell is smooth, the flight of the guidance law
-/// ([`flown_cost`]) where the cell straddles a jump ([`JumpTest`]). Lookup speed almost
-/// everywhere, and where a lookup reads a blend of two sides, the time of the path that
-/// exists. `None` where the lookup is infinite or the flight does not arrive (or costs
-/// `ceiling` or more).
+/// own infinity rule) where [`JumpTest`] trusts it, the flight of the guidance law
+/// ([`flown_cost`]) near a jump of the value. Lookup speed almost everywhere (a lookup and one
+/// decision), and near a path discontinuity, where a lookup reads a blend of both sides or
+/// misses a band of direct paths between the nodes, the time of the path that exists. `None`
+/// where the lookup is infinite or the flight does not arrive (or costs `ceiling` or more).
 pub fn hybrid_cost(
     problem: &crate::MaProblem<'_>,
     values: &crate::law::Reader<'_>,
@@ -467,18 +512,18 @@ pub fn hybrid_cost(
     pose: &[f64; 3],
     ceiling: f64,
 ) -> Option<f64> {
-    use crate::ValueSource;
-    if test.straddles(values.table, mode, pose) {
+    let j = test.judge(problem, values, mode, pose);
+    if j.distrusted {
         return flown_cost(problem, values, mode, pose, ceiling);
     }
-    Some(values.value(mode, pose)).filter(|v| v.is_finite() && *v < ceiling)
+    Some(j.lookup).filter(|v| v.is_finite() && *v < ceiling)
 }
 
-/// [`best_approach`] on hybrid costs ([`hybrid_cost`]): every candidate is looked up; those
-/// whose cell straddles a jump are flown instead, cheapest lowest corner first, each with the
-/// best cost so far as its ceiling, and not flown at all when even their lowest corner less
-/// the cell's crossing cost cannot beat it. On a tie the candidate met first wins (the looked
-/// up ones in candidate order, then the flown ones).
+/// [`best_approach`] on hybrid costs ([`hybrid_cost`]): every candidate is looked up and judged
+/// ([`JumpTest::judge`]); the distrusted ones are flown instead, in the order of their
+/// estimates, each with the best cost so far as its ceiling (a flight stops once [`RestBound`]
+/// shows it cannot win). The result is the least hybrid cost over the candidates. On a tie the
+/// candidate met first wins (the trusted ones in candidate order, then the flown ones).
 pub fn best_hybrid_approach(
     problem: &crate::MaProblem<'_>,
     values: &crate::law::Reader<'_>,
@@ -488,11 +533,10 @@ pub fn best_hybrid_approach(
     target: [f64; 3],
     set: &ApproachSet,
 ) -> Option<Best> {
-    use crate::ValueSource;
     let n = set.len();
     let mut best: Option<Best> = None;
-    // (the lowest corner less the crossing cost, the candidate) of the cells across a jump
-    let mut jumps: Vec<(f64, Best)> = Vec::new();
+    // (the estimate, the candidate) of the distrusted lookups
+    let mut near_jumps: Vec<(f64, Best)> = Vec::new();
     for (h_rel, d) in set.candidates() {
         let goal = approach_pose([target[0], target[1]], target[2] + h_rel, d);
         let s = relative(vehicle, goal);
@@ -506,23 +550,17 @@ pub fn best_hybrid_approach(
             lookups: n,
             flights: 0,
         };
-        match test.cell(values.table, mode, &s) {
-            Some(c) if c.straddles(test.factor) => jumps.push((c.lowest - c.crossing, cand)),
-            _ => {
-                let v = values.value(mode, &s);
-                if v.is_finite() && best.is_none_or(|b| v < b.cost) {
-                    best = Some(Best { cost: v, ..cand });
-                }
-            }
+        let j = test.judge(problem, values, mode, &s);
+        if j.distrusted {
+            near_jumps.push((j.hint, cand));
+        } else if j.lookup.is_finite() && best.is_none_or(|b| j.lookup < b.cost) {
+            best = Some(Best { cost: j.lookup, ..cand });
         }
     }
-    jumps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    near_jumps.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut flights = 0;
-    for (floor, c) in &jumps {
+    for (_, c) in &near_jumps {
         let ceiling = best.map_or(f64::INFINITY, |b| b.cost);
-        if *floor >= ceiling {
-            break;
-        }
         flights += 1;
         if let Some(cost) = flown_cost(problem, values, mode, &c.relative, ceiling) {
             best = Some(Best { cost, ..*c });

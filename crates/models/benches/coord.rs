@@ -15,14 +15,16 @@
 //! Also the sweep on *flown* costs (`guidance::coord::best_flown_approach`: the guidance law
 //! flown on the table from each candidate, cheapest lookup first, each flight cut short once it
 //! cannot beat the best so far), with the LOCAAS automaton (`fixtures/automata/locaas.toml`)
-//! and the study's coasting steps and 60 ft / 2.5 deg goal, on the first 32 queries.
+//! and the study's coasting steps and 60 ft / 2.5 deg goal, on the first 32 queries; and on
+//! *hybrid* costs (`guidance::coord::best_hybrid_approach`: each candidate looked up and judged
+//! by `JumpTest`, one decision each, the distrusted ones flown), on all 256.
 //!
 //! `cargo bench -p vfguide-models --bench coord`
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use dp::InfinityRule;
 use grid::{Axis, Grid, ValueTable};
-use guidance::coord::{best_approach, best_flown_approach, ApproachSet};
+use guidance::coord::{best_approach, best_flown_approach, best_hybrid_approach, ApproachSet, JumpTest};
 use guidance::law::Reader;
 use guidance::{CoastRule, Goal, MaProblem};
 use vfguide_models::dubins::{shortest_csc, Pose};
@@ -109,6 +111,21 @@ fn coord(c: &mut Criterion) {
             few.iter()
                 .map(|q| {
                     best_flown_approach(&p, &reader, straight, black_box(*q), target, &set).map_or(0.0, |x| x.cost)
+                })
+                .sum::<f64>()
+        })
+    });
+    g.finish();
+    let jumps = JumpTest::of(&p);
+    let mut g = c.benchmark_group("coord-query-hybrid");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(N as u64));
+    g.bench_function("hybrid-sweep-60", |b| {
+        b.iter(|| {
+            qs.iter()
+                .map(|q| {
+                    best_hybrid_approach(&p, &reader, &jumps, straight, black_box(*q), target, &set)
+                        .map_or(0.0, |x| x.cost)
                 })
                 .sum::<f64>()
         })

@@ -134,18 +134,18 @@ fn sensor_geometry_queries_match_brute_force_dubins() {
         assert!((h.cost - want).abs() <= TOL_S, "{vehicle:?} -> {target:?}: hybrid {} vs exact {want}", h.cost);
         let straddling = set.candidates().filter(|&(hd, sd)| {
             let s = relative(vehicle, approach_pose([target[0], target[1]], target[2] + hd, sd));
-            jumps.straddles(&sol.values, straight, &s)
+            jumps.judge(&p, &reader, straight, &s).distrusted
         });
         straddle_count += straddling.count();
         hybrid_flights += h.flights;
         hybrid_errs.push(h.cost - want);
     }
-    // the test exercises both branches: some candidates straddle a jump and some are flown
-    assert!(straddle_count > 0 && hybrid_flights > 0, "{straddle_count} straddling, {hybrid_flights} flown");
+    // the test exercises both branches: some candidates are distrusted and some are flown
+    assert!(straddle_count > 0 && hybrid_flights > 0, "{straddle_count} distrusted, {hybrid_flights} flown");
     hybrid_errs.sort_by(f64::total_cmp);
     eprintln!(
         "hybrid minus brute-force exact: min {:.3} s, median {:.3} s, max {:.3} s; {straddle_count} of {} candidates \
-         straddle a jump, {hybrid_flights} flown",
+         near a jump, {hybrid_flights} flown",
         hybrid_errs[0],
         hybrid_errs[hybrid_errs.len() / 2],
         hybrid_errs[hybrid_errs.len() - 1],

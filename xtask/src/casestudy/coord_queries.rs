@@ -17,7 +17,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use grid::ValueTable;
-use guidance::coord::{best_approach, best_flown_approach, flown_cost, ApproachSet, Best};
+use guidance::coord::{
+    best_approach, best_flown_approach, best_hybrid_approach, flown_cost, hybrid_cost, ApproachSet, Best, JumpTest,
+};
 use guidance::law::Reader;
 use guidance::MaProblem;
 use models::dubins::{min_time, shortest, shortest_csc, Pose};
@@ -55,6 +57,21 @@ impl Coord<'_> {
     /// pose to the goal set (`inf` if it does not arrive, or without a problem), s.
     pub fn flown(&self, s: &[f64; 3]) -> f64 {
         self.problem.and_then(|p| flown_cost(p, &self.reader(), self.mode, s, f64::INFINITY)).unwrap_or(f64::INFINITY)
+    }
+    /// Hybrid coordination cost: the lookup where it is trusted, the flown cost near a jump of
+    /// the value (`guidance::coord::hybrid_cost`; the lookup without a problem), s.
+    pub fn hybrid(&self, s: &[f64; 3]) -> f64 {
+        match self.problem {
+            Some(p) => {
+                hybrid_cost(p, &self.reader(), &JumpTest::of(p), self.mode, s, f64::INFINITY).unwrap_or(f64::INFINITY)
+            }
+            None => self.vf(s),
+        }
+    }
+    /// Whether the lookup at the pose is distrusted, near a jump of the value
+    /// (`guidance::coord::JumpTest::judge`): its hybrid cost is a flight.
+    pub fn near_jump(&self, s: &[f64; 3]) -> bool {
+        self.problem.is_some_and(|p| JumpTest::of(p).judge(p, &self.reader(), self.mode, s).distrusted)
     }
     /// Kinematic planner (shortest turn-straight-turn path), s.
     fn planner(&self, s: &[f64; 3]) -> f64 {
@@ -120,6 +137,7 @@ pub struct QueryStats {
     pub n: usize,
     pub median_abs: f64,
     pub p95_abs: f64,
+    pub p99_abs: f64,
     pub median_signed: f64,
     pub within_1pct: f64,
     pub not_finite: usize,
@@ -264,6 +282,44 @@ pub fn flown_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) -> 
     st
 }
 
+/// Hybrid costs at the [`N_QUERIES`] random queries (`Coord::hybrid`: lookups, flights near a
+/// jump of the value), with the study's checks and a log line: the median against the same
+/// tolerance as the lookups, and a p99 below the lookups' (`lookups`), the hybrid's purpose.
+/// Returns the statistics and the share of the queries flown.
+pub fn hybrid_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) -> (QueryStats, f64) {
+    let st = query_stats_by(c, &|s| c.hybrid(s));
+    let flown = query_poses(c).iter().filter(|s| c.near_jump(s)).count() as f64 / N_QUERIES as f64;
+    eprintln!(
+        "[casestudy]   {} random queries on hybrid costs: {}, p99 {:.3} % (lookups {:.3} %), {:.1} % flown, {} not \
+         finite; {:.2} us per query",
+        st.n,
+        st.errors_text(),
+        st.p99_abs * 100.0,
+        lookups.p99_abs * 100.0,
+        flown * 100.0,
+        st.not_finite,
+        st.wall_s / st.n as f64 * 1e6,
+    );
+    res.assert(
+        STUDY,
+        &format!(
+            "{N_QUERIES} random queries on hybrid costs (lookups; flights near a jump of the value): median \
+             relative error against the exact Dubins time within {} %, and a p99 below the lookups'",
+            MEDIAN_TOL * 100.0
+        ),
+        st.median_abs <= MEDIAN_TOL && st.p99_abs < lookups.p99_abs,
+        format!(
+            "median |error| {:.3} % (signed {:+.3} %), p95 {:.3} %, p99 {:.3} % against the lookups' {:.3} %",
+            st.median_abs * 100.0,
+            st.median_signed * 100.0,
+            st.p95_abs * 100.0,
+            st.p99_abs * 100.0,
+            lookups.p99_abs * 100.0
+        ),
+    );
+    (st, flown)
+}
+
 /// Queries with their differences, for the report: `(x, y, psi deg): value vs exact (relative)`.
 pub fn worst_text(worst: &[(f64, [f64; 3], f64, f64)]) -> String {
     worst
@@ -281,8 +337,9 @@ pub fn query_stats(c: &Coord<'_>) -> QueryStats {
     query_stats_by(c, &|s| c.vf(s))
 }
 
-/// [`query_stats`] of any cost of the relative pose (`cost`: the lookup, or the flown cost).
-fn query_stats_by(c: &Coord<'_>, cost: &dyn Fn(&[f64; 3]) -> f64) -> QueryStats {
+/// The [`N_QUERIES`] random relative poses (fixed seed): in the square of half width
+/// [`QUERY_HALF_WIDTH_FT`], farther than [`QUERY_MIN_RADII`] turn radii from the target.
+fn query_poses(c: &Coord<'_>) -> Vec<[f64; 3]> {
     let r = c.radius();
     let mut rng = QUERY_SEED;
     let mut queries = Vec::with_capacity(N_QUERIES);
@@ -294,6 +351,12 @@ fn query_stats_by(c: &Coord<'_>, cost: &dyn Fn(&[f64; 3]) -> f64) -> QueryStats 
             queries.push([x, y, psi]);
         }
     }
+    queries
+}
+
+/// [`query_stats`] of any cost of the relative pose (`cost`: the lookup, or the flown cost).
+fn query_stats_by(c: &Coord<'_>, cost: &dyn Fn(&[f64; 3]) -> f64) -> QueryStats {
+    let queries = query_poses(c);
     let t0 = Instant::now();
     let vf: Vec<f64> = queries.iter().map(cost).collect();
     let wall_s = t0.elapsed().as_secs_f64();
@@ -324,6 +387,7 @@ fn query_stats_by(c: &Coord<'_>, cost: &dyn Fn(&[f64; 3]) -> f64) -> QueryStats 
         n: N_QUERIES,
         median_abs: quantile(&abs, 0.5),
         p95_abs: quantile(&abs, 0.95),
+        p99_abs: quantile(&abs, 0.99),
         median_signed: quantile(&signed, 0.5),
         within_1pct: within,
         not_finite,
@@ -421,6 +485,8 @@ const OPEN_ALLOCATION: [&str; 1] = ["coordination-vf"];
 const BUILD_REPS: usize = 200;
 /// Repetitions of the cost-matrix build on flown costs (each flies hundreds of runs).
 const FLOWN_BUILD_REPS: usize = 3;
+/// Repetitions of the cost-matrix build on hybrid costs (a few flights each).
+const HYBRID_BUILD_REPS: usize = 20;
 
 /// Costs of the allocation: classify legs from the start, attack legs from the start, and
 /// attack legs from the end of each classify leg of the same vehicle.
@@ -451,6 +517,13 @@ fn build(sweep: &Sweep<'_>) -> Costs {
         }
     }
     k
+}
+
+/// Candidates flown over every query of a cost matrix.
+fn flights(k: &Costs) -> usize {
+    let n = |b: &Option<Best>| b.map_or(0, |b| b.flights);
+    k.classify.iter().chain(&k.attack).flatten().map(n).sum::<usize>()
+        + k.after.iter().flatten().flatten().map(n).sum::<usize>()
 }
 
 /// [`build`] on lookups of `cost` (`guidance::coord::best_approach`).
@@ -548,7 +621,7 @@ pub struct AllocationReport {
 /// Sensor-geometry queries of the example against brute force (exact Dubins time over the same
 /// samples, computed in the world frame): the classify legs from the start, on the value
 /// function (`k_vf`) and the exact costs (`k_ex`).
-fn classify_checks(res: &mut Results, c: &Coord<'_>, k_vf: &Costs, k_fl: &Costs, k_ex: &Costs) {
+fn classify_checks(res: &mut Results, c: &Coord<'_>, k_vf: &Costs, k_fl: &Costs, k_hy: &Costs, k_ex: &Costs) {
     let set_time = |b: &Best| c.exact_to_set(&b.relative);
     for (v, veh) in VEHICLES.iter().enumerate() {
         for (t, tg) in TARGETS.iter().enumerate() {
@@ -598,6 +671,20 @@ fn classify_checks(res: &mut Results, c: &Coord<'_>, k_vf: &Costs, k_fl: &Costs,
                 f >= lo - FLOWN_SET_SLACK_S && f <= want + LEG_TOL_S,
                 format!("{f:.3} s (goal set {lo:.3} s) vs {want:.3} s ({:+.3} s)", f - want),
             );
+            // hybrid: the lookup's tolerance, including the legs whose lookup misses it
+            let h = k_hy.classify[v][t].map_or(f64::INFINITY, |b| b.cost);
+            let flights = k_hy.classify[v][t].map_or(0, |b| b.flights);
+            res.assert(
+                STUDY,
+                &format!(
+                    "Fig. 4-4 classify query V{} -> T{} on hybrid costs: within {LEG_TOL_S} s of the brute-force exact \
+                     minimum over the same samples",
+                    v + 1,
+                    t + 1,
+                ),
+                (h - want).abs() <= LEG_TOL_S,
+                format!("{h:.3} s vs {want:.3} s ({:+.3} s; {flights} candidates flown)", h - want),
+            );
         }
     }
 }
@@ -610,6 +697,9 @@ pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, 
     let flown = |v: [f64; 3], t: [f64; 3], set: &ApproachSet| {
         c.problem.and_then(|p| best_flown_approach(p, &reader, c.mode, v, t, set))
     };
+    let hybrid = |v: [f64; 3], t: [f64; 3], set: &ApproachSet| {
+        c.problem.and_then(|p| best_hybrid_approach(p, &reader, &JumpTest::of(p), c.mode, v, t, set))
+    };
     let timed = |sweep: &Sweep<'_>, reps: usize| {
         let t0 = Instant::now();
         let mut k = build(sweep);
@@ -621,24 +711,27 @@ pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, 
     let (k_vf, wall_vf) = timed(&|v, t, set| best_approach(vf, v, t, set), BUILD_REPS);
     let (k_pl, wall_pl) = timed(&|v, t, set| best_approach(pl, v, t, set), BUILD_REPS);
     let (k_fl, wall_fl) = timed(&flown, FLOWN_BUILD_REPS);
+    let (k_hy, wall_hy) = timed(&hybrid, HYBRID_BUILD_REPS);
     let k_ex = build_on(&ex);
     let lookups = {
         let (cs, at) = (classify_set().len(), attack_set().len());
         3 * 2 * (cs + at) + 3 * 2 * 2 * at
     };
 
-    classify_checks(res, c, &k_vf, &k_fl, &k_ex);
+    classify_checks(res, c, &k_vf, &k_fl, &k_hy, &k_ex);
 
     let none = |on: &str| StudyError::item(STUDY, "allocation", format!("no finite assignment on the {on}"));
     let a_vf = assign(&k_vf).ok_or_else(|| none("coordination function"))?;
     let a_pl = assign(&k_pl).ok_or_else(|| none("planner"))?;
     let a_fl = assign(&k_fl).ok_or_else(|| none("flown costs"))?;
+    let a_hy = assign(&k_hy).ok_or_else(|| none("hybrid costs"))?;
     let a_ex = assign(&k_ex).ok_or_else(|| none("exact costs"))?;
     let mut lines = Vec::new();
     for (strategy, k, a, wall, what) in [
         ("coordination-vf", &k_vf, &a_vf, Some(wall_vf), "LOCAAS value function lookups"),
         ("kinematic", &k_pl, &a_pl, Some(wall_pl), "kinematic planner calls (turn-straight-turn)"),
         ("coordination-vf-flown", &k_fl, &a_fl, Some(wall_fl), "flights of the guidance law on the value function"),
+        ("coordination-vf-hybrid", &k_hy, &a_hy, Some(wall_hy), "lookups, flights near a jump of the value function"),
         ("exact", &k_ex, &a_ex, None, "exact Dubins times (reference)"),
     ] {
         let exact = exact_total(c, k, a);
@@ -695,11 +788,14 @@ pub fn allocation(res: &mut Results, c: &Coord<'_>) -> Result<AllocationReport, 
     lines.push(format!(
         "* Cost-matrix build (mean of {BUILD_REPS} builds, {lookups} cost evaluations each): value function {:.1} us, \
          planner {:.1} us ({:.2} x); on flown costs (mean of {FLOWN_BUILD_REPS} builds, each candidate looked up \
-         and flown cheapest lookup first, a flight cut short once it cannot beat the best so far) {:.1} us.",
+         and flown cheapest lookup first, a flight cut short once it cannot beat the best so far) {:.1} us; on \
+         hybrid costs (mean of {HYBRID_BUILD_REPS} builds, {} of the {lookups} candidates flown) {:.1} us.",
         wall_vf * 1e6,
         wall_pl * 1e6,
         wall_pl / wall_vf,
-        wall_fl * 1e6
+        wall_fl * 1e6,
+        flights(&k_hy),
+        wall_hy * 1e6
     ));
     Ok(AllocationReport { lines })
 }

@@ -94,6 +94,9 @@ const FLOWN_SET_SLACK_S: f64 = 0.02;
 /// Trials whose flown check is known to fail (docs/CASESTUDIES.md): from trial 18's pose the law
 /// flies the loop 0.37 s longer than the optimum (33.64 s against 33.27 s).
 const OPEN_FLOWN_TRIALS: [u32; 1] = [18];
+/// Trials whose hybrid check is known to fail: trial 18's lookup is distrusted (its cell
+/// straddles the jump), so its hybrid cost is its flight ([`OPEN_FLOWN_TRIALS`]).
+const OPEN_HYBRID_TRIALS: [u32; 1] = [18];
 
 /// Thesis Table 4.2: trial, dpsi (deg), dx (ft), dy (ft), kinematic (s), coordination function (s).
 /// Trial 27 is flown with dx = +2500: the table prints -2500, from where no path
@@ -176,8 +179,10 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyErro
     let p = problem(&a, &vf_grid, VF_READS)?;
     let c = Coord { values: &values, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE, problem: Some(&p) };
     let flown_summary = flown_trials(res, &c, &set_targets);
+    let hybrid_summary = hybrid_trials(res, &c, &set_targets);
     let q = coord_queries::random_queries(res, &c);
     let qf = coord_queries::flown_queries(res, &c, &q);
+    let (qh, share_flown) = coord_queries::hybrid_queries(res, &c, &q);
     let blend = blend_comparison(res, &q, &values, &a, &vf_grid, straight)?;
     let alloc = coord_queries::allocation(res, &c)?;
     if figures {
@@ -186,6 +191,7 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyErro
     let mut text = report_text(&solve_note, n_axis, &summary);
     text.push_str(&queries_text(&q, &alloc));
     text.push_str(&flown_text(&flown_summary, &qf));
+    text.push_str(&hybrid_text(&hybrid_summary, &q, &qh, share_flown));
     text.push_str(&blend);
     res.report.push((STUDY.into(), text));
     Ok(())
@@ -389,39 +395,87 @@ fn set_time(s: &[f64; 3], set_targets: &[Pose]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// A coordination cost other than the lookup, for Table 4.2 rows ([`cost_trials`]).
+struct TrialCost<'c> {
+    /// Row strategy, and the checks' name for it (`flown`, `on hybrid costs`).
+    strategy: &'static str,
+    named: &'static str,
+    /// The row's outcome: what the cost is.
+    what: &'static str,
+    cost: &'c dyn Fn(&[f64; 3]) -> f64,
+    /// Whether the trial's cost was a flight (then it is checked not to beat the exact time to
+    /// the goal set).
+    flown: &'c dyn Fn(&[f64; 3]) -> bool,
+    /// Planner-optimal trials whose check is known to fail.
+    open: &'static [u32],
+}
+
 /// Table 4.2 on flown costs (`coordination-vf-flown` rows): the guidance law flown on the value
 /// function from each trial's pose to the goal set, with its checks; returns the report's
 /// summary.
 fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> String {
+    let how = TrialCost {
+        strategy: "coordination-vf-flown",
+        named: "flown",
+        what: "guidance law flown on the value function to the goal set",
+        cost: &|s| c.flown(s),
+        flown: &|_| true,
+        open: &OPEN_FLOWN_TRIALS,
+    };
+    cost_trials(res, set_targets, &how)
+}
+
+/// Table 4.2 on hybrid costs (`coordination-vf-hybrid` rows): the lookup where the trial's cell
+/// is trusted, the flight near a jump of the value; returns the report's summary.
+fn hybrid_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> String {
+    let how = TrialCost {
+        strategy: "coordination-vf-hybrid",
+        named: "on hybrid costs",
+        what: "hybrid: the lookup, or the flight near a jump of the value",
+        cost: &|s| c.hybrid(s),
+        flown: &|s| c.near_jump(s),
+        open: &OPEN_HYBRID_TRIALS,
+    };
+    cost_trials(res, set_targets, &how)
+}
+
+/// Table 4.2 rows of a cost `how`, with their checks; returns the report's summary.
+fn cost_trials(res: &mut Results, set_targets: &[Pose], how: &TrialCost<'_>) -> String {
+    let (strategy, named) = (how.strategy, how.named);
     let mut worst = (0.0, 0);
     let mut worst_3arc = (0.0, 0);
     for (n, dpsi, dx, dy, _, coord_thesis) in TRIALS {
         let s = relative(dx, dy, dpsi);
         let exact = min_time(Pose::new(0.0, 0.0, 0.0), Pose::new(dx, dy, dpsi), SPEED, TURN_RATE);
         let set = set_time(&s, set_targets);
-        let f = c.flown(&s);
+        let f = (how.cost)(&s);
+        let flown = (how.flown)(&s);
         let err = f - exact;
         numeric_row(
             res,
             &format!("trial-{n}"),
-            "coordination-vf-flown",
+            strategy,
             f,
             coord_thesis,
             exact,
             format!(
-                "guidance law flown on the value function to the goal set: {err:+.3} s from the Dubins time, exact \
-                 time to the goal set {set:.3} s"
+                "{}{}: {err:+.3} s from the Dubins time, exact time to the goal set {set:.3} s",
+                how.what,
+                if flown && strategy != "coordination-vf-flown" { " (flown)" } else { "" }
             ),
         );
         // a flight is a path: not below the exact optimum to the set it stops in
-        res.assert(
-            STUDY,
-            &format!(
-                "Table 4.2 trial {n} flown: not below the exact time to the goal set by more than {FLOWN_SET_SLACK_S} s"
-            ),
-            f >= set - FLOWN_SET_SLACK_S,
-            format!("{f:.4} s vs {set:.4} s"),
-        );
+        if flown {
+            res.assert(
+                STUDY,
+                &format!(
+                    "Table 4.2 trial {n} {named} (a flight): not below the exact time to the goal set by more than \
+                     {FLOWN_SET_SLACK_S} s"
+                ),
+                f >= set - FLOWN_SET_SLACK_S,
+                format!("{f:.4} s vs {set:.4} s"),
+            );
+        }
         if THREE_ARC.contains(&n) {
             if err.abs() / exact >= worst_3arc.0 {
                 worst_3arc = (err.abs() / exact, n);
@@ -429,7 +483,7 @@ fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Strin
             within(
                 res,
                 STUDY,
-                &format!("Table 4.2 trial {n} (three-arc optimum) flown: within 1 % of the Dubins time"),
+                &format!("Table 4.2 trial {n} (three-arc optimum) {named}: within 1 % of the Dubins time"),
                 f.is_finite().then_some(f),
                 exact,
                 0.01,
@@ -441,10 +495,10 @@ fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Strin
             }
             res.assert_or_open(
                 STUDY,
-                &format!("Table 4.2 trial {n} (planner optimal) flown: within {VF_TOL_S} s of the Dubins time"),
+                &format!("Table 4.2 trial {n} (planner optimal) {named}: within {VF_TOL_S} s of the Dubins time"),
                 err.abs() <= VF_TOL_S,
                 format!("{f:.4} s vs exact {exact:.4} s: error {err:+.4} s"),
-                OPEN_FLOWN_TRIALS.contains(&n),
+                how.open.contains(&n),
             );
         }
     }
@@ -455,8 +509,40 @@ fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Strin
         worst_3arc.0 * 100.0,
         worst_3arc.1
     );
-    eprintln!("[casestudy]   coordination-vf-flown: {summary}");
+    eprintln!("[casestudy]   {strategy}: {summary}");
     summary
+}
+
+/// The report's paragraph on the hybrid costs: `q` the lookups, `qh` the hybrid costs of the
+/// random queries, `share_flown` of them flown.
+fn hybrid_text(
+    summary: &str,
+    q: &coord_queries::QueryStats,
+    qh: &coord_queries::QueryStats,
+    share_flown: f64,
+) -> String {
+    format!(
+        "\n\n**Hybrid costs** (`coordination-vf-hybrid` rows, `guidance::coord::hybrid_cost` and \
+         `best_hybrid_approach`): the lookup where it is trusted, the flight near a jump of the value \
+         (`JumpTest`, factor {}: the query's cell has corners more than that many times the least cost of crossing \
+         it apart, at the automaton's greatest speed and turn rate, or some unreached; or the lookup differs from \
+         the value function's Bellman score at the query, Eq. 2.2, by as much), where a lookup reads a blend of \
+         both sides of a path discontinuity. Table 4.2: {summary}. The {} random queries: {:.1} % flown; |relative error| median \
+         {:.3} % (lookups {:.3} %), p95 {:.3} % ({:.3} %), p99 {:.3} % ({:.3} %), {:.2} us per query (lookups {:.2} \
+         us); largest: {}. The allocation on hybrid costs is in the list above (`coordination-vf-hybrid`).",
+        guidance::coord::JumpTest::FACTOR,
+        qh.n,
+        share_flown * 100.0,
+        qh.median_abs * 100.0,
+        q.median_abs * 100.0,
+        qh.p95_abs * 100.0,
+        q.p95_abs * 100.0,
+        qh.p99_abs * 100.0,
+        q.p99_abs * 100.0,
+        qh.wall_s / qh.n as f64 * 1e6,
+        q.wall_s / q.n as f64 * 1e6,
+        coord_queries::worst_text(&qh.worst[..3]),
+    )
 }
 
 /// The report's paragraph on the flown costs.
