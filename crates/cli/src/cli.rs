@@ -281,8 +281,14 @@ pub struct CoordArgs {
     /// Cost of flying the guidance law (Eq. 2.2) on the value function from the vehicle to the
     /// goal set, instead of the lookup: the time the vehicle's own guidance takes (slower: a
     /// decision per step of the flight; never below the exact optimum).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "hybrid")]
     pub fly: bool,
+    /// Hybrid cost: the lookup where it is trusted, the flight of the guidance law near a jump
+    /// of the value (a cell whose corners, or whose lookup and Bellman score, differ by more
+    /// than twice the least time to cross it), where a lookup reads a blend of the two sides of
+    /// a path discontinuity. A lookup and one decision per candidate, a flight for a few.
+    #[arg(long)]
+    pub hybrid: bool,
 }
 
 /// Guidance strategies (thesis 3.1, 3.2.5).

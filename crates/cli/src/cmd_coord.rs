@@ -2,12 +2,16 @@
 //! function of task allocation (thesis 4.5, Eq. 4.1); with `--queries`, JSON lines of queries
 //! with sensor geometry (thesis 4.5.1: approach cones and standoffs,
 //! `guidance::coord::best_approach`). With `--fly`, every cost is the guidance law flown on the
-//! value function to the goal set (`guidance::coord::flown_cost`) instead of a lookup.
+//! value function to the goal set (`guidance::coord::flown_cost`) instead of a lookup; with
+//! `--hybrid`, the lookup where it is trusted and the flight near a jump of the value
+//! (`guidance::coord::hybrid_cost`).
 
 use std::io::{self, BufRead, BufWriter, Write};
 
 use automaton::Kinematics;
-use guidance::coord::{best_approach, best_flown_approach, flown_cost, ApproachSet};
+use guidance::coord::{
+    best_approach, best_flown_approach, best_hybrid_approach, flown_cost, hybrid_cost, ApproachSet, JumpTest,
+};
 use guidance::{MaProblem, ValueFile};
 use serde::Deserialize;
 use serde_json::json;
@@ -49,15 +53,20 @@ pub fn run(args: CoordArgs) -> CmdResult {
             .ok_or_else(|| input(format!("{} does not record its goal trim; give --trim", args.vf.display())))?,
     };
     let mode = a.trim_index(trim_id).ok_or_else(|| unknown_trim(&a, "--trim", trim_id))?;
-    // --fly: the problem the table was solved for, whose guidance law is flown
-    let solved = if args.fly { Some(vf.solved_for_automaton(a.clone()).map_err(stored_error)?) } else { None };
+    // --fly, --hybrid: the problem the table was solved for, whose guidance law is flown
+    let solved =
+        if args.fly || args.hybrid { Some(vf.solved_for_automaton(a.clone()).map_err(stored_error)?) } else { None };
     let problem = solved.as_ref().map(|sf| sf.problem(vf.table().grid()));
-    let problem = problem.as_ref();
+    let cost = match problem.as_ref() {
+        Some(p) if args.hybrid => Cost::Hybrid(p, JumpTest::of(p)),
+        Some(p) => Cost::Flown(p),
+        None => Cost::Lookup,
+    };
     if args.queries {
         let stdin = io::stdin();
         let stdout = io::stdout();
         let mut out = BufWriter::new(stdout.lock());
-        let r = answer(&vf, &a, problem, mode, stdin.lock(), &mut out).and_then(|_| out.flush());
+        let r = answer(&vf, &a, cost, mode, stdin.lock(), &mut out).and_then(|_| out.flush());
         return match r {
             Ok(()) => Ok(EXIT_OK),
             Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(EXIT_OK),
@@ -69,12 +78,17 @@ pub fn run(args: CoordArgs) -> CmdResult {
     for (k, t) in args.targets.iter().enumerate() {
         let target = pose(t, "--target")?;
         let s = relative(vehicle, target);
-        let j = match problem {
-            Some(p) => flown_cost(p, &vf.reader(), mode, &s, f64::INFINITY).unwrap_or(f64::INFINITY),
-            None => vf.value(mode, &s),
+        let (j, flown) = match cost {
+            Cost::Flown(p) => (flown_cost(p, &vf.reader(), mode, &s, f64::INFINITY), true),
+            Cost::Hybrid(p, test) => (
+                hybrid_cost(p, &vf.reader(), &test, mode, &s, f64::INFINITY),
+                test.judge(p, &vf.reader(), mode, &s).distrusted,
+            ),
+            Cost::Lookup => (Some(vf.value(mode, &s)), false),
         };
+        let j = j.unwrap_or(f64::INFINITY);
         let inside = vf.table().grid().contains(&s);
-        rows.push((k, target, s, j, inside));
+        rows.push((k, target, s, j, inside, flown));
     }
     if args.sort {
         rows.sort_by(|a, b| a.3.total_cmp(&b.3));
@@ -82,11 +96,16 @@ pub fn run(args: CoordArgs) -> CmdResult {
     if args.json {
         let v: Vec<_> = rows
             .iter()
-            .map(|(k, t, s, j, inside)| {
+            .map(|(k, t, s, j, inside, flown)| {
                 let mut row = json!({"target": k + 1, "pose": t, "relative": s, "cost": j.is_finite().then_some(*j),
                        "inside_grid": inside});
-                if problem.is_some() {
-                    row["flown"] = json!(true);
+                match cost {
+                    Cost::Lookup => {}
+                    Cost::Flown(_) => row["flown"] = json!(true),
+                    Cost::Hybrid(..) => {
+                        row["hybrid"] = json!(true);
+                        row["flown"] = json!(flown);
+                    }
                 }
                 row
             })
@@ -96,7 +115,11 @@ pub fn run(args: CoordArgs) -> CmdResult {
             serde_json::to_string_pretty(&json!({"vehicle": vehicle, "trim": trim_id, "targets": v})).expect("JSON")
         );
     } else {
-        let what = if problem.is_some() { "cost of flying the guidance law on" } else { "cost-to-go from" };
+        let what = match cost {
+            Cost::Lookup => "cost-to-go from",
+            Cost::Flown(_) => "cost of flying the guidance law on",
+            Cost::Hybrid(..) => "hybrid cost (lookup, or flight near a jump: *) on",
+        };
         println!(
             "vehicle at ({}, {}) ft heading {} deg in trim {trim_id}; {what} `{}`:",
             vehicle[0],
@@ -104,11 +127,12 @@ pub fn run(args: CoordArgs) -> CmdResult {
             vehicle[2],
             a.name()
         );
-        for (k, t, s, j, inside) in &rows {
-            let cost = if j.is_finite() {
-                format!("{j:.3}")
+        for (k, t, s, j, inside, flown) in &rows {
+            let mark = if matches!(cost, Cost::Hybrid(..)) && *flown { " *" } else { "" };
+            let text = if j.is_finite() {
+                format!("{j:.3}{mark}")
             } else if *inside {
-                if problem.is_some() {
+                if *flown {
                     "no arrival".into()
                 } else {
                     "unreachable".into()
@@ -117,7 +141,7 @@ pub fn run(args: CoordArgs) -> CmdResult {
                 "outside the grid".into()
             };
             println!(
-                "  target {} at ({}, {}) ft, approach {} deg: {cost}   (relative pose {:.1}, {:.1}, {:.1})",
+                "  target {} at ({}, {}) ft, approach {} deg: {text}   (relative pose {:.1}, {:.1}, {:.1})",
                 k + 1,
                 t[0],
                 t[1],
@@ -129,6 +153,17 @@ pub fn run(args: CoordArgs) -> CmdResult {
         }
     }
     Ok(EXIT_OK)
+}
+
+/// What a coordination cost is (`vfguide coord`, `--fly`, `--hybrid`).
+#[derive(Clone, Copy)]
+enum Cost<'p, 'a> {
+    /// The value function read at the relative pose.
+    Lookup,
+    /// The guidance law flown on the value function (`guidance::coord::flown_cost`).
+    Flown(&'p MaProblem<'a>),
+    /// The lookup where it is trusted, the flight near a jump (`guidance::coord::hybrid_cost`).
+    Hybrid(&'p MaProblem<'a>, JumpTest),
 }
 
 /// One query line of `vfguide coord --queries` (docs/FORMATS.md, "Coordination query lines").
@@ -164,7 +199,7 @@ fn zero_list() -> Vec<f64> {
 fn answer_line(
     vf: &ValueFile,
     a: &automaton::Automaton,
-    problem: Option<&MaProblem<'_>>,
+    cost: Cost<'_, '_>,
     default_mode: usize,
     line: &str,
 ) -> serde_json::Value {
@@ -195,9 +230,10 @@ fn answer_line(
         return json!({"error": format!("pose component {v} is not a finite number")});
     }
     let grid = vf.table().grid();
-    let best = match problem {
-        Some(p) => best_flown_approach(p, &vf.reader(), mode, q.vehicle, q.target, &set),
-        None => best_approach(|s| vf.value(mode, s), q.vehicle, q.target, &set),
+    let best = match cost {
+        Cost::Flown(p) => best_flown_approach(p, &vf.reader(), mode, q.vehicle, q.target, &set),
+        Cost::Hybrid(p, test) => best_hybrid_approach(p, &vf.reader(), &test, mode, q.vehicle, q.target, &set),
+        Cost::Lookup => best_approach(|s| vf.value(mode, s), q.vehicle, q.target, &set),
     };
     match best {
         Some(b) => {
@@ -210,8 +246,13 @@ fn answer_line(
                 "relative": b.relative,
                 "lookups": b.lookups,
             });
-            if problem.is_some() {
-                out["flown"] = json!(true);
+            match cost {
+                Cost::Lookup => {}
+                Cost::Flown(_) => out["flown"] = json!(true),
+                Cost::Hybrid(..) => {
+                    out["hybrid"] = json!(true);
+                    out["flights"] = json!(b.flights);
+                }
             }
             out
         }
@@ -220,7 +261,7 @@ fn answer_line(
                 let g = guidance::coord::approach_pose([q.target[0], q.target[1]], q.target[2] + h, d);
                 grid.contains(&guidance::coord::relative(q.vehicle, g))
             });
-            let note = if inside && problem.is_some() {
+            let note = if inside && !matches!(cost, Cost::Lookup) {
                 "the guidance law arrives from no candidate approach"
             } else if inside {
                 "goal not reachable from the vehicle for any candidate approach"
@@ -236,7 +277,7 @@ fn answer_line(
 fn answer(
     vf: &ValueFile,
     a: &automaton::Automaton,
-    problem: Option<&MaProblem<'_>>,
+    cost: Cost<'_, '_>,
     mode: usize,
     input: impl BufRead,
     out: &mut impl Write,
@@ -246,7 +287,7 @@ fn answer(
         if line.trim().is_empty() {
             continue;
         }
-        writeln!(out, "{}", answer_line(vf, a, problem, mode, &line))?;
+        writeln!(out, "{}", answer_line(vf, a, cost, mode, &line))?;
     }
     Ok(())
 }

@@ -156,3 +156,44 @@ fn coord_fly_answers_what_plan_flies() {
     assert_eq!(v["targets"][0]["flown"], Value::Bool(true), "{v}");
     assert!((v["targets"][0]["cost"].as_f64().unwrap() - 11.0).abs() < 1e-9, "{v}");
 }
+
+/// `--hybrid`: each cost is the lookup where it is trusted and the flight near a jump of the
+/// value (`"flown": true`); the two branches answer what `coord` and `coord --fly` answer.
+#[test]
+fn coord_hybrid_is_the_lookup_or_the_flight() {
+    let tmp = tempfile::tempdir().unwrap();
+    solve(tmp.path());
+    // targets about a vehicle at the origin heading east: rings of 300-900 ft, every 7.5 deg,
+    // approached with headings every 45 deg (some of them across a jump of the value)
+    let mut args: Vec<String> = ["coord", "l.vf", "--vehicle=0,0,0", "--json"].map(String::from).to_vec();
+    for (k, r) in [300.0_f64, 600.0, 900.0].iter().enumerate() {
+        for i in 0..48 {
+            let b = (i as f64 * 7.5_f64).to_radians();
+            let h = ((i + k) % 8) as f64 * 45.0;
+            args.push("--target".into());
+            args.push(format!("{},{},{h}", r * b.cos(), r * b.sin()));
+        }
+    }
+    let run = |extra: &[&str]| -> Value {
+        let mut a: Vec<&str> = args.iter().map(String::as_str).collect();
+        a.extend_from_slice(extra);
+        let o = vfguide(tmp.path(), &a);
+        assert_code(&o, 0);
+        serde_json::from_str(&stdout(&o)).unwrap()
+    };
+    let (hybrid, lookup, flown) = (run(&["--hybrid"]), run(&[]), run(&["--fly"]));
+    let mut counts = [0, 0];
+    for k in 0..144 {
+        let h = &hybrid["targets"][k];
+        assert_eq!(h["hybrid"], Value::Bool(true), "{h}");
+        let want = if h["flown"] == Value::Bool(true) {
+            counts[1] += 1;
+            &flown["targets"][k]["cost"]
+        } else {
+            counts[0] += 1;
+            &lookup["targets"][k]["cost"]
+        };
+        assert_eq!(&h["cost"], want, "target {}: {h}", k + 1);
+    }
+    assert!(counts[0] > 0 && counts[1] > 0, "looked up, flown: {counts:?}");
+}

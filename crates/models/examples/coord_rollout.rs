@@ -8,8 +8,10 @@
 //! * the lookup (the value read at the pose, the table's own infinity rule);
 //! * the flown time (Eq. 2.2 flown from the pose to the goal set, `guidance::coord::flown_cost`);
 //! * the lookup replaced by the flown time where the cell of the pose straddles a jump (its
-//!   corner values more than a threshold apart: fixed, or the time to cross the cell at the
-//!   greatest speed and turn rate, more than a smooth value can change across it).
+//!   corner values more than a threshold apart: fixed, or a multiple of the time to cross the
+//!   cell at the greatest speed and turn rate, `guidance::coord::JumpTest::cell`);
+//! * the library's hybrid (`guidance::coord::hybrid_cost`: the corner test at twice the
+//!   crossing time, or the lookup against its Bellman score).
 //!
 //! ```text
 //! vfguide solve examples/locaas.toml --grid examples/locaas-grid.toml --goal 1 -o locaas.vf
@@ -21,7 +23,6 @@
 use std::error::Error;
 use std::time::Instant;
 
-use grid::Stencil;
 use guidance::law::{Reader, ValueSource};
 use guidance::stored::ValueFile;
 use vfguide_models::dubins::{min_time, Pose};
@@ -37,6 +38,8 @@ struct Query {
     lookup: f64,
     spread: f64,
     crossing: f64,
+    /// Whether `guidance::coord::JumpTest::judge` distrusts the lookup.
+    distrusted: bool,
     flown: f64,
     exact: f64,
 }
@@ -66,32 +69,23 @@ fn main() -> Result<(), Box<dyn Error>> {
     let mode = solved.goal_trim;
     let two_r = 2.0 * SPEED / TURN_RATE.to_radians();
     let mut rng = Xorshift(987_654_321);
-    let (mut queries, mut stencil, mut flying) = (Vec::with_capacity(n), Stencil::default(), 0.0);
+    let jumps = guidance::coord::JumpTest::of(&problem);
+    let (mut queries, mut flying) = (Vec::with_capacity(n), 0.0);
     while queries.len() < n {
         let s = [-4000.0 + 8000.0 * rng.next(), -4000.0 + 8000.0 * rng.next(), 360.0 * rng.next()];
         if s[0].hypot(s[1]) <= two_r {
             continue;
         }
-        grid.stencil(&s, &mut stencil);
-        let corners = vf.table().mode(mode);
-        let (lo, hi) = stencil
-            .nodes()
-            .iter()
-            .zip(stencil.weights())
-            .filter(|(_, &w)| w > 0.0)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (&k, _)| (lo.min(corners[k]), hi.max(corners[k])));
+        let cell = jumps.cell(vf.table(), mode, &s).expect("inside the grid, reached");
         let t0 = Instant::now();
         let flown = guidance::coord::flown_cost(&problem, &reader, mode, &s, f64::INFINITY);
         flying += t0.elapsed().as_secs_f64();
+        let judged = jumps.judge(&problem, &reader, mode, &s);
         queries.push(Query {
             lookup: reader.value(mode, &s),
-            spread: hi - lo,
-            crossing: (0..3)
-                .map(|k| {
-                    let (i, _, _) = grid.axes()[k].locate(s[k]).expect("inside the grid");
-                    grid.axes()[k].cell_width(i) / if k < 2 { SPEED } else { TURN_RATE }
-                })
-                .sum(),
+            spread: cell.highest - cell.lowest,
+            crossing: cell.crossing,
+            distrusted: judged.distrusted,
             flown: flown.unwrap_or(f64::INFINITY),
             exact: min_time(Pose::new(s[0], s[1], s[2]), Pose::new(0.0, 0.0, 0.0), SPEED, TURN_RATE),
         });
@@ -110,6 +104,9 @@ fn main() -> Result<(), Box<dyn Error>> {
         let name = format!("flown where spread > {k} x crossing time ({share:.1} %)");
         report(&name, &queries, |q| if q.spread > k * q.crossing { q.flown } else { q.lookup });
     }
+    let share = queries.iter().filter(|q| q.distrusted).count() as f64 / n as f64 * 100.0;
+    let name = format!("hybrid_cost, JumpTest ({share:.1} %)");
+    report(&name, &queries, |q| if q.distrusted { q.flown } else { q.lookup });
     Ok(())
 }
 
