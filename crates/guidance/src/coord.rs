@@ -171,6 +171,24 @@ pub struct Best {
     pub flights: usize,
 }
 
+impl Best {
+    /// Candidate `(h_rel, d)` of a set of `n` for `vehicle` and `target`, its cost not yet known
+    /// (`inf`).
+    fn candidate(vehicle: [f64; 3], target: [f64; 3], (h_rel, d): (f64, f64), n: usize) -> Self {
+        let goal = approach_pose([target[0], target[1]], target[2] + h_rel, d);
+        Self {
+            cost: f64::INFINITY,
+            heading_deg: goal[2],
+            relative_heading_deg: h_rel,
+            standoff_ft: d,
+            goal,
+            relative: relative(vehicle, goal),
+            lookups: n,
+            flights: 0,
+        }
+    }
+}
+
 /// The least `cost(relative pose)` over the approaches of `set` to `target`
 /// (`[x ft, y ft, psi deg]`: position and the heading the cones are relative to), for a vehicle
 /// at `vehicle` (`[x ft, y ft, psi deg]`); `None` when no candidate has a finite cost (e.g. every
@@ -182,28 +200,16 @@ pub fn best_approach(
     target: [f64; 3],
     set: &ApproachSet,
 ) -> Option<Best> {
+    let n = set.len();
     let mut best: Option<Best> = None;
-    let mut lookups = 0;
-    for (h_rel, d) in set.candidates() {
-        let h = target[2] + h_rel;
-        let goal = approach_pose([target[0], target[1]], h, d);
-        let s = relative(vehicle, goal);
-        let c = cost(&s);
-        lookups += 1;
+    for c in set.candidates() {
+        let cand = Best::candidate(vehicle, target, c, n);
+        let c = cost(&cand.relative);
         if c.is_finite() && best.is_none_or(|b| c < b.cost) {
-            best = Some(Best {
-                cost: c,
-                heading_deg: goal[2],
-                relative_heading_deg: h_rel,
-                standoff_ft: d,
-                goal,
-                relative: s,
-                lookups: 0,
-                flights: 0,
-            });
+            best = Some(Best { cost: c, ..cand });
         }
     }
-    best.map(|b| Best { lookups, ..b })
+    best
 }
 
 /// Longest flight of [`flown_cost`], s of simulated time, and its decision budget: a run that
@@ -342,20 +348,9 @@ pub fn best_flown_approach<V: crate::ValueSource + ?Sized>(
     // (lookup, the candidate with its geometry)
     let mut cands: Vec<(f64, Best)> = set
         .candidates()
-        .map(|(h_rel, d)| {
-            let goal = approach_pose([target[0], target[1]], target[2] + h_rel, d);
-            let s = relative(vehicle, goal);
-            let b = Best {
-                cost: f64::INFINITY,
-                heading_deg: goal[2],
-                relative_heading_deg: h_rel,
-                standoff_ft: d,
-                goal,
-                relative: s,
-                lookups: n,
-                flights: 0,
-            };
-            (values.value(mode, &s), b)
+        .map(|c| {
+            let b = Best::candidate(vehicle, target, c, n);
+            (values.value(mode, &b.relative), b)
         })
         .collect();
     // cheapest lookup first (stable: equal lookups keep the candidate order); unreachable last
@@ -537,20 +532,9 @@ pub fn best_hybrid_approach(
     let mut best: Option<Best> = None;
     // (the estimate, the candidate) of the distrusted lookups
     let mut near_jumps: Vec<(f64, Best)> = Vec::new();
-    for (h_rel, d) in set.candidates() {
-        let goal = approach_pose([target[0], target[1]], target[2] + h_rel, d);
-        let s = relative(vehicle, goal);
-        let cand = Best {
-            cost: f64::INFINITY,
-            heading_deg: goal[2],
-            relative_heading_deg: h_rel,
-            standoff_ft: d,
-            goal,
-            relative: s,
-            lookups: n,
-            flights: 0,
-        };
-        let j = test.judge(problem, values, mode, &s);
+    for c in set.candidates() {
+        let cand = Best::candidate(vehicle, target, c, n);
+        let j = test.judge(problem, values, mode, &cand.relative);
         if j.distrusted {
             near_jumps.push((j.hint, cand));
         } else if j.lookup.is_finite() && best.is_none_or(|b| j.lookup < b.cost) {

@@ -425,8 +425,8 @@ fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Strin
     cost_trials(res, set_targets, &how)
 }
 
-/// Table 4.2 on hybrid costs (`coordination-vf-hybrid` rows): the lookup where the trial's cell
-/// is trusted, the flight near a jump of the value; returns the report's summary.
+/// Table 4.2 on hybrid costs (`coordination-vf-hybrid` rows): the lookup where it is trusted,
+/// the flight near a jump of the value; returns the report's summary.
 fn hybrid_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> String {
     let how = TrialCost {
         strategy: "coordination-vf-hybrid",
