@@ -354,10 +354,21 @@ pub fn best_flown_approach<V: crate::ValueSource + ?Sized>(
         })
         .collect();
     // cheapest lookup first (stable: equal lookups keep the candidate order); unreachable last
+    fly_in_order(problem, values, mode, &mut cands, None)
+}
+
+/// Fly `cands` (each with its sort key) in the order of their keys (stable), each with the best
+/// cost so far as its ceiling, starting from `best`; the result counts the flights.
+fn fly_in_order<V: crate::ValueSource + ?Sized>(
+    problem: &crate::MaProblem<'_>,
+    values: &V,
+    mode: usize,
+    cands: &mut [(f64, Best)],
+    mut best: Option<Best>,
+) -> Option<Best> {
     cands.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut best: Option<Best> = None;
     let mut flights = 0;
-    for (_, c) in &cands {
+    for (_, c) in cands.iter() {
         let ceiling = best.map_or(f64::INFINITY, |b| b.cost);
         flights += 1;
         if let Some(cost) = flown_cost(problem, values, mode, &c.relative, ceiling) {
@@ -541,16 +552,7 @@ pub fn best_hybrid_approach(
             best = Some(Best { cost: j.lookup, ..cand });
         }
     }
-    near_jumps.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut flights = 0;
-    for (_, c) in &near_jumps {
-        let ceiling = best.map_or(f64::INFINITY, |b| b.cost);
-        flights += 1;
-        if let Some(cost) = flown_cost(problem, values, mode, &c.relative, ceiling) {
-            best = Some(Best { cost, ..*c });
-        }
-    }
-    best.map(|b| Best { flights, ..b })
+    fly_in_order(problem, values, mode, &mut near_jumps, best)
 }
 
 #[cfg(test)]
