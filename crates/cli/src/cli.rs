@@ -289,6 +289,12 @@ pub struct CoordArgs {
     /// a path discontinuity. A lookup and one decision per candidate, a flight for a few.
     #[arg(long)]
     pub hybrid: bool,
+    /// With --hybrid: fly the distrusted candidates with the look-ahead pilot (thesis 3.5: a
+    /// best-first search over the automaton's decisions scored by cost plus the value), which
+    /// plans past a jump where the guidance law can take the wrong side (about 3 ms a flight
+    /// instead of 0.1 ms on the LOCAAS study's value function).
+    #[arg(long, requires = "hybrid")]
+    pub look_ahead: bool,
 }
 
 /// Guidance strategies (thesis 3.1, 3.2.5).

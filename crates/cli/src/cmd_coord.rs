@@ -4,13 +4,13 @@
 //! `guidance::coord::best_approach`). With `--fly`, every cost is the guidance law flown on the
 //! value function to the goal set (`guidance::coord::flown_cost`) instead of a lookup; with
 //! `--hybrid`, the lookup where it is trusted and the flight near a jump of the value
-//! (`guidance::coord::hybrid_cost`).
+//! (`guidance::coord::hybrid_cost`), by the look-ahead pilot with `--look-ahead`.
 
 use std::io::{self, BufRead, BufWriter, Write};
 
 use automaton::Kinematics;
 use guidance::coord::{
-    best_approach, best_flown_approach, best_hybrid_approach, flown_cost, hybrid_cost, ApproachSet, JumpTest,
+    best_approach, best_flown_approach, best_hybrid_approach, flown_cost, hybrid_cost, ApproachSet, JumpTest, Pilot,
 };
 use guidance::{MaProblem, ValueFile};
 use serde::Deserialize;
@@ -58,7 +58,10 @@ pub fn run(args: CoordArgs) -> CmdResult {
         if args.fly || args.hybrid { Some(vf.solved_for_automaton(a.clone()).map_err(stored_error)?) } else { None };
     let problem = solved.as_ref().map(|sf| sf.problem(vf.table().grid()));
     let cost = match problem.as_ref() {
-        Some(p) if args.hybrid => Cost::Hybrid(p, JumpTest::of(p)),
+        Some(p) if args.hybrid => {
+            let pilot = if args.look_ahead { Pilot::LookAhead(Default::default()) } else { Pilot::Law };
+            Cost::Hybrid(p, JumpTest::of(p).flown_by(pilot))
+        }
         Some(p) => Cost::Flown(p),
         None => Cost::Lookup,
     };

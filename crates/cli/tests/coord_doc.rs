@@ -196,4 +196,42 @@ fn coord_hybrid_is_the_lookup_or_the_flight() {
         assert_eq!(&h["cost"], want, "target {}: {h}", k + 1);
     }
     assert!(counts[0] > 0 && counts[1] > 0, "looked up, flown: {counts:?}");
+    // --look-ahead: the same lookups, and the flown ones are what `vfguide plan --strategy
+    // lookahead` flies (on the same automaton) from the relative pose
+    let ahead = run(&["--hybrid", "--look-ahead"]);
+    let spec = root().join("examples/lateral-nominal.toml");
+    let mut checked = 0;
+    for k in 0..144 {
+        let (h, la) = (&hybrid["targets"][k], &ahead["targets"][k]);
+        assert_eq!(h["flown"], la["flown"], "target {}", k + 1);
+        if la["flown"] != Value::Bool(true) {
+            assert_eq!(h["cost"], la["cost"], "target {}", k + 1);
+            continue;
+        }
+        if checked == 3 {
+            continue;
+        }
+        checked += 1;
+        let rel: Vec<String> =
+            la["relative"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap().to_string()).collect();
+        let from = format!("--from={}", rel.join(","));
+        let args = [
+            "plan",
+            "--vf",
+            "l.vf",
+            &from,
+            "--trim",
+            "2",
+            "--strategy",
+            "lookahead",
+            "--new-spec",
+            spec.to_str().unwrap(),
+        ];
+        let o = vfguide(tmp.path(), &[&args[..], &["--json"]].concat());
+        assert_code(&o, 0);
+        let plan: Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let (c, p) = (la["cost"].as_f64().unwrap(), plan["cost"].as_f64().unwrap());
+        assert!((c - p).abs() < 1e-9, "coord --hybrid --look-ahead {c} vs plan {p} from {from}");
+    }
+    assert_eq!(checked, 3);
 }

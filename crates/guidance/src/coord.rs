@@ -245,17 +245,52 @@ pub fn flown_cost<V: crate::ValueSource + ?Sized>(
     pose: &[f64; 3],
     ceiling: f64,
 ) -> Option<f64> {
+    flown_cost_by(problem, values, mode, pose, ceiling, Pilot::Law)
+}
+
+/// Who flies a coordination flight ([`flown_cost_by`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Pilot {
+    /// The guidance law (thesis Eq. 2.2), one decision at a time: [`flown_cost`].
+    #[default]
+    Law,
+    /// The look-ahead pilot (thesis 3.5, [`crate::lookahead::LookaheadPilot`]): a best-first
+    /// search over the automaton's decisions, each plan scored by its cost plus the value, to
+    /// the goal. Near a jump of the value the law compares successors one step ahead and can
+    /// take the wrong side (found: a three-arc path 0.37 s longer than the optimum from Table
+    /// 4.2's trial 18); the search plans past it. About 3 ms a flight on the LOCAAS study's
+    /// value function, against about 0.1 ms for the law.
+    LookAhead(crate::lookahead::LookaheadSettings),
+}
+
+/// [`flown_cost`] flown by `pilot`. The ceiling is checked before each decision (a look-ahead
+/// plan, once computed, is not cut short).
+pub fn flown_cost_by<V: crate::ValueSource + ?Sized>(
+    problem: &crate::MaProblem<'_>,
+    values: &V,
+    mode: usize,
+    pose: &[f64; 3],
+    ceiling: f64,
+    pilot: Pilot,
+) -> Option<f64> {
     let goal = problem.goal();
     let kin = problem.automaton().kinematics();
     let rest = RestBound::of(problem);
     let settings = crate::SimSettings { max_time: FLOWN_MAX_S, max_decisions: FLOWN_MAX_DECISIONS, record_all: false };
     let mut cost = 0.0;
+    let mut search = match pilot {
+        Pilot::Law => None,
+        Pilot::LookAhead(la) => Some(crate::lookahead::LookaheadPilot::new(problem, values, la)),
+    };
     let run = crate::simulate(
-        |m, s, _t| {
+        |m, s, t| {
             if ceiling.is_finite() && cost + rest.at(s) >= ceiling {
                 return None;
             }
-            let d = crate::decide(problem, values, m, s)?;
+            let d = match search.as_mut() {
+                None => crate::decide(problem, values, m, s)?,
+                Some(p) => p.choose(m, s, t)?,
+            };
             cost += d.cost;
             Some(d)
         },
@@ -354,7 +389,7 @@ pub fn best_flown_approach<V: crate::ValueSource + ?Sized>(
         })
         .collect();
     // cheapest lookup first (stable: equal lookups keep the candidate order); unreachable last
-    fly_in_order(problem, values, mode, &mut cands, None)
+    fly_in_order(problem, values, mode, &mut cands, None, Pilot::Law)
 }
 
 /// Fly `cands` (each with its sort key) in the order of their keys (stable), each with the best
@@ -365,13 +400,14 @@ fn fly_in_order<V: crate::ValueSource + ?Sized>(
     mode: usize,
     cands: &mut [(f64, Best)],
     mut best: Option<Best>,
+    pilot: Pilot,
 ) -> Option<Best> {
     cands.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut flights = 0;
     for (_, c) in cands.iter() {
         let ceiling = best.map_or(f64::INFINITY, |b| b.cost);
         flights += 1;
-        if let Some(cost) = flown_cost(problem, values, mode, &c.relative, ceiling) {
+        if let Some(cost) = flown_cost_by(problem, values, mode, &c.relative, ceiling, pilot) {
             best = Some(Best { cost, ..*c });
         }
     }
@@ -425,6 +461,8 @@ pub struct JumpTest {
     pub rest: RestBound,
     /// Corners, or lookup and score, this many crossing costs apart are a jump.
     pub factor: f64,
+    /// Who flies a distrusted candidate ([`hybrid_cost`], [`best_hybrid_approach`]).
+    pub pilot: Pilot,
 }
 
 impl JumpTest {
@@ -433,7 +471,12 @@ impl JumpTest {
 
     /// The test for `problem`'s automaton with the default factor.
     pub fn of(problem: &crate::MaProblem<'_>) -> Self {
-        Self { rest: RestBound::of(problem), factor: Self::FACTOR }
+        Self { rest: RestBound::of(problem), factor: Self::FACTOR, pilot: Pilot::Law }
+    }
+
+    /// The same test, its distrusted candidates flown by `pilot`.
+    pub fn flown_by(self, pilot: Pilot) -> Self {
+        Self { pilot, ..self }
     }
 
     /// The cell of `table` (mode `mode`) about pose `s` (`[x ft, y ft, psi deg]`, the table's
@@ -520,7 +563,7 @@ pub fn hybrid_cost(
 ) -> Option<f64> {
     let j = test.judge(problem, values, mode, pose);
     if j.distrusted {
-        return flown_cost(problem, values, mode, pose, ceiling);
+        return flown_cost_by(problem, values, mode, pose, ceiling, test.pilot);
     }
     Some(j.lookup).filter(|v| v.is_finite() && *v < ceiling)
 }
@@ -552,7 +595,7 @@ pub fn best_hybrid_approach(
             best = Some(Best { cost: j.lookup, ..cand });
         }
     }
-    fly_in_order(problem, values, mode, &mut near_jumps, best)
+    fly_in_order(problem, values, mode, &mut near_jumps, best, test.pilot)
 }
 
 #[cfg(test)]
@@ -647,7 +690,7 @@ mod tests {
         .unwrap();
         // 10 ft cells, 10 deg slices; 50 ft/s and 20 deg/s: crossing 0.2 + 0.2 + 0.5 = 0.9 s
         let rest = RestBound { per_ft: 1.0 / 50.0, per_deg: 1.0 / 20.0, tol_ft: 0.0, tol_deg: 0.0 };
-        let test = JumpTest { rest, factor: JumpTest::FACTOR };
+        let test = JumpTest { rest, factor: JumpTest::FACTOR, pilot: Pilot::Law };
         let table = |f: &dyn Fn(f64, f64) -> f64| {
             let mut c = [0.0; 3];
             let v = (0..g.len())

@@ -11,7 +11,8 @@
 //!   corner values more than a threshold apart: fixed, or a multiple of the time to cross the
 //!   cell at the greatest speed and turn rate, `guidance::coord::JumpTest::cell`);
 //! * the library's hybrid (`guidance::coord::hybrid_cost`: the corner test at twice the
-//!   crossing time, or the lookup against its Bellman score).
+//!   crossing time, or the lookup against its Bellman score), its distrusted queries flown by
+//!   the law and by the look-ahead pilot (`guidance::coord::Pilot::LookAhead`).
 //!
 //! ```text
 //! vfguide solve examples/locaas.toml --grid examples/locaas-grid.toml --goal 1 -o locaas.vf
@@ -34,7 +35,9 @@ const TURN_RATE: f64 = 13.269;
 /// One query: lookup, spread of its cell's corners, the time to cross its cell (the cell's x
 /// and y widths at the greatest speed plus its heading width at the greatest turn rate), flown
 /// time, exact time (s).
+#[derive(Clone, Copy)]
 struct Query {
+    pose: [f64; 3],
     lookup: f64,
     spread: f64,
     crossing: f64,
@@ -82,6 +85,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         flying += t0.elapsed().as_secs_f64();
         let judged = jumps.judge(&problem, &reader, mode, &s);
         queries.push(Query {
+            pose: s,
             lookup: reader.value(mode, &s),
             spread: cell.highest - cell.lowest,
             crossing: cell.crossing,
@@ -107,6 +111,27 @@ fn main() -> Result<(), Box<dyn Error>> {
     let share = queries.iter().filter(|q| q.distrusted).count() as f64 / n as f64 * 100.0;
     let name = format!("hybrid_cost, JumpTest ({share:.1} %)");
     report(&name, &queries, |q| if q.distrusted { q.flown } else { q.lookup });
+    // the distrusted ones flown by the look-ahead pilot (best-first search with J)
+    let pilot = guidance::coord::Pilot::LookAhead(Default::default());
+    let t0 = Instant::now();
+    let ahead: Vec<f64> = queries
+        .iter()
+        .map(|q| match q.distrusted {
+            true => guidance::coord::flown_cost_by(&problem, &reader, mode, &q.pose, f64::INFINITY, pilot)
+                .unwrap_or(f64::INFINITY),
+            false => q.lookup,
+        })
+        .collect();
+    let n_la = queries.iter().filter(|q| q.distrusted).count();
+    println!("look-ahead flights: {n_la}, {:.1} ms each", t0.elapsed().as_secs_f64() / n_la.max(1) as f64 * 1e3);
+    let with: Vec<Query> = queries.iter().zip(&ahead).map(|(q, &a)| Query { flown: a, ..*q }).collect();
+    report(&format!("hybrid_cost, look-ahead pilot ({share:.1} %)"), &with, |q| {
+        if q.distrusted {
+            q.flown
+        } else {
+            q.lookup
+        }
+    });
     Ok(())
 }
 

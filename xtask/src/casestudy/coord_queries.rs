@@ -19,6 +19,7 @@ use std::time::Instant;
 use grid::ValueTable;
 use guidance::coord::{
     best_approach, best_flown_approach, best_hybrid_approach, flown_cost, hybrid_cost, ApproachSet, Best, JumpTest,
+    Pilot,
 };
 use guidance::law::Reader;
 use guidance::MaProblem;
@@ -64,6 +65,17 @@ impl Coord<'_> {
         match self.problem {
             Some(p) => {
                 hybrid_cost(p, &self.reader(), &JumpTest::of(p), self.mode, s, f64::INFINITY).unwrap_or(f64::INFINITY)
+            }
+            None => self.vf(s),
+        }
+    }
+    /// [`Coord::hybrid`] with the distrusted poses flown by the look-ahead pilot
+    /// (`guidance::coord::Pilot::LookAhead`), s.
+    pub fn hybrid_lookahead(&self, s: &[f64; 3]) -> f64 {
+        match self.problem {
+            Some(p) => {
+                let test = JumpTest::of(p).flown_by(Pilot::LookAhead(Default::default()));
+                hybrid_cost(p, &self.reader(), &test, self.mode, s, f64::INFINITY).unwrap_or(f64::INFINITY)
             }
             None => self.vf(s),
         }
@@ -287,10 +299,25 @@ pub fn flown_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) -> 
 /// tolerance as the lookups, and a p99 below the lookups' (`lookups`), the hybrid's purpose.
 /// Returns the statistics and the share of the queries flown.
 pub fn hybrid_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) -> (QueryStats, f64) {
-    let st = query_stats_by(c, &|s| c.hybrid(s));
+    hybrid_queries_by(res, c, lookups, "hybrid costs", &|s| c.hybrid(s))
+}
+
+/// [`hybrid_queries`] with the distrusted queries flown by the look-ahead pilot.
+pub fn hybrid_lookahead_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) -> (QueryStats, f64) {
+    hybrid_queries_by(res, c, lookups, "hybrid costs flown by the look-ahead pilot", &|s| c.hybrid_lookahead(s))
+}
+
+fn hybrid_queries_by(
+    res: &mut Results,
+    c: &Coord<'_>,
+    lookups: &QueryStats,
+    named: &str,
+    cost: &dyn Fn(&[f64; 3]) -> f64,
+) -> (QueryStats, f64) {
+    let st = query_stats_by(c, cost);
     let flown = query_poses(c).iter().filter(|s| c.near_jump(s)).count() as f64 / N_QUERIES as f64;
     eprintln!(
-        "[casestudy]   {} random queries on hybrid costs: {}, p99 {:.3} % (lookups {:.3} %), {:.1} % flown, {} not \
+        "[casestudy]   {} random queries on {named}: {}, p99 {:.3} % (lookups {:.3} %), {:.1} % flown, {} not \
          finite; {:.2} us per query",
         st.n,
         st.errors_text(),
@@ -303,8 +330,8 @@ pub fn hybrid_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) ->
     res.assert(
         STUDY,
         &format!(
-            "{N_QUERIES} random queries on hybrid costs (lookups; flights near a jump of the value): median \
-             relative error against the exact Dubins time within {} %, and a p99 below the lookups'",
+            "{N_QUERIES} random queries on {named} (lookups; flights near a jump of the value): median relative \
+             error against the exact Dubins time within {} %, and a p99 below the lookups'",
             MEDIAN_TOL * 100.0
         ),
         st.median_abs <= MEDIAN_TOL && st.p99_abs < lookups.p99_abs,

@@ -180,9 +180,11 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyErro
     let c = Coord { values: &values, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE, problem: Some(&p) };
     let flown_summary = flown_trials(res, &c, &set_targets);
     let hybrid_summary = hybrid_trials(res, &c, &set_targets);
+    let lookahead_summary = hybrid_lookahead_trials(res, &c, &set_targets);
     let q = coord_queries::random_queries(res, &c);
     let qf = coord_queries::flown_queries(res, &c, &q);
     let (qh, share_flown) = coord_queries::hybrid_queries(res, &c, &q);
+    let (qla, _) = coord_queries::hybrid_lookahead_queries(res, &c, &q);
     let blend = blend_comparison(res, &q, &values, &a, &vf_grid, straight)?;
     let alloc = coord_queries::allocation(res, &c)?;
     if figures {
@@ -192,6 +194,7 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyErro
     text.push_str(&queries_text(&q, &alloc));
     text.push_str(&flown_text(&flown_summary, &qf));
     text.push_str(&hybrid_text(&hybrid_summary, &q, &qh, share_flown));
+    text.push_str(&lookahead_text(&lookahead_summary, &qh, &qla));
     text.push_str(&blend);
     res.report.push((STUDY.into(), text));
     Ok(())
@@ -439,6 +442,20 @@ fn hybrid_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Stri
     cost_trials(res, set_targets, &how)
 }
 
+/// Table 4.2 on hybrid costs flown by the look-ahead pilot (`coordination-vf-hybrid-lookahead`
+/// rows); returns the report's summary.
+fn hybrid_lookahead_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> String {
+    let how = TrialCost {
+        strategy: "coordination-vf-hybrid-lookahead",
+        named: "on hybrid costs flown by the look-ahead pilot",
+        what: "hybrid, the flights by the look-ahead pilot",
+        cost: &|s| c.hybrid_lookahead(s),
+        flown: &|s| c.near_jump(s),
+        open: &[],
+    };
+    cost_trials(res, set_targets, &how)
+}
+
 /// Table 4.2 rows of a cost `how`, with their checks; returns the report's summary.
 fn cost_trials(res: &mut Results, set_targets: &[Pose], how: &TrialCost<'_>) -> String {
     let (strategy, named) = (how.strategy, how.named);
@@ -542,6 +559,28 @@ fn hybrid_text(
         qh.wall_s / qh.n as f64 * 1e6,
         q.wall_s / q.n as f64 * 1e6,
         coord_queries::worst_text(&qh.worst[..3]),
+    )
+}
+
+/// The report's paragraph on the hybrid costs flown by the look-ahead pilot: `qh` the hybrid
+/// costs flown by the law, `qla` by the pilot.
+fn lookahead_text(summary: &str, qh: &coord_queries::QueryStats, qla: &coord_queries::QueryStats) -> String {
+    format!(
+        "\n\n**Hybrid costs flown by the look-ahead pilot** (`coordination-vf-hybrid-lookahead` rows, \
+         `guidance::coord::Pilot::LookAhead`): the same lookups and the same distrusted candidates, each flown by the \
+         look-ahead pilot of thesis 3.5 (a best-first search over the automaton's decisions scored by cost plus the \
+         value, to the goal) instead of the guidance law, which near a jump compares successors one step ahead and \
+         can take the wrong side. Table 4.2: {summary}. The {} random queries: |relative error| median {:.3} % \
+         (flown by the law {:.3} %), p95 {:.3} % ({:.3} %), p99 {:.3} % ({:.3} %), {:.1} us per query ({:.1} us).",
+        qla.n,
+        qla.median_abs * 100.0,
+        qh.median_abs * 100.0,
+        qla.p95_abs * 100.0,
+        qh.p95_abs * 100.0,
+        qla.p99_abs * 100.0,
+        qh.p99_abs * 100.0,
+        qla.wall_s / qla.n as f64 * 1e6,
+        qh.wall_s / qh.n as f64 * 1e6,
     )
 }
 
