@@ -10,7 +10,8 @@ use std::io::{self, BufRead, BufWriter, Write};
 
 use automaton::Kinematics;
 use guidance::coord::{
-    best_approach, best_flown_approach, best_hybrid_approach, flown_cost, hybrid_cost, ApproachSet, JumpTest, Pilot,
+    best_approach, best_flown_approach, best_hybrid_approach, flown_cost, hybrid_cost_judged, ApproachSet, JumpTest,
+    Pilot,
 };
 use guidance::{MaProblem, ValueFile};
 use serde::Deserialize;
@@ -83,10 +84,10 @@ pub fn run(args: CoordArgs) -> CmdResult {
         let s = relative(vehicle, target);
         let (j, flown) = match cost {
             Cost::Flown(p) => (flown_cost(p, &vf.reader(), mode, &s, f64::INFINITY), true),
-            Cost::Hybrid(p, test) => (
-                hybrid_cost(p, &vf.reader(), &test, mode, &s, f64::INFINITY),
-                test.judge(p, &vf.reader(), mode, &s).distrusted,
-            ),
+            Cost::Hybrid(p, test) => {
+                let (c, judged) = hybrid_cost_judged(p, &vf.reader(), &test, mode, &s, f64::INFINITY);
+                (c, judged.distrusted)
+            }
             Cost::Lookup => (Some(vf.value(mode, &s)), false),
         };
         let j = j.unwrap_or(f64::INFINITY);

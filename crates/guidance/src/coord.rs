@@ -561,11 +561,26 @@ pub fn hybrid_cost(
     pose: &[f64; 3],
     ceiling: f64,
 ) -> Option<f64> {
+    hybrid_cost_judged(problem, values, test, mode, pose, ceiling).0
+}
+
+/// [`hybrid_cost`] with the judgement it rests on ([`JumpTest::judge`]: whether the cost is a
+/// flight).
+pub fn hybrid_cost_judged(
+    problem: &crate::MaProblem<'_>,
+    values: &crate::law::Reader<'_>,
+    test: &JumpTest,
+    mode: usize,
+    pose: &[f64; 3],
+    ceiling: f64,
+) -> (Option<f64>, Judged) {
     let j = test.judge(problem, values, mode, pose);
-    if j.distrusted {
-        return flown_cost_by(problem, values, mode, pose, ceiling, test.pilot);
-    }
-    Some(j.lookup).filter(|v| v.is_finite() && *v < ceiling)
+    let cost = if j.distrusted {
+        flown_cost_by(problem, values, mode, pose, ceiling, test.pilot)
+    } else {
+        Some(j.lookup).filter(|v| v.is_finite() && *v < ceiling)
+    };
+    (cost, j)
 }
 
 /// [`best_approach`] on hybrid costs ([`hybrid_cost`]): every candidate is looked up and judged

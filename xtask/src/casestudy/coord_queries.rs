@@ -18,8 +18,8 @@ use std::time::Instant;
 
 use grid::ValueTable;
 use guidance::coord::{
-    best_approach, best_flown_approach, best_hybrid_approach, flown_cost, hybrid_cost, ApproachSet, Best, JumpTest,
-    Pilot,
+    best_approach, best_flown_approach, best_hybrid_approach, flown_cost, hybrid_cost_judged, ApproachSet, Best,
+    JumpTest, Pilot,
 };
 use guidance::law::Reader;
 use guidance::MaProblem;
@@ -59,31 +59,18 @@ impl Coord<'_> {
     pub fn flown(&self, s: &[f64; 3]) -> f64 {
         self.problem.and_then(|p| flown_cost(p, &self.reader(), self.mode, s, f64::INFINITY)).unwrap_or(f64::INFINITY)
     }
-    /// Hybrid coordination cost: the lookup where it is trusted, the flown cost near a jump of
-    /// the value (`guidance::coord::hybrid_cost`; the lookup without a problem), s.
-    pub fn hybrid(&self, s: &[f64; 3]) -> f64 {
+    /// Hybrid coordination cost, s, and whether it is a flight: the lookup where it is trusted,
+    /// the flight by `pilot` near a jump of the value (`guidance::coord::hybrid_cost_judged`; the
+    /// lookup without a problem).
+    pub fn hybrid(&self, s: &[f64; 3], pilot: Pilot) -> (f64, bool) {
         match self.problem {
             Some(p) => {
-                hybrid_cost(p, &self.reader(), &JumpTest::of(p), self.mode, s, f64::INFINITY).unwrap_or(f64::INFINITY)
+                let test = JumpTest::of(p).flown_by(pilot);
+                let (c, judged) = hybrid_cost_judged(p, &self.reader(), &test, self.mode, s, f64::INFINITY);
+                (c.unwrap_or(f64::INFINITY), judged.distrusted)
             }
-            None => self.vf(s),
+            None => (self.vf(s), false),
         }
-    }
-    /// [`Coord::hybrid`] with the distrusted poses flown by the look-ahead pilot
-    /// (`guidance::coord::Pilot::LookAhead`), s.
-    pub fn hybrid_lookahead(&self, s: &[f64; 3]) -> f64 {
-        match self.problem {
-            Some(p) => {
-                let test = JumpTest::of(p).flown_by(Pilot::LookAhead(Default::default()));
-                hybrid_cost(p, &self.reader(), &test, self.mode, s, f64::INFINITY).unwrap_or(f64::INFINITY)
-            }
-            None => self.vf(s),
-        }
-    }
-    /// Whether the lookup at the pose is distrusted, near a jump of the value
-    /// (`guidance::coord::JumpTest::judge`): its hybrid cost is a flight.
-    pub fn near_jump(&self, s: &[f64; 3]) -> bool {
-        self.problem.is_some_and(|p| JumpTest::of(p).judge(p, &self.reader(), self.mode, s).distrusted)
     }
     /// Kinematic planner (shortest turn-straight-turn path), s.
     fn planner(&self, s: &[f64; 3]) -> f64 {
@@ -299,12 +286,18 @@ pub fn flown_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) -> 
 /// tolerance as the lookups, and a p99 below the lookups' (`lookups`), the hybrid's purpose.
 /// Returns the statistics and the share of the queries flown.
 pub fn hybrid_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) -> (QueryStats, f64) {
-    hybrid_queries_by(res, c, lookups, "hybrid costs", &|s| c.hybrid(s))
+    hybrid_queries_by(res, c, lookups, "hybrid costs", Pilot::Law)
 }
 
 /// [`hybrid_queries`] with the distrusted queries flown by the look-ahead pilot.
 pub fn hybrid_lookahead_queries(res: &mut Results, c: &Coord<'_>, lookups: &QueryStats) -> (QueryStats, f64) {
-    hybrid_queries_by(res, c, lookups, "hybrid costs flown by the look-ahead pilot", &|s| c.hybrid_lookahead(s))
+    hybrid_queries_by(
+        res,
+        c,
+        lookups,
+        "hybrid costs flown by the look-ahead pilot",
+        Pilot::LookAhead(Default::default()),
+    )
 }
 
 fn hybrid_queries_by(
@@ -312,10 +305,15 @@ fn hybrid_queries_by(
     c: &Coord<'_>,
     lookups: &QueryStats,
     named: &str,
-    cost: &dyn Fn(&[f64; 3]) -> f64,
+    pilot: Pilot,
 ) -> (QueryStats, f64) {
-    let st = query_stats_by(c, cost);
-    let flown = query_poses(c).iter().filter(|s| c.near_jump(s)).count() as f64 / N_QUERIES as f64;
+    let flights = std::cell::Cell::new(0usize);
+    let st = query_stats_by(c, &|s| {
+        let (cost, flown) = c.hybrid(s, pilot);
+        flights.set(flights.get() + usize::from(flown));
+        cost
+    });
+    let flown = flights.get() as f64 / N_QUERIES as f64;
     eprintln!(
         "[casestudy]   {} random queries on {named}: {}, p99 {:.3} % (lookups {:.3} %), {:.1} % flown, {} not \
          finite; {:.2} us per query",

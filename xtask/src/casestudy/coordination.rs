@@ -30,6 +30,7 @@ use std::time::Instant;
 
 use automaton::Automaton;
 use grid::{Axis, Grid, ValueTable};
+use guidance::coord::Pilot;
 use guidance::{CoastRule, Goal, MaProblem, Reads};
 use models::dubins::{min_time, shortest_csc, Pose};
 
@@ -405,10 +406,9 @@ struct TrialCost<'c> {
     named: &'static str,
     /// The row's outcome: what the cost is.
     what: &'static str,
-    cost: &'c dyn Fn(&[f64; 3]) -> f64,
-    /// Whether the trial's cost was a flight (then it is checked not to beat the exact time to
-    /// the goal set).
-    flown: &'c dyn Fn(&[f64; 3]) -> bool,
+    /// The cost at a relative pose, and whether it was a flight (then it is checked not to beat
+    /// the exact time to the goal set).
+    cost: &'c dyn Fn(&[f64; 3]) -> (f64, bool),
     /// Planner-optimal trials whose check is known to fail.
     open: &'static [u32],
 }
@@ -421,8 +421,7 @@ fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Strin
         strategy: "coordination-vf-flown",
         named: "flown",
         what: "guidance law flown on the value function to the goal set",
-        cost: &|s| c.flown(s),
-        flown: &|_| true,
+        cost: &|s| (c.flown(s), true),
         open: &OPEN_FLOWN_TRIALS,
     };
     cost_trials(res, set_targets, &how)
@@ -435,8 +434,7 @@ fn hybrid_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Stri
         strategy: "coordination-vf-hybrid",
         named: "on hybrid costs",
         what: "hybrid: the lookup, or the flight near a jump of the value",
-        cost: &|s| c.hybrid(s),
-        flown: &|s| c.near_jump(s),
+        cost: &|s| c.hybrid(s, Pilot::Law),
         open: &OPEN_HYBRID_TRIALS,
     };
     cost_trials(res, set_targets, &how)
@@ -449,8 +447,7 @@ fn hybrid_lookahead_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose
         strategy: "coordination-vf-hybrid-lookahead",
         named: "on hybrid costs flown by the look-ahead pilot",
         what: "hybrid, the flights by the look-ahead pilot",
-        cost: &|s| c.hybrid_lookahead(s),
-        flown: &|s| c.near_jump(s),
+        cost: &|s| c.hybrid(s, Pilot::LookAhead(Default::default())),
         open: &[],
     };
     cost_trials(res, set_targets, &how)
@@ -465,8 +462,7 @@ fn cost_trials(res: &mut Results, set_targets: &[Pose], how: &TrialCost<'_>) -> 
         let s = relative(dx, dy, dpsi);
         let exact = min_time(Pose::new(0.0, 0.0, 0.0), Pose::new(dx, dy, dpsi), SPEED, TURN_RATE);
         let set = set_time(&s, set_targets);
-        let f = (how.cost)(&s);
-        let flown = (how.flown)(&s);
+        let (f, flown) = (how.cost)(&s);
         let err = f - exact;
         numeric_row(
             res,
