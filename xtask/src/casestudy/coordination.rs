@@ -180,8 +180,8 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyErro
     let p = problem(&a, &vf_grid, VF_READS)?;
     let c = Coord { values: &values, rule: INF, mode: straight, speed: SPEED, turn_rate: TURN_RATE, problem: Some(&p) };
     let flown_summary = flown_trials(res, &c, &set_targets);
-    let hybrid_summary = hybrid_trials(res, &c, &set_targets);
-    let lookahead_summary = hybrid_lookahead_trials(res, &c, &set_targets);
+    let hybrid_summary = hybrid_trials(res, &c, &set_targets, Pilot::Law);
+    let lookahead_summary = hybrid_trials(res, &c, &set_targets, Pilot::LookAhead(Default::default()));
     let q = coord_queries::random_queries(res, &c);
     let qf = coord_queries::flown_queries(res, &c, &q);
     let (qh, share_flown) = coord_queries::hybrid_queries(res, &c, &q);
@@ -427,29 +427,25 @@ fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Strin
     cost_trials(res, set_targets, &how)
 }
 
-/// Table 4.2 on hybrid costs (`coordination-vf-hybrid` rows): the lookup where it is trusted,
-/// the flight near a jump of the value; returns the report's summary.
-fn hybrid_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> String {
-    let how = TrialCost {
-        strategy: "coordination-vf-hybrid",
-        named: "on hybrid costs",
-        what: "hybrid: the lookup, or the flight near a jump of the value",
-        cost: &|s| c.hybrid(s, Pilot::Law),
-        open: &OPEN_HYBRID_TRIALS,
+/// Table 4.2 on hybrid costs: the lookup where it is trusted, the flight by `pilot` near a jump
+/// of the value (`coordination-vf-hybrid` rows flown by the law, `coordination-vf-hybrid-lookahead`
+/// by the look-ahead pilot); returns the report's summary.
+fn hybrid_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose], pilot: Pilot) -> String {
+    let (strategy, named, what, open): (_, _, _, &'static [u32]) = match pilot {
+        Pilot::Law => (
+            "coordination-vf-hybrid",
+            "on hybrid costs",
+            "hybrid: the lookup, or the flight near a jump of the value",
+            &OPEN_HYBRID_TRIALS,
+        ),
+        Pilot::LookAhead(_) => (
+            "coordination-vf-hybrid-lookahead",
+            "on hybrid costs flown by the look-ahead pilot",
+            "hybrid, the flights by the look-ahead pilot",
+            &[],
+        ),
     };
-    cost_trials(res, set_targets, &how)
-}
-
-/// Table 4.2 on hybrid costs flown by the look-ahead pilot (`coordination-vf-hybrid-lookahead`
-/// rows); returns the report's summary.
-fn hybrid_lookahead_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> String {
-    let how = TrialCost {
-        strategy: "coordination-vf-hybrid-lookahead",
-        named: "on hybrid costs flown by the look-ahead pilot",
-        what: "hybrid, the flights by the look-ahead pilot",
-        cost: &|s| c.hybrid(s, Pilot::LookAhead(Default::default())),
-        open: &[],
-    };
+    let how = TrialCost { strategy, named, what, cost: &|s| c.hybrid(s, pilot), open };
     cost_trials(res, set_targets, &how)
 }
 
