@@ -186,6 +186,8 @@ struct FlightSettings {
     coast: CoastRule,
     /// The DP's rule for a move's total (for the solves in flight).
     reads: guidance::Reads,
+    /// What entering the goal set costs: the decisions score it as the value function did.
+    arrival: guidance::Arrival,
 }
 
 fn flight_settings(args: &PlanArgs, vf: &ValueFile, flown: &Automaton) -> Result<FlightSettings, CliError> {
@@ -217,7 +219,8 @@ fn flight_settings(args: &PlanArgs, vf: &ValueFile, flown: &Automaton) -> Result
         return Err(input(format!("--max-time {}: expected a finite time > 0 s", args.max_time)));
     }
     let reads = vf.reads().map_err(stored_error)?;
-    Ok(FlightSettings { goal_id, tolerance_ft, heading_tolerance_deg, coast, reads })
+    let arrival = vf.arrival().map_err(stored_error)?;
+    Ok(FlightSettings { goal_id, tolerance_ft, heading_tolerance_deg, coast, reads, arrival })
 }
 
 /// The `reconfiguration` object of the report: which automaton the value
@@ -298,8 +301,11 @@ pub fn run(args: PlanArgs) -> CmdResult {
         fs.coast,
         fs.tolerance_ft,
     )
-    .with_reads(fs.reads);
-    let flown_problem = MaProblem::new(flown, table.grid(), goal, fs.coast, fs.tolerance_ft).with_reads(fs.reads);
+    .with_reads(fs.reads)
+    .with_arrival(fs.arrival);
+    let flown_problem = MaProblem::new(flown, table.grid(), goal, fs.coast, fs.tolerance_ft)
+        .with_reads(fs.reads)
+        .with_arrival(fs.arrival);
     let usage = match strategy {
         Strategy::LookaheadPartition(_) => Some(nominal_usage(&vf, &nominal)?),
         _ => None,
@@ -324,7 +330,11 @@ pub fn run(args: PlanArgs) -> CmdResult {
     for n in &notes {
         eprintln!("note: {n}");
     }
-    let report = Report { args: &args, strategy, flown, recon_info, s0: &s0, goal_id: fs.goal_id, j0, flight: &flight };
+    // the terminal cost of a `goal.arrival = "pose"` value function where the flight entered the goal
+    let arrival = (fs.arrival != guidance::Arrival::Set && flight.run.reached())
+        .then(|| flight.run.samples.last().map_or(0.0, |s| flown_problem.arrival_cost(&s.state)));
+    let report =
+        Report { args: &args, strategy, flown, recon_info, s0: &s0, goal_id: fs.goal_id, j0, flight: &flight, arrival };
     if args.json {
         report.print_json();
     } else {
@@ -344,6 +354,9 @@ struct Report<'a> {
     /// The value function's estimate of the cost-to-go at the start.
     j0: f64,
     flight: &'a Flight,
+    /// The terminal cost where the flight entered the goal, when the value function charges one
+    /// (`goal.arrival = "pose"`: the straight leg on to the goal position).
+    arrival: Option<f64>,
 }
 
 impl Report<'_> {
@@ -376,6 +389,7 @@ impl Report<'_> {
             "time_s": run.time_to_goal(),
             "elapsed_s": run.time,
             "cost": run.cost,
+            "arrival_cost": self.arrival,
             "decisions": run.decisions,
             "lookahead_fallbacks": self.flight.pilot.map(|p| p.fallbacks),
             "sequence": segments(flown, run),
@@ -407,10 +421,20 @@ impl Report<'_> {
             }
         }
         match &run.outcome {
-            Outcome::Reached => println!(
-                "outcome: goal reached at t = {:.4} s (cost {:.4}, {} decisions)",
-                run.time, run.cost, run.decisions
-            ),
+            Outcome::Reached => match self.arrival {
+                None => println!(
+                    "outcome: goal reached at t = {:.4} s (cost {:.4}, {} decisions)",
+                    run.time, run.cost, run.decisions
+                ),
+                Some(a) => println!(
+                    "outcome: goal reached at t = {:.4} s (cost {:.4}, plus {a:.4} for the straight leg on to the goal \
+                     position that the value function charges: {:.4}; {} decisions)",
+                    run.time,
+                    run.cost,
+                    run.cost + a,
+                    run.decisions
+                ),
+            },
             Outcome::NoSolution { reason } => {
                 println!("outcome: no solution at t = {:.4} s: {reason} ({} decisions)", run.time, run.decisions)
             }

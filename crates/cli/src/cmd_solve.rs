@@ -56,6 +56,7 @@ fn setup(args: &SolveArgs) -> Result<Setup, CliError> {
         coast,
         infinity,
         reads: reads_rule(&args.solver, &spec, &args.grid)?,
+        arrival: spec.arrival_rule(&args.grid)?,
     };
     guidance::check_problem(&solved.automaton, &grid, &solved.goal(), coast)
         .map_err(|e| input(format!("{} with {}: {e}", args.spec.display(), args.grid.display())))?;
@@ -216,6 +217,8 @@ fn resume_from(path: &Path, setup: &Setup) -> Result<Checkpoint, CliError> {
         ("goal heading tolerance", was.heading_tolerance_deg == now.heading_tolerance_deg),
         ("coasting rule", was.coast == now.coast),
         ("infinity rule", was.infinity == now.infinity),
+        ("rule for a move's total (reads)", was.reads == now.reads),
+        ("terminal cost (goal.arrival)", was.arrival == now.arrival),
         ("grid", vf.table().grid() == &setup.grid),
     ];
     if let Some((what, _)) = same.iter().find(|(_, ok)| !ok) {

@@ -168,6 +168,11 @@ pub struct GoalSpec {
     /// Heading tolerance, deg (horizontal plane only).
     #[serde(default)]
     pub heading_tolerance_deg: f64,
+    /// What entering the goal set costs (`"set"`, the default: nothing, or
+    /// `"pose"`: the straight-line distance from the entry to the goal
+    /// position at the greatest speed; `guidance::Arrival`).
+    #[serde(default)]
+    pub arrival: Option<String>,
 }
 
 /// A parsed grid spec with its grid.
@@ -189,6 +194,22 @@ impl GridSpec {
             Some(r) => guidance::Reads::parse(r).ok_or_else(|| {
                 input(format!(
                     "invalid grid spec {}: `reads` = {r:?}; expected \"blend\" or \"causal\"",
+                    path.display()
+                ))
+            }),
+        }
+    }
+
+    /// What entering the goal set costs in the DP (`goal.arrival`, default `set`).
+    ///
+    /// # Errors
+    /// When `goal.arrival` is not `"set"` or `"pose"` (`path` names the file).
+    pub fn arrival_rule(&self, path: &Path) -> Result<guidance::Arrival, CliError> {
+        match &self.goal.arrival {
+            None => Ok(guidance::Arrival::Set),
+            Some(r) => guidance::Arrival::parse(r).ok_or_else(|| {
+                input(format!(
+                    "invalid grid spec {}: `goal.arrival` = {r:?}; expected \"set\" or \"pose\"",
                     path.display()
                 ))
             }),
@@ -290,6 +311,14 @@ pub fn parse_grid(text: &str, origin: &str) -> Result<LoadedGrid, CliError> {
             return Err(input(format!(
                 "invalid grid spec {origin}: `reads` = \"causal\" needs `infinity` = \"strict\" (the \
                  horizontal-plane kernel's rule)"
+            )));
+        }
+    }
+    if let Some(r) = &spec.goal.arrival {
+        if guidance::Arrival::parse(r).is_none() {
+            return Err(input(format!(
+                "invalid grid spec {origin}: `goal.arrival` = {r:?}; expected \"set\" (entering the goal set costs \
+                 nothing) or \"pose\" (it costs the straight leg from the entry to the goal position)"
             )));
         }
     }

@@ -55,3 +55,16 @@ fn an_unknown_or_unsupported_read_rule_is_an_error() {
     let ok = parse_grid(&spec(axis, "reads = \"causal\""), "g.toml").unwrap();
     assert_eq!(ok.spec.reads_rule(std::path::Path::new("g.toml")).unwrap(), guidance::Reads::Causal);
 }
+
+#[test]
+fn an_unknown_goal_arrival_is_an_error() {
+    let axis = "kind = \"uniform\"\nmin = -1.0\nmax = 1.0\nn = 3";
+    let e = err(&spec(axis, "goal = { arrival = \"center\" }"));
+    assert!(e.contains("g.toml") && e.contains("`goal.arrival` = \"center\"") && e.contains("\"set\""), "{e}");
+    assert!(e.contains("\"pose\""), "{e}");
+    let path = std::path::Path::new("g.toml");
+    let ok = parse_grid(&spec(axis, "goal = { arrival = \"pose\" }"), "g.toml").unwrap();
+    assert_eq!(ok.spec.arrival_rule(path).unwrap(), guidance::Arrival::Pose);
+    let default = parse_grid(&spec(axis, ""), "g.toml").unwrap();
+    assert_eq!(default.spec.arrival_rule(path).unwrap(), guidance::Arrival::Set);
+}

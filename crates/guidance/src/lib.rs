@@ -55,7 +55,7 @@ pub mod view;
 mod test_support;
 
 pub use law::{decide, simulate, Decision, Outcome, Run, Sample, SimSettings, ValueSource};
-pub use ma::{check_problem, CoastRule, Goal, MaProblem, ProblemError, Reads, COAST};
+pub use ma::{check_problem, Arrival, CoastRule, Goal, MaProblem, ProblemError, Reads, COAST};
 pub use stored::{SolvedFor, ValueFile};
 pub use strategy::{BackgroundFlight, Flight, GuidanceError, Identification, Scenario, Strategy};
 pub use view::{ModeMap, ValueView};

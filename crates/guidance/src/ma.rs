@@ -68,6 +68,75 @@ impl Reads {
     }
 }
 
+/// What entering the goal set costs: the terminal cost of the DP (thesis
+/// Eq. 2.1) at a goal state.
+///
+/// A goal set of positive size is entered short of the goal position: a
+/// 60 ft disc is entered 60 ft before the target on a straight approach, so
+/// the cost of reaching the set is below the cost of reaching the goal
+/// position by that leg (0.15 s at 393.7 ft/s). Where the value stands for
+/// the cost of reaching the goal pose itself (a coordination function,
+/// thesis 4.5, compared with a planner to the pose), [`Arrival::Pose`]
+/// charges the leg.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Arrival {
+    /// Entering the goal set costs nothing: the value is the cost of
+    /// reaching the set (the thesis's formulation).
+    #[default]
+    Set,
+    /// Entering the goal set costs the straight-line distance from the
+    /// entry to the goal position at the automaton's least coasting cost
+    /// per foot (over its moving trims: the coasting cost rate over the
+    /// speed; with time costs, the distance at the greatest speed). It is
+    /// exactly the cost of the final straight leg to the goal position when
+    /// that leg is flown at the greatest speed, and never more than the cost
+    /// of any flight there, so the value lies between the cost of reaching
+    /// the set and (up to the heading tolerance's saving) that of reaching
+    /// the goal pose.
+    Pose,
+}
+
+impl Arrival {
+    /// The rule as a grid spec and a `.vf` record it: `set` or `pose`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Arrival::Set => "set",
+            Arrival::Pose => "pose",
+        }
+    }
+
+    /// Parse [`Arrival::as_str`]; `None` for anything else.
+    pub fn parse(text: &str) -> Option<Arrival> {
+        match text {
+            "set" => Some(Arrival::Set),
+            "pose" => Some(Arrival::Pose),
+            _ => None,
+        }
+    }
+
+    /// The terminal cost per foot of distance to the goal position on
+    /// `automaton`: 0 for [`Arrival::Set`]; for [`Arrival::Pose`] the least
+    /// coasting cost rate over speed of its moving trims (0 when none moves).
+    pub fn per_ft(self, automaton: &Automaton) -> f64 {
+        match self {
+            Arrival::Set => 0.0,
+            Arrival::Pose => {
+                let per_ft = automaton
+                    .trims()
+                    .iter()
+                    .filter(|t| t.velocity != 0.0)
+                    .map(|t| t.coast_cost_rate / t.velocity.abs())
+                    .fold(f64::INFINITY, f64::min);
+                if per_ft.is_finite() {
+                    per_ft.max(0.0)
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
 /// How long one coasting action lasts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum CoastRule {
@@ -293,6 +362,11 @@ pub struct MaProblem<'a> {
     capture: Option<GoalSet>,
     /// How a move's total is formed ([`Reads`]).
     reads: Reads,
+    /// What entering the goal set costs ([`Arrival`]).
+    arrival: Arrival,
+    /// [`Arrival::per_ft`] of the automaton: the terminal cost per foot of
+    /// distance to the goal position.
+    arrival_per_ft: f64,
 }
 
 /// Horizontal-plane coasting displacements from every heading breakpoint of
@@ -443,6 +517,8 @@ impl<'a> MaProblem<'a> {
             body_steps,
             capture,
             reads: Reads::Blend,
+            arrival: Arrival::Set,
+            arrival_per_ft: 0.0,
         }
     }
 
@@ -464,6 +540,32 @@ impl<'a> MaProblem<'a> {
     /// How a move's total is formed ([`Reads`]).
     pub fn reads(&self) -> Reads {
         self.reads
+    }
+
+    /// The same problem with another terminal cost ([`Arrival`]).
+    pub fn with_arrival(&self, arrival: Arrival) -> Self {
+        Self { arrival, arrival_per_ft: arrival.per_ft(self.automaton), ..self.clone() }
+    }
+
+    /// What entering the goal set costs ([`Arrival`]).
+    pub fn arrival(&self) -> Arrival {
+        self.arrival
+    }
+
+    /// The terminal cost of [`Arrival`] at a goal state `state`: its distance
+    /// to the goal position times [`Arrival::per_ft`] (0 for [`Arrival::Set`]).
+    /// The value of a goal state, and what a flight that ends there adds to
+    /// its accumulated cost to compare with the value.
+    #[inline]
+    pub fn arrival_cost(&self, state: &[f64]) -> f64 {
+        if self.arrival_per_ft == 0.0 {
+            return 0.0;
+        }
+        let d = match self.automaton.kinematics() {
+            Kinematics::Line => state[0].abs(),
+            Kinematics::VerticalPlane | Kinematics::HorizontalPlane => state[0].hypot(state[1]),
+        };
+        self.arrival_per_ft * d
     }
 
     /// The same problem with another coasting rule.
@@ -491,7 +593,8 @@ impl<'a> MaProblem<'a> {
         let goal = Goal { trims, ..self.goal.clone() };
         Some(
             MaProblem::new(automaton, self.grid, goal, self.coast, self.dp_goal.position_tolerance)
-                .with_reads(self.reads),
+                .with_reads(self.reads)
+                .with_arrival(self.arrival),
         )
     }
 
@@ -700,7 +803,7 @@ impl HybridProblem for MaProblem<'_> {
         if !self.is_goal_trim[mode] || state[0].abs() > self.dp_goal.position_tolerance {
             return None;
         }
-        self.dp_goal.contains(self.automaton.kinematics(), mode, state).then_some(0.0)
+        self.dp_goal.contains(self.automaton.kinematics(), mode, state).then(|| self.arrival_cost(state))
     }
 
     #[inline]
@@ -715,7 +818,7 @@ impl HybridProblem for MaProblem<'_> {
         }
         // the goal region is the same for every goal trim
         let g = *self.dp_goal.trims.first()?;
-        self.dp_goal.contains(self.automaton.kinematics(), g, state).then_some(d)
+        self.dp_goal.contains(self.automaton.kinematics(), g, state).then(|| d + self.arrival_cost(state))
     }
 
     fn actions<F: FnMut(Action<'_>)>(&self, mode: usize, state: &[f64], mut emit: F) {

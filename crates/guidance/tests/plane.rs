@@ -6,7 +6,7 @@ use automaton::{parse_spec, Automaton};
 use dp::{InfinityRule, Silent, Solver, SolverSettings, WithoutShifts};
 use grid::{Axis, Grid};
 use vfguide_guidance::plane::{solve, uses_kernel};
-use vfguide_guidance::{CoastRule, Goal, MaProblem, Reads};
+use vfguide_guidance::{Arrival, CoastRule, Goal, MaProblem, Reads};
 
 /// The lateral automaton of thesis Table A.11 with instantaneous switches,
 /// or with timed maneuvers (duration, displacement and heading change).
@@ -52,21 +52,59 @@ fn assert_same_values(what: &str, x: &[f64], y: &[f64], names: (&str, &str)) {
 }
 
 fn check(a: &Automaton, rule: CoastRule, min_finite: usize) {
+    check_arrival(a, rule, min_finite, Arrival::Set, true);
+}
+
+/// [`check`] with a terminal cost (against the generic solver if `generic`); returns the
+/// kernel's values.
+fn check_arrival(a: &Automaton, rule: CoastRule, min_finite: usize, arrival: Arrival, generic: bool) -> Vec<f64> {
     let g = grid();
     let goal = goal_of(a);
-    let p = MaProblem::new(a, &g, goal, rule, 10.0);
+    let p = MaProblem::new(a, &g, goal, rule, 10.0).with_arrival(arrival);
     let settings =
         SolverSettings { tolerance: 1e-8, max_iterations: 5000, parallel: true, infinity: InfinityRule::Strict };
     assert!(uses_kernel(&p, &settings));
     let solver = Solver::new(settings).unwrap();
     let fast = solve(&p, &solver, &mut Silent).unwrap();
-    let slow = solver.solve(&WithoutShifts(p.clone()), &mut Silent).unwrap();
     assert_eq!(fast.termination, dp::Termination::Converged);
-    assert_eq!(slow.termination, dp::Termination::Converged);
-    let (f, s) = (fast.values.values(), slow.values.values());
+    let f = fast.values.values();
     let finite = f.iter().filter(|v| v.is_finite()).count();
     assert!(finite >= min_finite, "{finite} of {} finite", f.len());
-    assert_same_values(&format!("{rule:?}: "), f, s, ("kernel", "generic"));
+    if generic {
+        let slow = solver.solve(&WithoutShifts(p.clone()), &mut Silent).unwrap();
+        assert_eq!(slow.termination, dp::Termination::Converged);
+        assert_same_values(&format!("{rule:?}, {arrival:?}: "), f, slow.values.values(), ("kernel", "generic"));
+    }
+    f.to_vec()
+}
+
+/// With `Arrival::Pose` entering the goal costs the straight leg on to the goal position: the
+/// kernel and the generic solver agree, no value is below the `Arrival::Set` one, and on the
+/// straight approach (behind the goal on its axis, heading along it) the value is the time to
+/// the goal position itself, x / V, where the set's is (x - r) / V.
+#[test]
+fn a_pose_arrival_charges_the_leg_on_to_the_goal_position() {
+    let (a, rule) = (lateral(false), CoastRule::Geometric { min_s: 0.1, max_s: 40.0, ratio: 2.0 });
+    // (the set's values against the generic solver: kernel_matches_the_generic_solver_with_switches_and_geometric_steps)
+    let set = check_arrival(&a, rule, 30_000, Arrival::Set, false);
+    let pose = check_arrival(&a, rule, 30_000, Arrival::Pose, true);
+    assert!(set.iter().zip(&pose).all(|(s, p)| p >= s || (s - p) <= 1e-9), "a pose arrival lowered a value");
+    let (g, straight) = (grid(), a.trim_index(2).unwrap());
+    let mut checked = 0;
+    for node in 0..g.len() {
+        let mut c = [0.0; 3];
+        g.node_coords(node, &mut c);
+        if c[1] == 0.0 && c[2] == 0.0 && c[0] < -10.0 {
+            let at = straight * g.len() + node;
+            let x = -c[0];
+            assert!((set[at] - (x - 10.0) / 50.0).abs() < 1e-9, "set value at x = {}: {}", c[0], set[at]);
+            assert!((pose[at] - x / 50.0).abs() < 1e-9, "pose value at x = {}: {}", c[0], pose[at]);
+            checked += 1;
+        }
+    }
+    assert!(checked >= 10, "{checked} nodes on the approach");
+    // and the arrival is recorded per problem, not shared: the default stays the set
+    assert_eq!(MaProblem::new(&a, &g, goal_of(&a), rule, 10.0).arrival(), Arrival::Set);
 }
 
 #[test]

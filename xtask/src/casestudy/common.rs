@@ -112,6 +112,19 @@ pub fn row(
 }
 
 pub fn within(res: &mut Results, study: &str, name: &str, got: Option<f64>, exact: f64, tol: f64, rel: bool) {
+    within_or_open(res, study, name, (got, exact), tol, rel, false);
+}
+
+/// [`within`], recorded as a known-open check when `open` (`--check` then fails once it passes).
+pub fn within_or_open(
+    res: &mut Results,
+    study: &str,
+    name: &str,
+    (got, exact): (Option<f64>, f64),
+    tol: f64,
+    rel: bool,
+    open: bool,
+) {
     let lim = if rel { tol * exact } else { tol };
     let passed = got.is_some_and(|g| (g - exact).abs() <= lim);
     let detail = match got {
@@ -122,7 +135,7 @@ pub fn within(res: &mut Results, study: &str, name: &str, got: Option<f64>, exac
         ),
         None => format!("no solution, exact {exact:.4} s"),
     };
-    res.assert(study, name, passed, detail);
+    res.assert_or_open(study, name, passed, detail, open);
 }
 
 /// The automaton fixture `fixtures/automata/NAME`.

@@ -87,16 +87,31 @@ impl Coord<'_> {
         let Some(p) = self.problem else { return self.exact(s) };
         let g = p.goal();
         let set = GoalSet { position_ft: g.position_tolerance, heading_deg: g.heading_tolerance_deg };
-        let from = Pose::new(s[0], s[1], s[2]);
-        goal_poses(set, SAMPLING)
-            .iter()
-            .map(|&t| min_time(from, t, self.speed, self.turn_rate))
-            .fold(f64::INFINITY, f64::min)
+        exact_to_goal_set(p, s, &goal_poses(set, SAMPLING), self.speed, self.turn_rate)
     }
     /// Exact Dubins time between two world poses, s.
     fn exact_world(&self, from: [f64; 3], to: [f64; 3]) -> f64 {
         min_time(Pose::new(from[0], from[1], from[2]), Pose::new(to[0], to[1], to[2]), self.speed, self.turn_rate)
     }
+}
+
+/// Exact optimum of `problem` from relative pose `s`: the least Dubins time to a pose of the goal
+/// set (sampled as `set_targets`, `bench::poses::goal_poses`) plus the problem's terminal cost
+/// there (`MaProblem::arrival_cost`), s. The least over every sampled pose of the set equals the
+/// least over first entries: the terminal cost is a distance at the greatest speed, which a path
+/// on into the set cannot beat.
+pub(super) fn exact_to_goal_set(
+    problem: &MaProblem<'_>,
+    s: &[f64; 3],
+    set_targets: &[Pose],
+    speed: f64,
+    turn_rate: f64,
+) -> f64 {
+    let from = Pose::new(s[0], s[1], s[2]);
+    set_targets
+        .iter()
+        .map(|t| min_time(from, *t, speed, turn_rate) + problem.arrival_cost(&[t.x, t.y, t.psi_deg]))
+        .fold(f64::INFINITY, f64::min)
 }
 
 // ---------------------------------------------------------------- random queries

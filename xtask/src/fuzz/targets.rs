@@ -280,6 +280,7 @@ pub fn vf_file(a: &Automaton, grid: Grid, goal_id: u32, coast: CoastRule) -> VfF
         coast,
         infinity: dp::InfinityRule::Strict,
         reads: guidance::Reads::Blend,
+        arrival: guidance::Arrival::Set,
     };
     let record = SolveRecord {
         solver: "fuzz seed".into(),

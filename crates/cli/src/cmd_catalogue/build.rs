@@ -165,6 +165,7 @@ fn solve_scenario(
         coast: ctx.coast,
         infinity: ctx.settings.infinity,
         reads: guidance::Reads::Blend,
+        arrival: guidance::Arrival::Set,
     };
     guidance::check_problem(&solved.automaton, ctx.grid, &solved.goal(), ctx.coast)
         .map_err(|e| input(format!("{}: {e}", what())))?;
@@ -262,6 +263,13 @@ fn parse_build(args: &CatalogueBuildArgs) -> Result<BuildSetup, CliError> {
             "{}: causal reads (`reads` = \"causal\" or --reads causal): catalogue builds solve with blend reads \
              only (their manifest does not record the rule); use `vfguide solve` for a causal table, or pass \
              --reads blend",
+            args.grid.display()
+        )));
+    }
+    if gspec.arrival_rule(&args.grid)? != guidance::Arrival::Set {
+        return Err(input(format!(
+            "{}: `goal.arrival` = \"pose\": catalogue builds solve with the default terminal cost only (their \
+             manifest does not record it); use `vfguide solve` for such a table, or remove the key",
             args.grid.display()
         )));
     }

@@ -399,3 +399,37 @@ fn reads_round_trip_as_text_and_carry_over_to_another_automaton() {
     assert_eq!(c.for_automaton(&a).unwrap().reads(), Reads::Causal);
     assert_eq!(c.with_coast(CoastRule::Fixed(0.5)).reads(), Reads::Causal);
 }
+
+#[test]
+fn an_arrival_rule_round_trips_and_charges_the_distance_at_the_least_cost_per_ft() {
+    for r in [Arrival::Set, Arrival::Pose] {
+        assert_eq!(Arrival::parse(r.as_str()), Some(r));
+    }
+    assert_eq!(Arrival::parse("Pose"), None);
+    assert_eq!(Arrival::default(), Arrival::Set);
+    // speeds -2..2 ft/s at 1 s per s: the least cost per ft is 1/2, the trim at rest left out
+    let a = line();
+    assert_eq!(Arrival::Set.per_ft(&a), 0.0);
+    assert_eq!(Arrival::Pose.per_ft(&a), 0.5);
+    let grid = Grid::new(vec![Axis::uniform(-5.0, 5.0, 11).unwrap()]).unwrap();
+    let goal = Goal { trims: vec![2], position_tolerance: 1.5, heading_tolerance_deg: 0.0 };
+    let p = MaProblem::new(&a, &grid, goal, CoastRule::ToNextNode, 1.5);
+    assert_eq!((p.arrival(), p.arrival_cost(&[-1.0])), (Arrival::Set, 0.0));
+    assert_eq!(p.terminal(2, &[-1.0]), Some(0.0));
+    let q = p.with_arrival(Arrival::Pose);
+    assert_eq!(q.arrival_cost(&[-1.0]), 0.5);
+    // the terminal cost of a goal state, directly and through the switches into the goal trim
+    assert_eq!(q.terminal(2, &[-1.0]), Some(0.5));
+    assert_eq!(q.terminal(2, &[-2.0]), None);
+    assert_eq!(q.for_automaton(&a).unwrap().arrival(), Arrival::Pose);
+    assert_eq!(q.with_coast(CoastRule::Fixed(0.5)).arrival(), Arrival::Pose);
+    // a trim alone at rest: nothing moves, nothing is charged
+    let rest = Automaton::fully_connected(
+        "rest",
+        Kinematics::Line,
+        ManeuverModel::ConstantAcceleration { accel_min: -1.0, accel_max: 1.0 },
+        vec![Trim::new(1, 0.0)],
+    )
+    .unwrap();
+    assert_eq!(Arrival::Pose.per_ft(&rest), 0.0);
+}

@@ -11,7 +11,7 @@ use automaton::Kinematics;
 use dp::HybridProblem;
 
 use super::{Cell1, Kernel, Move, OUT};
-use crate::ma::coast;
+use crate::ma::{coast, Arrival};
 
 impl Kernel<'_, '_> {
     /// Whether `mv` from node `(i, j, k)` lands where the bound is above
@@ -37,14 +37,20 @@ impl Kernel<'_, '_> {
     #[inline]
     pub(super) fn capture_value(&self, values: &[AtomicU64], q: usize, node: usize, entry: f64) -> f64 {
         let trim = &self.problem.automaton().trims()[q];
-        let v = if self.to_goal[q].is_finite() {
+        let v = if self.to_goal[q].is_finite() && self.problem.arrival() == Arrival::Set {
             self.to_goal[q]
         } else {
+            // where the step enters the goal set
             let mut c = [0.0; 3];
             self.problem.grid().node_coords(node, &mut c);
             let mut to = [0.0; 3];
             coast(Kinematics::HorizontalPlane, trim, &c, entry, &mut to);
-            self.read_at(values, q, &to)
+            if self.to_goal[q].is_finite() {
+                // the switch chain into the goal trim, and the terminal cost there
+                self.to_goal[q] + self.problem.arrival_cost(&to)
+            } else {
+                self.read_at(values, q, &to)
+            }
         };
         trim.coast_cost_rate * entry + v
     }
@@ -70,7 +76,10 @@ impl Kernel<'_, '_> {
         own: f64,
         xy: (f64, f64),
     ) -> f64 {
-        let Some((cx, cy, ch)) = self.landing(mv, (i, j, k), xy) else { return mv.cost + self.to_goal[mv.to_mode] };
+        let Some((cx, cy, ch)) = self.landing(mv, (i, j, k), xy) else {
+            // in the goal set: the switch chain into the goal trim, and the terminal cost there
+            return mv.cost + self.to_goal[mv.to_mode] + self.problem.arrival_cost(&[xy.0, xy.1]);
+        };
         if cx.lo == OUT || cy.lo == OUT || ch.lo == OUT {
             return f64::INFINITY;
         }

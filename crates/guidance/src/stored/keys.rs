@@ -31,6 +31,9 @@ pub const META_COAST: &str = "coast";
 /// Solver-metadata key: how the DP formed a move's total ([`crate::ma::Reads`]:
 /// `causal`; absent means `blend`).
 pub const META_READS: &str = "reads";
+/// Solver-metadata key: what entering the goal set cost in the DP ([`crate::ma::Arrival`]:
+/// `pose`; absent means `set`).
+pub const META_ARRIVAL: &str = "arrival";
 /// Solver-metadata key: the kinematics (`line`, `vertical-plane`, `horizontal-plane`).
 pub const META_KINEMATICS: &str = "kinematics";
 /// Solver-metadata key: the precision the table was stored at (`f32`, `f64`).

@@ -8,7 +8,7 @@ use grid::storage::{ChannelData, NamedChannel, Precision, VfFile, VfMetadata};
 use grid::Grid;
 
 use super::keys::*;
-use crate::ma::{CoastRule, Goal, MaProblem, Reads};
+use crate::ma::{Arrival, CoastRule, Goal, MaProblem, Reads};
 
 /// The `.vf` of checkpoint `cp` of the solve of `solved` on `grid`
 /// (metadata as [`metadata`], with [`META_CHECKPOINT`]); store it at f64 so
@@ -51,6 +51,8 @@ pub struct SolvedFor {
     pub infinity: InfinityRule,
     /// How the DP formed a move's total ([`Reads`]; recorded only when causal).
     pub reads: Reads,
+    /// What entering the goal set cost in the DP ([`Arrival`]; recorded only when `pose`).
+    pub arrival: Arrival,
 }
 
 impl SolvedFor {
@@ -81,6 +83,7 @@ impl SolvedFor {
     pub fn problem<'a>(&'a self, grid: &'a Grid) -> MaProblem<'a> {
         MaProblem::new(&self.automaton, grid, self.goal(), self.coast, self.position_tolerance_ft)
             .with_reads(self.reads)
+            .with_arrival(self.arrival)
     }
 }
 
@@ -156,6 +159,9 @@ pub fn metadata(solved: &SolvedFor, record: &SolveRecord) -> VfMetadata {
     if solved.reads != Reads::Blend {
         // written only when not the default, so files of blend solves keep their bytes
         solver.push(kv(META_READS, solved.reads.as_str().into()));
+    }
+    if solved.arrival != Arrival::Set {
+        solver.push(kv(META_ARRIVAL, solved.arrival.as_str().into()));
     }
     if !record.spec_file.is_empty() {
         solver.push(kv(META_SPEC_FILE, record.spec_file.clone()));

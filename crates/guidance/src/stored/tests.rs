@@ -25,6 +25,7 @@ fn solved() -> SolvedFor {
         coast: CoastRule::ToNextNode,
         infinity: InfinityRule::Renormalize { min_weight: 1e-6 },
         reads: crate::ma::Reads::Blend,
+        arrival: crate::ma::Arrival::Set,
     }
 }
 
@@ -92,6 +93,24 @@ fn causal_reads_are_recorded_and_blend_reads_leave_the_bytes_alone() {
         .unwrap_err()
         .to_string();
     assert!(msg.contains("`reads` = \"sharp\"") && msg.contains("`blend` or `causal`"), "{msg}");
+}
+
+#[test]
+fn a_pose_arrival_is_recorded_and_the_default_leaves_the_bytes_alone() {
+    assert_eq!(file(&solved()).metadata.solver_setting(META_ARRIVAL), None);
+    let pose = SolvedFor { arrival: crate::ma::Arrival::Pose, ..solved() };
+    let bytes = encode(&file(&pose), Precision::F64);
+    let vf = ValueFile::new(decode(&bytes).unwrap(), "p.vf").unwrap();
+    assert_eq!(vf.metadata().solver_setting(META_ARRIVAL), Some("pose"));
+    let back = vf.solved_for().unwrap();
+    assert_eq!(back, pose);
+    assert_eq!(back.problem(vf.table().grid()).arrival(), crate::ma::Arrival::Pose);
+    let msg = ValueFile::new(with(vf.file(), META_ARRIVAL, Some("centre")), "a.vf")
+        .unwrap()
+        .solved_for()
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("a.vf") && msg.contains("`arrival` = \"centre\"") && msg.contains("`set` or `pose`"), "{msg}");
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! values are only ever read with the infinity rule its DP used, and which
 //! rebuilds the problem it was solved for ([`ValueFile::solved_for`]).
 
-use crate::ma::Reads;
+use crate::ma::{Arrival, Reads};
 use automaton::{parse_spec, Automaton, Kinematics, TrimId};
 use dp::{InfinityRule, Termination};
 use grid::storage::{ChannelData, VfFile, VfMetadata};
@@ -227,6 +227,18 @@ impl ValueFile {
         }
     }
 
+    /// What entering the goal set cost in the DP ([`Arrival`]; a file that
+    /// records none was solved with [`Arrival::Set`]).
+    ///
+    /// # Errors
+    /// [`StoredError::Invalid`] unless it is `set` or `pose`.
+    pub fn arrival(&self) -> Result<Arrival, StoredError> {
+        match self.setting(META_ARRIVAL) {
+            None => Ok(Arrival::Set),
+            Some(v) => Arrival::parse(v).ok_or_else(|| self.invalid(META_ARRIVAL, v, "`set` or `pose`")),
+        }
+    }
+
     /// The problem the table was solved for, with the embedded automaton.
     ///
     /// # Errors
@@ -281,6 +293,7 @@ impl ValueFile {
             return Err(self.missing(META_INFINITY_RULE, "the infinity rule of the DP"));
         }
         let reads = self.reads()?;
+        let arrival = self.arrival()?;
         Ok(SolvedFor {
             automaton,
             goal_trim,
@@ -289,6 +302,7 @@ impl ValueFile {
             coast,
             infinity: self.rule,
             reads,
+            arrival,
         })
     }
 
