@@ -718,7 +718,7 @@ fn report_text(solve_note: &str, n_axis: usize, summary: &str) -> String {
          {GOAL_TOL_FT} ft and {GOAL_TOL_DEG} deg, entering it costing the straight leg on to the target at \
          {SPEED} ft/s (arrival = {arrival}) ({solve_note}). Exact: the true Dubins optimum to the target pose, shorter \
          than the planner where a three-arc path wins (trials 4, 7, 13, 29); the value function's own optimum is \
-         the least time to a pose of the goal set plus that leg, 0.01-0.16 s shorter on the planner-optimal \
+         the least time to a pose of the goal set plus that leg, 0.01-0.15 s shorter on the planner-optimal \
          trials and 0.40 s on trial 29 (in each row's outcome: the heading tolerance still saves that much). \
          Value function: {summary}; trials {OPEN_TRIALS:?} are known open (the pose is just out of reach of a \
          direct path, within a cell of poses with one, and the trilinear lookup blends both sides), and so is \
