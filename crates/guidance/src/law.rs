@@ -344,6 +344,17 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
     let mut best: Option<(u32, f64, f64, usize)> = None;
     let mut best_state = [0.0; MAX_STATE];
     let mut best_score = f64::INFINITY;
+    // what an option must get under, kept beside the best score and updated with it (not
+    // recomputed per option): its cost (`cut`), and its cost plus a lower bound of its value
+    // (`limit`, the best score less the tie margin, or the ceiling)
+    let mut cut = ceiling;
+    let mut limit = ceiling;
+    // the switch labels to leave out, as a bit set when they fit (one test per option)
+    let skip_bits = skip.iter().try_fold(0u64, |m, w| (w.label < 64).then(|| m | 1 << w.label));
+    let skipped = |label: u32| match skip_bits {
+        Some(m) => label < 64 && m >> label & 1 == 1,
+        None => skip.iter().any(|w| w.label == label),
+    };
     // (the closure is inlined into the problem's loop over its actions: a call per action was
     // 3 % of a decision)
     problem.actions(
@@ -351,13 +362,9 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
         s,
         #[inline(always)]
         |a: Action<'_>| {
-            if a.cost >= best_score.min(ceiling) || skip.iter().any(|w| w.label == a.label) {
+            if a.cost >= cut || skipped(a.label) {
                 return;
             }
-            // near-ties keep the action offered first, as the solver's policy
-            // does: differences below DECISION_TIE (relative) are rounding, e.g.
-            // of tables stored as f32
-            let to_beat = best_score - DECISION_TIE * best_score.abs().max(1.0);
             // an option that lands where a switch chain into a goal trim ends the run
             // scores that chain's cost, as in the DP's switch closure
             // (`HybridProblem::terminal_through_switches`), or its read if lower
@@ -366,9 +373,9 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
                 Some(t) if t <= 0.0 || problem.terminal(a.to_mode, a.to_state).is_some() => t,
                 // an option whose cost plus a lower bound of its value cannot beat
                 // the best (or the ceiling) is left unread: the same decision, fewer reads
-                _ if (best.is_some() || ceiling < f64::INFINITY)
-                    && arrival.is_none_or(|t| a.cost + t >= to_beat.min(ceiling))
-                    && values.bound_reaches(a.to_mode, a.to_state, to_beat.min(ceiling) - a.cost) =>
+                _ if limit < f64::INFINITY
+                    && arrival.is_none_or(|t| a.cost + t >= limit)
+                    && values.bound_reaches(a.to_mode, a.to_state, limit - a.cost) =>
                 {
                     return
                 }
@@ -378,8 +385,14 @@ fn best_move<P: HybridProblem, V: ValueSource + ?Sized>(
                 }
             };
             let score = a.cost + j;
+            // near-ties keep the action offered first, as the solver's policy
+            // does: differences below DECISION_TIE (relative) are rounding, e.g.
+            // of tables stored as f32
+            let to_beat = best_score - DECISION_TIE * best_score.abs().max(1.0);
             if score < to_beat || (best.is_none() && score < best_score) {
                 best_score = score;
+                cut = score.min(ceiling);
+                limit = (score - DECISION_TIE * score.abs().max(1.0)).min(ceiling);
                 best = Some((a.label, a.cost, a.duration, a.to_mode));
                 for (b, &x) in best_state.iter_mut().zip(a.to_state) {
                     *b = x;

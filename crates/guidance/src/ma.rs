@@ -696,29 +696,34 @@ impl MaProblem<'_> {
             .zip(sin_cos)
             .and_then(|(g, sc)| first_entry_at(g, state, sc, trim.velocity, trim.turn_rate_deg_s, longest))
             .filter(|&t| t > CAPTURE_MIN_S);
-        // elsewhere in the plane: the body-frame steps rotated by the heading
-        let body = body_steps.zip(sin_cos);
-        for (j, &tau) in steps.iter().enumerate() {
-            if entry.is_some_and(|t| tau >= t) {
-                break;
-            }
-            match (table, body) {
-                // horizontal plane from a heading breakpoint: `coast` with its trigonometry precomputed
-                (Some(dxy), _) => {
-                    to[0] = state[0] + dxy[j][0];
-                    to[1] = state[1] + dxy[j][1];
-                    to[2] = state[2] + trim.turn_rate_deg_s * tau;
+        // the steps that end before the entry (ascending: a prefix)
+        let steps = match entry {
+            Some(t) => &steps[..steps.partition_point(|&tau| tau < t)],
+            None => steps,
+        };
+        let (rate, w) = (trim.coast_cost_rate, trim.turn_rate_deg_s);
+        // (one loop per way of moving, the choice made once and not per step)
+        match (table, body_steps.zip(sin_cos)) {
+            // horizontal plane from a heading breakpoint: `coast` with its trigonometry precomputed
+            (Some(dxy), _) => {
+                for (&tau, dxy) in steps.iter().zip(dxy) {
+                    let to = [state[0] + dxy[0], state[1] + dxy[1], state[2] + w * tau];
+                    emit(Action { label: COAST, cost: rate * tau, duration: tau, to_mode: mode, to_state: &to });
                 }
-                (None, Some((b, (sn, cs)))) => {
-                    let [f, l] = b[j];
-                    to[0] = state[0] + f * cs - l * sn;
-                    to[1] = state[1] + f * sn + l * cs;
-                    to[2] = state[2] + trim.turn_rate_deg_s * tau;
-                }
-                (None, None) => coast(k, trim, state, tau, &mut to[..d]),
             }
-            let cost = trim.coast_cost_rate * tau;
-            emit(Action { label: COAST, cost, duration: tau, to_mode: mode, to_state: &to[..d] });
+            // elsewhere in the plane: the body-frame steps rotated by the heading
+            (None, Some((b, (sn, cs)))) => {
+                for (&tau, &[f, l]) in steps.iter().zip(b) {
+                    let to = [state[0] + f * cs - l * sn, state[1] + f * sn + l * cs, state[2] + w * tau];
+                    emit(Action { label: COAST, cost: rate * tau, duration: tau, to_mode: mode, to_state: &to });
+                }
+            }
+            (None, None) => {
+                for &tau in steps {
+                    coast(k, trim, state, tau, &mut to[..d]);
+                    emit(Action { label: COAST, cost: rate * tau, duration: tau, to_mode: mode, to_state: &to[..d] });
+                }
+            }
         }
         if let Some(t) = entry {
             coast(k, trim, state, t, &mut to[..d]);
