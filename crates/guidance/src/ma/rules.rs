@@ -1,0 +1,115 @@
+//! The rules of a horizontal-plane DP that a grid spec and a `.vf` name: how
+//! a move's total is formed ([`Reads`]) and what entering the goal set costs
+//! ([`Arrival`]).
+
+use automaton::Automaton;
+
+/// How a move's total (its cost plus the value it interpolates where it
+/// lands) is formed in the DP of a horizontal-plane automaton.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Reads {
+    /// The cost plus the multilinear read (the thesis's scheme).
+    #[default]
+    Blend,
+    /// The same, but never below the largest value it reads (the corners of
+    /// non-zero weight other than the node itself): a node's value depends
+    /// only on smaller values, the causality of a fast-marching scheme. Where
+    /// the value jumps across a cell (at the edge of the states with a direct
+    /// path to a small goal, the far side needing a loop), a blend of both
+    /// sides reads a path that does not exist; the minimum over moves picks
+    /// the most favourable blend and the next nodes read it, so the error is
+    /// carried out along the paths and does not shrink with the cells.
+    /// Causal reads stop it at the cell of the jump, at the price of values
+    /// up to a cell's worth too high beside it (a thin set of direct paths
+    /// the grid cannot resolve is read as needing the loop).
+    /// `guidance::plane` only: other solvers refuse it.
+    Causal,
+}
+
+impl Reads {
+    /// The rule as a grid spec and a `.vf` record it: `blend` or `causal`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Reads::Blend => "blend",
+            Reads::Causal => "causal",
+        }
+    }
+
+    /// Parse [`Reads::as_str`]; `None` for anything else.
+    pub fn parse(text: &str) -> Option<Reads> {
+        match text {
+            "blend" => Some(Reads::Blend),
+            "causal" => Some(Reads::Causal),
+            _ => None,
+        }
+    }
+}
+
+/// What entering the goal set costs: the terminal cost of the DP (thesis
+/// Eq. 2.1) at a goal state.
+///
+/// A goal set of positive size is entered short of the goal position: a
+/// 60 ft disc is entered 60 ft before the target on a straight approach, so
+/// the cost of reaching the set is below the cost of reaching the goal
+/// position by that leg (0.15 s at 393.7 ft/s). Where the value stands for
+/// the cost of reaching the goal pose itself (a coordination function,
+/// thesis 4.5, compared with a planner to the pose), [`Arrival::Pose`]
+/// charges the leg.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Arrival {
+    /// Entering the goal set costs nothing: the value is the cost of
+    /// reaching the set (the thesis's formulation).
+    #[default]
+    Set,
+    /// Entering the goal set costs the straight-line distance from the
+    /// entry to the goal position at the automaton's least coasting cost
+    /// per foot (over its moving trims: the coasting cost rate over the
+    /// speed; with time costs, the distance at the greatest speed). It is
+    /// exactly the cost of the final straight leg to the goal position when
+    /// that leg is flown at the greatest speed, and never more than the cost
+    /// of any flight there, so the value lies between the cost of reaching
+    /// the set and (up to the heading tolerance's saving) that of reaching
+    /// the goal pose.
+    Pose,
+}
+
+impl Arrival {
+    /// The rule as a grid spec and a `.vf` record it: `set` or `pose`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Arrival::Set => "set",
+            Arrival::Pose => "pose",
+        }
+    }
+
+    /// Parse [`Arrival::as_str`]; `None` for anything else.
+    pub fn parse(text: &str) -> Option<Arrival> {
+        match text {
+            "set" => Some(Arrival::Set),
+            "pose" => Some(Arrival::Pose),
+            _ => None,
+        }
+    }
+
+    /// The terminal cost per foot of distance to the goal position on
+    /// `automaton`: 0 for [`Arrival::Set`]; for [`Arrival::Pose`] the least
+    /// coasting cost rate over speed of its moving trims (0 when none moves).
+    pub fn per_ft(self, automaton: &Automaton) -> f64 {
+        match self {
+            Arrival::Set => 0.0,
+            Arrival::Pose => {
+                let per_ft = automaton
+                    .trims()
+                    .iter()
+                    .filter(|t| t.velocity != 0.0)
+                    .map(|t| t.coast_cost_rate / t.velocity.abs())
+                    .fold(f64::INFINITY, f64::min);
+                if per_ft.is_finite() {
+                    per_ft.max(0.0)
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
