@@ -331,8 +331,8 @@ pub fn run(args: PlanArgs) -> CmdResult {
         eprintln!("note: {n}");
     }
     // the terminal cost of a `goal.arrival = "pose"` value function where the flight entered the goal
-    let arrival = (fs.arrival != guidance::Arrival::Set && flight.run.reached())
-        .then(|| flight.run.samples.last().map_or(0.0, |s| flown_problem.arrival_cost(&s.state)));
+    let arrival =
+        (fs.arrival != guidance::Arrival::Set && flight.run.reached()).then(|| flight.run.arrival_cost(&flown_problem));
     let report =
         Report { args: &args, strategy, flown, recon_info, s0: &s0, goal_id: fs.goal_id, j0, flight: &flight, arrival };
     if args.json {

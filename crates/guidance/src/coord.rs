@@ -300,9 +300,8 @@ pub fn flown_cost_by<V: crate::ValueSource + ?Sized>(
         crate::COAST,
         &settings,
     );
-    // (the terminal cost where the flight enters the goal set, as the value counts it)
-    let arrival = run.samples.last().map_or(0.0, |s| problem.arrival_cost(&s.state));
-    run.reached().then_some(run.cost + arrival).filter(|c| *c < ceiling)
+    // (with the terminal cost where the flight enters the goal set, as the value counts it)
+    run.reached().then(|| run.cost + run.arrival_cost(problem)).filter(|c| *c < ceiling)
 }
 
 /// A lower bound of the cost of the rest of any flight of a horizontal-plane problem to its goal

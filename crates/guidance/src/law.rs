@@ -460,6 +460,17 @@ impl Run {
         self.outcome == Outcome::Reached
     }
 
+    /// The terminal cost `problem` charges where the run entered the goal
+    /// ([`crate::MaProblem::arrival_cost`], [`crate::Arrival`]); 0 unless it
+    /// reached the goal. Added to [`Run::cost`], it is what the value function
+    /// counts for the run.
+    pub fn arrival_cost(&self, problem: &crate::MaProblem<'_>) -> f64 {
+        match self.samples.last() {
+            Some(s) if self.reached() => problem.arrival_cost(&s.state),
+            _ => 0.0,
+        }
+    }
+
     /// Time to the goal, `None` unless it was reached.
     pub fn time_to_goal(&self) -> Option<f64> {
         self.reached().then_some(self.time)
