@@ -379,6 +379,29 @@ fn plane_automaton_solve_plan_plot() {
     assert_code(&o, 0);
     let o = vfguide(tmp.path(), &["inspect", "c.vf"]);
     assert!(stdout(&o).contains("reads = causal"), "{}", stdout(&o));
+    // a pose arrival (`goal.arrival`): recorded in the file, charged by the value and by `plan`
+    let text = std::fs::read_to_string(tmp.path().join("grid.toml")).unwrap();
+    std::fs::write(tmp.path().join("pose.toml"), format!("{text}arrival = \"pose\"\n")).unwrap();
+    let o = vfguide(
+        tmp.path(),
+        &["solve", spec.to_str().unwrap(), "--grid", "pose.toml", "--goal", "2", "-q", "-o", "pose.vf"],
+    );
+    assert_code(&o, 0);
+    let o = vfguide(tmp.path(), &["inspect", "pose.vf"]);
+    assert!(stdout(&o).contains("arrival = pose"), "{}", stdout(&o));
+    let value = |vf: &str| {
+        let o = vfguide_stdin(tmp.path(), &["query", vf], b"{\"trim\": 2, \"state\": [-400.0, 0.0, 0.0]}\n");
+        let line: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        line["cost"].as_f64().unwrap()
+    };
+    // straight on along the axis: the set is entered 60 ft short of the goal, 1.2 s at 50 ft/s
+    let (set, pose) = (value("lat.vf"), value("pose.vf"));
+    assert!((set - 340.0 / 50.0).abs() < 1e-6 && (pose - 400.0 / 50.0).abs() < 1e-6, "set {set}, pose {pose}");
+    let o = vfguide(tmp.path(), &["plan", "--vf", "pose.vf", "--from", "-400,0,0", "--trim", "2", "--json"]);
+    assert_code(&o, 0);
+    let plan: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (cost, leg) = (plan["cost"].as_f64().unwrap(), plan["arrival_cost"].as_f64().unwrap());
+    assert!((leg - 1.2).abs() < 1e-6 && (cost + leg - pose).abs() < 1e-6, "{plan}");
     // a line grid for a plane automaton is bad input, and so is a missing coast_s
     std::fs::write(tmp.path().join("line.toml"), SMALL_DI_GRID).unwrap();
     let o = vfguide(tmp.path(), &["solve", spec.to_str().unwrap(), "--grid", "line.toml", "--goal", "2", "-o", "x.vf"]);
