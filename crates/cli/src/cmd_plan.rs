@@ -355,7 +355,7 @@ struct Report<'a> {
     j0: f64,
     flight: &'a Flight,
     /// The terminal cost where the flight entered the goal, when the value function charges one
-    /// (`goal.arrival = "pose"`: the straight leg on to the goal position).
+    /// (`goal.arrival = "pose"`: the leg on to the goal pose).
     arrival: Option<f64>,
 }
 
@@ -427,8 +427,8 @@ impl Report<'_> {
                     run.time, run.cost, run.decisions
                 ),
                 Some(a) => println!(
-                    "outcome: goal reached at t = {:.4} s (cost {:.4}, plus {a:.4} for the straight leg on to the goal \
-                     position that the value function charges: {:.4}; {} decisions)",
+                    "outcome: goal reached at t = {:.4} s (cost {:.4}, plus {a:.4} for the leg on to the goal pose \
+                     that the value function charges: {:.4}; {} decisions)",
                     run.time,
                     run.cost,
                     run.cost + a,

@@ -169,8 +169,9 @@ pub struct GoalSpec {
     #[serde(default)]
     pub heading_tolerance_deg: f64,
     /// What entering the goal set costs (`"set"`, the default: nothing, or
-    /// `"pose"`: the straight-line distance from the entry to the goal
-    /// position at the greatest speed; `guidance::Arrival`).
+    /// `"pose"`: the larger of the straight-line distance from the entry to
+    /// the goal position at the greatest speed and the heading error at the
+    /// fastest turn rate; `guidance::Arrival`).
     #[serde(default)]
     pub arrival: Option<String>,
 }
@@ -318,7 +319,7 @@ pub fn parse_grid(text: &str, origin: &str) -> Result<LoadedGrid, CliError> {
         if guidance::Arrival::parse(r).is_none() {
             return Err(input(format!(
                 "invalid grid spec {origin}: `goal.arrival` = {r:?}; expected \"set\" (entering the goal set costs \
-                 nothing) or \"pose\" (it costs the straight leg from the entry to the goal position)"
+                 nothing) or \"pose\" (it costs a lower bound on the leg from the entry on to the goal pose)"
             )));
         }
     }

@@ -259,6 +259,9 @@ pub struct MaProblem<'a> {
     /// [`Arrival::per_ft`] of the automaton: the terminal cost per foot of
     /// distance to the goal position.
     arrival_per_ft: f64,
+    /// [`Arrival::per_deg`] of the automaton: the terminal cost per degree
+    /// of heading error (horizontal plane).
+    arrival_per_deg: f64,
 }
 
 /// Horizontal-plane coasting displacements from every heading breakpoint of
@@ -411,6 +414,7 @@ impl<'a> MaProblem<'a> {
             reads: Reads::Blend,
             arrival: Arrival::Set,
             arrival_per_ft: 0.0,
+            arrival_per_deg: 0.0,
         }
     }
 
@@ -436,7 +440,12 @@ impl<'a> MaProblem<'a> {
 
     /// The same problem with another terminal cost ([`Arrival`]).
     pub fn with_arrival(&self, arrival: Arrival) -> Self {
-        Self { arrival, arrival_per_ft: arrival.per_ft(self.automaton), ..self.clone() }
+        Self {
+            arrival,
+            arrival_per_ft: arrival.per_ft(self.automaton),
+            arrival_per_deg: arrival.per_deg(self.automaton),
+            ..self.clone()
+        }
     }
 
     /// What entering the goal set costs ([`Arrival`]).
@@ -445,19 +454,24 @@ impl<'a> MaProblem<'a> {
     }
 
     /// The terminal cost of [`Arrival`] at a goal state `state`: its distance
-    /// to the goal position times [`Arrival::per_ft`] (0 for [`Arrival::Set`]).
-    /// The value of a goal state, and what a flight that ends there adds to
-    /// its accumulated cost to compare with the value.
+    /// to the goal position times [`Arrival::per_ft`], and in the horizontal
+    /// plane at least its heading error (`state[2]`, deg, against the goal
+    /// heading 0) times [`Arrival::per_deg`] (0 for [`Arrival::Set`]). The
+    /// value of a goal state, and what a flight that ends there adds to its
+    /// accumulated cost to compare with the value.
     #[inline]
     pub fn arrival_cost(&self, state: &[f64]) -> f64 {
-        if self.arrival_per_ft == 0.0 {
+        if self.arrival_per_ft == 0.0 && self.arrival_per_deg == 0.0 {
             return 0.0;
         }
-        let d = match self.automaton.kinematics() {
-            Kinematics::Line => state[0].abs(),
-            Kinematics::VerticalPlane | Kinematics::HorizontalPlane => state[0].hypot(state[1]),
-        };
-        self.arrival_per_ft * d
+        match self.automaton.kinematics() {
+            Kinematics::Line => self.arrival_per_ft * state[0].abs(),
+            Kinematics::VerticalPlane => self.arrival_per_ft * state[0].hypot(state[1]),
+            Kinematics::HorizontalPlane => {
+                let heading_err = ((state[2] + 180.0).rem_euclid(360.0) - 180.0).abs();
+                (self.arrival_per_ft * state[0].hypot(state[1])).max(self.arrival_per_deg * heading_err)
+            }
+        }
     }
 
     /// The same problem with another coasting rule.

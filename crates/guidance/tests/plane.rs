@@ -78,7 +78,7 @@ fn check_arrival(a: &Automaton, rule: CoastRule, min_finite: usize, arrival: Arr
     f.to_vec()
 }
 
-/// With `Arrival::Pose` entering the goal costs the straight leg on to the goal position: the
+/// With `Arrival::Pose` entering the goal costs the leg on to the goal pose: the
 /// kernel and the generic solver agree, no value is below the `Arrival::Set` one, and on the
 /// straight approach (behind the goal on its axis, heading along it) the value is the time to
 /// the goal position itself, x / V, where the set's is (x - r) / V.

@@ -70,8 +70,9 @@ const VF_COAST: CoastRule = CoastRule::Geometric { min_s: VF_COAST_MIN_S, max_s:
 const GOAL_TOL_FT: f64 = 60.0;
 const GOAL_TOL_DEG: f64 = 2.5;
 const INF: dp::InfinityRule = dp::InfinityRule::Strict;
-/// Terminal cost of the DP (guidance::Arrival::Pose): entering the goal set costs the straight
-/// leg from there to the target at 393.7 ft/s, so that the value stands for the time to the
+/// Terminal cost of the DP (guidance::Arrival::Pose): entering the goal set costs the larger of
+/// the straight leg from there to the target at 393.7 ft/s and the heading error at 13.269 deg/s
+/// (two lower bounds on the flight on to the target pose), so that the value stands for the time to the
 /// target pose, as the planner's does. Without it (Arrival::Set) the value is the time to the
 /// goal set, which a straight approach enters 60 ft (0.152 s) short of the target: the lookups
 /// of the planner-optimal trials were 0.14-0.23 s below the planner.
@@ -715,11 +716,11 @@ fn report_text(solve_note: &str, n_axis: usize, summary: &str) -> String {
          y geometric about the target ({h} ft there, x{r} per cell up to {m} ft, out to +-{w} ft: {n_axis} points \
          each), {VF_PSI_N} headings; coasting {VF_COAST_MIN_S:.4} s x 2^k up to 300 s with goal capture; strict \
          reads, causal (a move's total never below the largest value it reads); goal: the straight trim within \
-         {GOAL_TOL_FT} ft and {GOAL_TOL_DEG} deg, entering it costing the straight leg on to the target at \
-         {SPEED} ft/s (arrival = {arrival}) ({solve_note}). Exact: the true Dubins optimum to the target pose, shorter \
+         {GOAL_TOL_FT} ft and {GOAL_TOL_DEG} deg, entering it costing the larger of the straight leg on to \
+         the target at {SPEED} ft/s and the heading error at {TURN_RATE} deg/s (arrival = {arrival}) ({solve_note}). Exact: the true Dubins optimum to the target pose, shorter \
          than the planner where a three-arc path wins (trials 4, 7, 13, 29); the value function's own optimum is \
-         the least time to a pose of the goal set plus that leg, 0.01-0.15 s shorter on the planner-optimal \
-         trials and 0.40 s on trial 29 (in each row's outcome: the heading tolerance still saves that much). \
+         the least time to a pose of the goal set plus that leg, a little shorter (in each row's outcome: the \
+         tolerances still save that much). \
          Value function: {summary}; trials {OPEN_TRIALS:?} are known open (the pose is just out of reach of a \
          direct path, within a cell of poses with one, and the trilinear lookup blends both sides), and so is \
          trial {OPEN_THREE_ARC:?} against the 1 % (its value 0.68 s above its problem's optimum).",

@@ -61,15 +61,19 @@ pub enum Arrival {
     /// reaching the set (the thesis's formulation).
     #[default]
     Set,
-    /// Entering the goal set costs the straight-line distance from the
-    /// entry to the goal position at the automaton's least coasting cost
-    /// per foot (over its moving trims: the coasting cost rate over the
-    /// speed; with time costs, the distance at the greatest speed). It is
-    /// exactly the cost of the final straight leg to the goal position when
-    /// that leg is flown at the greatest speed, and never more than the cost
-    /// of any flight there, so the value lies between the cost of reaching
-    /// the set and (up to the heading tolerance's saving) that of reaching
-    /// the goal pose.
+    /// Entering the goal set costs the larger of two lower bounds on the
+    /// flight on to the goal pose: the straight-line distance to the goal
+    /// position at the automaton's least coasting cost per foot (over its
+    /// moving trims: the coasting cost rate over the speed; with time costs,
+    /// the distance at the greatest speed), and, in the horizontal plane,
+    /// the heading error at its least coasting cost per degree of turn (over
+    /// its turning trims; with time costs, the error at the fastest turn
+    /// rate). Every flight covers both the distance and the heading change,
+    /// at no less than these rates, so the terminal cost never exceeds the
+    /// cost of any flight to the goal pose; on a straight approach at the
+    /// goal heading it is exactly the cost of the final leg. The value lies
+    /// between the cost of reaching the set and (up to what the tolerances
+    /// still save) that of reaching the goal pose.
     Pose,
 }
 
@@ -106,6 +110,29 @@ impl Arrival {
                     .fold(f64::INFINITY, f64::min);
                 if per_ft.is_finite() {
                     per_ft.max(0.0)
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// The terminal cost per degree of heading error on `automaton`: 0 for
+    /// [`Arrival::Set`]; for [`Arrival::Pose`] the least coasting cost rate
+    /// over turn rate of its turning trims (0 when none turns). Read only in
+    /// the horizontal plane.
+    pub fn per_deg(self, automaton: &Automaton) -> f64 {
+        match self {
+            Arrival::Set => 0.0,
+            Arrival::Pose => {
+                let per_deg = automaton
+                    .trims()
+                    .iter()
+                    .filter(|t| t.turn_rate_deg_s != 0.0)
+                    .map(|t| t.coast_cost_rate / t.turn_rate_deg_s.abs())
+                    .fold(f64::INFINITY, f64::min);
+                if per_deg.is_finite() {
+                    per_deg.max(0.0)
                 } else {
                     0.0
                 }

@@ -433,3 +433,32 @@ fn an_arrival_rule_round_trips_and_charges_the_distance_at_the_least_cost_per_ft
     .unwrap();
     assert_eq!(Arrival::Pose.per_ft(&rest), 0.0);
 }
+
+#[test]
+fn a_pose_arrival_in_the_plane_charges_the_larger_of_the_distance_and_the_heading_error() {
+    // 50 ft/s, 20 deg/s at 1 s per s: 1/50 s per ft and 1/20 s per deg of heading error
+    let a = lateral();
+    assert_eq!(Arrival::Pose.per_deg(&a), 1.0 / 20.0);
+    assert_eq!(Arrival::Set.per_deg(&a), 0.0);
+    let grid = lateral_grid(5, 36);
+    let goal = Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+    let p = MaProblem::new(&a, &grid, goal, CoastRule::Fixed(0.5), 10.0).with_arrival(Arrival::Pose);
+    // 10 ft at the goal heading: the leg, 0.2 s
+    assert!((p.arrival_cost(&[-10.0, 0.0, 0.0]) - 0.2).abs() < 1e-12);
+    // at the goal position 4 deg off (either side, across the wrap): the turn, 0.2 s
+    assert!((p.arrival_cost(&[0.0, 0.0, 4.0]) - 0.2).abs() < 1e-12);
+    assert!((p.arrival_cost(&[0.0, 0.0, 356.0]) - 0.2).abs() < 1e-12);
+    // both: the larger bound, not the sum (one flight covers both at once)
+    assert!((p.arrival_cost(&[6.0, 8.0, -3.0]) - 0.2).abs() < 1e-12);
+    assert!((p.arrival_cost(&[3.0, 0.0, -5.0]) - 0.25).abs() < 1e-12);
+    assert_eq!(p.terminal(1, &[3.0, 0.0, -5.0]), Some(p.arrival_cost(&[3.0, 0.0, -5.0])));
+    // a straight-only automaton turns nowhere: only the distance counts
+    let straight = Automaton::fully_connected(
+        "straight",
+        Kinematics::HorizontalPlane,
+        ManeuverModel::Instantaneous,
+        vec![Trim::new(1, 50.0)],
+    )
+    .unwrap();
+    assert_eq!(Arrival::Pose.per_deg(&straight), 0.0);
+}

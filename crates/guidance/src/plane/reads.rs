@@ -78,7 +78,8 @@ impl Kernel<'_, '_> {
     ) -> f64 {
         let Some((cx, cy, ch)) = self.landing(mv, (i, j, k), xy) else {
             // in the goal set: the switch chain into the goal trim, and the terminal cost there
-            return mv.cost + self.to_goal[mv.to_mode] + self.problem.arrival_cost(&[xy.0, xy.1]);
+            let psi = self.disp[mv.row * self.nk + k][2];
+            return mv.cost + self.to_goal[mv.to_mode] + self.problem.arrival_cost(&[xy.0, xy.1, psi]);
         };
         if cx.lo == OUT || cy.lo == OUT || ch.lo == OUT {
             return f64::INFINITY;
