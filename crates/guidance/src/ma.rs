@@ -461,9 +461,16 @@ impl<'a> MaProblem<'a> {
     /// accumulated cost to compare with the value.
     #[inline]
     pub fn arrival_cost(&self, state: &[f64]) -> f64 {
-        if self.arrival_per_ft == 0.0 && self.arrival_per_deg == 0.0 {
+        if self.arrival == Arrival::Set {
             return 0.0;
         }
+        self.pose_arrival_cost(state)
+    }
+
+    /// [`MaProblem::arrival_cost`] for [`Arrival::Pose`] (out of line: the
+    /// decisions of the default rule only test the rule).
+    #[inline(never)]
+    fn pose_arrival_cost(&self, state: &[f64]) -> f64 {
         match self.automaton.kinematics() {
             Kinematics::Line => self.arrival_per_ft * state[0].abs(),
             Kinematics::VerticalPlane => self.arrival_per_ft * state[0].hypot(state[1]),
