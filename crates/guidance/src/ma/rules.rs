@@ -99,22 +99,7 @@ impl Arrival {
     /// `automaton`: 0 for [`Arrival::Set`]; for [`Arrival::Pose`] the least
     /// coasting cost rate over speed of its moving trims (0 when none moves).
     pub fn per_ft(self, automaton: &Automaton) -> f64 {
-        match self {
-            Arrival::Set => 0.0,
-            Arrival::Pose => {
-                let per_ft = automaton
-                    .trims()
-                    .iter()
-                    .filter(|t| t.velocity != 0.0)
-                    .map(|t| t.coast_cost_rate / t.velocity.abs())
-                    .fold(f64::INFINITY, f64::min);
-                if per_ft.is_finite() {
-                    per_ft.max(0.0)
-                } else {
-                    0.0
-                }
-            }
-        }
+        self.least_cost_per(automaton, |t| t.velocity)
     }
 
     /// The terminal cost per degree of heading error on `automaton`: 0 for
@@ -122,21 +107,26 @@ impl Arrival {
     /// over turn rate of its turning trims (0 when none turns). Read only in
     /// the horizontal plane.
     pub fn per_deg(self, automaton: &Automaton) -> f64 {
-        match self {
-            Arrival::Set => 0.0,
-            Arrival::Pose => {
-                let per_deg = automaton
-                    .trims()
-                    .iter()
-                    .filter(|t| t.turn_rate_deg_s != 0.0)
-                    .map(|t| t.coast_cost_rate / t.turn_rate_deg_s.abs())
-                    .fold(f64::INFINITY, f64::min);
-                if per_deg.is_finite() {
-                    per_deg.max(0.0)
-                } else {
-                    0.0
-                }
-            }
+        self.least_cost_per(automaton, |t| t.turn_rate_deg_s)
+    }
+
+    /// The least coasting cost rate over `rate` (per s) of the trims whose
+    /// `rate` is not 0, never below 0 (0 for [`Arrival::Set`] and when no trim
+    /// has one).
+    fn least_cost_per(self, automaton: &Automaton, rate: impl Fn(&automaton::Trim) -> f64) -> f64 {
+        if self == Arrival::Set {
+            return 0.0;
+        }
+        let least = automaton
+            .trims()
+            .iter()
+            .filter(|t| rate(t) != 0.0)
+            .map(|t| t.coast_cost_rate / rate(t).abs())
+            .fold(f64::INFINITY, f64::min);
+        if least.is_finite() {
+            least.max(0.0)
+        } else {
+            0.0
         }
     }
 }
