@@ -36,7 +36,8 @@ impl GoalSet {
 }
 
 /// Smallest absolute difference of a heading from 0, deg, in `[0, 180]`.
-fn heading_error_deg(psi: f64) -> f64 {
+#[inline]
+pub(crate) fn heading_error_deg(psi: f64) -> f64 {
     ((psi + 180.0).rem_euclid(360.0) - 180.0).abs()
 }
 

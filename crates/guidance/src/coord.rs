@@ -361,7 +361,7 @@ impl RestBound {
     /// The bound at relative pose `s` (`[x ft, y ft, psi deg]`, the goal at the origin heading 0).
     pub fn at(&self, s: &[f64]) -> f64 {
         let dist = (s[0].hypot(s[1]) - self.tol_ft).max(0.0);
-        let turn = ((s[2] + 180.0).rem_euclid(360.0) - 180.0).abs();
+        let turn = crate::capture::heading_error_deg(s[2]);
         (self.per_ft * dist).max(self.per_deg * (turn - self.tol_deg).max(0.0))
     }
 }

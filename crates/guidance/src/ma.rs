@@ -475,7 +475,7 @@ impl<'a> MaProblem<'a> {
             Kinematics::Line => self.arrival_per_ft * state[0].abs(),
             Kinematics::VerticalPlane => self.arrival_per_ft * state[0].hypot(state[1]),
             Kinematics::HorizontalPlane => {
-                let heading_err = ((state[2] + 180.0).rem_euclid(360.0) - 180.0).abs();
+                let heading_err = crate::capture::heading_error_deg(state[2]);
                 (self.arrival_per_ft * state[0].hypot(state[1])).max(self.arrival_per_deg * heading_err)
             }
         }

@@ -373,7 +373,7 @@ where
     let straight = automaton.trims().iter().position(|q| q.turn_rate_deg_s == 0.0);
     loop {
         if let (Some((depth, half, deg)), Some(q)) = (settings.final_region, straight) {
-            let e_psi = ((rel[2] + 180.0).rem_euclid(360.0) - 180.0).abs();
+            let e_psi = crate::capture::heading_error_deg(rel[2]);
             let inside = |k: f64| rel[0] < 0.0 && rel[0] >= -k * depth && rel[1].abs() <= k * half && e_psi <= k * deg;
             if !finishing && inside(1.0) {
                 // the goal's axis, in the straight trim, from abeam the vehicle
@@ -420,7 +420,7 @@ where
             // the crossing, by linear interpolation along the step
             let f = -rel[0] / (next[0] - rel[0]);
             let y = rel[1] + f * (next[1] - rel[1]);
-            let e_psi = ((next[2] + 180.0).rem_euclid(360.0) - 180.0).abs();
+            let e_psi = crate::capture::heading_error_deg(next[2]);
             if y.abs() <= settings.gate_half_width_ft && e_psi <= settings.gate_heading_deg {
                 let pose = plant.pose();
                 points.push(TrackPoint { t, pose, reference: absolute(&r.pose(t), goal), mode });

@@ -269,7 +269,3 @@ struct Stencil {
     iy: [usize; 2],
     ih: [usize; 2],
 }
-
-pub(super) fn heading_err(psi: f64) -> f64 {
-    ((psi + 180.0).rem_euclid(360.0) - 180.0).abs()
-}
