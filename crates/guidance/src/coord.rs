@@ -305,11 +305,10 @@ pub fn flown_cost_by<V: crate::ValueSource + ?Sized>(
 }
 
 /// A lower bound of the cost of the rest of any flight of a horizontal-plane problem to its goal
-/// set, from the automaton alone: the vehicle covers at most `v_max` ft and turns at most
-/// `w_max` deg per second (over its trims and timed maneuvers), and a second costs at least
-/// `rate` (its least coasting cost rate, and cost per second of a timed maneuver). A maneuver
-/// that moves or turns in no time makes that part of the bound 0; a negative cost makes all of
-/// it 0.
+/// set, from the automaton alone: the distance to the goal disc and the turn onto the goal's
+/// heading window at the automaton's least cost per ft and per degree (the larger of the two;
+/// `ma::least_cost_rates`: the least cost rate over the greatest speed and turn rate of its
+/// trims and timed maneuvers).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RestBound {
     /// Cost per ft of distance to the goal disc.
@@ -325,37 +324,9 @@ pub struct RestBound {
 impl RestBound {
     /// The bound of `problem`'s automaton and goal.
     pub fn of(problem: &crate::MaProblem<'_>) -> Self {
-        let a = problem.automaton();
-        let (mut v, mut w) = (0.0_f64, 0.0_f64);
-        let mut rate = f64::INFINITY;
-        for t in a.trims() {
-            v = v.max(t.velocity.abs());
-            w = w.max(t.turn_rate_deg_s.abs());
-            rate = rate.min(t.coast_cost_rate);
-        }
-        for m in a.maneuvers() {
-            let d = m.displacement.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if m.cost < 0.0 {
-                rate = 0.0;
-            }
-            if m.duration_s > 0.0 {
-                v = v.max(d / m.duration_s);
-                w = w.max(m.heading_change_deg.abs() / m.duration_s);
-                rate = rate.min(m.cost / m.duration_s);
-            } else {
-                // instantaneous: it may move or turn for nothing
-                if d > 0.0 {
-                    v = f64::INFINITY;
-                }
-                if m.heading_change_deg != 0.0 {
-                    w = f64::INFINITY;
-                }
-            }
-        }
-        let rate = if rate.is_finite() && rate > 0.0 { rate } else { 0.0 };
-        let per = |top: f64| if top > 0.0 && top.is_finite() { rate / top } else { 0.0 };
+        let (per_ft, per_deg) = crate::ma::least_cost_rates(problem.automaton());
         let goal = problem.goal();
-        Self { per_ft: per(v), per_deg: per(w), tol_ft: goal.position_tolerance, tol_deg: goal.heading_tolerance_deg }
+        Self { per_ft, per_deg, tol_ft: goal.position_tolerance, tol_deg: goal.heading_tolerance_deg }
     }
 
     /// The bound at relative pose `s` (`[x ft, y ft, psi deg]`, the goal at the origin heading 0).

@@ -426,7 +426,8 @@ impl<'p, 'a> Kernel<'p, 'a> {
             }
             r
         };
-        let goal_heading = disp.iter().map(|d| crate::capture::heading_error_deg(d[2]) <= dp_goal.heading_tolerance_deg).collect();
+        let goal_heading =
+            disp.iter().map(|d| crate::capture::heading_error_deg(d[2]) <= dp_goal.heading_tolerance_deg).collect();
         Some(Self {
             problem,
             m,

@@ -63,15 +63,15 @@ pub enum Arrival {
     Set,
     /// Entering the goal set costs the larger of two lower bounds on the
     /// flight on to the goal pose: the straight-line distance to the goal
-    /// position at the automaton's least coasting cost per foot (over its
-    /// moving trims: the coasting cost rate over the speed; with time costs,
-    /// the distance at the greatest speed), and, in the horizontal plane,
-    /// the heading error at its least coasting cost per degree of turn (over
-    /// its turning trims; with time costs, the error at the fastest turn
-    /// rate). Every flight covers both the distance and the heading change,
-    /// at no less than these rates, so the terminal cost never exceeds the
-    /// cost of any flight to the goal pose; on a straight approach at the
-    /// goal heading it is exactly the cost of the final leg. The value lies
+    /// position at the automaton's least cost per foot, and, in the
+    /// horizontal plane, the heading error at its least cost per degree of
+    /// turn (`least_cost_rates`: its least cost rate over its greatest speed
+    /// and turn rate, trims and timed maneuvers; with time costs, the
+    /// distance at the greatest speed and the error at the fastest turn).
+    /// Every flight covers both the distance and the heading change, at no
+    /// less than these rates, so the terminal cost never exceeds the cost of
+    /// any flight to the goal pose; on a straight approach at the goal
+    /// heading at the greatest speed it is exactly the cost of the final leg. The value lies
     /// between the cost of reaching the set and (up to what the tolerances
     /// still save) that of reaching the goal pose.
     Pose,
@@ -97,36 +97,62 @@ impl Arrival {
 
     /// The terminal cost per foot of distance to the goal position on
     /// `automaton`: 0 for [`Arrival::Set`]; for [`Arrival::Pose`] the least
-    /// coasting cost rate over speed of its moving trims (0 when none moves).
+    /// cost per foot of any flight ([`least_cost_rates`]).
     pub fn per_ft(self, automaton: &Automaton) -> f64 {
-        self.least_cost_per(automaton, |t| t.velocity)
+        match self {
+            Arrival::Set => 0.0,
+            Arrival::Pose => least_cost_rates(automaton).0,
+        }
     }
 
     /// The terminal cost per degree of heading error on `automaton`: 0 for
-    /// [`Arrival::Set`]; for [`Arrival::Pose`] the least coasting cost rate
-    /// over turn rate of its turning trims (0 when none turns). Read only in
-    /// the horizontal plane.
+    /// [`Arrival::Set`]; for [`Arrival::Pose`] the least cost per degree of
+    /// turn of any flight ([`least_cost_rates`]). Read only in the horizontal
+    /// plane.
     pub fn per_deg(self, automaton: &Automaton) -> f64 {
-        self.least_cost_per(automaton, |t| t.turn_rate_deg_s)
+        match self {
+            Arrival::Set => 0.0,
+            Arrival::Pose => least_cost_rates(automaton).1,
+        }
     }
+}
 
-    /// The least coasting cost rate over `rate` (per s) of the trims whose
-    /// `rate` is not 0, never below 0 (0 for [`Arrival::Set`] and when no trim
-    /// has one).
-    fn least_cost_per(self, automaton: &Automaton, rate: impl Fn(&automaton::Trim) -> f64) -> f64 {
-        if self == Arrival::Set {
-            return 0.0;
+/// The least cost per foot moved and per degree turned of any flight of
+/// `automaton`, from the automaton alone: the vehicle covers at most `v_max`
+/// ft and turns at most `w_max` deg per second (over its trims and timed
+/// maneuvers), and a second costs at least `rate` (its least coasting cost
+/// rate, and cost per second of a timed maneuver), so a flight costs at least
+/// `rate / v_max` per ft and `rate / w_max` per degree. A maneuver that moves
+/// or turns in no time makes that rate 0; a negative cost makes both 0; so
+/// does an automaton that does not move (or turn) at all.
+pub(crate) fn least_cost_rates(automaton: &Automaton) -> (f64, f64) {
+    let (mut v, mut w) = (0.0_f64, 0.0_f64);
+    let mut rate = f64::INFINITY;
+    for t in automaton.trims() {
+        v = v.max(t.velocity.abs());
+        w = w.max(t.turn_rate_deg_s.abs());
+        rate = rate.min(t.coast_cost_rate);
+    }
+    for m in automaton.maneuvers() {
+        let d = m.displacement.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if m.cost < 0.0 {
+            rate = 0.0;
         }
-        let least = automaton
-            .trims()
-            .iter()
-            .filter(|t| rate(t) != 0.0)
-            .map(|t| t.coast_cost_rate / rate(t).abs())
-            .fold(f64::INFINITY, f64::min);
-        if least.is_finite() {
-            least.max(0.0)
+        if m.duration_s > 0.0 {
+            v = v.max(d / m.duration_s);
+            w = w.max(m.heading_change_deg.abs() / m.duration_s);
+            rate = rate.min(m.cost / m.duration_s);
         } else {
-            0.0
+            // instantaneous: it may move or turn for nothing
+            if d > 0.0 {
+                v = f64::INFINITY;
+            }
+            if m.heading_change_deg != 0.0 {
+                w = f64::INFINITY;
+            }
         }
     }
+    let rate = if rate.is_finite() && rate > 0.0 { rate } else { 0.0 };
+    let per = |top: f64| if top > 0.0 && top.is_finite() { rate / top } else { 0.0 };
+    (per(v), per(w))
 }
