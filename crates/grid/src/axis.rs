@@ -53,6 +53,10 @@ pub enum AxisSpec {
         /// Largest spacing: growth stops there (default: no cap).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max_step: Option<f64>,
+        /// From this distance on, another growth factor and cap (default:
+        /// none, the same spacing rule out to the ends).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        outer: Option<OuterZone>,
     },
     /// Explicit breakpoints, strictly increasing.
     Explicit {
@@ -86,8 +90,9 @@ impl AxisSpec {
         match self {
             AxisSpec::Uniform { name, min, max, n } => Axis::uniform(*min, *max, *n).map(|a| a.named(name)),
             AxisSpec::Logarithmic { name, min, max, n } => Axis::logarithmic(*min, *max, *n).map(|a| a.named(name)),
-            AxisSpec::Geometric { name, center, inner_step, ratio, half_width, max_step } => {
-                Axis::geometric_capped(*center, *inner_step, *ratio, max_step.unwrap_or(f64::INFINITY), *half_width)
+            AxisSpec::Geometric { name, center, inner_step, ratio, half_width, max_step, outer } => {
+                let max_step = max_step.unwrap_or(f64::INFINITY);
+                Axis::geometric_zoned(*center, *inner_step, *ratio, max_step, *outer, *half_width)
                     .map(|a| a.named(name))
             }
             AxisSpec::Explicit { name, points } => Axis::explicit(points.clone()).map(|a| a.named(name)),
@@ -106,6 +111,22 @@ impl AxisSpec {
             | AxisSpec::Periodic { name, .. } => name,
         }
     }
+}
+
+/// The outer zone of a geometric axis ([`Axis::geometric_zoned`]): from
+/// `from` (distance from the centre) on, the spacing grows by `ratio` per cell
+/// up to `max_step` instead. Fine cells over a middle region and coarse ones
+/// beyond it: e.g. cells of at most 50 ft within 3,400 ft of a goal, where
+/// the final turns of paths into it run, growing to 150 ft out to the edge.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OuterZone {
+    /// Distance from the centre where the zone begins, > 0.
+    pub from: f64,
+    /// Growth factor of the spacing there, >= 1.
+    pub ratio: f64,
+    /// Largest spacing there, > 0.
+    pub max_step: f64,
 }
 
 fn rename_error(e: GridError, name: &str) -> GridError {
@@ -302,6 +323,35 @@ impl Axis {
         max_step: f64,
         half_width: f64,
     ) -> Result<Self, GridError> {
+        Self::geometric_zoned(center, inner_step, ratio, max_step, None, half_width)
+    }
+
+    /// As [`Axis::geometric_capped`], and beyond `outer.from` from the
+    /// centre the spacing follows `outer` (its own growth factor and cap):
+    /// after each cell the next step is the last one times the ratio of the
+    /// zone the cell ends in, capped by that zone's `max_step`.
+    ///
+    /// # Errors
+    /// As [`Axis::geometric_capped`], and an outer zone with a non-positive
+    /// or non-finite `from` or `max_step`, or a `ratio` below 1.
+    pub fn geometric_zoned(
+        center: f64,
+        inner_step: f64,
+        ratio: f64,
+        max_step: f64,
+        outer: Option<OuterZone>,
+        half_width: f64,
+    ) -> Result<Self, GridError> {
+        if let Some(z) = outer {
+            if !(z.from > 0.0 && z.from.is_finite() && z.ratio >= 1.0 && z.ratio.is_finite())
+                || !(z.max_step > 0.0 && z.max_step.is_finite())
+            {
+                return Err(bad(format!(
+                    "geometric axis outer zone needs from > 0, ratio >= 1, max_step > 0; got {}, {}, {}",
+                    z.from, z.ratio, z.max_step
+                )));
+            }
+        }
         if !(max_step >= inner_step) {
             return Err(bad(format!("geometric axis needs max_step >= inner_step, got {max_step} < {inner_step}")));
         }
@@ -320,7 +370,10 @@ impl Axis {
                 at = half_width;
             }
             offsets.push(at);
-            step = (step * ratio).min(max_step);
+            step = match outer {
+                Some(z) if at >= z.from => (step * z.ratio).min(z.max_step),
+                _ => (step * ratio).min(max_step),
+            };
             if 2 * offsets.len() > MAX_AXIS_POINTS {
                 return Err(bad(format!("geometric axis would have more than {MAX_AXIS_POINTS} points")));
             }
@@ -776,6 +829,61 @@ mod tests {
         for k in 0..p.len() {
             assert!((p[k] + p[p.len() - 1 - k]).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn an_outer_zone_changes_the_spacing_from_its_distance_on() {
+        // 10 ft cells growing by 1.1 up to 20 ft, then from 100 ft on by 1.5 up to 60 ft
+        let z = OuterZone { from: 100.0, ratio: 1.5, max_step: 60.0 };
+        let a = Axis::geometric_zoned(0.0, 10.0, 1.1, 20.0, Some(z), 500.0).unwrap();
+        let p = a.points();
+        let mid = p.len() / 2;
+        let steps: Vec<f64> = p[mid..].windows(2).map(|w| w[1] - w[0]).collect();
+        let mut at = 0.0;
+        for (k, s) in steps.iter().enumerate() {
+            if k + 1 == steps.len() {
+                break; // the last cell is clipped to the half width
+            }
+            if at < 100.0 {
+                assert!(*s <= 20.0 + 1e-12, "cell {k} at {at} ft is {s} ft");
+            }
+            if k > 0 {
+                let prev = steps[k - 1];
+                let want = if at >= 100.0 { (prev * 1.5).min(60.0) } else { (prev * 1.1).min(20.0) };
+                assert!((s - want).abs() < 1e-9, "cell {k} at {at} ft: {s} ft, want {want}");
+            }
+            at += s;
+        }
+        assert!(steps.iter().any(|s| (*s - 60.0).abs() < 1e-9), "{steps:?}");
+        assert_eq!((p[0], *p.last().unwrap()), (-500.0, 500.0));
+        for k in 0..p.len() {
+            assert!((p[k] + p[p.len() - 1 - k]).abs() < 1e-12);
+        }
+        // without the zone it is the capped axis; an outer zone beyond the half width changes nothing
+        let capped = Axis::geometric_capped(0.0, 10.0, 1.1, 20.0, 500.0).unwrap();
+        let far = OuterZone { from: 600.0, ..z };
+        assert_eq!(Axis::geometric_zoned(0.0, 10.0, 1.1, 20.0, Some(far), 500.0).unwrap().points(), capped.points());
+        assert_eq!(Axis::geometric_zoned(0.0, 10.0, 1.1, 20.0, None, 500.0).unwrap().points(), capped.points());
+        // bad zones name what is wrong
+        for bad in [OuterZone { from: 0.0, ..z }, OuterZone { ratio: 0.9, ..z }, OuterZone { max_step: f64::NAN, ..z }]
+        {
+            let e = Axis::geometric_zoned(0.0, 10.0, 1.1, 20.0, Some(bad), 500.0).unwrap_err();
+            assert!(e.to_string().contains("outer zone"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_geometric_spec_reads_its_outer_zone() {
+        let text = r#"{"kind": "geometric", "name": "x [ft]", "center": 0.0, "inner_step": 10.0, "ratio": 1.1,
+            "max_step": 20.0, "half_width": 500.0, "outer": {"from": 100.0, "ratio": 1.5, "max_step": 60.0}}"#;
+        let spec: AxisSpec = serde_json::from_str(text).unwrap();
+        let z = OuterZone { from: 100.0, ratio: 1.5, max_step: 60.0 };
+        assert_eq!(
+            spec.build().unwrap().points(),
+            Axis::geometric_zoned(0.0, 10.0, 1.1, 20.0, Some(z), 500.0).unwrap().points()
+        );
+        let typo = text.replace("\"from\"", "\"start\"");
+        assert!(serde_json::from_str::<AxisSpec>(&typo).is_err());
     }
 
     #[test]

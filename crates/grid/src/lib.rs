@@ -26,7 +26,7 @@ mod grid;
 pub mod storage;
 mod table;
 
-pub use axis::{Axis, AxisSpec, MAX_AXIS_POINTS, SNAP};
+pub use axis::{Axis, AxisSpec, OuterZone, MAX_AXIS_POINTS, SNAP};
 pub use bound::RadialBound;
 pub use grid::{lerp_finite, Grid, Stencil, MAX_DIMS};
 pub use table::ValueTable;

@@ -49,12 +49,19 @@ const TAB_PSI: usize = 72; // 5 deg
 /// formulation (xtask/src/casestudy/lateral.rs: geometric x/y, geometric coasting steps with goal
 /// capture, strict reads) scaled to R = 1700 ft. x and y geometric about the target (inner step,
 /// ratio, largest step, half width, ft): cells of R/60 at the target, so that the goal disc spans
-/// whole cells as in the lateral study (5 ft cells, 10 ft goal), growing by 1.2 per cell up to
-/// 100 ft, out to +-6000 ft: the farthest trial is 2693 ft from the target, and the 10,000
+/// whole cells as in the lateral study (5 ft cells, 10 ft goal), growing by 1.05 per cell up to
+/// 50 ft (R/34) out to 2R = 3400 ft from the target ([`VF_OUTER`]), where the last turns of paths
+/// into the goal run (a turn of 180 deg ends 2R from where it began), then by 1.08 per cell up
+/// to 150 ft out to +-6000 ft: the farthest trial is 2693 ft from the target, and the 10,000
 /// random queries (coord_queries.rs) reach 4000 ft in x and y: 49 % of their exact optimal paths
 /// leave +-4000 ft (a turn away from the target first), which a grid to +-4000 ft cannot answer,
 /// and 15 % still leave +-6000 ft (outward headings in the corners; measured, in the report).
-const VF_XY: (f64, f64, f64, f64) = (28.0, 1.05, 100.0, 6000.0);
+/// With 100 ft cells out there (the seventeenth session's grid), the band of poses a last turn
+/// carries into the 60 ft goal, about 120 ft wide, straddled nearly every cell and causal reads
+/// lost it (docs/CASESTUDIES.md, trial 29).
+const VF_XY: (f64, f64, f64, f64) = (28.0, 1.05, 50.0, 6000.0);
+/// The outer zone of the x and y axes: from 3400 ft on, x1.08 per cell up to 150 ft.
+const VF_OUTER: grid::OuterZone = grid::OuterZone { from: 3400.0, ratio: 1.08, max_step: 150.0 };
 /// Headings every 5 deg.
 const VF_PSI_N: usize = 72;
 /// Shortest coasting step, s: 1.25 deg of a turn, 37 ft (below the goal radius); 2^2 of it is a
@@ -65,10 +72,13 @@ const VF_COAST: CoastRule = CoastRule::Geometric { min_s: VF_COAST_MIN_S, max_s:
 /// Goal of the DP: the target pose within these tolerances (also the DP's goal capture along a
 /// coasting step). Smaller relative to R than the lateral study's 10 ft / 5 deg (0.07 R): a goal
 /// set of 120 ft / 5 deg (the lateral goal scaled by R) admits direct paths on trials 10 and 18
-/// (exact times to the set 4.64 s and 6.39 s against 31.63 s and 33.27 s to the pose); at 60 ft /
-/// 2.5 deg the exact time to the set is 0.16-0.56 s below the time to the pose on every trial.
+/// (exact times to the set 4.64 s and 6.39 s against 31.63 s and 33.27 s to the pose). The
+/// heading tolerance sets what the set still saves with the arrival leg ([`VF_ARRIVAL`]): a path
+/// may end its last turn that much early. With the leg, the exact optimum of the problem is below
+/// the pose time by up to 0.076 s on the planner-optimal trials and 0.92 % on trial 29 at
+/// 1.25 deg, against 0.122 s and 1.40 % at 2.5 deg (the seventeenth session's tolerance).
 const GOAL_TOL_FT: f64 = 60.0;
-const GOAL_TOL_DEG: f64 = 2.5;
+const GOAL_TOL_DEG: f64 = 1.25;
 const INF: dp::InfinityRule = dp::InfinityRule::Strict;
 /// Terminal cost of the DP (guidance::Arrival::Pose): entering the goal set costs the larger of
 /// the straight leg from there to the target at 393.7 ft/s and the heading error at 13.269 deg/s
@@ -95,29 +105,25 @@ const VF_TOL_S: f64 = 0.1;
 const LAW_TOL_S: f64 = 0.3;
 /// Trials whose checks are known to fail (docs/CASESTUDIES.md): the target pose is just out of
 /// reach of a direct path (the exact optimum loops, 31.6 s and 33.3 s), 75-150 ft from poses with
-/// one (5-7 s), and the lookup's trilinear read in 100 ft cells blends both sides: 30.97 s and
-/// 31.83 s with causal reads (about 11 s with blend reads, whose blend is carried along the paths).
+/// one (5-7 s), and the lookup's trilinear read in 50 ft cells blends both sides: 31.07 s and
+/// 32.48 s with causal reads (about 12 s with blend reads, whose blend is carried along the paths).
 const OPEN_TRIALS: [u32; 2] = [10, 18];
 /// How far below the exact optimum of its problem (the goal set with the arrival leg) a value may
 /// be, s: trilinear interpolation of a value whose slope is at most 1 s per 393.7 ft can undershoot
-/// it by up to half the time to cross a cell, 0.127 s in the 100 ft outer cells (measured: 0.056 s
-/// on trial 27, 2700 ft out).
+/// it by up to half the time to cross a cell: 0.064 s in the 50 ft cells within 3400 ft of the
+/// target, 0.19 s in the 150 ft cells beyond.
 const SET_SLACK_S: f64 = 0.1;
 /// How far a flight may arrive before the sampled exact time to the goal set, s (the sampling of
 /// `bench::poses::SAMPLING` is within 0.01 s of a finer one).
 const FLOWN_SET_SLACK_S: f64 = 0.02;
-/// Three-arc trials whose lookup is known to miss the 1 % (docs/CASESTUDIES.md): trial 29's value
-/// is 0.68 s above the exact optimum of its problem at the nodes around its pose, +1.05 % against
-/// the Dubins time (the set's offset of 0.56 s hid it before the arrival leg was charged).
-const OPEN_THREE_ARC: [u32; 1] = [29];
 /// Trials whose flown check is known to fail (docs/CASESTUDIES.md): the guidance law's flight is
 /// more than the check's tolerance longer than the optimum on trials 18 (the loop, +0.52 s) and
 /// 10 (+0.41 s); the look-ahead pilot flies both within 0.01 s.
 const OPEN_FLOWN_TRIALS: [u32; 2] = [10, 18];
 /// Trials whose hybrid check is known to fail: the lookups of trials 10 and 18 are distrusted
 /// (their cells straddle the jump), so their hybrid cost is the law's flight
-/// ([`OPEN_FLOWN_TRIALS`]); trial 29 is looked up ([`OPEN_THREE_ARC`]).
-const OPEN_HYBRID_TRIALS: [u32; 3] = [10, 18, 29];
+/// ([`OPEN_FLOWN_TRIALS`]).
+const OPEN_HYBRID_TRIALS: [u32; 2] = [10, 18];
 
 /// Thesis Table 4.2: trial, dpsi (deg), dx (ft), dy (ft), kinematic (s), coordination function (s).
 /// Trial 27 is flown with dx = +2500: the table prints -2500, from where no path
@@ -382,7 +388,7 @@ fn trial_rows(
             (vf.is_finite().then_some(vf), exact),
             0.01,
             true,
-            OPEN_THREE_ARC.contains(&n),
+            false,
         );
     } else {
         if !OPEN_TRIALS.contains(&n) && err.abs() >= worst.vf.0 {
@@ -466,7 +472,7 @@ fn hybrid_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose], pilot: 
             "coordination-vf-hybrid-lookahead",
             "on hybrid costs flown by the look-ahead pilot",
             "hybrid, the flights by the look-ahead pilot",
-            &OPEN_THREE_ARC,
+            &[],
             VF_TOL_S,
         ),
     };
@@ -696,8 +702,8 @@ fn vf_grid() -> Result<Grid, StudyError> {
     let (h, r, m, w) = VF_XY;
     let e = |e: grid::GridError| StudyError::item(STUDY, "value-function grid", e);
     Grid::new(vec![
-        Axis::geometric_capped(0.0, h, r, m, w).map_err(e)?.named("x [ft]"),
-        Axis::geometric_capped(0.0, h, r, m, w).map_err(e)?.named("y [ft]"),
+        Axis::geometric_zoned(0.0, h, r, m, Some(VF_OUTER), w).map_err(e)?.named("x [ft]"),
+        Axis::geometric_zoned(0.0, h, r, m, Some(VF_OUTER), w).map_err(e)?.named("y [ft]"),
         Axis::periodic(0.0, 360.0, VF_PSI_N).map_err(e)?.named("psi [deg]"),
     ])
     .map_err(e)
@@ -713,8 +719,8 @@ fn report_text(solve_note: &str, n_axis: usize, summary: &str) -> String {
          `coordination`: the planner's cost tabulated on {} x {} x {TAB_PSI} relative poses (50 ft, 5 deg) and \
          interpolated (Eq. 4.1); `coordination-vf`: the guidance value function of the automaton read at the \
          relative pose (Eq. 4.1 with the value function), solved as the lateral study's problem scaled by R: x and \
-         y geometric about the target ({h} ft there, x{r} per cell up to {m} ft, out to +-{w} ft: {n_axis} points \
-         each), {VF_PSI_N} headings; coasting {VF_COAST_MIN_S:.4} s x 2^k up to 300 s with goal capture; strict \
+         y geometric about the target ({h} ft there, x{r} per cell up to {m} ft out to {} ft, then x{} per cell \
+         up to {} ft, out to +-{w} ft: {n_axis} points each), {VF_PSI_N} headings; coasting {VF_COAST_MIN_S:.4} s x 2^k up to 300 s with goal capture; strict \
          reads, causal (a move's total never below the largest value it reads); goal: the straight trim within \
          {GOAL_TOL_FT} ft and {GOAL_TOL_DEG} deg, entering it costing the larger of the straight leg on to \
          the target at {SPEED} ft/s and the heading error at {TURN_RATE} deg/s (arrival = {arrival}) ({solve_note}). Exact: the true Dubins optimum to the target pose, shorter \
@@ -722,11 +728,13 @@ fn report_text(solve_note: &str, n_axis: usize, summary: &str) -> String {
          the least time to a pose of the goal set plus that leg, a little shorter (in each row's outcome: the \
          tolerances still save that much). \
          Value function: {summary}; trials {OPEN_TRIALS:?} are known open (the pose is just out of reach of a \
-         direct path, within a cell of poses with one, and the trilinear lookup blends both sides), and so is \
-         trial {OPEN_THREE_ARC:?} against the 1 % (its value 0.68 s above its problem's optimum).",
+         direct path, within a cell of poses with one, and the trilinear lookup blends both sides).",
         radius(),
         TAB_XY.2,
         TAB_XY.2,
+        VF_OUTER.from,
+        VF_OUTER.ratio,
+        VF_OUTER.max_step,
         arrival = VF_ARRIVAL.as_str(),
     )
 }
