@@ -343,9 +343,8 @@ impl Axis {
         half_width: f64,
     ) -> Result<Self, GridError> {
         if let Some(z) = outer {
-            if !(z.from > 0.0 && z.from.is_finite() && z.ratio >= 1.0 && z.ratio.is_finite())
-                || !(z.max_step > 0.0 && z.max_step.is_finite())
-            {
+            let positive = |x: f64| x > 0.0 && x.is_finite();
+            if !(positive(z.from) && z.ratio >= 1.0 && z.ratio.is_finite() && positive(z.max_step)) {
                 return Err(bad(format!(
                     "geometric axis outer zone needs from > 0, ratio >= 1, max_step > 0; got {}, {}, {}",
                     z.from, z.ratio, z.max_step
