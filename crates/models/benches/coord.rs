@@ -5,7 +5,8 @@
 //!
 //! The table has the layout of the case study's LOCAAS coordination function
 //! (xtask/src/casestudy/coordination.rs: x and y geometric about the target, 28 ft x1.05 up to
-//! 100 ft cells, out to +-6000 ft, 72 headings; trilinear reads, strict rule), filled with the
+//! 50 ft cells out to 3400 ft, then x1.08 up to 150 ft out to +-6000 ft, 72 headings; trilinear
+//! reads, strict rule), filled with the
 //! exact Dubins time at its nodes instead of being solved (the lookup cost does not depend on
 //! the values, and the bench starts in a second instead of a minute). Queries: 256 random
 //! vehicle poses within 4000 ft of a target (fixed seed), classify geometry of the case study
@@ -15,7 +16,7 @@
 //! Also the sweep on *flown* costs (`guidance::coord::best_flown_approach`: the guidance law
 //! flown on the table from each candidate, cheapest lookup first, each flight cut short once it
 //! cannot beat the best so far), with the LOCAAS automaton (`fixtures/automata/locaas.toml`)
-//! and the study's coasting steps and 60 ft / 2.5 deg goal, on the first 32 queries; and on
+//! and the study's coasting steps and 60 ft / 1.25 deg goal, on the first 32 queries; and on
 //! *hybrid* costs (`guidance::coord::best_hybrid_approach`: each candidate looked up and judged
 //! by `JumpTest`, one decision each, the distrusted ones flown), on all 256.
 //!
@@ -42,7 +43,8 @@ fn planner(s: &[f64; 3]) -> f64 {
 }
 
 fn table() -> ValueTable {
-    let a = || Axis::geometric_capped(0.0, 28.0, 1.05, 100.0, 6000.0).unwrap();
+    let outer = grid::OuterZone { from: 3400.0, ratio: 1.08, max_step: 150.0 };
+    let a = || Axis::geometric_zoned(0.0, 28.0, 1.05, 50.0, Some(outer), 6000.0).unwrap();
     let g = Grid::new(vec![a(), a(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap();
     let mut v = vec![0.0; g.len()];
     let mut c = [0.0; 3];
@@ -95,7 +97,7 @@ fn coord(c: &mut Criterion) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/automata/locaas.toml");
     let a = automaton::parse_spec(&std::fs::read_to_string(path).unwrap(), path).unwrap();
     let straight = a.trim_index(1).unwrap();
-    let goal = Goal { trims: vec![straight], position_tolerance: 60.0, heading_tolerance_deg: 2.5 };
+    let goal = Goal { trims: vec![straight], position_tolerance: 60.0, heading_tolerance_deg: 1.25 };
     let coast = CoastRule::Geometric { min_s: 1.25 / TURN_RATE, max_s: 300.0, ratio: 2.0 };
     // the table has one mode: every trim reads it (with free switches each trim's value at a pose is
     // the straight trim's), through a three-mode copy
