@@ -35,7 +35,7 @@ use guidance::{Arrival, CoastRule, Goal, MaProblem, Reads};
 use models::dubins::{min_time, shortest_csc, Pose};
 
 use super::coord_queries::{self, Coord, QUERY_HALF_WIDTH_FT};
-use super::{load, solve_ma, within_or_open, InItem, Results, Row, StudyError};
+use super::{load, solve_ma, within, within_or_open, InItem, Results, Row, StudyError};
 use crate::bench::poses::{goal_poses, GoalSet, SAMPLING};
 
 const STUDY: &str = "coordination";
@@ -381,14 +381,14 @@ fn trial_rows(
         if err.abs() / exact >= worst.vf_3arc.0 {
             worst.vf_3arc = (err.abs() / exact, n);
         }
-        within_or_open(
+        within(
             res,
             STUDY,
             &format!("Table 4.2 trial {n} (three-arc optimum, missed by the planner): value function within 1 % of the Dubins time"),
-            (vf.is_finite().then_some(vf), exact),
+            vf.is_finite().then_some(vf),
+            exact,
             0.01,
             true,
-            false,
         );
     } else {
         if !OPEN_TRIALS.contains(&n) && err.abs() >= worst.vf.0 {
