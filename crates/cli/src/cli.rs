@@ -134,7 +134,7 @@ pub struct SolverArgs {
     #[arg(long, default_value_t = 1e-6, value_name = "W")]
     pub min_weight: f64,
     /// How the DP forms a move's total (default: the grid spec's `reads`, else blend): blend
-    /// (cost plus the multilinear read) or causal (never below the largest value it reads;
+    /// (cost plus the multilinear read) or causal (no blend across a jump of the value;
     /// horizontal plane with strict reads only; docs/FORMATS.md, grid spec).
     #[arg(long, value_enum)]
     pub reads: Option<ReadsArg>,
@@ -148,8 +148,9 @@ pub struct SolverArgs {
 pub enum ReadsArg {
     /// The cost plus the multilinear read where the move lands (the thesis's scheme).
     Blend,
-    /// The same, never below the largest value it reads: a jump in the value (the edge of the
-    /// poses with a direct path to a small goal) is not blended out along the paths.
+    /// No blend across a jump in the value (the edge of the poses with a direct path to a small
+    /// goal): a landing cell whose corners straddle one is read on its high side, any other
+    /// read is never below the largest value it reads.
     Causal,
 }
 

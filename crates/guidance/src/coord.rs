@@ -438,8 +438,9 @@ pub struct JumpTest {
 }
 
 impl JumpTest {
-    /// The default margin: twice the crossing cost.
-    pub const FACTOR: f64 = 2.0;
+    /// The default margin: twice the crossing cost (the margin at which causal reads take a
+    /// cell to straddle a jump, [`crate::Reads::JUMP_FACTOR`]).
+    pub const FACTOR: f64 = crate::Reads::JUMP_FACTOR;
 
     /// The test for `problem`'s automaton with the default factor.
     pub fn of(problem: &crate::MaProblem<'_>) -> Self {
@@ -468,12 +469,11 @@ impl JumpTest {
         if !lowest.is_finite() {
             return None;
         }
-        let mut crossing = 0.0;
+        let mut widths = [0.0; 3];
         for (k, axis) in g.axes().iter().enumerate().take(3) {
-            let (i, _, _) = axis.locate(s[k])?;
-            let per = if k < 2 { self.rest.per_ft } else { self.rest.per_deg };
-            crossing += per * axis.cell_width(i);
+            widths[k] = axis.cell_width(axis.locate(s[k])?.0);
         }
+        let crossing = crate::ma::crossing_cost(self.rest.per_ft, self.rest.per_deg, widths);
         Some(CellSpread { lowest, highest, crossing })
     }
 

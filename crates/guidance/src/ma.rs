@@ -10,7 +10,7 @@ use crate::capture::{first_entry_at, GoalSet, CAPTURE_MIN_S};
 mod check;
 mod rules;
 pub use check::{check_problem, ProblemError};
-pub(crate) use rules::least_cost_rates;
+pub(crate) use rules::{crossing_cost, least_cost_rates};
 pub use rules::{Arrival, Reads};
 
 /// Action label of coasting; maneuver `k` has label `k + 1`.

@@ -210,7 +210,7 @@ fn applies(problem: &MaProblem<'_>, settings: &SolverSettings) -> bool {
 
 /// Cell of `x_i + d` on a position axis: lower breakpoint and fraction, or
 /// `lo == OUT` outside the domain.
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy)]
 struct Cell1 {
     lo: u32,
     hi: u32,
@@ -277,8 +277,16 @@ struct Kernel<'p, 'a> {
     /// Per `(row, k)`: whether the heading after the move is within the goal's
     /// heading tolerance.
     goal_heading: Vec<bool>,
-    /// [`Reads::Causal`]: a move's total is at least the largest value it reads.
+    /// [`Reads::Causal`]: a move's total is at least the largest value it reads, or where the
+    /// landing cell straddles a jump, its cost plus the blend of the high side.
     causal: bool,
+    /// Least cost per ft and per degree of the automaton (`ma::least_cost_rates`), for the
+    /// crossing cost of a landing cell ([`Reads::JUMP_FACTOR`]).
+    per_ft: f64,
+    per_deg: f64,
+    /// Cell widths of the x, y (ft) and heading (deg) axes by lower breakpoint (the last
+    /// repeats the one before; the heading's last is the periodic wrap).
+    widths: [Vec<f64>; 3],
     /// The x and y breakpoints, ft.
     px: Vec<f64>,
     py: Vec<f64>,
@@ -449,6 +457,13 @@ impl<'p, 'a> Kernel<'p, 'a> {
             lb_tol,
             goal_heading,
             causal: problem.reads() == Reads::Causal,
+            per_ft: crate::ma::least_cost_rates(problem.automaton()).0,
+            per_deg: crate::ma::least_cost_rates(problem.automaton()).1,
+            widths: std::array::from_fn(|d| {
+                let ax = &g.axes()[d];
+                let n = ax.len();
+                (0..n).map(|i| ax.cell_width(if d < 2 { i.min(n.saturating_sub(2)) } else { i })).collect()
+            }),
             px: g.axes()[0].points().to_vec(),
             py: g.axes()[1].points().to_vec(),
             runs: sweep::heading_runs(g.axes()[2].points()),

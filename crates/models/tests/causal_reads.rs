@@ -87,7 +87,9 @@ fn causal_reads_stop_the_blend_across_a_jump_from_spreading() {
         high_causal += usize::from(c > t + 2.0);
     }
     // the price, not checked: causal reads read a loop within about a cell of the jump on the
-    // side with a direct path (measured on 2026-12-24: 99 of 2000 more than 2 s above, blend 1)
+    // side with a direct path (measured on 2026-12-24, nineteenth session, with the high-side
+    // read of straddling cells: 139 of 2000 more than 2 s above, blend 5; 99 with the
+    // largest-corner floor alone)
     eprintln!(
         "of {n} queries, more than 2 s below the exact time to the goal set: blend {low_blend}, causal \
          {low_causal}; more than 2 s above: blend {high_blend}, causal {high_causal}"

@@ -111,20 +111,9 @@ pub fn row(
     });
 }
 
+/// Check that `got` is within `tol` of `exact` (relative to `exact` when `rel`); `None` is a
+/// run with no solution, a failure.
 pub fn within(res: &mut Results, study: &str, name: &str, got: Option<f64>, exact: f64, tol: f64, rel: bool) {
-    within_or_open(res, study, name, (got, exact), tol, rel, false);
-}
-
-/// [`within`], recorded as a known-open check when `open` (`--check` then fails once it passes).
-pub fn within_or_open(
-    res: &mut Results,
-    study: &str,
-    name: &str,
-    (got, exact): (Option<f64>, f64),
-    tol: f64,
-    rel: bool,
-    open: bool,
-) {
     let lim = if rel { tol * exact } else { tol };
     let passed = got.is_some_and(|g| (g - exact).abs() <= lim);
     let detail = match got {
@@ -135,7 +124,7 @@ pub fn within_or_open(
         ),
         None => format!("no solution, exact {exact:.4} s"),
     };
-    res.assert_or_open(study, name, passed, detail, open);
+    res.assert(study, name, passed, detail);
 }
 
 /// The automaton fixture `fixtures/automata/NAME`.

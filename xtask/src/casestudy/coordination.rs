@@ -16,9 +16,10 @@
 //!   (dynamic programming, the lateral study's formulation scaled to R) read
 //!   at the relative pose; it is the optimum over every path into a 60 ft /
 //!   2.5 deg goal set, three-arc ones included, solved with causal reads
-//!   (`guidance::Reads::Causal`). Trials 10 and 18 are known open: their pose
-//!   is within a cell of poses with a direct path, and the trilinear lookup
-//!   blends the two sides (docs/CASESTUDIES.md);
+//!   (`guidance::Reads::Causal`: a landing cell that straddles a jump of the
+//!   value is read on its high side, with the move's cost). Trials 10 and 18
+//!   sit beside a path discontinuity: their pose is just out of reach of a
+//!   direct path, within a cell of poses with one (docs/CASESTUDIES.md);
 //! * `coordination-vf-blend`: the same, solved with blend reads (the thesis's
 //!   scheme), for comparison: the blend across that jump is carried along the
 //!   paths, and trials 10 and 18 read about 11 s.
@@ -35,7 +36,7 @@ use guidance::{Arrival, CoastRule, Goal, MaProblem, Reads};
 use models::dubins::{min_time, shortest_csc, Pose};
 
 use super::coord_queries::{self, Coord, QUERY_HALF_WIDTH_FT};
-use super::{load, solve_ma, within, within_or_open, InItem, Results, Row, StudyError};
+use super::{load, solve_ma, within, InItem, Results, Row, StudyError};
 use crate::bench::poses::{goal_poses, GoalSet, SAMPLING};
 
 const STUDY: &str = "coordination";
@@ -103,11 +104,13 @@ const VF_TOL_S: f64 = 0.1;
 /// time on the planner-optimal trials, s: the law's decisions of up to a few seconds end its
 /// last turn a little early or late.
 const LAW_TOL_S: f64 = 0.3;
-/// Trials whose checks are known to fail (docs/CASESTUDIES.md): the target pose is just out of
-/// reach of a direct path (the exact optimum loops, 31.6 s and 33.3 s), 75-150 ft from poses with
-/// one (5-7 s), and the lookup's trilinear read in 50 ft cells blends both sides: 31.07 s and
-/// 32.48 s with causal reads (about 12 s with blend reads, whose blend is carried along the paths).
-const OPEN_TRIALS: [u32; 2] = [10, 18];
+/// Trials beside a path discontinuity (docs/CASESTUDIES.md): the target pose is just out of reach
+/// of a direct path (the exact optimum loops, 31.6 s and 33.3 s), 75-150 ft from poses with one
+/// (5-7 s). Blend reads carry the blend of both sides along the paths (about 12 s); causal reads
+/// with the largest-corner floor alone let moves whose blend dips across the jump cost nothing,
+/// and read 31.07 s and 32.48 s (the eighteenth session); with the high-side read of straddling
+/// cells they are within 0.01 s.
+const JUMP_TRIALS: [u32; 2] = [10, 18];
 /// How far below the exact optimum of its problem (the goal set with the arrival leg) a value may
 /// be, s: trilinear interpolation of a value whose slope is at most 1 s per 393.7 ft can undershoot
 /// it by up to half the time to cross a cell: 0.064 s in the 50 ft cells within 3400 ft of the
@@ -116,14 +119,6 @@ const SET_SLACK_S: f64 = 0.1;
 /// How far a flight may arrive before the sampled exact time to the goal set, s (the sampling of
 /// `bench::poses::SAMPLING` is within 0.01 s of a finer one).
 const FLOWN_SET_SLACK_S: f64 = 0.02;
-/// Trials whose flown check is known to fail (docs/CASESTUDIES.md): the guidance law's flight is
-/// more than the check's tolerance longer than the optimum on trials 18 (the loop, +0.52 s) and
-/// 10 (+0.41 s); the look-ahead pilot flies both within 0.01 s.
-const OPEN_FLOWN_TRIALS: [u32; 2] = [10, 18];
-/// Trials whose hybrid check is known to fail: the lookups of trials 10 and 18 are distrusted
-/// (their cells straddle the jump), so their hybrid cost is the law's flight
-/// ([`OPEN_FLOWN_TRIALS`]).
-const OPEN_HYBRID_TRIALS: [u32; 2] = [10, 18];
 
 /// Thesis Table 4.2: trial, dpsi (deg), dx (ft), dy (ft), kinematic (s), coordination function (s).
 /// Trial 27 is flown with dx = +2500: the table prints -2500, from where no path
@@ -194,7 +189,7 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyErro
         format!("worst difference {worst_tab:.3} s"),
     );
     let summary = format!(
-        "largest error {:.3} s (trial {}) on the planner-optimal trials other than {OPEN_TRIALS:?}, {:.2} % \
+        "largest error {:.3} s (trial {}) on the planner-optimal trials, {:.2} % \
          (trial {}) on the three-arc trials",
         worst.vf.0,
         worst.vf.1,
@@ -229,7 +224,7 @@ pub fn run(res: &mut Results, figures: bool, dir: &Path) -> Result<(), StudyErro
 
 /// The same value function solved with blend reads ([`Reads::Blend`], the thesis's scheme):
 /// its Table 4.2 rows (`coordination-vf-blend`), checks that the causal reads of the study's
-/// value function (`causal`) do better on trials [`OPEN_TRIALS`] and on the p95 of the random
+/// value function (`causal`) do better on trials [`JUMP_TRIALS`] and on the p95 of the random
 /// queries (`q`), and the report's paragraph.
 fn blend_comparison(
     res: &mut Results,
@@ -254,7 +249,7 @@ fn blend_comparison(
             exact,
             format!("as coordination-vf, with blend reads: {:+.3} s from the Dubins time", b - exact),
         );
-        if OPEN_TRIALS.contains(&n) {
+        if JUMP_TRIALS.contains(&n) {
             res.assert(
                 STUDY,
                 &format!("Table 4.2 trial {n}: causal reads nearer the Dubins time than blend reads"),
@@ -391,20 +386,18 @@ fn trial_rows(
             true,
         );
     } else {
-        if !OPEN_TRIALS.contains(&n) && err.abs() >= worst.vf.0 {
+        if err.abs() >= worst.vf.0 {
             worst.vf = (err.abs(), n);
         }
-        let passed = (vf - exact).abs() <= VF_TOL_S;
-        res.assert_or_open(
+        res.assert(
             STUDY,
             &format!("Table 4.2 trial {n} (planner optimal): value function within {VF_TOL_S} s of the Dubins time"),
-            passed,
+            (vf - exact).abs() <= VF_TOL_S,
             format!("{vf:.4} s vs exact {exact:.4} s: error {err:+.4} s"),
-            OPEN_TRIALS.contains(&n),
         );
     }
     // the DP's optimum is over the goal set: not (much) below its exact time
-    res.assert_or_open(
+    res.assert(
         STUDY,
         &format!(
             "Table 4.2 trial {n}: value function not below the exact time to the goal set by more than \
@@ -412,7 +405,6 @@ fn trial_rows(
         ),
         vf >= set - SET_SLACK_S,
         format!("{vf:.4} s vs {set:.4} s"),
-        OPEN_TRIALS.contains(&n),
     );
 }
 
@@ -432,8 +424,6 @@ struct TrialCost<'c> {
     /// The cost at a relative pose, and whether it was a flight (then it is checked not to beat
     /// the exact time to the goal set).
     cost: &'c dyn Fn(&[f64; 3]) -> (f64, bool),
-    /// Planner-optimal trials whose check is known to fail.
-    open: &'static [u32],
     /// Tolerance against the Dubins time on the planner-optimal trials, s.
     tol_s: f64,
     /// The problem whose exact optimum a flight must not beat.
@@ -449,7 +439,6 @@ fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Strin
         named: "flown",
         what: "guidance law flown on the value function to the goal set",
         cost: &|s| (c.flown(s), true),
-        open: &OPEN_FLOWN_TRIALS,
         tol_s: LAW_TOL_S,
         problem: c.problem.expect("the study's Coord has its problem"),
     };
@@ -460,24 +449,22 @@ fn flown_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose]) -> Strin
 /// of the value (`coordination-vf-hybrid` rows flown by the law, `coordination-vf-hybrid-lookahead`
 /// by the look-ahead pilot); returns the report's summary.
 fn hybrid_trials(res: &mut Results, c: &Coord<'_>, set_targets: &[Pose], pilot: Pilot) -> String {
-    let (strategy, named, what, open, tol_s): (_, _, _, &'static [u32], _) = match pilot {
+    let (strategy, named, what, tol_s) = match pilot {
         Pilot::Law => (
             "coordination-vf-hybrid",
             "on hybrid costs",
             "hybrid: the lookup, or the flight near a jump of the value",
-            &OPEN_HYBRID_TRIALS,
             LAW_TOL_S,
         ),
         Pilot::LookAhead(_) => (
             "coordination-vf-hybrid-lookahead",
             "on hybrid costs flown by the look-ahead pilot",
             "hybrid, the flights by the look-ahead pilot",
-            &[],
             VF_TOL_S,
         ),
     };
     let problem = c.problem.expect("the study's Coord has its problem");
-    let how = TrialCost { strategy, named, what, cost: &|s| c.hybrid(s, pilot), open, tol_s, problem };
+    let how = TrialCost { strategy, named, what, cost: &|s| c.hybrid(s, pilot), tol_s, problem };
     cost_trials(res, set_targets, &how)
 }
 
@@ -521,25 +508,24 @@ fn cost_trials(res: &mut Results, set_targets: &[Pose], how: &TrialCost<'_>) -> 
             if err.abs() / exact >= worst_3arc.0 {
                 worst_3arc = (err.abs() / exact, n);
             }
-            within_or_open(
+            within(
                 res,
                 STUDY,
                 &format!("Table 4.2 trial {n} (three-arc optimum) {named}: within 1 % of the Dubins time"),
-                (f.is_finite().then_some(f), exact),
+                f.is_finite().then_some(f),
+                exact,
                 0.01,
                 true,
-                how.open.contains(&n),
             );
         } else {
             if err.abs() >= worst.0 {
                 worst = (err.abs(), n);
             }
-            res.assert_or_open(
+            res.assert(
                 STUDY,
                 &format!("Table 4.2 trial {n} (planner optimal) {named}: within {} s of the Dubins time", how.tol_s),
                 err.abs() <= how.tol_s,
                 format!("{f:.4} s vs exact {exact:.4} s: error {err:+.4} s"),
-                how.open.contains(&n),
             );
         }
     }
@@ -721,14 +707,16 @@ fn report_text(solve_note: &str, n_axis: usize, summary: &str) -> String {
          relative pose (Eq. 4.1 with the value function), solved as the lateral study's problem scaled by R: x and \
          y geometric about the target ({h} ft there, x{r} per cell up to {m} ft out to {} ft, then x{} per cell \
          up to {} ft, out to +-{w} ft: {n_axis} points each), {VF_PSI_N} headings; coasting {VF_COAST_MIN_S:.4} s x 2^k up to 300 s with goal capture; strict \
-         reads, causal (a move's total never below the largest value it reads); goal: the straight trim within \
+         reads, causal (a landing cell whose corners straddle a jump read on its high side, any other move's \
+         total never below the largest value it reads); goal: the straight trim within \
          {GOAL_TOL_FT} ft and {GOAL_TOL_DEG} deg, entering it costing the larger of the straight leg on to \
          the target at {SPEED} ft/s and the heading error at {TURN_RATE} deg/s (arrival = {arrival}) ({solve_note}). Exact: the true Dubins optimum to the target pose, shorter \
          than the planner where a three-arc path wins (trials 4, 7, 13, 29); the value function's own optimum is \
          the least time to a pose of the goal set plus that leg, a little shorter (in each row's outcome: the \
          tolerances still save that much). \
-         Value function: {summary}; trials {OPEN_TRIALS:?} are known open (the pose is just out of reach of a \
-         direct path, within a cell of poses with one, and the trilinear lookup blends both sides).",
+         Value function: {summary}; trials {JUMP_TRIALS:?} sit beside a path discontinuity (the pose is just \
+         out of reach of a direct path, within a cell of poses with one), where causal reads keep the loop's \
+         time.",
         radius(),
         TAB_XY.2,
         TAB_XY.2,

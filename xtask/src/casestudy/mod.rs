@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::project_root;
 
-pub use common::{ends_not_faster, fly_all, load, row, solve, solve_ma, within, within_or_open};
+pub use common::{ends_not_faster, fly_all, load, row, solve, solve_ma, within};
 pub use error::{InItem, StudyError};
 
 /// One result row (results.json contract).

@@ -11,22 +11,46 @@ pub enum Reads {
     /// The cost plus the multilinear read (the thesis's scheme).
     #[default]
     Blend,
-    /// The same, but never below the largest value it reads (the corners of
-    /// non-zero weight other than the node itself): a node's value depends
-    /// only on smaller values, the causality of a fast-marching scheme. Where
-    /// the value jumps across a cell (at the edge of the states with a direct
-    /// path to a small goal, the far side needing a loop), a blend of both
-    /// sides reads a path that does not exist; the minimum over moves picks
-    /// the most favourable blend and the next nodes read it, so the error is
+    /// Reads that do not blend across a jump of the value. Where the value
+    /// jumps across a cell (at the edge of the states with a direct path to
+    /// a small goal, the far side needing a loop), a blend of both sides
+    /// reads a path that does not exist; the minimum over moves picks the
+    /// most favourable blend and the next nodes read it, so the error is
     /// carried out along the paths and does not shrink with the cells.
-    /// Causal reads stop it at the cell of the jump, at the price of values
-    /// up to a cell's worth too high beside it (a thin set of direct paths
-    /// the grid cannot resolve is read as needing the loop).
-    /// `guidance::plane` only: other solvers refuse it.
+    /// Two rules stop it at the cell of the jump:
+    ///
+    /// * a landing cell whose corners (of non-zero weight) are more than
+    ///   [`Reads::JUMP_FACTOR`] times the least cost of crossing the cell
+    ///   apart (its x and y widths at the automaton's least cost per ft, its
+    ///   heading width at the least cost per degree) straddles a jump: the
+    ///   move's total is its cost plus the blend of the *high side* alone
+    ///   (the corners within that margin of the highest, their weights
+    ///   renormalised);
+    /// * any other total is the cost plus the blend, but never below the
+    ///   largest value it reads (the corners of non-zero weight other than
+    ///   the node itself): a node's value depends only on smaller values,
+    ///   the causality of a fast-marching scheme.
+    ///
+    /// The first rule charges the move its cost where the second would let
+    /// the largest corner stand for the total: a move whose blend takes a
+    /// small weight of a value far below (a direct path's beside a loop's)
+    /// would otherwise cost nothing, and chains of such moves along the
+    /// jump read values seconds below the loop they fly (measured in
+    /// docs/CASESTUDIES.md, coordination). The price of both: values up to
+    /// a cell's worth too high beside the jump, on the low side (a thin set
+    /// of direct paths the grid cannot resolve is read as needing the
+    /// loop), and more of them on grids whose cells are coarse against the
+    /// turn radius. `guidance::plane` only: other solvers refuse it.
     Causal,
 }
 
 impl Reads {
+    /// Corners of a cell more than this many crossing costs apart straddle a
+    /// jump of the value ([`Reads::Causal`]; the same margin as
+    /// `coord::JumpTest::FACTOR`). Across a cell where the value is smooth
+    /// its corners differ by about the least cost of crossing it.
+    pub const JUMP_FACTOR: f64 = 2.0;
+
     /// The rule as a grid spec and a `.vf` record it: `blend` or `causal`.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -115,6 +139,14 @@ impl Arrival {
             Arrival::Pose => least_cost_rates(automaton).1,
         }
     }
+}
+
+/// The least cost of crossing a cell of widths `widths` (x ft, y ft, heading
+/// deg) at `per_ft` and `per_deg` ([`least_cost_rates`]): the scale of a
+/// smooth value's change across it, against which [`Reads::JUMP_FACTOR`]
+/// judges a jump.
+pub(crate) fn crossing_cost(per_ft: f64, per_deg: f64, widths: [f64; 3]) -> f64 {
+    per_ft * (widths[0] + widths[1]) + per_deg * widths[2]
 }
 
 /// The least cost per foot moved and per degree turned of any flight of

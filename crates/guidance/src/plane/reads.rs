@@ -3,7 +3,8 @@
 //! strict trilinear read, the read without the node's own corner (for
 //! solving the node's own equation), the distance-bound pruning and the
 //! total of a coasting step cut at the goal entry; with causal reads, a
-//! total is never below the largest value it reads.
+//! total is never below the largest value it reads, or where the landing
+//! cell straddles a jump, reads its high side.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -11,7 +12,7 @@ use automaton::Kinematics;
 use dp::HybridProblem;
 
 use super::{Cell1, Kernel, Move, OUT};
-use crate::ma::{coast, Arrival};
+use crate::ma::{coast, Arrival, Reads};
 
 impl Kernel<'_, '_> {
     /// Whether `mv` from node `(i, j, k)` lands where the bound is above
@@ -90,7 +91,13 @@ impl Kernel<'_, '_> {
             } else {
                 usize::MAX
             };
-            let (rest, w, top) = self.corners_causal(values, mv.to_mode, cx, cy, ch, own_at);
+            let (rest, w, top, spread) = self.corners_causal(values, mv.to_mode, cx, cy, ch, own_at);
+            if rest.is_finite() && spread > 0.0 {
+                let margin = self.jump_margin(cx, cy, ch);
+                if spread > margin && margin > 0.0 {
+                    return mv.cost + self.high_side(values, mv.to_mode, cx, cy, ch, margin);
+                }
+            }
             return Self::own_solved(mv.cost, rest, w, own).max(top);
         }
         if mv.to_mode != q || !own.is_finite() {
@@ -98,6 +105,44 @@ impl Kernel<'_, '_> {
         }
         let (rest, w) = self.corners_but(values, q, cx, cy, ch, (i, j, k));
         Self::own_solved(mv.cost, rest, w, own)
+    }
+
+    /// How far apart the corners of the cells `cx, cy, ch` may be before they straddle a jump:
+    /// [`Reads::JUMP_FACTOR`] times the least cost of crossing them (0, and no jump told, for
+    /// an automaton that moves and turns for nothing).
+    #[inline(always)]
+    fn jump_margin(&self, cx: Cell1, cy: Cell1, ch: Cell1) -> f64 {
+        let widths = [self.widths[0][cx.lo as usize], self.widths[1][cy.lo as usize], self.widths[2][ch.lo as usize]];
+        Reads::JUMP_FACTOR * crate::ma::crossing_cost(self.per_ft, self.per_deg, widths)
+    }
+
+    /// The blend of the corners of the cells `cx, cy, ch` of `mode` within `margin` of the
+    /// highest (of non-zero weight), their weights renormalised: the read of a landing cell
+    /// that straddles a jump, on its high side ([`Reads::Causal`]). The corners are finite.
+    #[inline(never)]
+    fn high_side(&self, values: &[AtomicU64], mode: usize, cx: Cell1, cy: Cell1, ch: Cell1, margin: f64) -> f64 {
+        let Stencil { wx, wy, wh, ix, iy, ih } = self.stencil(mode, cx, cy, ch);
+        let mut corners = [(0.0, 0.0); 8];
+        let mut top = f64::NEG_INFINITY;
+        for (n, corner) in corners.iter_mut().enumerate() {
+            let (a, b, c) = (n >> 2, (n >> 1) & 1, n & 1);
+            let w = wx[a] * wy[b] * wh[c];
+            let v = if w == 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                f64::from_bits(values[ix[a] + iy[b] + ih[c]].load(Ordering::Relaxed))
+            };
+            top = top.max(v);
+            *corner = (w, v);
+        }
+        let (mut acc, mut weight) = (0.0, 0.0);
+        for &(w, v) in &corners {
+            if w != 0.0 && v >= top - margin {
+                acc += w * v;
+                weight += w;
+            }
+        }
+        acc / weight
     }
 
     /// The total `cost + w J + rest` with the node's own equation solved
@@ -116,9 +161,11 @@ impl Kernel<'_, '_> {
 
     /// For [`Reads::Causal`](crate::ma::Reads::Causal): the weighted sum of
     /// the corners other than the one at table index `own` (`usize::MAX`:
-    /// none), the weight of that one, and the largest value of the others of
-    /// non-zero weight (`-inf` if there are none). Infinite sum and largest
-    /// value when a corner of non-zero weight is.
+    /// none), the weight of that one, the largest value of the others of
+    /// non-zero weight (`-inf` if there are none), and the spread of every
+    /// corner of non-zero weight (highest less lowest, the one at `own`
+    /// included). Infinite sum and largest value when a corner of non-zero
+    /// weight is.
     #[inline(always)]
     fn corners_causal(
         &self,
@@ -128,13 +175,14 @@ impl Kernel<'_, '_> {
         cy: Cell1,
         ch: Cell1,
         own: usize,
-    ) -> (f64, f64, f64) {
+    ) -> (f64, f64, f64, f64) {
         let Stencil { wx, wy, wh, ix, iy, ih } = self.stencil(mode, cx, cy, ch);
         let first = ix[0] + iy[0] + ih[0];
         if wx[0] * wy[0] * wh[0] != 0.0 && f64::from_bits(values[first].load(Ordering::Relaxed)) == f64::INFINITY {
-            return (f64::INFINITY, 0.0, f64::INFINITY);
+            return (f64::INFINITY, 0.0, f64::INFINITY, f64::INFINITY);
         }
         let (mut acc, mut own_w, mut top) = (0.0, 0.0, f64::NEG_INFINITY);
+        let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
         for a in 0..2 {
             for b in 0..2 {
                 let w2 = wx[a] * wy[b];
@@ -146,10 +194,12 @@ impl Kernel<'_, '_> {
                     own_w += if at == own { w } else { 0.0 };
                     acc += if counted { w * v } else { 0.0 };
                     top = if counted { top.max(v) } else { top };
+                    lowest = if w != 0.0 { lowest.min(v) } else { lowest };
+                    highest = if w != 0.0 { highest.max(v) } else { highest };
                 }
             }
         }
-        (acc, own_w, top)
+        (acc, own_w, top, highest - lowest)
     }
 
     /// The cells `mv` from node `(i, j, k)` lands in (`lo == OUT` outside the
@@ -198,7 +248,7 @@ impl Kernel<'_, '_> {
             return (self.corners(values, mode, cx, cy, ch), 0.0);
         }
         let own = base + i * sx + j * sy + k;
-        let (acc, own_w, _) = self.corners_causal(values, mode, cx, cy, ch, own);
+        let (acc, own_w, _, _) = self.corners_causal(values, mode, cx, cy, ch, own);
         (acc, own_w)
     }
 
@@ -268,4 +318,57 @@ struct Stencil {
     ix: [usize; 2],
     iy: [usize; 2],
     ih: [usize; 2],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ma::{CoastRule, Goal, MaProblem};
+    use dp::{InfinityRule, SolverSettings};
+    use grid::{Axis, Grid};
+
+    /// A Dubins car (50 ft/s, 20 deg/s; 1 s per 50 ft, 1 s per 20 deg) on 20 ft x 20 ft x 5 deg
+    /// cells (crossing cost 0.8 + 0.25 = 1.05 s), causal reads; every value 300 s but where the
+    /// test sets one. A turning coasting step of 3.1 s (62 deg) from a node lands in a cell whose
+    /// corners are all away from the node; `total` is read there.
+    #[test]
+    fn a_causal_read_across_a_jump_reads_the_high_side_and_charges_the_cost() {
+        let text = "format = \"vfguide-automaton/1\"\nname = \"car\"\nkinematics = \"horizontal-plane\"\n\
+                    [maneuver_model]\nkind = \"instantaneous\"\n\
+                    [[trim]]\nid = 1\nvelocity = 50.0\nturn_rate_deg_s = 20.0\nto = [2]\n\
+                    [[trim]]\nid = 2\nvelocity = 50.0\nto = [1]\n";
+        let a = automaton::parse_spec(text, "car.toml").unwrap();
+        let axis = || Axis::uniform(-400.0, 400.0, 41).unwrap();
+        let g = Grid::new(vec![axis(), axis(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap();
+        let goal = Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
+        let p = MaProblem::new(&a, &g, goal, CoastRule::Fixed(3.1), 10.0).with_reads(Reads::Causal);
+        let settings =
+            SolverSettings { tolerance: 1e-6, max_iterations: 10, parallel: false, infinity: InfinityRule::Strict };
+        let k = Kernel::new(&p, &settings).unwrap();
+        // node (-200, 120) ft heading 10 deg (slice 2), the turning trim
+        let (i, j, kk, q) = (10, 26, 2, 0);
+        let mv = k.moves[q].iter().find(|m| m.tau == Some(3.1)).unwrap();
+        let xy = k.landing_xy(mv, (i, j, kk));
+        let (cx, cy, ch) = k.landing(mv, (i, j, kk), xy).unwrap();
+        assert!(cx.lo as usize > i + 1 && ch.t > 0.0 && cx.t > 0.0 && cy.t > 0.0, "{cx:?} {cy:?} {ch:?}");
+        let st = k.stencil(q, cx, cy, ch);
+        let at = |n: usize| st.ix[n >> 2] + st.iy[(n >> 1) & 1] + st.ih[n & 1];
+        let weight = |n: usize| st.wx[n >> 2] * st.wy[(n >> 1) & 1] * st.wh[n & 1];
+        let table = |low: f64, spot: usize| -> Vec<AtomicU64> {
+            (0..2 * k.n).map(|t| AtomicU64::new(if t == at(spot) { low } else { 300.0 }.to_bits())).collect()
+        };
+        // the corner of least weight far below the others: a jump (295 s against a margin of 2.1 s)
+        let spot = (0..8).min_by(|&a, &b| weight(a).total_cmp(&weight(b))).unwrap();
+        let w = weight(spot);
+        assert!(w > 0.0 && w * 295.0 > mv.cost, "the blend's dip {} must exceed the cost {}", w * 295.0, mv.cost);
+        let total = k.total(&table(5.0, spot), mv, (i, j, kk), q, 400.0, xy);
+        // the high side alone (300 s) and the move's 3.1 s; the largest-corner floor alone would
+        // be 300 s, the blend 300 + 3.1 - 295 w
+        assert!((total - (mv.cost + 300.0)).abs() < 1e-9, "total {total}, cost {}", mv.cost);
+        // a smooth cell (one corner 1 s below, within the margin): the blend, never below the
+        // largest corner
+        let smooth = k.total(&table(299.0, spot), mv, (i, j, kk), q, 400.0, xy);
+        let blend = mv.cost + 300.0 - w;
+        assert!((smooth - blend.max(300.0)).abs() < 1e-9, "smooth {smooth} vs {blend}");
+    }
 }
