@@ -829,11 +829,7 @@ mod tests {
     /// 50 ft here), and it is under every value of the solved table.
     #[test]
     fn the_pruning_bound_is_under_every_value() {
-        let text = "format = \"vfguide-automaton/1\"\nname = \"lat\"\nkinematics = \"horizontal-plane\"\n\
-                    [maneuver_model]\nkind = \"instantaneous\"\n\
-                    [[trim]]\nid = 1\nvelocity = 50.0\nturn_rate_deg_s = 20.0\nto = [2]\n\
-                    [[trim]]\nid = 2\nvelocity = 50.0\nto = [1]\n";
-        let a = automaton::parse_spec(text, "lat.toml").unwrap();
+        let a = crate::test_support::car();
         let axis = || Axis::geometric_capped(0.0, 5.0, 1.3, 60.0, 300.0).unwrap();
         let g = Grid::new(vec![axis(), axis(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap();
         let goal = Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };

@@ -333,11 +333,7 @@ mod tests {
     /// corners are all away from the node; `total` is read there.
     #[test]
     fn a_causal_read_across_a_jump_reads_the_high_side_and_charges_the_cost() {
-        let text = "format = \"vfguide-automaton/1\"\nname = \"car\"\nkinematics = \"horizontal-plane\"\n\
-                    [maneuver_model]\nkind = \"instantaneous\"\n\
-                    [[trim]]\nid = 1\nvelocity = 50.0\nturn_rate_deg_s = 20.0\nto = [2]\n\
-                    [[trim]]\nid = 2\nvelocity = 50.0\nto = [1]\n";
-        let a = automaton::parse_spec(text, "car.toml").unwrap();
+        let a = crate::test_support::car();
         let axis = || Axis::uniform(-400.0, 400.0, 41).unwrap();
         let g = Grid::new(vec![axis(), axis(), Axis::periodic(0.0, 360.0, 72).unwrap()]).unwrap();
         let goal = Goal { trims: vec![1], position_tolerance: 10.0, heading_tolerance_deg: 5.0 };
