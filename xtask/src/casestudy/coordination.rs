@@ -93,8 +93,10 @@ const VF_ARRIVAL: Arrival = Arrival::Pose;
 /// read a blend of both sides of the jump, carried out along the paths: trials 10 and 18 read
 /// about 11 s where the exact optimum loops in 31.6 s and 33.3 s (docs/CASESTUDIES.md).
 const VF_READS: Reads = Reads::Causal;
-/// Convergence tolerance of value iteration, s.
-const SOLVE_TOL: f64 = 1e-6;
+/// Convergence tolerance of value iteration, s: no value moves by more than this in the last
+/// sweep. 1e-3 s takes 9 sweeps instead of 15 (1e-6 s), and reads the Table 4.2 poses and 3,000
+/// random queries of our own the same to 0.001 s and 0.001 % (docs/CASESTUDIES.md).
+const SOLVE_TOL: f64 = 1e-3;
 /// Trials of Table 4.2 whose optimum is a three-arc path (RLR/LRL) that the planner misses.
 const THREE_ARC: [u32; 4] = [4, 7, 13, 29];
 /// Tolerance of the value function against the Dubins time on the other trials, s (the
