@@ -434,6 +434,7 @@ impl<'p, 'a> Kernel<'p, 'a> {
             }
             r
         };
+        let (per_ft, per_deg) = crate::ma::least_cost_rates(problem.automaton());
         let goal_heading =
             disp.iter().map(|d| crate::capture::heading_error_deg(d[2]) <= dp_goal.heading_tolerance_deg).collect();
         Some(Self {
@@ -457,8 +458,8 @@ impl<'p, 'a> Kernel<'p, 'a> {
             lb_tol,
             goal_heading,
             causal: problem.reads() == Reads::Causal,
-            per_ft: crate::ma::least_cost_rates(problem.automaton()).0,
-            per_deg: crate::ma::least_cost_rates(problem.automaton()).1,
+            per_ft,
+            per_deg,
             widths: std::array::from_fn(|d| {
                 let ax = &g.axes()[d];
                 let n = ax.len();
