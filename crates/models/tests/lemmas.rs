@@ -3,7 +3,7 @@
 //! random double-integrator maneuver automata.
 
 use automaton::{apply_edits, Automaton, Edit};
-use dp::{InfinityRule, Silent, Solution, Solver, SolverSettings};
+use dp::{InfinityRule, Silent, Solution, Solver, SolverSettings, Termination};
 use grid::{Axis, Grid};
 use guidance::law::{decide, simulate, Reader, SimSettings, ValueSource};
 use guidance::lookahead::{LookaheadPilot, LookaheadSettings};
@@ -22,12 +22,32 @@ fn solve(a: &Automaton, g: &Grid) -> Solution {
     solve_with(a, g, SolverSettings::default().infinity)
 }
 
+/// The solution of value iteration, converged or not: wrap it in [`converged!`].
 fn solve_with(a: &Automaton, g: &Grid, infinity: InfinityRule) -> Solution {
     let zero = a.trims().iter().position(|t| t.velocity == 0.0).unwrap();
     let goal = Goal { trims: vec![zero], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
     let p = MaProblem::new(a, g, goal, CoastRule::ToNextNode, 0.0);
     let s = Solver::new(SolverSettings { tolerance: 1e-10, parallel: false, infinity, ..Default::default() }).unwrap();
     s.solve(&p, &mut Silent).unwrap()
+}
+
+/// The solution `$sol` if value iteration converged; otherwise the case is rejected
+/// (`prop_assume!`). The lemmas are statements about the fixed point of Eq. 2.1, and a
+/// table stopped at the iteration cap is only an upper bound of it, which can break them.
+/// Found by a random run: velocities {-6, -1.5, -0.7, -0.1, 0, 6} ft/s with
+/// amax = 1.762 ft/s^2 stops at 10,000 sweeps with residual 0.51 s and values near
+/// 20,577 s that rise by 0.017 s along a coasting step (saved in
+/// `lemmas.proptest-regressions`). Such cases are rare (6 of 600 automata with
+/// amax in [1.5, 2] ft/s^2 on that velocity set, all with amax in [1.76, 1.77]; none of 300 random
+/// ones): a maneuver landing a hair off a node leaks a near-unreachable region into a
+/// finite value at the slow rate of that hair.
+macro_rules! converged {
+    ($sol:expr) => {{
+        let sol: Solution = $sol;
+        let why = format!("value iteration stopped at {} sweeps, residual {:.3e}", sol.iterations, sol.residual);
+        prop_assume!(sol.termination == Termination::Converged, "{}", why);
+        sol
+    }};
 }
 
 fn velocities(mask: u16) -> Vec<f64> {
@@ -102,7 +122,7 @@ proptest! {
         let nom = ma_automaton("nominal", &vn, amin, amax).unwrap();
         let rcfg = ma_automaton("reconfigured", &vr, amin, amax).unwrap();
         let g = grid();
-        let (jn, jr) = (solve(&nom, &g), solve(&rcfg, &g));
+        let (jn, jr) = (converged!(solve(&nom, &g)), converged!(solve(&rcfg, &g)));
         for (q, t) in nom.trims().iter().enumerate() {
             let r = index_of(&rcfg, t.velocity);
             for node in 0..g.len() {
@@ -148,7 +168,7 @@ proptest! {
         }
         prop_assume!(rcfg.is_strongly_connected());
         let g = grid();
-        let (jn, jr) = (solve(&nom, &g), solve(&rcfg, &g));
+        let (jn, jr) = (converged!(solve(&nom, &g)), converged!(solve(&rcfg, &g)));
         let zero = index_of(&nom, 0.0);
         let p = MaProblem::new(&nom, &g, Goal { trims: vec![zero], position_tolerance: 0.0, heading_tolerance_deg: 0.0 }, CoastRule::ToNextNode, 0.0);
         let usage = primitive_usage(&p, &jn);
@@ -195,7 +215,7 @@ proptest! {
         // renormalised reads: strict ones leave these tables unreached off the goal (maneuvers
         // land between nodes)
         let rule = InfinityRule::Renormalize { min_weight: 1e-6 };
-        let (jn, jr) = (solve_with(&nom, &g, rule), solve_with(&rcfg, &g, rule));
+        let (jn, jr) = (converged!(solve_with(&nom, &g, rule)), converged!(solve_with(&rcfg, &g, rule)));
         let zero = index_of(&rcfg, 0.0);
         // flown to within 0.01 ft of the goal (the DP's goal is the node itself)
         let goal = Goal { trims: vec![zero], position_tolerance: 0.01, heading_tolerance_deg: 0.0 };
@@ -273,7 +293,7 @@ proptest! {
         // renormalised reads: strict ones leave these tables unreached off the goal
         // (maneuvers land between nodes), which would make the property nearly vacuous
         let rule = InfinityRule::Renormalize { min_weight: 1e-6 };
-        let (jn, jr) = (solve_with(&nom, &g, rule), solve_with(&rcfg, &g, rule));
+        let (jn, jr) = (converged!(solve_with(&nom, &g, rule)), converged!(solve_with(&rcfg, &g, rule)));
         let zero = index_of(&nom, 0.0);
         let goal = Goal { trims: vec![zero], position_tolerance: 0.0, heading_tolerance_deg: 0.0 };
         let p = MaProblem::new(&nom, &g, goal, CoastRule::ToNextNode, 0.0);
@@ -321,6 +341,7 @@ proptest! {
         starts in proptest::collection::vec((0usize..14, -8.0f64..8.0), 2),
     ) {
         let NominalRun { a, g, rule, j, zero, goal } = nominal_run(nom_mask, amin, amax);
+        let j = converged!(j);
         let p = MaProblem::new(&a, &g, goal.clone(), CoastRule::ToNextNode, 0.0);
         let reader = Reader { table: &j.values, rule };
         let at_goal = |m: usize, x: &[f64]| goal.contains(automaton::Kinematics::Line, m, x);
@@ -379,6 +400,7 @@ proptest! {
         starts in proptest::collection::vec((0usize..14, -8.0f64..8.0), 2),
     ) {
         let NominalRun { a, g, rule, j, goal, .. } = nominal_run(nom_mask, amin, amax);
+        let j = converged!(j);
         let p = MaProblem::new(&a, &g, goal.clone(), CoastRule::ToNextNode, 0.0);
         let reader = Reader { table: &j.values, rule };
         let at_goal = |m: usize, x: &[f64]| goal.contains(automaton::Kinematics::Line, m, x);
