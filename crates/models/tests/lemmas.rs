@@ -33,14 +33,14 @@ fn solve_with(a: &Automaton, g: &Grid, infinity: InfinityRule) -> Solution {
 
 /// The solution `$sol` if value iteration converged; otherwise the case is rejected
 /// (`prop_assume!`). The lemmas are statements about the fixed point of Eq. 2.1, and a
-/// table stopped at the iteration cap is only an upper bound of it, which can break them.
-/// Found by a random run: velocities {-6, -1.5, -0.7, -0.1, 0, 6} ft/s with
-/// amax = 1.762 ft/s^2 stops at 10,000 sweeps with residual 0.51 s and values near
-/// 20,577 s that rise by 0.017 s along a coasting step (saved in
-/// `lemmas.proptest-regressions`). Such cases are rare (6 of 600 automata with
-/// amax in [1.5, 2] ft/s^2 on that velocity set, all with amax in [1.76, 1.77]; none of 300 random
-/// ones): a maneuver landing a hair off a node leaks a near-unreachable region into a
-/// finite value at the slow rate of that hair.
+/// table stopped at the iteration cap is not one. Such automata exist among the random
+/// ones: states that cannot stop on the grid read each other through renormalised
+/// stencils and count to infinity (docs/RELIABILITY.md, "Found, diagnosed, open"). A
+/// random run of the Definition 2.3 property met one before this guard: velocities
+/// {-6, -1.5, -0.7, -0.1, 0, 6} ft/s, amax = 1.762 ft/s^2, 10,000 sweeps, residual
+/// 0.51 s, values near 20,577 s that rise along a coasting step (saved in
+/// `lemmas.proptest-regressions`). They are rare: on that velocity set 6 of 600
+/// (amin, amax) pairs, all with amax in [1.76, 1.77] ft/s^2; none of 300 random automata.
 macro_rules! converged {
     ($sol:expr) => {{
         let sol: Solution = $sol;
