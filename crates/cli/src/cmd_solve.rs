@@ -335,6 +335,26 @@ pub(crate) fn reads_rule(args: &SolverArgs, spec: &GridSpec, grid: &Path) -> Res
     }
 }
 
+/// What the values of a solve stopped at the iteration cap are, by the rules it read with.
+/// Strict blend reads make the Bellman operator monotone, and the iteration starts above its
+/// fixed point (at infinity, or a warm start's valid values), so it stays above. Renormalised
+/// reads are not monotone (where no path stays on the grid, states can read each other through
+/// their finite corners and count to infinity, docs/RELIABILITY.md), nor are causal reads
+/// (lowering a corner can turn a blend into a high-side read).
+fn unconverged_values(rule: dp::InfinityRule, reads: guidance::Reads) -> &'static str {
+    match (rule, reads) {
+        (dp::InfinityRule::Strict, guidance::Reads::Blend) => "the values are an upper bound of the fixed point",
+        (dp::InfinityRule::Strict, guidance::Reads::Causal) => {
+            "with causal reads the values need not bound the fixed point: raise --max-iterations"
+        }
+        (dp::InfinityRule::Renormalize { .. }, _) => {
+            "with renormalised reads the values need not bound the fixed point (where no path stays on the \
+             grid they can rise without end, docs/RELIABILITY.md): raise --max-iterations, or solve with \
+             --infinity strict"
+        }
+    }
+}
+
 /// Warn when strict reads left most values unreached.
 fn warn_if_sparse(infinity: InfinityRule, finite: usize, total: usize) {
     if infinity == InfinityRule::Strict && finite * 100 < total {
@@ -419,9 +439,11 @@ pub fn run(args: SolveArgs) -> CmdResult {
     })?;
     if sol.termination == Termination::MaxIterations {
         eprintln!(
-            "warning: not converged: the iteration cap {} was reached with residual {:.3e} > tolerance {:e}; \
-             the values are an upper bound of the fixed point",
-            args.solver.max_iterations, sol.residual, settings.tolerance
+            "warning: not converged: the iteration cap {} was reached with residual {:.3e} > tolerance {:e}; {}",
+            args.solver.max_iterations,
+            sol.residual,
+            settings.tolerance,
+            unconverged_values(settings.infinity, solved.reads)
         );
     }
     for n in &notes {

@@ -105,6 +105,76 @@ fn solve_inspect_query_roundtrip() {
     assert!(lines[6]["cost"].as_f64().unwrap() > 0.0);
 }
 
+/// A solve stopped at the iteration cap says so, and what its values are: an upper bound of
+/// the fixed point with strict reads only (renormalised reads are not monotone).
+#[test]
+fn a_solve_stopped_at_the_cap_warns_and_says_what_its_values_bound() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("grid.toml"), SMALL_DI_GRID).unwrap();
+    let spec = fixture("di-nominal.toml");
+    for (rule, says) in
+        [("strict", "an upper bound of the fixed point"), ("renormalize", "need not bound the fixed point")]
+    {
+        let o = vfguide(
+            tmp.path(),
+            &[
+                "solve",
+                spec.to_str().unwrap(),
+                "--grid",
+                "grid.toml",
+                "--goal",
+                "12",
+                "-q",
+                "--max-iterations",
+                "1",
+                "--infinity",
+                rule,
+                "-o",
+                "capped.vf",
+            ],
+        );
+        assert_code(&o, 0);
+        let e = stderr(&o);
+        assert!(
+            e.contains("warning: not converged: the iteration cap 1 was reached") && e.contains(says),
+            "{rule}: {e}"
+        );
+        let o = vfguide(tmp.path(), &["inspect", "capped.vf", "--json"]);
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(v["solver"]["termination"], "max-iterations");
+    }
+    // causal reads (horizontal plane, strict) are not monotone either
+    std::fs::write(
+        tmp.path().join("plane.toml"),
+        "format = \"vfguide-grid/1\"\ncoast_s = 1.0\ninfinity = \"strict\"\nreads = \"causal\"\n\
+         [[axis]]\nkind = \"uniform\"\nmin = -600.0\nmax = 600.0\nn = 13\n\
+         [[axis]]\nkind = \"uniform\"\nmin = -600.0\nmax = 600.0\nn = 13\n\
+         [[axis]]\nkind = \"periodic\"\nmin = 0.0\nperiod = 360.0\nn = 12\n\
+         [goal]\nposition_tolerance_ft = 100.0\nheading_tolerance_deg = 180.0\n",
+    )
+    .unwrap();
+    let spec = fixture("lateral-nominal.toml");
+    let o = vfguide(
+        tmp.path(),
+        &[
+            "solve",
+            spec.to_str().unwrap(),
+            "--grid",
+            "plane.toml",
+            "--goal",
+            "2",
+            "-q",
+            "--max-iterations",
+            "1",
+            "-o",
+            "capped-plane.vf",
+        ],
+    );
+    assert_code(&o, 0);
+    let e = stderr(&o);
+    assert!(e.contains("not converged") && e.contains("with causal reads the values need not bound"), "{e}");
+}
+
 #[test]
 fn damaged_contract_keys_are_bad_input_naming_file_and_key() {
     let tmp = tempfile::tempdir().unwrap();

@@ -25,7 +25,9 @@ pub enum Termination {
     /// The iteration cap was reached first.
     MaxIterations,
     /// The observer asked to stop; the table holds the last full sweep
-    /// (an upper bound of the fixed point, usable to warm-start).
+    /// (usable to warm-start; an upper bound of the fixed point with
+    /// [`crate::InfinityRule::Strict`], whose Bellman operator is monotone,
+    /// not necessarily with renormalised reads).
     Cancelled,
 }
 
