@@ -1,4 +1,7 @@
 //! Command-line definition (clap derive). `docs/CLI.md` is generated from it.
+// The doc comments below are clap help texts, shown verbatim by `--help`: TOML table names
+// such as [[axis]] stay unescaped there, so rustdoc must not read them as links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 use std::path::PathBuf;
 

@@ -178,7 +178,7 @@ struct QueryLine {
     vehicle: [f64; 3],
     /// Target pose, [x ft, y ft, psi deg]: the approach headings are relative to its psi.
     target: [f64; 3],
-    /// Cone centres, deg relative to the target heading (default: [0]).
+    /// Cone centres, deg relative to the target heading (default: `[0]`).
     #[serde(default = "zero_list")]
     approach_deg: Vec<f64>,
     /// Half width of each cone, deg (default 0).
@@ -187,7 +187,7 @@ struct QueryLine {
     /// Sampled headings per cone (default 1, or 5 with a cone).
     #[serde(default)]
     headings: Option<usize>,
-    /// Standoff distances, ft (default: [0]).
+    /// Standoff distances, ft (default: `[0]`).
     #[serde(default = "zero_list")]
     standoff_ft: Vec<f64>,
     /// Trim id of the vehicle (default: the value function's goal trim or --trim).

@@ -12,7 +12,7 @@ use crate::{synthesize, Maneuver, ProblemSpec, SynthError};
 
 /// Sub-steps per sample for the displacement quadrature of continuous
 /// models (Simpson's rule on exact sub-samples; even).
-const SUBSTEPS: usize = 8;
+pub const SUBSTEPS: usize = 8;
 
 /// Why synthesis of an automaton failed (an unreachable pair is not a
 /// failure: it is reported in [`PairResult`] and left out of the automaton).

@@ -56,7 +56,7 @@ mod build;
 mod discrete;
 pub mod model;
 
-pub use build::{displacement, synthesize_automaton, BuildError, PairResult, Synthesis};
+pub use build::{displacement, synthesize_automaton, BuildError, PairResult, Synthesis, SUBSTEPS};
 pub use discrete::zoh;
 pub use model::{parse_model, LinearModel, ModelError, ModelTrim, Position, MODEL_FORMAT};
 

@@ -442,7 +442,7 @@ fn figures(
 }
 
 /// Time histories of the LP-synthesised maneuvers out of trim 4 (300 ft/s level): speed and
-/// flight-path angle (the thesis shows none; its maneuvers come from reference [19]).
+/// flight-path angle (the thesis shows none; its maneuvers come from its reference 19).
 fn maneuver_figures(dir: &Path) -> Result<(), StudyError> {
     let path = crate::project_root().join("examples/longitudinal-model.toml");
     let text = std::fs::read_to_string(&path).map_err(|e| StudyError::file("read", &path, e))?;

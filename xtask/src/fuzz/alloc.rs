@@ -5,7 +5,7 @@
 //! request on that thread updates a per-thread maximum, which the driver
 //! compares with the target's bound (a finding when above). A request above
 //! [`HARD_CAP`] while armed is never served: the allocator writes the input
-//! being run to the crash file the driver named ([`arm`]) and aborts, so an
+//! being run to the crash file the driver named ([`CrashPath`]) and aborts, so an
 //! input that asks for, say, 2^40 points cannot take the machine's memory.
 
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -23,7 +23,7 @@ fn string(s: &str) -> String {
     toml::Value::String(s.to_string()).to_string()
 }
 
-/// Write a spec that [`parse_spec`] reads back as the same automaton.
+/// Write a spec that [`crate::parse_spec`] reads back as the same automaton.
 ///
 /// Compact: a maneuver that the automaton's model reproduces exactly and that
 /// is flagged [`Maneuver::derived`] goes into its start trim's `to` list
@@ -32,7 +32,7 @@ fn string(s: &str) -> String {
 ///
 /// Round trip: `parse_spec(&to_spec_toml(&a), _) == Ok(a)` whenever the
 /// maneuvers of `a` are grouped by start trim in trim order, which holds for
-/// every automaton made by [`parse_spec`] or [`crate::apply_edits`]. For other
+/// every automaton made by [`crate::parse_spec`] or [`crate::apply_edits`]. For other
 /// automata the result holds the same maneuvers, regrouped in that order.
 pub fn to_spec_toml(a: &Automaton) -> String {
     let kin = a.kinematics();

@@ -121,7 +121,8 @@ impl Arrival {
 
     /// The terminal cost per foot of distance to the goal position on
     /// `automaton`: 0 for [`Arrival::Set`]; for [`Arrival::Pose`] the least
-    /// cost per foot of any flight ([`least_cost_rates`]).
+    /// cost per foot of any flight (the least cost per second of its
+    /// primitives over its fastest speed).
     pub fn per_ft(self, automaton: &Automaton) -> f64 {
         match self {
             Arrival::Set => 0.0,
@@ -131,8 +132,8 @@ impl Arrival {
 
     /// The terminal cost per degree of heading error on `automaton`: 0 for
     /// [`Arrival::Set`]; for [`Arrival::Pose`] the least cost per degree of
-    /// turn of any flight ([`least_cost_rates`]). Read only in the horizontal
-    /// plane.
+    /// turn of any flight (the least cost per second of its primitives over
+    /// its fastest turn rate). Read only in the horizontal plane.
     pub fn per_deg(self, automaton: &Automaton) -> f64 {
         match self {
             Arrival::Set => 0.0,
