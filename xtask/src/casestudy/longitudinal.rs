@@ -215,13 +215,107 @@ pub fn run(res: &mut Results, with_figures: bool, fig_dir: &Path) -> Result<(), 
         }
         figure_runs.push((t, ni, ri, runs));
     }
+    let random_text = random_states(res, &solved, rule);
     fifteen_trims(res, &grid, rule, period, sim)?;
     if with_figures {
         figures(fig_dir, &solved.automata, &solved.values, &FILES, &figure_runs, rule)?;
         maneuver_figures(fig_dir)?;
     }
-    res.report.push((STUDY.into(), report_text() + &dead_ends));
+    res.report.push((STUDY.into(), report_text() + &random_text + &dead_ends));
     Ok(())
+}
+
+/// Random states of [`random_states`]: how many, and the seed of their splitmix64 stream.
+const RANDOM_STATES: usize = 200;
+const RANDOM_SEED: u64 = 0x4c4f_4e47_0001;
+/// Where they are drawn, ft: dx (vehicle minus waypoint) and dz, inside the grid with a margin
+/// (the oracle is free space, the grid is not).
+const RANDOM_DX: (f64, f64) = (-15000.0, -2000.0);
+const RANDOM_DZ: (f64, f64) = (-1200.0, 1200.0);
+/// The 95th percentile of the random states' relative error may reach this. Measured
+/// 2026-12-24: 3.25 %, above the [`VF_REL_TOL`] the waypoints meet; in a 300-state sample of
+/// the same kind every error above 0.8 s was at |dz| of 850 ft or more, where the climb or
+/// descent rides the edge of the reachable set and strict reads price a detour around its
+/// unreached corners (with renormalised reads that sample reads median 0.51 %, p95 1.62 %, but the edge
+/// creeps outwards, see [`INF`]).
+const RANDOM_P95_TOL: f64 = 0.05;
+
+/// The nominal value function away from the tables' waypoints: at [`RANDOM_STATES`] states
+/// drawn uniformly (trim, dx, dz), its value against the oracle (at most [`ORACLE_DEPTH`]
+/// maneuvers, continuous coasting times). Returns the report's paragraph.
+///
+/// Checked: where both are finite, the median relative error within 1 %, the 95th percentile
+/// within [`RANDOM_P95_TOL`], and the table never below the oracle (by 0.01 s: it prices
+/// sequences of 0.5 s coasting steps and maneuvers, which the oracle's continuous coasting
+/// times include); at most 15 % of the states the oracle reaches read
+/// infinite (strict reads keep the value finite only where every corner of every successor
+/// is reached, so the table's reachable set is smaller than the true one by about a cell
+/// along its edge); and no state the table reaches that the oracle cannot (the oracle's depth
+/// is enough for the DP's own paths here).
+fn random_states(res: &mut Results, solved: &Solved, rule: dp::InfinityRule) -> String {
+    let a = &solved.automata[0];
+    let vf = &solved.values[0];
+    let goal = a.trim_index(GOAL_TRIM).expect("checked by goal_of");
+    let mut rng = crate::bench::poses::SplitMix64::new(RANDOM_SEED);
+    let (mut rel, mut signed) = (Vec::new(), Vec::new());
+    let (mut both_inf, mut table_inf, mut oracle_none) = (0usize, 0usize, 0usize);
+    let t0 = std::time::Instant::now();
+    for _ in 0..RANDOM_STATES {
+        let q = ((rng.next_f64() * a.n_trims() as f64) as usize).min(a.n_trims() - 1);
+        let s0 = [
+            RANDOM_DX.0 + (RANDOM_DX.1 - RANDOM_DX.0) * rng.next_f64(),
+            RANDOM_DZ.0 + (RANDOM_DZ.1 - RANDOM_DZ.0) * rng.next_f64(),
+        ];
+        let j = guidance::view::read(vf, rule, q, &s0);
+        match (ma_oracle(a, q, s0, goal, GOAL_TOL, ORACLE_DEPTH).map(|o| o.cost), j.is_finite()) {
+            (Some(e), true) => {
+                rel.push(((j - e) / e).abs());
+                signed.push(j - e);
+            }
+            (Some(_), false) => table_inf += 1,
+            (None, true) => oracle_none += 1,
+            (None, false) => both_inf += 1,
+        }
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    rel.sort_by(f64::total_cmp);
+    signed.sort_by(f64::total_cmp);
+    let q = |v: &[f64], p: f64| if v.is_empty() { f64::NAN } else { v[((v.len() - 1) as f64 * p).round() as usize] };
+    let (median, p95, max) = (q(&rel, 0.5), q(&rel, 0.95), q(&rel, 1.0));
+    let (lo, hi) = (q(&signed, 0.0), q(&signed, 1.0));
+    let reached = rel.len() + table_inf;
+    let inf_share = table_inf as f64 / reached.max(1) as f64;
+    let summary = format!(
+        "{} of {RANDOM_STATES} states finite in both, {both_inf} infinite in both, {table_inf} infinite in the table \
+         only, {oracle_none} finite in the table only; relative error median {:.2} %, p95 {:.2} %, max {:.2} %; \
+         J - exact from {lo:+.3} to {hi:+.3} s (oracle {wall:.1} s)",
+        rel.len(),
+        100.0 * median,
+        100.0 * p95,
+        100.0 * max
+    );
+    eprintln!("[casestudy]   random states: {summary}");
+    let name = |what: &str| format!("nominal value function at {RANDOM_STATES} random states: {what}");
+    res.assert(STUDY, &name("median error within 1 % of the oracle"), median <= 0.01, summary.clone());
+    res.assert(STUDY, &name("95th percentile within 5 % of the oracle"), p95 <= RANDOM_P95_TOL, summary.clone());
+    res.assert(
+        STUDY,
+        &name("never below the oracle by more than 0.01 s (the table prices paths the automaton can fly)"),
+        lo >= -0.01,
+        summary.clone(),
+    );
+    res.assert(
+        STUDY,
+        &name("at most 15 % of the states the oracle reaches read infinite"),
+        inf_share <= 0.15,
+        format!("{table_inf} of {reached} ({:.1} %)", 100.0 * inf_share),
+    );
+    res.assert(STUDY, &name("finite only where the oracle reaches the goal"), oracle_none == 0, summary.clone());
+    format!(
+        "\n\nAway from the waypoints: the nominal value function at {RANDOM_STATES} random states (trim uniform, \
+         dx in [{}, {}] ft, dz in [{}, {}] ft, splitmix64 seed {RANDOM_SEED:#x}) against the oracle: {summary}.",
+        RANDOM_DX.0, RANDOM_DX.1, RANDOM_DZ.0, RANDOM_DZ.1
+    )
 }
 
 /// The rows and exact-reference checks of one test.
