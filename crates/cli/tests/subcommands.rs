@@ -115,24 +115,8 @@ fn a_solve_stopped_at_the_cap_warns_and_says_what_its_values_bound() {
     for (rule, says) in
         [("strict", "an upper bound of the fixed point"), ("renormalize", "need not bound the fixed point")]
     {
-        let o = vfguide(
-            tmp.path(),
-            &[
-                "solve",
-                spec.to_str().unwrap(),
-                "--grid",
-                "grid.toml",
-                "--goal",
-                "12",
-                "-q",
-                "--max-iterations",
-                "1",
-                "--infinity",
-                rule,
-                "-o",
-                "capped.vf",
-            ],
-        );
+        let extra = ["--max-iterations", "1", "--infinity", rule];
+        let o = solve_cmd(tmp.path(), &spec, "grid.toml", "12", &extra, "capped.vf");
         assert_code(&o, 0);
         let e = stderr(&o);
         assert!(
@@ -154,22 +138,7 @@ fn a_solve_stopped_at_the_cap_warns_and_says_what_its_values_bound() {
     )
     .unwrap();
     let spec = fixture("lateral-nominal.toml");
-    let o = vfguide(
-        tmp.path(),
-        &[
-            "solve",
-            spec.to_str().unwrap(),
-            "--grid",
-            "plane.toml",
-            "--goal",
-            "2",
-            "-q",
-            "--max-iterations",
-            "1",
-            "-o",
-            "capped-plane.vf",
-        ],
-    );
+    let o = solve_cmd(tmp.path(), &spec, "plane.toml", "2", &["--max-iterations", "1"], "capped-plane.vf");
     assert_code(&o, 0);
     let e = stderr(&o);
     assert!(e.contains("not converged") && e.contains("with causal reads the values need not bound"), "{e}");

@@ -61,11 +61,19 @@ n = 401
 position_tolerance_ft = 0.05
 "#;
 
+/// Run `vfguide solve SPEC --grid GRID --goal GOAL -q EXTRA... -o OUT` in `dir`.
+pub fn solve_cmd(dir: &Path, spec: &Path, grid: &str, goal: &str, extra: &[&str], out: &str) -> Output {
+    let spec = spec.to_str().unwrap();
+    let mut args = vec!["solve", spec, "--grid", grid, "--goal", goal, "-q"];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["-o", out]);
+    vfguide(dir, &args)
+}
+
 /// Solve the double integrator on the small grid into `dir/name`.
 pub fn solve_small(dir: &Path, spec: &str, name: &str) -> PathBuf {
     std::fs::write(dir.join("grid.toml"), SMALL_DI_GRID).unwrap();
-    let spec = fixture(spec);
-    let o = vfguide(dir, &["solve", spec.to_str().unwrap(), "--grid", "grid.toml", "--goal", "12", "-q", "-o", name]);
+    let o = solve_cmd(dir, &fixture(spec), "grid.toml", "12", &[], name);
     assert_code(&o, 0);
     dir.join(name)
 }
