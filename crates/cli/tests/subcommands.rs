@@ -128,15 +128,8 @@ fn a_solve_stopped_at_the_cap_warns_and_says_what_its_values_bound() {
         assert_eq!(v["solver"]["termination"], "max-iterations");
     }
     // causal reads (horizontal plane, strict) are not monotone either
-    std::fs::write(
-        tmp.path().join("plane.toml"),
-        "format = \"vfguide-grid/1\"\ncoast_s = 1.0\ninfinity = \"strict\"\nreads = \"causal\"\n\
-         [[axis]]\nkind = \"uniform\"\nmin = -600.0\nmax = 600.0\nn = 13\n\
-         [[axis]]\nkind = \"uniform\"\nmin = -600.0\nmax = 600.0\nn = 13\n\
-         [[axis]]\nkind = \"periodic\"\nmin = 0.0\nperiod = 360.0\nn = 12\n\
-         [goal]\nposition_tolerance_ft = 100.0\nheading_tolerance_deg = 180.0\n",
-    )
-    .unwrap();
+    let grid = small_plane_grid(13, 100.0, "infinity = \"strict\"\nreads = \"causal\"\n");
+    std::fs::write(tmp.path().join("plane.toml"), grid).unwrap();
     let spec = fixture("lateral-nominal.toml");
     let o = solve_cmd(tmp.path(), &spec, "plane.toml", "2", &["--max-iterations", "1"], "capped-plane.vf");
     assert_code(&o, 0);
@@ -383,15 +376,7 @@ fn plot_every_kind() {
 #[test]
 fn plane_automaton_solve_plan_plot() {
     let tmp = tempfile::tempdir().unwrap();
-    std::fs::write(
-        tmp.path().join("grid.toml"),
-        "format = \"vfguide-grid/1\"\ncoast_s = 1.0\n\
-         [[axis]]\nkind = \"uniform\"\nmin = -600.0\nmax = 600.0\nn = 25\n\
-         [[axis]]\nkind = \"uniform\"\nmin = -600.0\nmax = 600.0\nn = 25\n\
-         [[axis]]\nkind = \"periodic\"\nmin = 0.0\nperiod = 360.0\nn = 12\n\
-         [goal]\nposition_tolerance_ft = 60.0\nheading_tolerance_deg = 180.0\n",
-    )
-    .unwrap();
+    std::fs::write(tmp.path().join("grid.toml"), small_plane_grid(25, 60.0, "")).unwrap();
     let spec = fixture("lateral-nominal.toml");
     let o = vfguide(
         tmp.path(),

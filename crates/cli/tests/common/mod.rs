@@ -61,6 +61,18 @@ n = 401
 position_tolerance_ft = 0.05
 "#;
 
+/// A small horizontal-plane grid spec: x and y uniform over [-600, 600] ft with `n_xy`
+/// points each, 12 heading slices, 1 s coasting steps, any heading at the goal within
+/// `goal_ft`; `settings` are extra top-level keys (e.g. `infinity = "strict"\n`).
+pub fn small_plane_grid(n_xy: usize, goal_ft: f64, settings: &str) -> String {
+    let xy = format!("[[axis]]\nkind = \"uniform\"\nmin = -600.0\nmax = 600.0\nn = {n_xy}\n");
+    format!(
+        "format = \"vfguide-grid/1\"\ncoast_s = 1.0\n{settings}{xy}{xy}\
+         [[axis]]\nkind = \"periodic\"\nmin = 0.0\nperiod = 360.0\nn = 12\n\
+         [goal]\nposition_tolerance_ft = {goal_ft:.1}\nheading_tolerance_deg = 180.0\n"
+    )
+}
+
 /// Run `vfguide solve SPEC --grid GRID --goal GOAL -q EXTRA... -o OUT` in `dir`.
 pub fn solve_cmd(dir: &Path, spec: &Path, grid: &str, goal: &str, extra: &[&str], out: &str) -> Output {
     let spec = spec.to_str().unwrap();
